@@ -1,0 +1,40 @@
+//! The crate's typed errors. Every error that input can cause names the file
+//! and says what is wrong with it, in one line.
+use std::path::PathBuf;
+
+/// What is wrong with an input mesh file.
+#[derive(Debug, thiserror::Error)]
+pub enum InputProblem {
+    #[error("the file is empty")]
+    Empty,
+    #[error("{0}")]
+    Malformed(String),
+    #[error("the mesh has no triangles")]
+    NoTriangles,
+    #[error("unsupported file extension {0:?} (expected stl, obj, ply or off)")]
+    UnknownFormat(String),
+    #[error("{what} is {actual}, over the configured limit of {limit}")]
+    OverLimit {
+        what: &'static str,
+        actual: u64,
+        limit: u64,
+    },
+    #[error("read failed: {0}")]
+    Io(#[from] std::io::Error),
+}
+
+/// The crate's error type.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// An input mesh could not be read or is not usable.
+    #[error("{}: {problem}", file.display())]
+    Input { file: PathBuf, problem: InputProblem },
+    /// Writing an output failed.
+    #[error("{}: cannot write: {source}", file.display())]
+    Output {
+        file: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+pub type Result<T, E = Error> = std::result::Result<T, E>;

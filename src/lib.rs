@@ -1,0 +1,5 @@
+//! flatcut: cut scanned surfaces into quasi-developable segments (Surface
+//! Segmentation based on Concave Region and Flattenability, CAD&A 2022) and
+//! flatten each segment into a true-scale 2D pattern.
+pub mod error;
+pub mod mesh;
