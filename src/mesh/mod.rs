@@ -42,3 +42,27 @@ impl Mesh {
         ]
     }
 }
+
+/// Limits and welding applied while reading. Every count read from a file is
+/// checked against the file's size and these limits before it allocates.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ReadOptions {
+    /// Files larger than this are refused before they are read.
+    pub max_bytes: u64,
+    /// Meshes with more triangles than this are refused before allocating.
+    pub max_triangles: u64,
+    /// Vertices closer than this (input units) are welded into one; 0 welds
+    /// only exactly coincident positions.
+    pub weld_tolerance: f64,
+}
+
+impl Default for ReadOptions {
+    fn default() -> Self {
+        Self {
+            max_bytes: 1 << 30,
+            max_triangles: 10_000_000,
+            weld_tolerance: 0.0,
+        }
+    }
+}
