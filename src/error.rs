@@ -28,7 +28,10 @@ pub enum InputProblem {
 pub enum Error {
     /// An input mesh could not be read or is not usable.
     #[error("{}: {problem}", file.display())]
-    Input { file: PathBuf, problem: InputProblem },
+    Input {
+        file: PathBuf,
+        problem: InputProblem,
+    },
     /// Writing an output failed.
     #[error("{}: cannot write: {source}", file.display())]
     Output {

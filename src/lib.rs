@@ -2,4 +2,6 @@
 //! Segmentation based on Concave Region and Flattenability, CAD&A 2022) and
 //! flatten each segment into a true-scale 2D pattern.
 pub mod error;
+pub mod geometry;
 pub mod mesh;
+pub mod topology;
