@@ -21,6 +21,30 @@ pub enum InputProblem {
     },
     #[error("read failed: {0}")]
     Io(#[from] std::io::Error),
+    /// The bytes are not any variant of the format the extension names.
+    #[error("not a mesh file: {0}")]
+    NotAMesh(String),
+    /// The file ends before the data its header or syntax announced.
+    #[error("truncated: {0}")]
+    Truncated(String),
+    /// A count in the header cannot fit in the file: refused before allocating.
+    #[error("{what} count {count} needs at least {needed} bytes but only {available} follow")]
+    CountBeyondFile {
+        what: &'static str,
+        count: u64,
+        needed: u64,
+        available: u64,
+    },
+    /// A face refers to a vertex that does not exist (or to index 0 in OBJ).
+    #[error("face {face} refers to vertex {index}, but the file has {vertices} vertices")]
+    IndexOutOfRange {
+        face: u64,
+        index: i64,
+        vertices: u64,
+    },
+    /// A vertex coordinate is NaN or infinite.
+    #[error("vertex {vertex} has a non-finite coordinate ({value})")]
+    NonFinite { vertex: u64, value: f64 },
 }
 
 /// The crate's error type.

@@ -8,9 +8,7 @@ use std::path::PathBuf;
 pub fn meshes_dir() -> Option<PathBuf> {
     let dir = std::env::var_os("FLATCUT_MESHES")
         .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/meshes")
-        });
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/meshes"));
     if dir.is_dir() {
         Some(dir)
     } else {

@@ -1,0 +1,180 @@
+//! From parsed triangles to the mesh every stage may rely on: welded, with
+//! no degenerate or duplicate triangle and no vertex that no triangle uses.
+use rustc_hash::FxHashSet;
+
+use super::weld::{weld_exact, weld_within};
+use super::{Mesh, Parsed};
+use crate::error::InputProblem;
+
+/// How many elements cleaning removed, by reason.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct CleanCounts {
+    /// Vertices merged into an equal (or, with a tolerance, nearby) one.
+    pub welded: usize,
+    /// Triangles with a repeated vertex or exactly zero area.
+    pub degenerate: usize,
+    /// Triangles with the same vertex set as an earlier one (any order).
+    pub duplicate: usize,
+    /// Vertices no remaining triangle uses.
+    pub unreferenced: usize,
+}
+
+/// Welds (exactly, or within `weld_tolerance` when it is positive), then
+/// removes degenerate triangles, duplicate triangles and unreferenced
+/// vertices, in that order. Fails when no triangle is left.
+pub(super) fn clean(
+    parsed: Parsed,
+    weld_tolerance: f64,
+) -> Result<(Mesh, CleanCounts), InputProblem> {
+    let Parsed {
+        mut positions,
+        mut triangles,
+        raw_vertices,
+        exactly_welded,
+    } = parsed;
+    if weld_tolerance > 0.0 || !exactly_welded {
+        let (welded, remap) = if weld_tolerance > 0.0 {
+            weld_within(&positions, weld_tolerance)?
+        } else {
+            weld_exact(&positions)?
+        };
+        positions = welded;
+        for t in &mut triangles {
+            *t = t.map(|v| remap[v as usize]);
+        }
+    }
+    let welded = raw_vertices - positions.len();
+
+    let before = triangles.len();
+    triangles.retain(|&t| !is_degenerate(&positions, t));
+    let degenerate = before - triangles.len();
+
+    let before = triangles.len();
+    let mut seen = FxHashSet::with_capacity_and_hasher(triangles.len(), Default::default());
+    triangles.retain(|&t| {
+        let mut key = t;
+        key.sort_unstable();
+        seen.insert(key)
+    });
+    drop(seen);
+    let duplicate = before - triangles.len();
+
+    if triangles.is_empty() {
+        return Err(InputProblem::NoTriangles);
+    }
+    let unreferenced = drop_unreferenced(&mut positions, &mut triangles);
+    let counts = CleanCounts {
+        welded,
+        degenerate,
+        duplicate,
+        unreferenced,
+    };
+    Ok((Mesh::new(positions, triangles), counts))
+}
+
+/// Two corners are the same vertex, or the cross product of two edges is
+/// exactly zero (collinear or coincident corners).
+fn is_degenerate(positions: &[[f64; 3]], [a, b, c]: [u32; 3]) -> bool {
+    if a == b || b == c || a == c {
+        return true;
+    }
+    let [p, q, r] = [a, b, c].map(|i| positions[i as usize]);
+    let u = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
+    let v = [r[0] - p[0], r[1] - p[1], r[2] - p[2]];
+    let n = [
+        u[1] * v[2] - u[2] * v[1],
+        u[2] * v[0] - u[0] * v[2],
+        u[0] * v[1] - u[1] * v[0],
+    ];
+    n == [0.0; 3]
+}
+
+/// Removes vertices no triangle uses, keeping the order of the others;
+/// returns how many went.
+fn drop_unreferenced(positions: &mut Vec<[f64; 3]>, triangles: &mut [[u32; 3]]) -> usize {
+    const UNUSED: u32 = u32::MAX;
+    let mut remap = vec![UNUSED; positions.len()];
+    for t in triangles.iter() {
+        for &v in t {
+            remap[v as usize] = 0;
+        }
+    }
+    let mut kept = 0u32;
+    for r in remap.iter_mut() {
+        if *r != UNUSED {
+            *r = kept;
+            kept += 1;
+        }
+    }
+    let removed = positions.len() - kept as usize;
+    if removed > 0 {
+        let mut i = 0;
+        positions.retain(|_| {
+            i += 1;
+            remap[i - 1] != UNUSED
+        });
+        for t in triangles.iter_mut() {
+            *t = t.map(|v| remap[v as usize]);
+        }
+    }
+    removed
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parsed(positions: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>) -> Parsed {
+        Parsed {
+            raw_vertices: positions.len(),
+            positions,
+            triangles,
+            exactly_welded: false,
+        }
+    }
+
+    #[test]
+    fn removes_and_counts_each_kind() {
+        // Two triangles of a square with its 4 corners stored twice (unwelded),
+        // a duplicate of the first triangle in another order, a triangle with a
+        // repeated corner, a collinear one, and an unused vertex.
+        let mut p = vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 0.0],
+        ];
+        p.extend(p.clone());
+        p.push([2.0, 0.0, 0.0]); // 8: collinear with 0 and 1
+        p.push([9.0, 9.0, 9.0]); // 9: unused
+        let t = vec![[0, 1, 2], [4, 6, 7], [6, 4, 5], [0, 0, 3], [0, 1, 8]];
+        let (mesh, counts) = clean(parsed(p, t), 0.0).unwrap();
+        assert_eq!(
+            counts,
+            CleanCounts {
+                welded: 4,
+                degenerate: 2,
+                duplicate: 1,
+                unreferenced: 2,
+            }
+        );
+        assert_eq!(mesh.vertex_count(), 4);
+        assert_eq!(mesh.triangles, vec![[0, 1, 2], [0, 2, 3]]);
+    }
+
+    #[test]
+    fn nothing_left_is_an_error() {
+        let p = vec![[0.0; 3], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]];
+        let r = clean(parsed(p, vec![[0, 1, 2]]), 0.0);
+        assert!(matches!(r, Err(InputProblem::NoTriangles)));
+    }
+
+    #[test]
+    fn tolerance_welds_near_points() {
+        let p = vec![[0.0; 3], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1e-7, 0.0, 0.0]];
+        let t = vec![[0, 1, 2], [3, 1, 2]];
+        let (mesh, counts) = clean(parsed(p, t), 1e-6).unwrap();
+        assert_eq!((counts.welded, counts.duplicate), (1, 1));
+        assert_eq!(mesh.triangle_count(), 1);
+    }
+}
