@@ -1,7 +1,10 @@
 //! flatcut: cut scanned surfaces into quasi-developable segments (Surface
 //! Segmentation based on Concave Region and Flattenability, CAD&A 2022) and
 //! flatten each segment into a true-scale 2D pattern.
+pub mod config;
 pub mod error;
+pub mod fsutil;
 pub mod geometry;
 pub mod mesh;
+pub mod pipeline;
 pub mod topology;

@@ -55,12 +55,27 @@ fn not_yet(what: &str) -> ExitCode {
     ExitCode::from(2)
 }
 
+/// `check-config FILE`: the effective configuration as TOML on stdout, or
+/// the reason it is refused on stderr (exit 2).
+fn check_config(file: &std::path::Path) -> ExitCode {
+    match flatcut::config::Config::load(file) {
+        Ok(config) => {
+            print!("{}", config.to_toml());
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("flatcut check-config: {e}");
+            ExitCode::from(2)
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Segment { .. } => not_yet("segment"),
         Command::Inspect { .. } => not_yet("inspect"),
         Command::Watch { .. } => not_yet("watch"),
-        Command::CheckConfig { .. } => not_yet("check-config"),
+        Command::CheckConfig { file } => check_config(&file),
     }
 }

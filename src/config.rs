@@ -1,0 +1,380 @@
+//! The whole configuration, one TOML file. Every key has a default, so an empty
+//! file (or none) runs out of the box; an unknown key is an error that names it
+//! (`deny_unknown_fields` on every section), because a misspelt key silently
+//! falling back to its default is the worst kind of configuration bug.
+//!
+//! Each section is a struct with `#[serde(default)]`: a stage adds its own
+//! section by adding one field to [`Config`] holding its parameter struct.
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::mesh::ReadOptions;
+
+/// Why a configuration file was refused.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    #[error("{}: cannot read: {source}", file.display())]
+    Read {
+        file: PathBuf,
+        source: std::io::Error,
+    },
+    /// Syntax errors, unknown keys and wrong types; toml's message names the
+    /// key and the line.
+    #[error("{}: {message}", file.display())]
+    Parse { file: PathBuf, message: String },
+    #[error("{}: {key}: {problem}", file.display())]
+    Invalid {
+        file: PathBuf,
+        key: &'static str,
+        problem: String,
+    },
+}
+
+/// The effective configuration.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    pub paths: Paths,
+    pub watch: Watch,
+    pub jobs: Jobs,
+    pub log: Log,
+    pub mesh: MeshSection,
+}
+
+/// The daemon's folders. Relative paths resolve against the working directory.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Paths {
+    pub inbox: PathBuf,
+    pub outbox: PathBuf,
+    /// Holds `processing/`, `archive/` and the daemon's bookkeeping; one per
+    /// instance (two instances may share inbox, outbox and failed, not state).
+    pub state: PathBuf,
+    pub failed: PathBuf,
+    pub logs: PathBuf,
+    pub status: PathBuf,
+}
+
+impl Default for Paths {
+    fn default() -> Self {
+        Self {
+            inbox: "var/inbox".into(),
+            outbox: "var/outbox".into(),
+            state: "var/state".into(),
+            failed: "var/failed".into(),
+            logs: "var/logs".into(),
+            status: "var/status.json".into(),
+        }
+    }
+}
+
+/// How the inbox is watched and when a file counts as complete.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Watch {
+    /// A file is taken once its size and mtime have not changed for this long
+    /// and its mtime is at least this old.
+    pub settle_ms: u64,
+    /// Full re-listing of the inbox even without events.
+    pub rescan_s: u64,
+    /// Poll instead of inotify (network shares, where inotify sees nothing).
+    pub poll: bool,
+    /// Poll interval when `poll` is set.
+    pub poll_interval_ms: u64,
+    /// Extensions taken from the inbox (compared case-insensitively).
+    pub extensions: Vec<String>,
+    /// Take NAME only once NAME.done exists (the marker is removed on claim).
+    pub require_done_marker: bool,
+}
+
+impl Default for Watch {
+    fn default() -> Self {
+        Self {
+            settle_ms: 2000,
+            rescan_s: 30,
+            poll: false,
+            poll_interval_ms: 2000,
+            extensions: ["stl", "obj", "ply", "off"].map(String::from).to_vec(),
+            require_done_marker: false,
+        }
+    }
+}
+
+/// What happens to the input after a successful job.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OnSuccess {
+    Archive,
+    Delete,
+}
+
+/// What happens to an input whose content (sha256) was already processed
+/// successfully under another name. Logged either way.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Duplicates {
+    /// Process it again (a new job folder).
+    Reprocess,
+    /// Do not process it: the input goes where a success goes.
+    Skip,
+}
+
+/// Workers, retries, limits.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Jobs {
+    /// Worker threads; 0 means one per core.
+    pub workers: usize,
+    /// Claimed files waiting for a worker, beyond those running.
+    pub queue: usize,
+    /// Attempts (crashes or timeouts) before a file goes to `failed/`.
+    pub max_attempts: u32,
+    /// Time limit of one job.
+    pub timeout_s: u64,
+    /// Files larger than this are refused before they are read.
+    pub max_bytes: u64,
+    /// Meshes with more triangles than this are refused before allocating.
+    pub max_triangles: u64,
+    pub on_success: OnSuccess,
+    pub duplicates: Duplicates,
+    /// On SIGTERM, how long running jobs may take to finish.
+    pub shutdown_grace_s: u64,
+}
+
+impl Default for Jobs {
+    fn default() -> Self {
+        let read = ReadOptions::default();
+        Self {
+            workers: 0,
+            queue: 4,
+            max_attempts: 3,
+            timeout_s: 600,
+            max_bytes: read.max_bytes,
+            max_triangles: read.max_triangles,
+            on_success: OnSuccess::Archive,
+            duplicates: Duplicates::Reprocess,
+            shutdown_grace_s: 30,
+        }
+    }
+}
+
+impl Jobs {
+    /// The worker count with 0 resolved to the number of cores.
+    pub fn worker_count(&self) -> usize {
+        match self.workers {
+            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            n => n,
+        }
+    }
+}
+
+/// Log file format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LogFormat {
+    Json,
+    Text,
+}
+
+/// Logging: the file under `paths.logs`, and stderr (always human-readable).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Log {
+    pub format: LogFormat,
+    /// A tracing filter: `info`, `debug`, `flatcut=debug,info`, ...
+    pub level: String,
+    /// `flatcut.jsonl` is rotated when it reaches this size.
+    pub max_file_bytes: u64,
+    /// Rotated files kept (`flatcut.jsonl.1` .. `.N`); older ones are removed.
+    pub max_files: usize,
+}
+
+impl Default for Log {
+    fn default() -> Self {
+        Self {
+            format: LogFormat::Json,
+            level: "info".into(),
+            max_file_bytes: 16 << 20,
+            max_files: 5,
+        }
+    }
+}
+
+/// Mesh reading options that are not limits (the limits live in `[jobs]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MeshSection {
+    /// Vertices closer than this (input units) are welded into one.
+    pub weld_tolerance: f64,
+}
+
+impl Default for MeshSection {
+    fn default() -> Self {
+        Self {
+            weld_tolerance: ReadOptions::default().weld_tolerance,
+        }
+    }
+}
+
+impl Config {
+    /// Reads and validates `file`.
+    pub fn load(file: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(file).map_err(|source| ConfigError::Read {
+            file: file.to_owned(),
+            source,
+        })?;
+        Self::parse(&text, file)
+    }
+
+    /// Parses and validates TOML text; `file` only names it in errors.
+    pub fn parse(text: &str, file: &Path) -> Result<Self, ConfigError> {
+        let config: Self = toml::from_str(text).map_err(|e| {
+            let line = e
+                .span()
+                .map(|s| 1 + text[..s.start.min(text.len())].matches('\n').count());
+            ConfigError::Parse {
+                file: file.to_owned(),
+                message: match line {
+                    Some(l) => format!("line {l}: {}", e.message()),
+                    None => e.message().to_owned(),
+                },
+            }
+        })?;
+        config.validate(file)?;
+        Ok(config)
+    }
+
+    fn validate(&self, file: &Path) -> Result<(), ConfigError> {
+        let invalid = |key, problem: &str| ConfigError::Invalid {
+            file: file.to_owned(),
+            key,
+            problem: problem.to_owned(),
+        };
+        if self.jobs.max_attempts == 0 {
+            return Err(invalid("jobs.max_attempts", "must be at least 1"));
+        }
+        if self.jobs.timeout_s == 0 {
+            return Err(invalid("jobs.timeout_s", "must be at least 1"));
+        }
+        if self.watch.rescan_s == 0 {
+            return Err(invalid("watch.rescan_s", "must be at least 1"));
+        }
+        if self.watch.poll_interval_ms == 0 {
+            return Err(invalid("watch.poll_interval_ms", "must be at least 1"));
+        }
+        if self.watch.extensions.is_empty() {
+            return Err(invalid("watch.extensions", "must list at least one"));
+        }
+        if let Some(e) = self
+            .watch
+            .extensions
+            .iter()
+            .find(|e| e.is_empty() || e.contains(['.', '/']))
+        {
+            return Err(invalid(
+                "watch.extensions",
+                &format!("{e:?} is not an extension (write \"stl\", not \".stl\")"),
+            ));
+        }
+        if !(self.mesh.weld_tolerance >= 0.0 && self.mesh.weld_tolerance.is_finite()) {
+            return Err(invalid("mesh.weld_tolerance", "must be finite and >= 0"));
+        }
+        if self.log.max_file_bytes < 4096 {
+            return Err(invalid("log.max_file_bytes", "must be at least 4096"));
+        }
+        if let Err(e) = tracing_subscriber::EnvFilter::try_new(&self.log.level) {
+            return Err(invalid("log.level", &e.to_string()));
+        }
+        Ok(())
+    }
+
+    /// The effective configuration as TOML, defaults filled in.
+    pub fn to_toml(&self) -> String {
+        // Serialising plain structs of strings, numbers and lists cannot fail.
+        toml::to_string(self).unwrap_or_default()
+    }
+
+    /// The reading options of a job: limits from `[jobs]`, welding from `[mesh]`.
+    pub fn read_options(&self) -> ReadOptions {
+        ReadOptions {
+            max_bytes: self.jobs.max_bytes,
+            max_triangles: self.jobs.max_triangles,
+            weld_tolerance: self.mesh.weld_tolerance,
+        }
+    }
+
+    /// The pipeline's parameters for one job.
+    pub fn job_params(&self) -> crate::pipeline::JobParams {
+        crate::pipeline::JobParams {
+            read: self.read_options(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn parse(text: &str) -> Result<Config, ConfigError> {
+        Config::parse(text, Path::new("test.toml"))
+    }
+
+    #[test]
+    fn empty_file_gives_the_contract_defaults() {
+        let c = parse("").unwrap();
+        assert_eq!(c, Config::default());
+        assert_eq!(c.paths.inbox, PathBuf::from("var/inbox"));
+        assert_eq!(c.watch.settle_ms, 2000);
+        assert_eq!(c.watch.rescan_s, 30);
+        assert_eq!(c.jobs.max_attempts, 3);
+        assert_eq!(c.jobs.timeout_s, 600);
+        assert_eq!(c.jobs.max_bytes, 1_073_741_824);
+        assert_eq!(c.jobs.max_triangles, 10_000_000);
+        assert_eq!(c.jobs.on_success, OnSuccess::Archive);
+        assert_eq!(c.log.format, LogFormat::Json);
+    }
+
+    #[test]
+    fn unknown_key_is_an_error_naming_it() {
+        let e = parse("[watch]\nsettle_msec = 5\n").unwrap_err().to_string();
+        assert!(e.contains("settle_msec"), "{e}");
+        let e = parse("[nonsense]\n").unwrap_err().to_string();
+        assert!(e.contains("nonsense"), "{e}");
+    }
+
+    #[test]
+    fn wrong_type_and_bad_values_are_refused() {
+        assert!(parse("[jobs]\nworkers = \"two\"\n").is_err());
+        assert!(parse("[jobs]\non_success = \"shred\"\n").is_err());
+        let e = parse("[jobs]\nmax_attempts = 0\n").unwrap_err().to_string();
+        assert!(e.contains("jobs.max_attempts"), "{e}");
+        let e = parse("[watch]\nextensions = [\".stl\"]\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("watch.extensions"), "{e}");
+    }
+
+    #[test]
+    fn limits_reach_the_read_options() {
+        let c = parse("[jobs]\nmax_bytes = 10\nmax_triangles = 20\n[mesh]\nweld_tolerance = 0.5\n")
+            .unwrap();
+        let r = c.read_options();
+        assert_eq!(
+            (r.max_bytes, r.max_triangles, r.weld_tolerance),
+            (10, 20, 0.5)
+        );
+    }
+
+    #[test]
+    fn printed_config_parses_back_to_itself() {
+        let c = parse("[jobs]\nworkers = 3\n[watch]\npoll = true\n").unwrap();
+        assert_eq!(parse(&c.to_toml()).unwrap(), c);
+    }
+
+    #[test]
+    fn shipped_config_file_is_the_defaults() {
+        let file = Path::new(env!("CARGO_MANIFEST_DIR")).join("config/flatcut.toml");
+        assert_eq!(Config::load(&file).unwrap(), Config::default());
+    }
+}
