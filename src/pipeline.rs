@@ -2,8 +2,8 @@
 //!
 //! PLACEHOLDER written by the daemon engineer so that `flatcut watch` can run
 //! before the lead's pipeline lands: it has the agreed API, but the body only
-//! checks the input's size limit and that it is non-empty, and writes a
-//! `report.json` with `flatcut_version`, `input` and `timings_ms`. The lead's
+//! reads the mesh (`crate::mesh::read`, which enforces the limits) and writes
+//! a `report.json` with `flatcut_version`, `input`, `whole` and `timings_ms`. The lead's
 //! `pipeline.rs` replaces this file whole.
 use std::collections::BTreeMap;
 use std::fmt;
@@ -71,28 +71,18 @@ pub struct JobSummary {
 /// (an existing, empty, temporary directory). Pure apart from reading `input` and
 /// writing inside `job_dir`: the caller publishes `job_dir` atomically.
 pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummary, JobError> {
-    let load = |problem| JobError {
+    let start = Instant::now();
+    let (mesh, read) = crate::mesh::read(input, &params.read).map_err(|error| JobError {
+        stage: Stage::Load,
+        error,
+    })?;
+    let sha256 = crate::fsutil::sha256_file(input).map_err(|e| JobError {
         stage: Stage::Load,
         error: Error::Input {
             file: input.to_owned(),
-            problem,
+            problem: InputProblem::Io(e),
         },
-    };
-    let start = Instant::now();
-    let bytes = std::fs::metadata(input)
-        .map_err(|e| load(InputProblem::Io(e)))?
-        .len();
-    if bytes > params.read.max_bytes {
-        return Err(load(InputProblem::OverLimit {
-            what: "file size",
-            actual: bytes,
-            limit: params.read.max_bytes,
-        }));
-    }
-    if bytes == 0 {
-        return Err(load(InputProblem::Empty));
-    }
-    let sha256 = crate::fsutil::sha256_file(input).map_err(|e| load(InputProblem::Io(e)))?;
+    })?;
     let mut timings_ms = BTreeMap::new();
     timings_ms.insert("load".to_owned(), start.elapsed().as_secs_f64() * 1e3);
 
@@ -101,8 +91,9 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         "input": {
             "file": input.file_name().map(|n| n.to_string_lossy()),
             "sha256": sha256,
-            "bytes": bytes,
+            "bytes": read.bytes,
         },
+        "whole": {"vertices": mesh.vertex_count(), "triangles": mesh.triangle_count()},
         "timings_ms": timings_ms,
     });
     let file = job_dir.join("report.json");
@@ -112,7 +103,7 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         error: Error::Output { file, source },
     })?;
     Ok(JobSummary {
-        triangles: 0,
+        triangles: mesh.triangle_count(),
         segments: 0,
         timings_ms,
     })
