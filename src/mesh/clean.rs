@@ -8,7 +8,7 @@ use crate::error::InputProblem;
 
 /// How many elements cleaning removed, by reason.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct CleanCounts {
+pub(super) struct CleanCounts {
     /// Vertices merged into an equal (or, with a tolerance, nearby) one.
     pub welded: usize,
     /// Triangles with a repeated vertex or exactly zero area.

@@ -18,12 +18,18 @@ use std::time::Instant;
 use crate::error::{Error, InputProblem, Result};
 
 mod clean;
+mod obj;
 mod off;
+mod ply;
 mod stl;
 mod text;
 mod weld;
+mod write;
 
-pub use clean::CleanCounts;
+pub use write::{
+    PlyColors, PlyEncoding, write_obj, write_obj_to, write_off, write_off_to, write_ply,
+    write_ply_to, write_stl, write_stl_to,
+};
 
 /// An indexed triangle mesh in input units (millimetres unless configured).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -189,9 +195,8 @@ pub fn read_bytes(
     let parsed = match format {
         Format::Stl => stl::parse(bytes, opts),
         Format::Off => off::parse(bytes, opts),
-        Format::Obj | Format::Ply => Err(InputProblem::NotAMesh(format!(
-            "the {format:?} reader is not written yet"
-        ))),
+        Format::Obj => obj::parse(bytes, opts),
+        Format::Ply => ply::parse(bytes, opts),
     }
     .map_err(input)?;
     let raw_vertices = parsed.raw_vertices;

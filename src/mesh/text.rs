@@ -29,6 +29,11 @@ impl<'a> Scanner<'a> {
         }
     }
 
+    /// Bytes consumed so far.
+    pub(crate) fn offset(&self) -> usize {
+        self.pos
+    }
+
     /// Bytes not consumed yet.
     pub(crate) fn remaining(&self) -> usize {
         self.bytes.len() - self.pos

@@ -1,0 +1,408 @@
+//! Every kind of bad input gives a typed error that names the file and the
+//! problem, never a panic, and counts are refused before they allocate.
+use std::path::Path;
+
+use flatcut::error::{Error, InputProblem};
+use flatcut::mesh::{Format, ReadOptions, read, read_bytes};
+
+fn problem(bytes: &[u8], format: Format) -> InputProblem {
+    problem_with(bytes, format, &ReadOptions::default())
+}
+
+fn problem_with(bytes: &[u8], format: Format, opts: &ReadOptions) -> InputProblem {
+    match read_bytes(bytes, format, Path::new("bad.mesh"), opts) {
+        Ok((mesh, _)) => panic!("{format:?} accepted: {mesh:?}"),
+        Err(Error::Input { file, problem }) => {
+            assert_eq!(file, Path::new("bad.mesh"));
+            problem
+        }
+        Err(other) => panic!("not an input error: {other}"),
+    }
+}
+
+/// A binary STL with the given header count and records.
+fn binary_stl(claimed: u32, records: &[[f32; 9]]) -> Vec<u8> {
+    let mut b = vec![0u8; 80];
+    b.extend(claimed.to_le_bytes());
+    for r in records {
+        b.extend([0u8; 12]);
+        for v in r {
+            b.extend(v.to_le_bytes());
+        }
+        b.extend([0, 0]);
+    }
+    b
+}
+
+const TRIANGLE: [f32; 9] = [0., 0., 0., 1., 0., 0., 0., 1., 0.];
+const ALL: [Format; 4] = [Format::Stl, Format::Obj, Format::Ply, Format::Off];
+
+#[test]
+fn empty_file() {
+    for format in ALL {
+        assert!(
+            matches!(problem(b"", format), InputProblem::Empty),
+            "{format:?}"
+        );
+    }
+}
+
+#[test]
+fn truncated_binary_stl() {
+    let mut b = binary_stl(2, &[TRIANGLE, TRIANGLE]);
+    b.truncate(b.len() - 7);
+    match problem(&b, Format::Stl) {
+        InputProblem::CountBeyondFile {
+            count: 2,
+            needed: 184,
+            available: 177,
+            ..
+        } => {}
+        p => panic!("{p}"),
+    }
+}
+
+#[test]
+fn stl_claiming_four_billion_triangles_in_84_bytes() {
+    // Refused from the header alone: 84 + 50·4e9 bytes would be needed.
+    match problem(&binary_stl(4_000_000_000, &[]), Format::Stl) {
+        InputProblem::CountBeyondFile {
+            count: 4_000_000_000,
+            needed,
+            available: 84,
+            ..
+        } => {
+            assert_eq!(needed, 84 + 50 * 4_000_000_000)
+        }
+        p => panic!("{p}"),
+    }
+}
+
+#[test]
+fn off_counts_beyond_the_file() {
+    match problem(b"OFF\n4000000000 1 0\n0 0 0\n", Format::Off) {
+        InputProblem::CountBeyondFile {
+            what: "vertex",
+            count: 4_000_000_000,
+            ..
+        } => {}
+        p => panic!("{p}"),
+    }
+    match problem(b"OFF\n3 999999999 0\n0 0 0\n1 0 0\n0 1 0\n", Format::Off) {
+        InputProblem::CountBeyondFile {
+            what: "face",
+            count: 999_999_999,
+            ..
+        } => {}
+        p => panic!("{p}"),
+    }
+}
+
+#[test]
+fn ply_element_counts_beyond_the_file() {
+    let ascii =
+        b"ply\nformat ascii 1.0\nelement vertex 4000000000\nproperty float x\nproperty float y\n\
+property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n";
+    match problem(ascii, Format::Ply) {
+        InputProblem::CountBeyondFile {
+            what: "PLY vertex",
+            count: 4_000_000_000,
+            ..
+        } => {}
+        p => panic!("{p}"),
+    }
+    let binary = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n\
+property float y\nproperty float z\nelement face 2000000\nproperty list uchar int vertex_indices\nend_header\n";
+    let mut b = binary.to_vec();
+    b.extend([0u8; 36]);
+    match problem(&b, Format::Ply) {
+        InputProblem::CountBeyondFile {
+            what: "PLY face",
+            count: 2_000_000,
+            available: 36,
+            ..
+        } => {}
+        p => panic!("{p}"),
+    }
+}
+
+#[test]
+fn ply_list_longer_than_the_file() {
+    let mut b = b"ply\nformat binary_big_endian 1.0\nelement vertex 3\nproperty float x\n\
+property float y\nproperty float z\nelement face 1\nproperty list uint int vertex_indices\nend_header\n"
+        .to_vec();
+    b.extend([0u8; 36]);
+    b.extend(u32::MAX.to_be_bytes());
+    b.extend([0u8; 12]);
+    match problem(&b, Format::Ply) {
+        InputProblem::CountBeyondFile {
+            what: "PLY list item",
+            count,
+            ..
+        } => {
+            assert_eq!(count, u64::from(u32::MAX))
+        }
+        p => panic!("{p}"),
+    }
+}
+
+#[test]
+fn truncated_binary_ply() {
+    let mut b = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n\
+property float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nproperty float quality\nend_header\n"
+        .to_vec();
+    b.extend([0u8; 36]);
+    // A quad: its 16 index bytes are there, its quality float is not (the
+    // counts alone fit: a face needs at least 1 + 3·4 + 4 bytes).
+    b.extend([4u8]);
+    b.extend([0u8; 16]);
+    assert!(matches!(
+        problem(&b, Format::Ply),
+        InputProblem::Truncated(_)
+    ));
+}
+
+#[test]
+fn obj_zero_and_out_of_range_indices() {
+    let v = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
+    for (face, bad) in [("f 0 1 2", 0), ("f 1 2 9", 9), ("f 1/1 2/2 -4/4", -4)] {
+        match problem(format!("{v}f 1 2 3\n{face}\n").as_bytes(), Format::Obj) {
+            InputProblem::IndexOutOfRange {
+                face: 1,
+                index,
+                vertices: 3,
+            } => assert_eq!(index, bad),
+            p => panic!("{face}: {p}"),
+        }
+    }
+}
+
+#[test]
+fn off_and_ply_out_of_range_indices() {
+    match problem(b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 3\n", Format::Off) {
+        InputProblem::IndexOutOfRange {
+            face: 0,
+            index: 3,
+            vertices: 3,
+        } => {}
+        p => panic!("{p}"),
+    }
+    let ply = b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\n\
+property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 -1 2\n";
+    match problem(ply, Format::Ply) {
+        InputProblem::IndexOutOfRange {
+            face: 0,
+            index: -1,
+            vertices: 3,
+        } => {}
+        p => panic!("{p}"),
+    }
+}
+
+#[test]
+fn nan_and_infinite_coordinates() {
+    let cases: [(Vec<u8>, Format, u64); 5] = [
+        (b"OFF\n3 1 0\n0 0 0\n1 nan 0\n0 1 0\n3 0 1 2\n".to_vec(), Format::Off, 1),
+        (b"v 0 0 0\nv 1 0 0\nv 0 1 inf\nf 1 2 3\n".to_vec(), Format::Obj, 2),
+        (
+            b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n\
+element face 1\nproperty list uchar int vertex_indices\nend_header\n-infinity 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"
+                .to_vec(),
+            Format::Ply,
+            0,
+        ),
+        (binary_stl(1, &[[0., 0., 0., 1., 0., 0., 0., 1., f32::NAN]]), Format::Stl, 2),
+        (
+            b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1e999 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid\n"
+                .to_vec(),
+            Format::Stl,
+            1,
+        ),
+    ];
+    for (bytes, format, at) in cases {
+        match problem(&bytes, format) {
+            InputProblem::NonFinite { vertex, value } => {
+                assert_eq!(vertex, at, "{format:?}");
+                assert!(!value.is_finite());
+            }
+            p => panic!("{format:?}: {p}"),
+        }
+    }
+}
+
+#[test]
+fn no_triangles() {
+    let cases: [(&[u8], Format); 6] = [
+        (b"OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n", Format::Off),
+        (b"v 0 0 0\nv 1 0 0\n# no faces\n", Format::Obj),
+        (b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\nproperty float z\nend_header\n1 2 3\n", Format::Ply),
+        (b"solid empty\nendsolid empty\n", Format::Stl),
+        // Only degenerate triangles: a repeated corner, then collinear corners.
+        (b"OFF\n3 2 0\n0 0 0\n1 0 0\n2 0 0\n3 0 0 1\n3 0 1 2\n", Format::Off),
+        (&binary_stl(0, &[]), Format::Stl),
+    ];
+    for (bytes, format) in cases {
+        assert!(
+            matches!(problem(bytes, format), InputProblem::NoTriangles),
+            "{format:?}"
+        );
+    }
+}
+
+#[test]
+fn not_a_mesh() {
+    let png = b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR\0\0\0\x10\0\0\0\x10\x08\x06\0\0\0";
+    for format in [Format::Stl, Format::Ply, Format::Off] {
+        assert!(
+            matches!(problem(png, format), InputProblem::NotAMesh(_)),
+            "{format:?}"
+        );
+    }
+    // Any text is OBJ syntax (unknown statements are skipped): a non-mesh has no triangles.
+    assert!(matches!(
+        problem(png, Format::Obj),
+        InputProblem::NoTriangles
+    ));
+    assert!(matches!(
+        problem(b"hello, world\n", Format::Off),
+        InputProblem::NotAMesh(_)
+    ));
+    assert!(matches!(
+        problem(
+            b"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nend_header\n0\n",
+            Format::Ply
+        ),
+        InputProblem::NotAMesh(_)
+    ));
+}
+
+#[test]
+fn malformed_text() {
+    let cases: [(&[u8], Format); 4] = [
+        (
+            b"OFF\n3 1 0\n0 0 0\n1 zero 0\n0 1 0\n3 0 1 2\n",
+            Format::Off,
+        ),
+        (b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 x\n", Format::Obj),
+        (b"v 0 0 0\nv 1 0 0\nf 1 2\n", Format::Obj),
+        (
+            b"solid x\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nendloop\nendfacet\nendsolid\n",
+            Format::Stl,
+        ),
+    ];
+    for (bytes, format) in cases {
+        match problem(bytes, format) {
+            InputProblem::Malformed(m) => assert!(m.starts_with("line "), "{m}"),
+            p => panic!("{format:?}: {p}"),
+        }
+    }
+}
+
+#[test]
+fn over_the_byte_limit() {
+    let opts = ReadOptions {
+        max_bytes: 10,
+        ..ReadOptions::default()
+    };
+    let bytes = b"OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n";
+    match problem_with(bytes, Format::Off, &opts) {
+        InputProblem::OverLimit {
+            actual, limit: 10, ..
+        } => assert_eq!(actual, bytes.len() as u64),
+        p => panic!("{p}"),
+    }
+    // From a file, refused on its size before it is read.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("big.off");
+    std::fs::write(&path, bytes).unwrap();
+    let err = read(&path, &opts).unwrap_err();
+    assert!(matches!(
+        &err,
+        Error::Input {
+            problem: InputProblem::OverLimit { .. },
+            ..
+        }
+    ));
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "{}: file size in bytes is {}, over the configured limit of 10",
+            path.display(),
+            bytes.len()
+        )
+    );
+}
+
+#[test]
+fn over_the_triangle_limit() {
+    let opts = ReadOptions {
+        max_triangles: 1,
+        ..ReadOptions::default()
+    };
+    let quad = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
+    let ply = b"ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\n\
+element face 2\nproperty list uchar int vertex_indices\nend_header\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n3 0 2 1\n";
+    let cases: [(&[u8], Format); 5] = [
+        (&binary_stl(2, &[TRIANGLE, TRIANGLE]), Format::Stl),
+        (
+            b"OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n",
+            Format::Off,
+        ),
+        (
+            b"OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n4 0 1 2 3\n",
+            Format::Off,
+        ),
+        (quad.as_bytes(), Format::Obj),
+        (ply, Format::Ply),
+    ];
+    for (bytes, format) in cases {
+        match problem_with(bytes, format, &opts) {
+            InputProblem::OverLimit {
+                what: "triangle count",
+                actual: 2,
+                limit: 1,
+            } => {}
+            p => panic!("{format:?}: {p}"),
+        }
+    }
+}
+
+#[test]
+fn unknown_extension_and_missing_file() {
+    let err = read(Path::new("/nonexistent/mesh.xyz"), &ReadOptions::default()).unwrap_err();
+    assert!(
+        matches!(err, Error::Input { problem: InputProblem::UnknownFormat(ref e), .. } if e == "xyz")
+    );
+    let err = read(Path::new("/nonexistent/mesh.stl"), &ReadOptions::default()).unwrap_err();
+    assert!(matches!(
+        err,
+        Error::Input {
+            problem: InputProblem::Io(_),
+            ..
+        }
+    ));
+    assert!(err.to_string().starts_with("/nonexistent/mesh.stl: "));
+}
+
+#[test]
+fn every_message_is_one_line_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: [(&str, &[u8]); 4] = [
+        ("empty.stl", b""),
+        ("short.stl", &binary_stl(4_000_000_000, &[])),
+        ("index.obj", b"v 0 0 0\nf 0 1 2\n"),
+        ("junk.ply", b"\x00\x01garbage\n\n"),
+    ];
+    for (name, bytes) in cases {
+        let path = dir.path().join(name);
+        std::fs::write(&path, bytes).unwrap();
+        let message = read(&path, &ReadOptions::default())
+            .unwrap_err()
+            .to_string();
+        assert!(
+            message.starts_with(&format!("{}: ", path.display())),
+            "{message}"
+        );
+        assert!(!message.contains('\n'), "{message}");
+    }
+}
