@@ -56,6 +56,9 @@ pub enum Error {
         file: PathBuf,
         problem: InputProblem,
     },
+    /// A segment could not be flattened.
+    #[error(transparent)]
+    Flatten(#[from] crate::flatten::FlattenError),
     /// Writing an output failed.
     #[error("{}: cannot write: {source}", file.display())]
     Output {

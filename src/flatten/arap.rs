@@ -1,0 +1,212 @@
+//! As-rigid-as-possible flattening (Liu, Zhang, Xu, Gotsman, Gortler 2008,
+//! "A Local/Global Approach to Mesh Parameterization"), the ARAP variant.
+//!
+//! Energy: `E(u, R) = Σ_t Σ_{ij ∈ t} w_ij |(u_i − u_j) − R_t (x_i − x_j)|²`
+//! with `x` the triangle laid flat isometrically ([`Frame`]), `R_t` a 2D
+//! rotation and `w_ij = ½ cot θ_ij` (the angle opposite the edge in `t`).
+//! - Local step: `R_t` maximises `tr(R_tᵀ S_t)` with the cross-covariance
+//!   `S_t = Σ w_ij (u_i − u_j)(x_i − x_j)ᵀ`. For 2×2 matrices the SVD
+//!   solution with the reflection fix (`U diag(1, det UVᵀ) Vᵀ`) is the
+//!   rotation by `θ = atan2(S₁₀ − S₀₁, S₀₀ + S₁₁)`: closed form, and never a
+//!   reflection, so the local step cannot introduce a flip.
+//! - Global step: `L u = b`, `b_i = Σ_t Σ_j w_ij R_t (x_i − x_j)`, with `L`
+//!   the cotangent Laplacian of the 3D metric. `L` does not depend on `u` or
+//!   `R`, so it is factored once (one vertex pinned to remove the
+//!   translation) and every iteration is two triangular solves.
+//!
+//! The pattern stays at the scale ARAP gives: nothing is rescaled afterwards.
+use faer::Mat;
+use faer::sparse::Triplet;
+use rayon::prelude::*;
+
+use super::FlattenError;
+use super::frames::{Frame, sub2};
+use super::solve::Factored;
+
+/// Work per triangle below which the local step runs serially.
+const PAR_MIN_TRIANGLES: usize = 4096;
+
+/// The ARAP solver of one mesh: weights and the factored Laplacian, reusable
+/// for any number of runs from different starts.
+pub struct Arap<'a> {
+    triangles: &'a [[u32; 3]],
+    frames: &'a [Frame],
+    /// `½ cot` of the angle opposite edge k (k = corner index) per triangle.
+    weights: Vec<[f64; 3]>,
+    /// Row of each vertex in the reduced system; `usize::MAX` for the pin.
+    row: Vec<usize>,
+    pin: usize,
+    laplacian: Factored,
+}
+
+/// What a run did.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArapRun {
+    /// Global solves performed.
+    pub iterations: usize,
+    /// `E` at the last local step (input units²).
+    pub energy: f64,
+    /// Whether the relative energy change fell below the tolerance.
+    pub converged: bool,
+}
+
+impl<'a> Arap<'a> {
+    /// Assemble and factor the cotangent Laplacian. `min_area` floors the
+    /// triangle areas in the cotangents (see [`Frame::cotangents`]).
+    pub fn new(
+        vertex_count: usize,
+        triangles: &'a [[u32; 3]],
+        frames: &'a [Frame],
+        min_area: f64,
+    ) -> Result<Self, FlattenError> {
+        let weights: Vec<[f64; 3]> = frames
+            .iter()
+            .map(|f| f.cotangents(min_area).map(|c| 0.5 * c))
+            .collect();
+        let pin = 0;
+        let mut row = vec![usize::MAX; vertex_count];
+        let mut r = 0;
+        for (v, slot) in row.iter_mut().enumerate() {
+            if v != pin {
+                *slot = r;
+                r += 1;
+            }
+        }
+        let mut lower = Vec::with_capacity(6 * triangles.len());
+        for (t, w) in triangles.iter().zip(&weights) {
+            for k in 0..3 {
+                let (i, j) = (t[(k + 1) % 3] as usize, t[(k + 2) % 3] as usize);
+                let (ri, rj) = (row[i], row[j]);
+                if ri != usize::MAX {
+                    lower.push(Triplet::new(ri, ri, w[k]));
+                }
+                if rj != usize::MAX {
+                    lower.push(Triplet::new(rj, rj, w[k]));
+                }
+                if ri != usize::MAX && rj != usize::MAX {
+                    lower.push(Triplet::new(ri.max(rj), ri.min(rj), -w[k]));
+                }
+            }
+        }
+        let laplacian = Factored::new(r, &lower)?;
+        Ok(Self {
+            triangles,
+            frames,
+            weights,
+            row,
+            pin,
+            laplacian,
+        })
+    }
+
+    /// Local step for every triangle: its best rotation `(cos θ, sin θ)` for
+    /// the current `uv`, and the energy `E(uv, R)`.
+    fn local_step(&self, uv: &[[f64; 2]], rot: &mut [[f64; 2]]) -> f64 {
+        let one = |((t, f), (w, r)): ((&[u32; 3], &Frame), (&[f64; 3], &mut [f64; 2]))| {
+            let mut s = [0.0f64; 4];
+            let mut d = [[0.0f64; 2]; 3];
+            let mut e = [[0.0f64; 2]; 3];
+            for k in 0..3 {
+                let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+                d[k] = sub2(uv[t[i] as usize], uv[t[j] as usize]);
+                e[k] = sub2(f.corners[i], f.corners[j]);
+                s[0] += w[k] * d[k][0] * e[k][0];
+                s[1] += w[k] * d[k][0] * e[k][1];
+                s[2] += w[k] * d[k][1] * e[k][0];
+                s[3] += w[k] * d[k][1] * e[k][1];
+            }
+            let theta = (s[2] - s[1]).atan2(s[0] + s[3]);
+            let (sin, cos) = theta.sin_cos();
+            *r = [cos, sin];
+            let mut energy = 0.0;
+            for k in 0..3 {
+                let rx = [cos * e[k][0] - sin * e[k][1], sin * e[k][0] + cos * e[k][1]];
+                let (a, b) = (d[k][0] - rx[0], d[k][1] - rx[1]);
+                energy += w[k] * (a * a + b * b);
+            }
+            energy
+        };
+        if self.triangles.len() >= PAR_MIN_TRIANGLES {
+            self.triangles
+                .par_iter()
+                .zip(self.frames.par_iter())
+                .zip(self.weights.par_iter().zip(rot.par_iter_mut()))
+                .map(one)
+                .sum()
+        } else {
+            self.triangles
+                .iter()
+                .zip(self.frames)
+                .zip(self.weights.iter().zip(rot.iter_mut()))
+                .map(one)
+                .sum()
+        }
+    }
+
+    /// Global step: solve `L u = b(R)` with the pinned vertex kept in place.
+    fn global_step(&self, uv: &mut [[f64; 2]], rot: &[[f64; 2]], rhs: &mut Mat<f64>) {
+        rhs.fill(0.0);
+        let fixed = uv[self.pin];
+        for ((t, f), (w, r)) in self.triangles.iter().zip(self.frames).zip(self.weights.iter().zip(rot)) {
+            let [cos, sin] = *r;
+            for k in 0..3 {
+                let (i, j) = (t[(k + 1) % 3] as usize, t[(k + 2) % 3] as usize);
+                let e = f.edge((k + 2) % 3, (k + 1) % 3); // x_i − x_j
+                let b = [w[k] * (cos * e[0] - sin * e[1]), w[k] * (sin * e[0] + cos * e[1])];
+                let (ri, rj) = (self.row[i], self.row[j]);
+                if ri != usize::MAX {
+                    rhs[(ri, 0)] += b[0];
+                    rhs[(ri, 1)] += b[1];
+                    if rj == usize::MAX {
+                        rhs[(ri, 0)] += w[k] * fixed[0];
+                        rhs[(ri, 1)] += w[k] * fixed[1];
+                    }
+                }
+                if rj != usize::MAX {
+                    rhs[(rj, 0)] -= b[0];
+                    rhs[(rj, 1)] -= b[1];
+                    if ri == usize::MAX {
+                        rhs[(rj, 0)] += w[k] * fixed[0];
+                        rhs[(rj, 1)] += w[k] * fixed[1];
+                    }
+                }
+            }
+        }
+        self.laplacian.solve_in_place(rhs);
+        for (v, p) in uv.iter_mut().enumerate() {
+            let r = self.row[v];
+            if r != usize::MAX {
+                *p = [rhs[(r, 0)], rhs[(r, 1)]];
+            }
+        }
+    }
+
+    /// Iterate from `uv` (in place) until the relative energy change is below
+    /// `tolerance` or `max_iterations` global solves were made.
+    pub fn run(&self, uv: &mut [[f64; 2]], max_iterations: usize, tolerance: f64) -> ArapRun {
+        let mut rot = vec![[1.0, 0.0]; self.triangles.len()];
+        let mut rhs = Mat::<f64>::zeros(self.row.len().saturating_sub(1), 2);
+        let mut previous = f64::INFINITY;
+        let mut run = ArapRun {
+            iterations: 0,
+            energy: f64::INFINITY,
+            converged: false,
+        };
+        loop {
+            let energy = self.local_step(uv, &mut rot);
+            run.energy = energy;
+            let change = (previous - energy).abs() / previous.max(f64::MIN_POSITIVE);
+            if energy == 0.0 || change < tolerance {
+                run.converged = true;
+                break;
+            }
+            if run.iterations >= max_iterations {
+                break;
+            }
+            previous = energy;
+            self.global_step(uv, &rot, &mut rhs);
+            run.iterations += 1;
+        }
+        run
+    }
+}

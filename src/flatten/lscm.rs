@@ -1,0 +1,175 @@
+//! Least squares conformal maps (Lévy et al. 2002) with a free boundary: the
+//! start of the flattening.
+//!
+//! The conformal energy of a piecewise-linear map `(u, v)` is
+//! `E_C = E_D(u) + E_D(v) − A(u, v)` (Desbrun et al. 2002 / Mullen et al. 2008):
+//! the Dirichlet energies (cotangent Laplacian) minus the signed 2D area, and
+//! the area is a sum over the boundary edges only, `½ Σ_{i→j} (u_i v_j − u_j v_i)`,
+//! because every interior edge is walked once in each direction. `E_C ≥ 0`
+//! with a kernel made of the similarity transforms (translations, rotations,
+//! scalings), so pinning two vertices makes the system positive definite and
+//! one sparse Cholesky solves it. The two pins are the farthest pair of
+//! boundary vertices (approximately: two sweeps), placed at their 3D distance;
+//! the result is then rescaled so its area equals the 3D area.
+use faer::Mat;
+use faer::sparse::Triplet;
+
+use super::FlattenError;
+use super::frames::{Frame, cross2, dist3};
+use super::solve::Factored;
+
+/// The directed boundary edges `i → j` of a mesh, in the direction the
+/// triangles walk them (an edge whose reverse no triangle contains).
+pub fn boundary_halfedges(triangles: &[[u32; 3]]) -> Vec<[u32; 2]> {
+    // key: the undirected edge; value: +1 for (lo → hi), −1 for (hi → lo)
+    let mut half: Vec<(u32, u32, i32)> = Vec::with_capacity(3 * triangles.len());
+    for t in triangles {
+        for k in 0..3 {
+            let (a, b) = (t[k], t[(k + 1) % 3]);
+            if a < b {
+                half.push((a, b, 1));
+            } else {
+                half.push((b, a, -1));
+            }
+        }
+    }
+    half.sort_unstable();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < half.len() {
+        let (a, b, _) = half[i];
+        let mut sum = 0;
+        while i < half.len() && half[i].0 == a && half[i].1 == b {
+            sum += half[i].2;
+            i += 1;
+        }
+        match sum {
+            1 => out.push([a, b]),
+            -1 => out.push([b, a]),
+            _ => {}
+        }
+    }
+    out
+}
+
+/// The two pins: an approximately farthest pair of boundary vertices
+/// (farthest from an arbitrary boundary vertex, then farthest from that).
+pub fn farthest_boundary_pair(positions: &[[f64; 3]], boundary: &[[u32; 2]]) -> Option<(u32, u32)> {
+    let first = boundary.first()?[0];
+    let farthest = |from: u32| {
+        let p = positions[from as usize];
+        boundary
+            .iter()
+            .map(|e| e[0])
+            .max_by(|&a, &b| dist3(positions[a as usize], p).total_cmp(&dist3(positions[b as usize], p)))
+            .unwrap_or(from)
+    };
+    let i = farthest(first);
+    let j = farthest(i);
+    (i != j).then_some((i, j))
+}
+
+/// LSCM of a disk: one UV per vertex, at the 3D area. `frames[t]` is
+/// triangle `t` laid flat; `min_area` floors the areas in the cotangents.
+pub fn lscm(
+    positions: &[[f64; 3]],
+    triangles: &[[u32; 3]],
+    frames: &[Frame],
+    min_area: f64,
+) -> Result<Vec<[f64; 2]>, FlattenError> {
+    let n = positions.len();
+    let boundary = boundary_halfedges(triangles);
+    let (p0, p1) = farthest_boundary_pair(positions, &boundary).ok_or(FlattenError::NoBoundary)?;
+    let d = dist3(positions[p0 as usize], positions[p1 as usize]);
+
+    // Unknowns: u of every free vertex, then v of every free vertex.
+    // dof(a) for a in 0..2n (a < n: u of vertex a, else v of vertex a − n).
+    let mut fixed = vec![f64::NAN; 2 * n];
+    let (p0, p1) = (p0 as usize, p1 as usize);
+    fixed[p0] = 0.0;
+    fixed[n + p0] = 0.0;
+    fixed[p1] = d;
+    fixed[n + p1] = 0.0;
+    let mut free = vec![usize::MAX; 2 * n];
+    let mut nf = 0;
+    for v in 0..n {
+        if v != p0 && v != p1 {
+            free[v] = nf;
+            nf += 1;
+        }
+    }
+    for v in 0..n {
+        if free[v] != usize::MAX {
+            free[n + v] = nf + free[v];
+        }
+    }
+    let size = 2 * nf;
+    let mut lower: Vec<Triplet<usize, usize, f64>> =
+        Vec::with_capacity(12 * triangles.len() + 2 * boundary.len());
+    let mut rhs = vec![0.0; size];
+    // Adds `val` to Q[a][b] and Q[b][a] (once to Q[a][a] when a == b); the
+    // lower triangle is stored, pinned unknowns move to the right-hand side.
+    let mut add = |a: usize, b: usize, val: f64| {
+        let (fa, fb) = (free[a], free[b]);
+        match (fa != usize::MAX, fb != usize::MAX) {
+            (true, true) => lower.push(Triplet::new(fa.max(fb), fa.min(fb), val)),
+            (true, false) => rhs[fa] -= val * fixed[b],
+            (false, true) => rhs[fb] -= val * fixed[a],
+            (false, false) => {}
+        }
+    };
+    // Dirichlet energies: E_D(u) = ½ uᵀ L u with L_ij = −½ Σ cot of the
+    // angles opposite edge ij, the same L for u and v.
+    for (t, f) in triangles.iter().zip(frames) {
+        let cot = f.cotangents(min_area);
+        for k in 0..3 {
+            let (i, j) = (f_at(t, k + 1), f_at(t, k + 2));
+            let w = 0.5 * cot[k];
+            for off in [0, n] {
+                add(off + i, off + i, w);
+                add(off + j, off + j, w);
+                add(off + i, off + j, -w);
+            }
+        }
+    }
+    // Minus the signed area ½ xᵀ M x: for i → j on the boundary,
+    // M[u_i][v_j] = +½ and M[u_j][v_i] = −½ (symmetrised).
+    for &[i, j] in &boundary {
+        let (i, j) = (i as usize, j as usize);
+        add(i, n + j, -0.5);
+        add(j, n + i, 0.5);
+    }
+    let system = Factored::new(size, &lower)?;
+    let mut x = Mat::from_fn(size, 1, |r, _| rhs[r]);
+    system.solve_in_place(&mut x);
+
+    let mut uv: Vec<[f64; 2]> = (0..n)
+        .map(|v| {
+            let get = |a: usize| if free[a] == usize::MAX { fixed[a] } else { x[(free[a], 0)] };
+            [get(v), get(n + v)]
+        })
+        .collect();
+    // Rescale to the 3D area (the pins fixed a chord length, not a scale).
+    let (mut a2, mut a3) = (0.0, 0.0);
+    for (t, f) in triangles.iter().zip(frames) {
+        let [a, b, c] = [uv[t[0] as usize], uv[t[1] as usize], uv[t[2] as usize]];
+        a2 += 0.5 * cross2([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
+        a3 += f.area;
+    }
+    if !(a2 > 0.0 && a3 > 0.0) || !a2.is_finite() {
+        return Err(FlattenError::Solver(format!(
+            "LSCM gave a 2D area of {a2:e} for a 3D area of {a3:e}"
+        )));
+    }
+    let s = (a3 / a2).sqrt();
+    for p in &mut uv {
+        p[0] *= s;
+        p[1] *= s;
+    }
+    Ok(uv)
+}
+
+#[inline]
+fn f_at(t: &[u32; 3], k: usize) -> usize {
+    t[k % 3] as usize
+}

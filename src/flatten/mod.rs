@@ -1,0 +1,149 @@
+//! Flattening: every segment becomes a true-scale 2D pattern, with its
+//! distortion measured honestly.
+//!
+//! A segment (a disk: one boundary loop, genus 0) is flattened by
+//! [`lscm::lscm`] (free boundary, two far-apart pins, rescaled to the 3D
+//! area) followed by [`arap::Arap`] local/global iterations, whose result is
+//! kept at the scale it has. [`metrics::measure`] then reports the figures
+//! of CONTRACT.md "Distortion".
+//!
+//! [`flatten`] is a pure function of one mesh and [`FlattenParams`], so the
+//! pipeline can call it again on the pieces of a segment it re-cuts.
+pub mod arap;
+pub mod frames;
+pub mod lscm;
+pub mod metrics;
+pub mod overlap;
+mod solve;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::mesh::Mesh;
+pub use metrics::Distortion;
+
+/// The `[flatten]` section of the configuration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FlattenParams {
+    /// Most ARAP local/global iterations per segment.
+    pub arap_max_iterations: usize,
+    /// ARAP stops when the energy changes by less than this, relatively.
+    pub arap_tolerance: f64,
+    /// A segment meets the target when its `edge_max` is at most this (and
+    /// it has no flips and no overlaps); others are candidates for re-cutting.
+    pub edge_max_target: f64,
+}
+
+impl Default for FlattenParams {
+    fn default() -> Self {
+        Self {
+            arap_max_iterations: 100,
+            arap_tolerance: 1e-6,
+            edge_max_target: 0.02,
+        }
+    }
+}
+
+/// Why a segment could not be flattened.
+#[derive(Debug, thiserror::Error)]
+pub enum FlattenError {
+    #[error("the segment has no triangles")]
+    Empty,
+    #[error("triangle {triangle} refers to vertex {vertex}, but the segment has {vertices} vertices")]
+    BadIndex {
+        triangle: usize,
+        vertex: u32,
+        vertices: usize,
+    },
+    #[error("the segment has no boundary (a closed surface must be cut open first)")]
+    NoBoundary,
+    #[error("the segment is not a disk: {0}")]
+    NotADisk(String),
+    #[error("linear solve failed: {0}")]
+    Solver(String),
+}
+
+/// A flattened segment.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Pattern {
+    /// One 2D position per mesh vertex, in input units (true scale).
+    pub uv: Vec<[f64; 2]>,
+    /// The figures of CONTRACT.md "Distortion".
+    pub distortion: Distortion,
+    /// Per triangle `max(σ1, 1/σ2)`, for colouring the exports.
+    pub stretch: Vec<f64>,
+    /// ARAP global solves performed.
+    pub arap_iterations: usize,
+    /// Whether ARAP stopped on the energy tolerance (not the iteration cap).
+    pub arap_converged: bool,
+    /// Surface area of the segment (input units²).
+    pub area_3d: f64,
+    /// Area of the pattern (input units²).
+    pub area_2d: f64,
+}
+
+impl Pattern {
+    /// Whether the pattern is usable as is: `edge_max` within the target, no
+    /// flipped triangle, no boundary overlap.
+    pub fn meets_target(&self, params: &FlattenParams) -> bool {
+        let d = &self.distortion;
+        d.edge_max <= params.edge_max_target && d.flipped == 0 && d.overlaps == 0
+    }
+}
+
+/// Flatten one segment, which must be a topological disk.
+pub fn flatten(mesh: &Mesh, params: &FlattenParams) -> crate::error::Result<Pattern> {
+    Ok(flatten_disk(mesh, params)?)
+}
+
+fn flatten_disk(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenError> {
+    let n = mesh.vertex_count();
+    if mesh.triangles.is_empty() {
+        return Err(FlattenError::Empty);
+    }
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        if let Some(&v) = tri.iter().find(|&&v| v as usize >= n) {
+            return Err(FlattenError::BadIndex {
+                triangle: t,
+                vertex: v,
+                vertices: n,
+            });
+        }
+    }
+    let frames: Vec<frames::Frame> = mesh
+        .triangles
+        .iter()
+        .map(|t| frames::Frame::new([0, 1, 2].map(|k| mesh.positions[t[k] as usize])))
+        .collect();
+    let min_area = frames::area_floor(&frames);
+    let mut uv = lscm::lscm(&mesh.positions, &mesh.triangles, &frames, min_area)?;
+    let arap = arap::Arap::new(n, &mesh.triangles, &frames, min_area)?;
+    let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
+    let edges = metrics::unique_edges(&mesh.triangles);
+    let boundary = lscm::boundary_halfedges(&mesh.triangles);
+    let (distortion, stretch) =
+        metrics::measure(&mesh.positions, &mesh.triangles, &frames, &edges, &boundary, &uv);
+    let area_3d: f64 = frames.iter().map(|f| f.area).sum();
+    tracing::debug!(
+        triangles = mesh.triangle_count(),
+        iterations = run.iterations,
+        converged = run.converged,
+        edge_rms = distortion.edge_rms,
+        "flattened segment"
+    );
+    Ok(Pattern {
+        uv,
+        distortion,
+        stretch,
+        arap_iterations: run.iterations,
+        arap_converged: run.converged,
+        area_3d,
+        area_2d: area_3d * distortion.area_ratio,
+    })
+}
+
+/// Flatten every segment, in parallel.
+pub fn flatten_all(segments: &[Mesh], params: &FlattenParams) -> Vec<crate::error::Result<Pattern>> {
+    segments.par_iter().map(|m| flatten(m, params)).collect()
+}
