@@ -65,7 +65,10 @@ fn obtuse_triangles_negative_cotangents_still_flatten_exactly() {
                 .fold(0.0, f64::max)
         })
         .fold(0.0, f64::max);
-    assert!(worst > 150.0, "the test mesh must have very obtuse corners, max {worst}");
+    assert!(
+        worst > 150.0,
+        "the test mesh must have very obtuse corners, max {worst}"
+    );
     let d = flatten(&m, &params()).unwrap().distortion;
     assert!(d.edge_max < 1e-8, "{d:?}");
     assert_eq!((d.flipped, d.overlaps), (0, 0));
@@ -111,11 +114,18 @@ fn sphere_cap_has_clear_distortion_and_keeps_its_area() {
     let m = grid(64, 16, |u, v| {
         let phi = std::f64::consts::TAU * u * 0.999; // open a thin slit: a disk
         let theta = 0.05 + (std::f64::consts::FRAC_PI_3 - 0.05) * v;
-        [theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos()]
+        [
+            theta.sin() * phi.cos(),
+            theta.sin() * phi.sin(),
+            theta.cos(),
+        ]
     });
     let p = flatten(&m, &params()).unwrap();
     let d = p.distortion;
-    assert!(d.edge_rms > 0.01, "a sphere cap cannot flatten isometrically: {d:?}");
+    assert!(
+        d.edge_rms > 0.01,
+        "a sphere cap cannot flatten isometrically: {d:?}"
+    );
     assert!((d.area_ratio - 1.0).abs() < 0.05, "{d:?}");
     assert!(d.stretch_max > 1.01, "{d:?}");
     assert_eq!(d.flipped, 0, "{d:?}");
@@ -126,7 +136,11 @@ fn arap_improves_on_its_lscm_start_and_respects_the_iteration_cap() {
     let cap = |u: f64, v: f64| {
         let phi = 2.0 * u;
         let theta = 0.1 + 0.8 * v;
-        [theta.sin() * phi.cos(), theta.sin() * phi.sin(), theta.cos()]
+        [
+            theta.sin() * phi.cos(),
+            theta.sin() * phi.sin(),
+            theta.cos(),
+        ]
     };
     let m = grid(30, 15, cap);
     let zero = FlattenParams {
@@ -158,15 +172,32 @@ fn flatten_all_keeps_order_and_reports_each_failure() {
     let bad = Mesh::new(vec![[0.0; 3]; 2], vec![[0, 1, 7]]);
     let out = flatten_all(&[good.clone(), empty, bad, good], &params());
     assert!(out[0].is_ok() && out[3].is_ok());
-    assert!(out[1].as_ref().unwrap_err().to_string().contains("no triangles"));
-    assert!(out[2].as_ref().unwrap_err().to_string().contains("vertex 7"));
+    assert!(
+        out[1]
+            .as_ref()
+            .unwrap_err()
+            .to_string()
+            .contains("no triangles")
+    );
+    assert!(
+        out[2]
+            .as_ref()
+            .unwrap_err()
+            .to_string()
+            .contains("vertex 7")
+    );
 }
 
 #[test]
 fn closed_surface_is_refused() {
     // a tetrahedron has no boundary
     let m = Mesh::new(
-        vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        vec![
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ],
         vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
     );
     let e = flatten(&m, &params()).unwrap_err().to_string();

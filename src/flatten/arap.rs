@@ -102,57 +102,66 @@ impl<'a> Arap<'a> {
     /// Local step for every triangle: its best rotation `(cos θ, sin θ)` for
     /// the current `uv`, and the energy `E(uv, R)`.
     fn local_step(&self, uv: &[[f64; 2]], rot: &mut [[f64; 2]]) -> f64 {
-        let one = |((t, f), (w, r)): ((&[u32; 3], &Frame), (&[f64; 3], &mut [f64; 2]))| {
-            let mut s = [0.0f64; 4];
-            let mut d = [[0.0f64; 2]; 3];
-            let mut e = [[0.0f64; 2]; 3];
-            for k in 0..3 {
-                let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-                d[k] = sub2(uv[t[i] as usize], uv[t[j] as usize]);
-                e[k] = sub2(f.corners[i], f.corners[j]);
-                s[0] += w[k] * d[k][0] * e[k][0];
-                s[1] += w[k] * d[k][0] * e[k][1];
-                s[2] += w[k] * d[k][1] * e[k][0];
-                s[3] += w[k] * d[k][1] * e[k][1];
-            }
-            let theta = (s[2] - s[1]).atan2(s[0] + s[3]);
-            let (sin, cos) = theta.sin_cos();
-            *r = [cos, sin];
-            let mut energy = 0.0;
-            for k in 0..3 {
-                let rx = [cos * e[k][0] - sin * e[k][1], sin * e[k][0] + cos * e[k][1]];
-                let (a, b) = (d[k][0] - rx[0], d[k][1] - rx[1]);
-                energy += w[k] * (a * a + b * b);
-            }
-            energy
-        };
         if self.triangles.len() >= PAR_MIN_TRIANGLES {
-            self.triangles
-                .par_iter()
-                .zip(self.frames.par_iter())
-                .zip(self.weights.par_iter().zip(rot.par_iter_mut()))
-                .map(one)
+            rot.par_iter_mut()
+                .enumerate()
+                .map(|(t, r)| self.best_rotation(t, uv, r))
                 .sum()
         } else {
-            self.triangles
-                .iter()
-                .zip(self.frames)
-                .zip(self.weights.iter().zip(rot.iter_mut()))
-                .map(one)
+            rot.iter_mut()
+                .enumerate()
+                .map(|(t, r)| self.best_rotation(t, uv, r))
                 .sum()
         }
+    }
+
+    /// The local step of triangle `t`: stores its rotation in `r`, returns
+    /// its energy term.
+    #[inline]
+    fn best_rotation(&self, t: usize, uv: &[[f64; 2]], r: &mut [f64; 2]) -> f64 {
+        let (tri, f, w) = (&self.triangles[t], &self.frames[t], &self.weights[t]);
+        let mut s = [0.0f64; 4];
+        let mut d = [[0.0f64; 2]; 3];
+        let mut e = [[0.0f64; 2]; 3];
+        for k in 0..3 {
+            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+            d[k] = sub2(uv[tri[i] as usize], uv[tri[j] as usize]);
+            e[k] = sub2(f.corners[i], f.corners[j]);
+            s[0] += w[k] * d[k][0] * e[k][0];
+            s[1] += w[k] * d[k][0] * e[k][1];
+            s[2] += w[k] * d[k][1] * e[k][0];
+            s[3] += w[k] * d[k][1] * e[k][1];
+        }
+        let theta = (s[2] - s[1]).atan2(s[0] + s[3]);
+        let (sin, cos) = theta.sin_cos();
+        *r = [cos, sin];
+        let mut energy = 0.0;
+        for k in 0..3 {
+            let rx = [cos * e[k][0] - sin * e[k][1], sin * e[k][0] + cos * e[k][1]];
+            let (a, b) = (d[k][0] - rx[0], d[k][1] - rx[1]);
+            energy += w[k] * (a * a + b * b);
+        }
+        energy
     }
 
     /// Global step: solve `L u = b(R)` with the pinned vertex kept in place.
     fn global_step(&self, uv: &mut [[f64; 2]], rot: &[[f64; 2]], rhs: &mut Mat<f64>) {
         rhs.fill(0.0);
         let fixed = uv[self.pin];
-        for ((t, f), (w, r)) in self.triangles.iter().zip(self.frames).zip(self.weights.iter().zip(rot)) {
+        for ((t, f), (w, r)) in self
+            .triangles
+            .iter()
+            .zip(self.frames)
+            .zip(self.weights.iter().zip(rot))
+        {
             let [cos, sin] = *r;
             for k in 0..3 {
                 let (i, j) = (t[(k + 1) % 3] as usize, t[(k + 2) % 3] as usize);
                 let e = f.edge((k + 2) % 3, (k + 1) % 3); // x_i − x_j
-                let b = [w[k] * (cos * e[0] - sin * e[1]), w[k] * (sin * e[0] + cos * e[1])];
+                let b = [
+                    w[k] * (cos * e[0] - sin * e[1]),
+                    w[k] * (sin * e[0] + cos * e[1]),
+                ];
                 let (ri, rj) = (self.row[i], self.row[j]);
                 if ri != usize::MAX {
                     rhs[(ri, 0)] += b[0];

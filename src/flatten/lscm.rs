@@ -61,7 +61,9 @@ pub fn farthest_boundary_pair(positions: &[[f64; 3]], boundary: &[[u32; 2]]) -> 
         boundary
             .iter()
             .map(|e| e[0])
-            .max_by(|&a, &b| dist3(positions[a as usize], p).total_cmp(&dist3(positions[b as usize], p)))
+            .max_by(|&a, &b| {
+                dist3(positions[a as usize], p).total_cmp(&dist3(positions[b as usize], p))
+            })
             .unwrap_or(from)
     };
     let i = farthest(first);
@@ -92,15 +94,16 @@ pub fn lscm(
     fixed[n + p1] = 0.0;
     let mut free = vec![usize::MAX; 2 * n];
     let mut nf = 0;
-    for v in 0..n {
+    for (v, slot) in free[..n].iter_mut().enumerate() {
         if v != p0 && v != p1 {
-            free[v] = nf;
+            *slot = nf;
             nf += 1;
         }
     }
     for v in 0..n {
-        if free[v] != usize::MAX {
-            free[n + v] = nf + free[v];
+        let r = free[v];
+        if r != usize::MAX {
+            free[n + v] = nf + r;
         }
     }
     let size = 2 * nf;
@@ -122,9 +125,9 @@ pub fn lscm(
     // angles opposite edge ij, the same L for u and v.
     for (t, f) in triangles.iter().zip(frames) {
         let cot = f.cotangents(min_area);
-        for k in 0..3 {
+        for (k, c) in cot.iter().enumerate() {
             let (i, j) = (f_at(t, k + 1), f_at(t, k + 2));
-            let w = 0.5 * cot[k];
+            let w = 0.5 * c;
             for off in [0, n] {
                 add(off + i, off + i, w);
                 add(off + j, off + j, w);
@@ -145,7 +148,13 @@ pub fn lscm(
 
     let mut uv: Vec<[f64; 2]> = (0..n)
         .map(|v| {
-            let get = |a: usize| if free[a] == usize::MAX { fixed[a] } else { x[(free[a], 0)] };
+            let get = |a: usize| {
+                if free[a] == usize::MAX {
+                    fixed[a]
+                } else {
+                    x[(free[a], 0)]
+                }
+            };
             [get(v), get(n + v)]
         })
         .collect();
@@ -156,7 +165,7 @@ pub fn lscm(
         a2 += 0.5 * cross2([b[0] - a[0], b[1] - a[1]], [c[0] - a[0], c[1] - a[1]]);
         a3 += f.area;
     }
-    if !(a2 > 0.0 && a3 > 0.0) || !a2.is_finite() {
+    if !(a2 > 0.0 && a3 > 0.0 && a2.is_finite()) {
         return Err(FlattenError::Solver(format!(
             "LSCM gave a 2D area of {a2:e} for a 3D area of {a3:e}"
         )));

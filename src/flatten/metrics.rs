@@ -58,7 +58,11 @@ pub fn triangle_stretch(frame: &Frame, uv: [[f64; 2]; 3]) -> (f64, bool) {
     let b = (q2[0] - a * p2x) / p2y;
     let d = (q2[1] - c * p2x) / p2y;
     let (s1, s2) = singular_values_2x2(a, b, c, d);
-    let stretch = if s2 > 0.0 { s1.max(1.0 / s2) } else { f64::INFINITY };
+    let stretch = if s2 > 0.0 {
+        s1.max(1.0 / s2)
+    } else {
+        f64::INFINITY
+    };
     (stretch, det_q * det_p < 0.0)
 }
 

@@ -50,7 +50,9 @@ impl Default for FlattenParams {
 pub enum FlattenError {
     #[error("the segment has no triangles")]
     Empty,
-    #[error("triangle {triangle} refers to vertex {vertex}, but the segment has {vertices} vertices")]
+    #[error(
+        "triangle {triangle} refers to vertex {vertex}, but the segment has {vertices} vertices"
+    )]
     BadIndex {
         triangle: usize,
         vertex: u32,
@@ -122,8 +124,14 @@ fn flatten_disk(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenE
     let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
     let edges = metrics::unique_edges(&mesh.triangles);
     let boundary = lscm::boundary_halfedges(&mesh.triangles);
-    let (distortion, stretch) =
-        metrics::measure(&mesh.positions, &mesh.triangles, &frames, &edges, &boundary, &uv);
+    let (distortion, stretch) = metrics::measure(
+        &mesh.positions,
+        &mesh.triangles,
+        &frames,
+        &edges,
+        &boundary,
+        &uv,
+    );
     let area_3d: f64 = frames.iter().map(|f| f.area).sum();
     tracing::debug!(
         triangles = mesh.triangle_count(),
@@ -144,6 +152,9 @@ fn flatten_disk(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenE
 }
 
 /// Flatten every segment, in parallel.
-pub fn flatten_all(segments: &[Mesh], params: &FlattenParams) -> Vec<crate::error::Result<Pattern>> {
+pub fn flatten_all(
+    segments: &[Mesh],
+    params: &FlattenParams,
+) -> Vec<crate::error::Result<Pattern>> {
     segments.par_iter().map(|m| flatten(m, params)).collect()
 }
