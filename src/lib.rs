@@ -6,6 +6,7 @@ pub mod error;
 pub mod flatten;
 pub mod fsutil;
 pub mod geometry;
+pub mod load;
 pub mod mesh;
 pub mod pipeline;
 pub mod topology;

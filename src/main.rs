@@ -3,6 +3,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use flatcut::load::{Loaded, load};
+use flatcut::mesh::ReadOptions;
 
 /// Cut scanned 3D surfaces into quasi-developable segments and flatten them
 /// into true-scale 2D patterns.
@@ -29,7 +31,9 @@ enum Command {
         #[arg(long)]
         config: Option<PathBuf>,
     },
-    /// Print topology and features of one mesh.
+    /// Print topology and features of one mesh: vertices, edges, triangles,
+    /// boundary loops, components, genus, non-manifold elements, what reading
+    /// repaired, area, bounding box and timings.
     Inspect {
         /// The mesh to inspect.
         input: PathBuf,
@@ -74,8 +78,78 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
         Command::Segment { .. } => not_yet("segment"),
-        Command::Inspect { .. } => not_yet("inspect"),
+        Command::Inspect { input, json } => inspect(&input, json),
         Command::Watch { .. } => not_yet("watch"),
         Command::CheckConfig { file } => check_config(&file),
     }
+}
+
+/// `flatcut inspect`: the `whole` object of a job report, as text or JSON.
+fn inspect(input: &std::path::Path, json: bool) -> ExitCode {
+    let loaded = match load(input, &ReadOptions::default()) {
+        Ok(l) => l,
+        Err(e) => {
+            eprintln!("flatcut: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    if json {
+        let value = serde_json::json!({
+            "file": input,
+            "whole": loaded.whole,
+            "components": loaded.components,
+            "timings_ms": { "read": loaded.read_ms, "topology": loaded.topology_ms },
+        });
+        match serde_json::to_string_pretty(&value) {
+            Ok(s) => println!("{s}"),
+            Err(e) => {
+                eprintln!("flatcut: {}: {e}", input.display());
+                return ExitCode::from(1);
+            }
+        }
+    } else {
+        print_inspection(input, &loaded);
+    }
+    ExitCode::SUCCESS
+}
+
+fn print_inspection(input: &std::path::Path, l: &Loaded) {
+    let w = &l.whole;
+    println!("{}", input.display());
+    println!(
+        "  vertices {}  edges {}  triangles {}",
+        w.vertices, w.edges, w.triangles
+    );
+    println!(
+        "  boundary loops {} ({} cycles, {} edges)  components {}  euler {}  genus {}",
+        w.boundary_loops, w.boundary_cycles, w.boundary_edges, w.components, w.euler, w.genus
+    );
+    println!(
+        "  non-manifold edges {}  vertices {} (split into {} copies)",
+        w.non_manifold_edges, w.non_manifold_vertices, w.split_vertices
+    );
+    println!(
+        "  read: {} bytes, {} raw vertices welded to {}, removed {} degenerate, {} duplicate triangles, {} unreferenced vertices; {} faces flipped to orient",
+        w.read.bytes,
+        w.read.raw_vertices,
+        w.read.raw_vertices - w.read.welded,
+        w.read.degenerate_removed,
+        w.read.duplicate_removed,
+        w.read.unreferenced_removed,
+        w.flipped_faces
+    );
+    println!(
+        "  area {:.6}  bbox [{:.4}, {:.4}, {:.4}] .. [{:.4}, {:.4}, {:.4}]",
+        w.area,
+        w.bbox_min[0],
+        w.bbox_min[1],
+        w.bbox_min[2],
+        w.bbox_max[0],
+        w.bbox_max[1],
+        w.bbox_max[2]
+    );
+    println!(
+        "  time: read {:.1} ms, topology {:.1} ms",
+        l.read_ms, l.topology_ms
+    );
 }

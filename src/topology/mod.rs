@@ -255,6 +255,33 @@ impl Topology {
         (t != NONE).then(|| face_of(t))
     }
 
+    /// Connected pieces of the boundary: boundary edges joined where they
+    /// share a vertex. On a manifold mesh each piece is one loop; loops that
+    /// touch at a non-manifold vertex count as one piece here, but as
+    /// separate [`Topology::boundary_loops`].
+    pub fn boundary_curves(&self, tris: &[[u32; 3]]) -> usize {
+        let mut parent: Vec<u32> = (0..self.boundary_vertex.len() as u32).collect();
+        fn find(parent: &mut [u32], mut x: u32) -> u32 {
+            while parent[x as usize] != x {
+                parent[x as usize] = parent[parent[x as usize] as usize];
+                x = parent[x as usize];
+            }
+            x
+        }
+        let mut pieces = self.boundary_vertex.iter().filter(|&&b| b).count();
+        for (h, &t) in self.twin.iter().enumerate() {
+            if t == NONE {
+                let a = find(&mut parent, tail(tris, h as u32));
+                let b = find(&mut parent, head(tris, h as u32));
+                if a != b {
+                    parent[a as usize] = b;
+                    pieces -= 1;
+                }
+            }
+        }
+        pieces
+    }
+
     /// Sum of per-component Euler characteristics, V − E + F of the whole.
     pub fn euler(&self) -> i64 {
         self.components.iter().map(|c| c.euler).sum()
@@ -521,6 +548,7 @@ pub(crate) mod tests {
         assert_eq!(t.boundary_loops.len(), 1);
         assert_eq!(t.boundary_loops[0].len(), 10);
         assert_eq!(t.boundary_edge_count(), 10);
+        assert_eq!(t.boundary_curves(&m.triangles), 1);
         assert_eq!(t.components.len(), 1);
         assert_eq!(t.euler(), 1);
         assert_eq!(t.genus(), 0);
@@ -582,12 +610,16 @@ pub(crate) mod tests {
             [2.0, 2.0, 0.0],
             [1.0, 2.0, 0.0],
         ];
-        let tris = vec![[0, 1, 2], [0, 2, 3], [2, 4, 5], [2, 5, 6]];
-        let t = Topology::build(&Mesh::new(p, tris));
+        let t = Topology::build(&Mesh::new(p, tris_of_bowtie()));
         assert_eq!(t.non_manifold_vertices, vec![2]);
         assert_eq!(t.components.len(), 2);
         assert_eq!(t.boundary_loops.len(), 2);
         assert!(t.boundary_loops.iter().all(|l| l.len() == 4));
+        assert_eq!(t.boundary_curves(&tris_of_bowtie()), 1);
+    }
+
+    fn tris_of_bowtie() -> Vec<[u32; 3]> {
+        vec![[0, 1, 2], [0, 2, 3], [2, 4, 5], [2, 5, 6]]
     }
 
     #[test]
