@@ -3,6 +3,7 @@
 //! flatten each segment into a true-scale 2D pattern.
 pub mod config;
 pub mod error;
+pub mod features;
 pub mod flatten;
 pub mod fsutil;
 pub mod geometry;

@@ -1,0 +1,72 @@
+//! Feature vertices (end of section 4.2): the flags w1..w4 and the rule that
+//! combines them.
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::mesh::Mesh;
+use crate::topology::{Topology, prev};
+
+/// One of the four flags, by the name the configuration and the report use.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Flag {
+    /// w1, eq. (4): the vertex-level concave region.
+    Vertex,
+    /// w2, eq. (6): the triangle-level concave region.
+    Triangle,
+    /// w3, eq. (9): the curvature-level concave region.
+    Curvature,
+    /// w4, eq. (12): non-flattenable vertices.
+    Flatness,
+}
+
+impl Flag {
+    pub const ALL: [Flag; 4] = [
+        Flag::Vertex,
+        Flag::Triangle,
+        Flag::Curvature,
+        Flag::Flatness,
+    ];
+
+    /// Position in `Features::w` and `Features::eps` (w1 is 0).
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// w2, eq. (6): a vertex is flagged when one of the interior edges at it
+/// joins a pair of faces with T > ε2 (both vertices of that edge are).
+pub fn triangle_flags(mesh: &Mesh, topo: &Topology, t: &[f64], eps2: f64) -> Vec<bool> {
+    (0..mesh.positions.len())
+        .into_par_iter()
+        .map(|v| {
+            topo.vertex_faces.row(v).iter().any(|&f| {
+                let k = super::curvature::corner_of(&mesh.triangles[f as usize], v as u32);
+                let out = 3 * f + k as u32;
+                // The corner's two half-edges, leaving and entering v, cover
+                // every edge at v.
+                [out, prev(out)].into_iter().any(|h| {
+                    topo.twin[h as usize] != crate::topology::NONE
+                        && t[topo.half_edge_edge[h as usize] as usize] > eps2
+                })
+            })
+        })
+        .collect()
+}
+
+/// `values[i] > eps` for every i where `keep(i)`.
+pub fn above(values: &[f64], eps: f64, keep: impl Fn(usize) -> bool + Sync) -> Vec<bool> {
+    values
+        .par_iter()
+        .enumerate()
+        .map(|(i, &x)| keep(i) && x > eps)
+        .collect()
+}
+
+/// The feature vertices: those with every flag of `rule` set.
+pub fn conjunction(w: &[Vec<bool>; 4], rule: &[Flag]) -> Vec<bool> {
+    (0..w[0].len())
+        .into_par_iter()
+        .map(|v| rule.iter().all(|f| w[f.index()][v]))
+        .collect()
+}
