@@ -77,7 +77,11 @@ fn check_config(file: &std::path::Path) -> ExitCode {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
-        Command::Segment { .. } => not_yet("segment"),
+        Command::Segment {
+            inputs,
+            out,
+            config,
+        } => segment(&inputs, &out, config.as_deref()),
         Command::Inspect { input, json } => inspect(&input, json),
         Command::Watch { .. } => not_yet("watch"),
         Command::CheckConfig { file } => check_config(&file),
@@ -152,4 +156,92 @@ fn print_inspection(input: &std::path::Path, l: &Loaded) {
         "  time: read {:.1} ms, topology {:.1} ms",
         l.read_ms, l.topology_ms
     );
+}
+
+/// `flatcut segment`: one job folder `OUT/<stem>/` per input, each built under
+/// a temporary name and renamed into place (replacing an earlier run's
+/// folder of the same name). Exit 0 only if every input succeeded.
+fn segment(
+    inputs: &[PathBuf],
+    out: &std::path::Path,
+    config: Option<&std::path::Path>,
+) -> ExitCode {
+    init_cli_logging();
+    let config = match config.map(flatcut::config::Config::load).transpose() {
+        Ok(c) => c.unwrap_or_default(),
+        Err(e) => {
+            eprintln!("flatcut segment: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    if let Err(e) = std::fs::create_dir_all(out) {
+        eprintln!("flatcut segment: {}: cannot create: {e}", out.display());
+        return ExitCode::from(2);
+    }
+    let params = config.job_params();
+    let mut failed = 0usize;
+    for input in inputs {
+        let stem = input
+            .file_stem()
+            .map_or_else(|| "job".into(), |s| s.to_string_lossy().into_owned());
+        let dest = out.join(&stem);
+        match run_one(input, &params, &dest) {
+            Ok(summary) => tracing::info!(
+                file = %input.display(),
+                outcome = "done",
+                segments = summary.segments,
+                ms = summary.timings_ms.values().sum::<f64>(),
+                "wrote {}",
+                dest.display()
+            ),
+            Err(e) => {
+                failed += 1;
+                eprintln!("flatcut: {e}");
+            }
+        }
+    }
+    if failed == 0 {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    }
+}
+
+/// Runs one job into a temporary sibling of `dest` and publishes it.
+fn run_one(
+    input: &std::path::Path,
+    params: &flatcut::pipeline::JobParams,
+    dest: &std::path::Path,
+) -> anyhow::Result<flatcut::pipeline::JobSummary> {
+    use anyhow::Context;
+    let built = flatcut::fsutil::temp_sibling(dest);
+    std::fs::create_dir(&built).with_context(|| format!("{}: cannot create", built.display()))?;
+    let summary = match flatcut::pipeline::run(input, params, &built) {
+        Ok(s) => s,
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&built);
+            return Err(anyhow::anyhow!("{e}"));
+        }
+    };
+    let old = flatcut::fsutil::temp_sibling(dest);
+    let replaced = std::fs::rename(dest, &old).is_ok();
+    flatcut::fsutil::publish_dir(&built, dest)
+        .with_context(|| format!("{}: cannot publish", dest.display()))?;
+    if replaced {
+        std::fs::remove_dir_all(&old)
+            .with_context(|| format!("{}: cannot remove", old.display()))?;
+    }
+    Ok(summary)
+}
+
+/// Human-readable progress on stderr for the one-shot commands; `RUST_LOG`
+/// overrides the level (default `info`).
+fn init_cli_logging() {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    let _ = tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .with_target(false)
+        .try_init();
 }

@@ -1,10 +1,8 @@
-//! One call runs a whole job: read, (later: features, cut, flatten), write.
+//! One call runs a whole job: load, features, cut, flatten, write.
 //!
-//! PLACEHOLDER written by the daemon engineer so that `flatcut watch` can run
-//! before the lead's pipeline lands: it has the agreed API, but the body only
-//! reads the mesh (`crate::mesh::read`, which enforces the limits) and writes
-//! a `report.json` with `flatcut_version`, `input`, `whole` and `timings_ms`. The lead's
-//! `pipeline.rs` replaces this file whole.
+//! The pipeline knows nothing of folders or queues: it reads one input and
+//! writes the files of one job folder into a directory its caller made and
+//! will publish. Each stage is timed and a failure names its stage.
 use std::collections::BTreeMap;
 use std::fmt;
 use std::path::Path;
@@ -13,10 +11,12 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::error::{Error, InputProblem};
+use crate::load::load;
 use crate::mesh::ReadOptions;
+use tracing::info;
 
 /// Everything a job needs besides its input.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct JobParams {
     pub read: ReadOptions,
 }
@@ -71,11 +71,14 @@ pub struct JobSummary {
 /// (an existing, empty, temporary directory). Pure apart from reading `input` and
 /// writing inside `job_dir`: the caller publishes `job_dir` atomically.
 pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummary, JobError> {
-    let start = Instant::now();
-    let (mesh, read) = crate::mesh::read(input, &params.read).map_err(|error| JobError {
-        stage: Stage::Load,
-        error,
-    })?;
+    let stage = |stage| move |error| JobError { stage, error };
+    let mut timings_ms = BTreeMap::new();
+    let mut clock = Instant::now();
+    let mut lap = |name: &str, timings: &mut BTreeMap<String, f64>| {
+        timings.insert(name.to_owned(), clock.elapsed().as_secs_f64() * 1e3);
+        clock = Instant::now();
+    };
+
     let sha256 = crate::fsutil::sha256_file(input).map_err(|e| JobError {
         stage: Stage::Load,
         error: Error::Input {
@@ -83,27 +86,42 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             problem: InputProblem::Io(e),
         },
     })?;
-    let mut timings_ms = BTreeMap::new();
-    timings_ms.insert("load".to_owned(), start.elapsed().as_secs_f64() * 1e3);
+    let loaded = load(input, &params.read).map_err(stage(Stage::Load))?;
+    lap("load", &mut timings_ms);
+    info!(
+        file = %input.display(),
+        stage = "load",
+        triangles = loaded.mesh.triangle_count(),
+        ms = timings_ms["load"],
+        "loaded"
+    );
 
     let report = serde_json::json!({
         "flatcut_version": env!("CARGO_PKG_VERSION"),
         "input": {
             "file": input.file_name().map(|n| n.to_string_lossy()),
             "sha256": sha256,
-            "bytes": read.bytes,
+            "bytes": loaded.whole.read.bytes,
         },
-        "whole": {"vertices": mesh.vertex_count(), "triangles": mesh.triangle_count()},
+        "whole": loaded.whole,
+        "components": loaded.components,
         "timings_ms": timings_ms,
+        "params": params,
     });
     let file = job_dir.join("report.json");
-    let text = serde_json::to_vec_pretty(&report).unwrap_or_default();
-    std::fs::write(&file, text).map_err(|source| JobError {
+    let text = serde_json::to_vec_pretty(&report).map_err(|e| JobError {
         stage: Stage::Write,
-        error: Error::Output { file, source },
+        error: Error::Output {
+            file: file.clone(),
+            source: e.into(),
+        },
     })?;
+    std::fs::write(&file, text)
+        .map_err(|source| Error::Output { file, source })
+        .map_err(stage(Stage::Write))?;
+    lap("write", &mut timings_ms);
     Ok(JobSummary {
-        triangles: mesh.triangle_count(),
+        triangles: loaded.mesh.triangle_count(),
         segments: 0,
         timings_ms,
     })
