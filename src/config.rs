@@ -40,6 +40,7 @@ pub struct Config {
     pub jobs: Jobs,
     pub log: Log,
     pub mesh: MeshSection,
+    pub features: crate::features::FeatureParams,
 }
 
 /// The daemon's folders. Relative paths resolve against the working directory.
@@ -308,6 +309,7 @@ impl Config {
     pub fn job_params(&self) -> crate::pipeline::JobParams {
         crate::pipeline::JobParams {
             read: self.read_options(),
+            features: self.features.clone(),
         }
     }
 }

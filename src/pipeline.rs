@@ -11,6 +11,7 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::error::{Error, InputProblem};
+use crate::features::{self, FeatureParams};
 use crate::load::load;
 use crate::mesh::ReadOptions;
 use tracing::info;
@@ -19,6 +20,7 @@ use tracing::info;
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct JobParams {
     pub read: ReadOptions,
+    pub features: FeatureParams,
 }
 
 /// The pipeline's stages, as named in logs and error files.
@@ -96,6 +98,21 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         "loaded"
     );
 
+    let feats = features::compute(&loaded.mesh, &loaded.topo, &loaded.geo, &params.features);
+    lap("features", &mut timings_ms);
+    info!(
+        file = %input.display(),
+        stage = "features",
+        feature_vertices = feats.counts.feature,
+        sum_omega = feats.sum_omega,
+        ms = timings_ms["features"],
+        "features"
+    );
+
+    let mut whole = serde_json::to_value(&loaded.whole).unwrap_or_default();
+    whole["sum_omega"] = feats.sum_omega.into();
+    whole["flv"] = feats.flv.into();
+    whole["angle_defect_sum"] = feats.angle_defect_sum.into();
     let report = serde_json::json!({
         "flatcut_version": env!("CARGO_PKG_VERSION"),
         "input": {
@@ -103,7 +120,12 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             "sha256": sha256,
             "bytes": loaded.whole.read.bytes,
         },
-        "whole": loaded.whole,
+        "whole": whole,
+        "features": {
+            "eps": feats.eps,
+            "rule": feats.rule,
+            "counts": feats.counts,
+        },
         "components": loaded.components,
         "timings_ms": timings_ms,
         "params": params,
