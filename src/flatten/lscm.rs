@@ -18,49 +18,15 @@ use super::FlattenError;
 use super::frames::{Frame, cross2, dist3};
 use super::solve::Factored;
 
-/// The directed boundary edges `i → j` of a mesh, in the direction the
-/// triangles walk them (an edge whose reverse no triangle contains).
-pub fn boundary_halfedges(triangles: &[[u32; 3]]) -> Vec<[u32; 2]> {
-    // key: the undirected edge; value: +1 for (lo → hi), −1 for (hi → lo)
-    let mut half: Vec<(u32, u32, i32)> = Vec::with_capacity(3 * triangles.len());
-    for t in triangles {
-        for k in 0..3 {
-            let (a, b) = (t[k], t[(k + 1) % 3]);
-            if a < b {
-                half.push((a, b, 1));
-            } else {
-                half.push((b, a, -1));
-            }
-        }
-    }
-    half.sort_unstable();
-    let mut out = Vec::new();
-    let mut i = 0;
-    while i < half.len() {
-        let (a, b, _) = half[i];
-        let mut sum = 0;
-        while i < half.len() && half[i].0 == a && half[i].1 == b {
-            sum += half[i].2;
-            i += 1;
-        }
-        match sum {
-            1 => out.push([a, b]),
-            -1 => out.push([b, a]),
-            _ => {}
-        }
-    }
-    out
-}
-
 /// The two pins: an approximately farthest pair of boundary vertices
 /// (farthest from an arbitrary boundary vertex, then farthest from that).
-pub fn farthest_boundary_pair(positions: &[[f64; 3]], boundary: &[[u32; 2]]) -> Option<(u32, u32)> {
-    let first = boundary.first()?[0];
+pub fn farthest_boundary_pair(positions: &[[f64; 3]], boundary: &[u32]) -> Option<(u32, u32)> {
+    let first = *boundary.first()?;
     let farthest = |from: u32| {
         let p = positions[from as usize];
         boundary
             .iter()
-            .map(|e| e[0])
+            .copied()
             .max_by(|&a, &b| {
                 dist3(positions[a as usize], p).total_cmp(&dist3(positions[b as usize], p))
             })
@@ -72,16 +38,18 @@ pub fn farthest_boundary_pair(positions: &[[f64; 3]], boundary: &[[u32; 2]]) -> 
 }
 
 /// LSCM of a disk: one UV per vertex, at the 3D area. `frames[t]` is
-/// triangle `t` laid flat; `min_area` floors the areas in the cotangents.
+/// triangle `t` laid flat; `min_area` floors the areas in the cotangents;
+/// `boundary` is the boundary loop in the direction of its half-edges (the
+/// interior on the left, as [`crate::topology::Topology`] gives it).
 pub fn lscm(
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
     frames: &[Frame],
     min_area: f64,
+    boundary: &[u32],
 ) -> Result<Vec<[f64; 2]>, FlattenError> {
     let n = positions.len();
-    let boundary = boundary_halfedges(triangles);
-    let (p0, p1) = farthest_boundary_pair(positions, &boundary).ok_or(FlattenError::NoBoundary)?;
+    let (p0, p1) = farthest_boundary_pair(positions, boundary).ok_or(FlattenError::NoBoundary)?;
     let d = dist3(positions[p0 as usize], positions[p1 as usize]);
 
     // Unknowns: u of every free vertex, then v of every free vertex.
@@ -137,8 +105,9 @@ pub fn lscm(
     }
     // Minus the signed area ½ xᵀ M x: for i → j on the boundary,
     // M[u_i][v_j] = +½ and M[u_j][v_i] = −½ (symmetrised).
-    for &[i, j] in &boundary {
-        let (i, j) = (i as usize, j as usize);
+    for (k, &i) in boundary.iter().enumerate() {
+        let j = boundary[(k + 1) % boundary.len()] as usize;
+        let i = i as usize;
         add(i, n + j, -0.5);
         add(j, n + i, 0.5);
     }

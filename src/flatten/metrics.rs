@@ -68,13 +68,13 @@ pub fn triangle_stretch(frame: &Frame, uv: [[f64; 2]; 3]) -> (f64, bool) {
 
 /// All six figures of the pattern `uv` of the mesh (`positions`,
 /// `triangles`), plus the per-triangle stretch (for colouring exports).
-/// `edges` are the mesh's undirected edges, `boundary` its boundary edges.
+/// `edges` are the mesh's undirected edges, `boundary` its boundary loop.
 pub fn measure(
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
     frames: &[Frame],
     edges: &[[u32; 2]],
-    boundary: &[[u32; 2]],
+    boundary: &[u32],
     uv: &[[f64; 2]],
 ) -> (Distortion, Vec<f64>) {
     let (mut sum_sq, mut edge_max) = (0.0, 0.0f64);
@@ -108,18 +108,6 @@ pub fn measure(
         overlaps: overlap::crossing_pairs(uv, boundary),
     };
     (distortion, stretch)
-}
-
-/// The undirected edges of the triangles, each once as `[lo, hi]`, sorted.
-pub fn unique_edges(triangles: &[[u32; 3]]) -> Vec<[u32; 2]> {
-    let mut e: Vec<[u32; 2]> = triangles
-        .iter()
-        .flat_map(|t| [[t[0], t[1]], [t[1], t[2]], [t[2], t[0]]])
-        .map(|[a, b]| [a.min(b), a.max(b)])
-        .collect();
-    e.sort_unstable();
-    e.dedup();
-    e
 }
 
 #[cfg(test)]

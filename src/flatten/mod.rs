@@ -10,6 +10,7 @@
 //! [`flatten`] is a pure function of one mesh and [`FlattenParams`], so the
 //! pipeline can call it again on the pieces of a segment it re-cuts.
 pub mod arap;
+pub mod disk;
 pub mod frames;
 pub mod lscm;
 pub mod metrics;
@@ -20,6 +21,8 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::mesh::Mesh;
+use crate::topology::Topology;
+pub use disk::{Disk, Seam, make_disk};
 pub use metrics::Distortion;
 
 /// The `[flatten]` section of the configuration.
@@ -113,23 +116,46 @@ fn flatten_disk(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenE
             });
         }
     }
+    let topo = Topology::build(mesh);
+    let disk = topo.components.len() == 1
+        && topo.components[0].genus == 0
+        && topo.boundary_loops.len() == 1
+        && topo.non_manifold_edges.is_empty()
+        && topo.non_manifold_vertices.is_empty();
+    if topo.boundary_loops.is_empty() && topo.components.len() == 1 {
+        return Err(FlattenError::NoBoundary);
+    }
+    if !disk {
+        return Err(FlattenError::NotADisk(format!(
+            "{} components, {} boundary loops, genus {}, {} non-manifold vertices (use make_disk first)",
+            topo.components.len(),
+            topo.boundary_loops.len(),
+            topo.genus(),
+            topo.non_manifold_vertices.len()
+        )));
+    }
+    let boundary = &topo.boundary_loops[0];
     let frames: Vec<frames::Frame> = mesh
         .triangles
         .iter()
         .map(|t| frames::Frame::new([0, 1, 2].map(|k| mesh.positions[t[k] as usize])))
         .collect();
     let min_area = frames::area_floor(&frames);
-    let mut uv = lscm::lscm(&mesh.positions, &mesh.triangles, &frames, min_area)?;
+    let mut uv = lscm::lscm(
+        &mesh.positions,
+        &mesh.triangles,
+        &frames,
+        min_area,
+        boundary,
+    )?;
     let arap = arap::Arap::new(n, &mesh.triangles, &frames, min_area)?;
     let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
-    let edges = metrics::unique_edges(&mesh.triangles);
-    let boundary = lscm::boundary_halfedges(&mesh.triangles);
     let (distortion, stretch) = metrics::measure(
         &mesh.positions,
         &mesh.triangles,
         &frames,
-        &edges,
-        &boundary,
+        &topo.edges,
+        boundary,
         &uv,
     );
     let area_3d: f64 = frames.iter().map(|f| f.area).sum();

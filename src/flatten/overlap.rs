@@ -5,9 +5,14 @@
 //! number of boundary edges instead of quadratic.
 use super::frames::{cross2, sub2};
 
-/// Number of pairs of boundary edges that share no vertex and intersect
-/// (touching counts: a vertex lying on another edge is already a defect).
-pub fn crossing_pairs(uv: &[[f64; 2]], edges: &[[u32; 2]]) -> usize {
+/// Number of pairs of edges of the closed boundary loop `boundary` that
+/// share no vertex and intersect (touching counts: a vertex lying on
+/// another edge is already a defect).
+pub fn crossing_pairs(uv: &[[f64; 2]], boundary: &[u32]) -> usize {
+    let edges: Vec<[u32; 2]> = (0..boundary.len())
+        .map(|k| [boundary[k], boundary[(k + 1) % boundary.len()]])
+        .collect();
+    let edges = &edges[..];
     let m = edges.len();
     if m < 2 {
         return 0;
@@ -125,9 +130,9 @@ pub fn segments_intersect((a, b): ([f64; 2], [f64; 2]), (c, d): ([f64; 2], [f64;
 mod tests {
     use super::*;
 
-    /// A closed polygon's edges over points 0..n.
-    fn ring(n: u32) -> Vec<[u32; 2]> {
-        (0..n).map(|i| [i, (i + 1) % n]).collect()
+    /// A closed polygon over points 0..n, and its edges.
+    fn ring(n: u32) -> Vec<u32> {
+        (0..n).collect()
     }
 
     #[test]
@@ -148,7 +153,7 @@ mod tests {
                 [a.cos(), a.sin()]
             })
             .collect();
-        let edges = ring(n);
+        let edges: Vec<[u32; 2]> = (0..n).map(|i| [i, (i + 1) % n]).collect();
         let mut brute = 0;
         for i in 0..edges.len() {
             for j in i + 1..edges.len() {
@@ -161,6 +166,6 @@ mod tests {
             }
         }
         assert_eq!(brute, 14); // {7/3}: each edge crosses 4 others → 7·4/2
-        assert_eq!(crossing_pairs(&pts, &edges), brute);
+        assert_eq!(crossing_pairs(&pts, &ring(n)), brute);
     }
 }
