@@ -74,6 +74,18 @@ fn check_config(file: &std::path::Path) -> ExitCode {
     }
 }
 
+/// `watch --config FILE`: runs the service until SIGTERM (exit 0); a bad
+/// configuration exits 2, a fatal error while running exits 1.
+fn watch(config: &std::path::Path) -> ExitCode {
+    match flatcut::daemon::run(config) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("flatcut watch: {e}");
+            ExitCode::from(if e.is_usage() { 2 } else { 1 })
+        }
+    }
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match cli.command {
@@ -83,7 +95,7 @@ fn main() -> ExitCode {
             config,
         } => segment(&inputs, &out, config.as_deref()),
         Command::Inspect { input, json } => inspect(&input, json),
-        Command::Watch { .. } => not_yet("watch"),
+        Command::Watch { config } => watch(&config),
         Command::CheckConfig { file } => check_config(&file),
     }
 }

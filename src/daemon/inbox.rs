@@ -1,0 +1,161 @@
+//! The inbox listing and the settle rule: a file is taken only when its size
+//! and mtime have not changed for `settle_ms` (by our clock) and its mtime is
+//! at least that old (by the file system's clock), and, when configured, its
+//! `NAME.done` marker exists. A copy still in progress changes size or mtime
+//! between two looks, so it is never taken half-written.
+use std::collections::{HashMap, HashSet};
+use std::fs;
+use std::io;
+use std::path::Path;
+use std::time::{Duration, Instant, SystemTime};
+
+use super::names;
+use crate::config::Watch;
+
+struct Observed {
+    size: u64,
+    mtime: SystemTime,
+    /// When (size, mtime) took its current value, by our clock.
+    unchanged_since: Instant,
+    first_seen: Instant,
+}
+
+/// What one listing found.
+#[derive(Debug, Default)]
+pub struct Listing {
+    /// Settled inputs, longest waiting first.
+    pub settled: Vec<String>,
+    /// Inputs seen, settled or not.
+    pub waiting: usize,
+    /// How long the input waiting longest has been seen.
+    pub oldest_wait: Option<Duration>,
+    /// When the next not-yet-settled input may settle.
+    pub next_due: Option<Instant>,
+}
+
+/// Remembers what earlier listings saw.
+#[derive(Default)]
+pub struct Tracker {
+    seen: HashMap<String, Observed>,
+    /// Names already reported as unusable, so each is logged once.
+    reported: HashSet<String>,
+}
+
+impl Tracker {
+    /// Lists `inbox` and applies the settle rule.
+    pub fn scan(&mut self, inbox: &Path, watch: &Watch) -> io::Result<Listing> {
+        let settle = Duration::from_millis(watch.settle_ms);
+        let now = Instant::now();
+        let wall = SystemTime::now();
+        let mut names_present = HashSet::new();
+        let mut inputs = Vec::new();
+        for entry in fs::read_dir(inbox)? {
+            let Ok(entry) = entry else { continue };
+            let Ok(name) = entry.file_name().into_string() else {
+                let raw = entry.file_name();
+                if self.reported.insert(raw.to_string_lossy().into_owned()) {
+                    tracing::warn!(file = ?raw, "inbox file name is not UTF-8: ignored");
+                }
+                continue;
+            };
+            names_present.insert(name.clone());
+            if names::classify(&name, &watch.extensions).is_err() {
+                continue;
+            }
+            // lstat: a link is judged (and later refused) as a link.
+            let Ok(meta) = fs::symlink_metadata(entry.path()) else {
+                continue;
+            };
+            if meta.is_dir() {
+                if self.reported.insert(name.clone()) {
+                    tracing::warn!(file = %name, "a folder in the inbox: ignored (the inbox is flat)");
+                }
+                continue;
+            }
+            inputs.push((name, meta.len(), meta.modified().unwrap_or(wall)));
+        }
+        self.seen.retain(|n, _| names_present.contains(n));
+        self.reported.retain(|n| names_present.contains(n));
+
+        let mut listing = Listing::default();
+        let mut settled = Vec::new();
+        for (name, size, mtime) in inputs {
+            let o = self.seen.entry(name.clone()).or_insert(Observed {
+                size,
+                mtime,
+                unchanged_since: now,
+                first_seen: now,
+            });
+            if o.size != size || o.mtime != mtime {
+                (o.size, o.mtime, o.unchanged_since) = (size, mtime, now);
+            }
+            listing.waiting += 1;
+            let waited = now - o.first_seen;
+            listing.oldest_wait = listing.oldest_wait.max(Some(waited));
+            let quiet = now - o.unchanged_since;
+            let age = wall.duration_since(mtime).unwrap_or(Duration::ZERO);
+            if quiet >= settle && age >= settle {
+                if watch.require_done_marker && !names_present.contains(&format!("{name}.done")) {
+                    continue;
+                }
+                settled.push((o.first_seen, name));
+            } else {
+                let due = now + (settle - quiet.min(settle)).max(settle - age.min(settle));
+                listing.next_due = Some(listing.next_due.map_or(due, |d| d.min(due)));
+            }
+        }
+        settled.sort();
+        listing.settled = settled.into_iter().map(|(_, n)| n).collect();
+        Ok(listing)
+    }
+
+    /// Forgets `name` (claimed, or gone).
+    pub fn forget(&mut self, name: &str) {
+        self.seen.remove(name);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn watch(settle_ms: u64) -> Watch {
+        Watch {
+            settle_ms,
+            ..Watch::default()
+        }
+    }
+
+    #[test]
+    fn a_file_settles_only_after_an_unchanged_settle_time() {
+        let d = tempfile::tempdir().unwrap();
+        let f = d.path().join("a.stl");
+        fs::write(&f, "part").unwrap();
+        fs::write(d.path().join("b.stl.part"), "x").unwrap();
+        let mut t = Tracker::default();
+        let l = t.scan(d.path(), &watch(150)).unwrap();
+        assert_eq!((l.waiting, l.settled.len()), (1, 0));
+        assert!(l.next_due.is_some());
+        std::thread::sleep(Duration::from_millis(100));
+        fs::write(&f, "part, more").unwrap(); // still being written
+        std::thread::sleep(Duration::from_millis(100));
+        assert!(t.scan(d.path(), &watch(150)).unwrap().settled.is_empty());
+        std::thread::sleep(Duration::from_millis(200));
+        assert_eq!(t.scan(d.path(), &watch(150)).unwrap().settled, ["a.stl"]);
+    }
+
+    #[test]
+    fn done_marker_is_required_when_configured() {
+        let d = tempfile::tempdir().unwrap();
+        fs::write(d.path().join("a.stl"), "x").unwrap();
+        let w = Watch {
+            settle_ms: 0,
+            require_done_marker: true,
+            ..Watch::default()
+        };
+        let mut t = Tracker::default();
+        assert!(t.scan(d.path(), &w).unwrap().settled.is_empty());
+        fs::write(d.path().join("a.stl.done"), "").unwrap();
+        assert_eq!(t.scan(d.path(), &w).unwrap().settled, ["a.stl"]);
+    }
+}

@@ -1,0 +1,125 @@
+//! `flatcut watch`: the drop-folder service. It moves files and calls
+//! [`crate::pipeline::run`]; it knows nothing about geometry.
+//!
+//! A file's life: `inbox/NAME` → (settled) claimed by rename into
+//! `state/processing/<job>/NAME` → attempt on a worker, built in a hidden
+//! folder of the outbox → published by rename as `outbox/<stem>/` → input to
+//! `state/archive/` (or deleted); or → `failed/NAME` + `NAME.error.json`.
+//! Every step that moves a file is journalled first (see [`journal`]), so a
+//! crash at any point is finished or redone on the next start, and no file is
+//! ever lost or published twice.
+//!
+//! Time limit: a thread cannot be killed, so an attempt that overruns
+//! `jobs.timeout_s` is abandoned: its result is discarded when it returns
+//! (nothing is published), the attempt counts, and the file is retried until
+//! `jobs.max_attempts`, then failed. The abandoned attempt keeps its worker;
+//! when every worker is held so, the process exits with status 1 for systemd
+//! to restart it (the jobs stay journalled in processing).
+pub mod fault;
+mod inbox;
+mod job;
+pub mod journal;
+mod logging;
+mod names;
+mod outputs;
+mod status;
+mod supervisor;
+mod systemd;
+mod watcher;
+
+use std::fs::{File, OpenOptions};
+use std::os::unix::fs::MetadataExt;
+use std::path::{Path, PathBuf};
+
+use crate::config::{Config, ConfigError};
+
+/// Why the service could not start or had to stop.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+    #[error("{}: {source}", path.display())]
+    Folder {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{} and {} are on different file systems: inbox, state and failed must share one (files move between them by rename)", a.display(), b.display())]
+    FileSystems { a: PathBuf, b: PathBuf },
+    #[error("{}: another flatcut instance uses this state folder (give each instance its own paths.state)", path.display())]
+    StateInUse { path: PathBuf },
+    #[error("{0}")]
+    Runtime(std::io::Error),
+    #[error("all {0} workers are held by jobs that overran their time limit")]
+    WorkersStuck(usize),
+}
+
+impl Error {
+    /// Bad configuration or usage (exit status 2), as opposed to a failure
+    /// while running (exit status 1).
+    pub fn is_usage(&self) -> bool {
+        matches!(
+            self,
+            Error::Config(_)
+                | Error::Folder { .. }
+                | Error::FileSystems { .. }
+                | Error::StateInUse { .. }
+        )
+    }
+}
+
+fn folder_err(path: &Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
+    move |source| Error::Folder {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+/// Holds `state/lock` for the life of the process: one instance per state folder.
+fn lock_state(state: &Path) -> Result<File, Error> {
+    let path = state.join("lock");
+    let file = OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(folder_err(&path))?;
+    match rustix::fs::flock(&file, rustix::fs::FlockOperation::NonBlockingLockExclusive) {
+        Ok(()) => Ok(file),
+        Err(rustix::io::Errno::WOULDBLOCK) => Err(Error::StateInUse { path }),
+        Err(e) => Err(folder_err(&path)(e.into())),
+    }
+}
+
+/// Runs the service until SIGTERM/SIGINT (Ok) or a fatal error.
+pub fn run(config_path: &Path) -> Result<(), Error> {
+    let config = Config::load(config_path)?;
+    let folders = outputs::Folders::new(&config);
+    folders.create().map_err(folder_err(&config.paths.state))?;
+    let dev = |p: &Path| std::fs::metadata(p).map(|m| m.dev()).map_err(folder_err(p));
+    let state_dev = dev(&folders.processing)?;
+    for other in [&folders.inbox, &folders.failed] {
+        if dev(other)? != state_dev {
+            return Err(Error::FileSystems {
+                a: other.clone(),
+                b: folders.processing.clone(),
+            });
+        }
+    }
+    let _lock = lock_state(&config.paths.state)?;
+    let filter = logging::init(&folders.logs, &config.log).map_err(folder_err(&folders.logs))?;
+    std::panic::set_hook(Box::new(|info| {
+        let thread = std::thread::current();
+        tracing::error!(thread = thread.name().unwrap_or("?"), panic = %info, "panic");
+    }));
+    let faults = fault::Faults::from_env();
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()
+        .map_err(Error::Runtime)?;
+    let supervisor = supervisor::Supervisor::new(config, config_path.to_owned(), filter, faults)?;
+    let result = runtime.block_on(supervisor.run());
+    // Abandoned attempts may still hold worker threads: do not wait for them.
+    runtime.shutdown_background();
+    result
+}

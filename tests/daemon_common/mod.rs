@@ -1,0 +1,284 @@
+//! A harness for the daemon's integration tests: temporary folders, a test
+//! configuration with short settle and rescan times, the real binary started
+//! and stopped, and looks at the folders it manages.
+#![allow(dead_code)]
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+/// One service's folders under a temporary root. `shared` holds the inbox,
+/// outbox and failed folders (shared by instances); `name` the instance's own
+/// state, logs and status.
+pub struct Site {
+    pub root: PathBuf,
+    pub name: String,
+}
+
+impl Site {
+    pub fn new(root: &Path, name: &str) -> Self {
+        Self {
+            root: root.to_owned(),
+            name: name.to_owned(),
+        }
+    }
+    pub fn inbox(&self) -> PathBuf {
+        self.root.join("inbox")
+    }
+    pub fn outbox(&self) -> PathBuf {
+        self.root.join("outbox")
+    }
+    pub fn failed(&self) -> PathBuf {
+        self.root.join("failed")
+    }
+    pub fn state(&self) -> PathBuf {
+        self.root.join(&self.name).join("state")
+    }
+    pub fn processing(&self) -> PathBuf {
+        self.state().join("processing")
+    }
+    pub fn archive(&self) -> PathBuf {
+        self.state().join("archive")
+    }
+    pub fn status_file(&self) -> PathBuf {
+        self.root.join(&self.name).join("status.json")
+    }
+    pub fn log_file(&self) -> PathBuf {
+        self.root.join(&self.name).join("logs/flatcut.jsonl")
+    }
+    pub fn config_file(&self) -> PathBuf {
+        self.root.join(&self.name).join("flatcut.toml")
+    }
+
+    /// Writes the test configuration: settle 200 ms and rescan 1 s unless
+    /// `watch` sets them, `jobs` and `watch` as the keys of those sections.
+    pub fn write_config(&self, jobs: &str, watch: &str) {
+        fs::create_dir_all(self.root.join(&self.name)).unwrap();
+        // The test defaults, unless `watch` sets them.
+        let mut watch = watch.to_owned();
+        for default in ["settle_ms = 200", "rescan_s = 1"] {
+            let key = default.split(' ').next().unwrap();
+            if !watch.lines().any(|l| l.starts_with(key)) {
+                watch = format!("{default}\n{watch}");
+            }
+        }
+        let p = |p: PathBuf| p.display().to_string();
+        let text = format!(
+            "[paths]\ninbox = {:?}\noutbox = {:?}\nstate = {:?}\nfailed = {:?}\nlogs = {:?}\nstatus = {:?}\n\
+             [watch]\n{watch}\n\
+             [jobs]\n{jobs}\n\
+             [log]\nlevel = \"info\"\n",
+            p(self.inbox()),
+            p(self.outbox()),
+            p(self.state()),
+            p(self.failed()),
+            p(self.root.join(&self.name).join("logs")),
+            p(self.status_file()),
+        );
+        fs::write(self.config_file(), text).unwrap();
+    }
+
+    /// Starts `flatcut watch` on this site's configuration.
+    pub fn start(&self, fault: Option<&str>) -> Service {
+        let stderr = fs::File::create(self.root.join(&self.name).join("stderr.txt")).unwrap();
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_flatcut"));
+        cmd.arg("watch")
+            .arg("--config")
+            .arg(self.config_file())
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(stderr)
+            .env_remove("NOTIFY_SOCKET")
+            .env_remove("FLATCUT_FAULT_INJECT");
+        if let Some(f) = fault {
+            cmd.env("FLATCUT_FAULT_INJECT", f);
+        }
+        let child = cmd.spawn().unwrap();
+        let service = Service { child: Some(child) };
+        let status = self.status_file();
+        assert!(
+            wait_for(Duration::from_secs(10), || read_json(&status).is_some_and(
+                |s| s["pid"] == service.pid() && s["state"] == "running"
+            )),
+            "the service did not report ready; stderr:\n{}",
+            self.stderr()
+        );
+        service
+    }
+
+    pub fn stderr(&self) -> String {
+        fs::read_to_string(self.root.join(&self.name).join("stderr.txt")).unwrap_or_default()
+    }
+
+    pub fn status(&self) -> serde_json::Value {
+        read_json(&self.status_file()).expect("status.json")
+    }
+
+    /// The published job folders (hidden build folders excluded).
+    pub fn jobs(&self) -> Vec<String> {
+        visible(&self.outbox())
+    }
+
+    /// Hidden entries of the outbox (build folders in progress or left over).
+    pub fn hidden_in_outbox(&self) -> Vec<String> {
+        names(&self.outbox())
+            .into_iter()
+            .filter(|n| n.starts_with('.'))
+            .collect()
+    }
+
+    /// Inputs whose failure is complete: `NAME.error.json` is written last.
+    pub fn failed_inputs(&self) -> Vec<String> {
+        let all = visible(&self.failed());
+        all.iter()
+            .filter_map(|n| n.strip_suffix(".error.json"))
+            .filter(|n| all.iter().any(|a| a == n))
+            .map(str::to_owned)
+            .collect()
+    }
+
+    /// Everything in failed/, error files included.
+    pub fn failed_all(&self) -> Vec<String> {
+        visible(&self.failed())
+    }
+
+    pub fn error_json(&self, name: &str) -> serde_json::Value {
+        read_json(&self.failed().join(format!("{name}.error.json")))
+            .unwrap_or_else(|| panic!("no error file for {name}"))
+    }
+
+    /// The `input.file` of every published job's report.
+    pub fn published_inputs(&self) -> Vec<String> {
+        let mut v: Vec<String> = self
+            .jobs()
+            .iter()
+            .map(|j| {
+                let r = read_json(&self.outbox().join(j).join("report.json"))
+                    .unwrap_or_else(|| panic!("job folder {j} has no readable report.json"));
+                r["input"]["file"].as_str().unwrap().to_owned()
+            })
+            .collect();
+        v.sort();
+        v
+    }
+
+    pub fn processing_count(&self) -> usize {
+        names(&self.processing()).len()
+    }
+
+    /// Copies a shared mesh into the inbox under `as_name` (write to a
+    /// hidden temporary, then rename, as a well-behaved uploader does).
+    pub fn drop_file(&self, from: &Path, as_name: &str) {
+        let tmp = self.inbox().join(format!(".{as_name}.upload"));
+        fs::copy(from, &tmp).unwrap();
+        fs::rename(tmp, self.inbox().join(as_name)).unwrap();
+    }
+
+    pub fn drop_bytes(&self, bytes: &[u8], as_name: &str) {
+        let tmp = self.inbox().join(format!(".{as_name}.upload"));
+        fs::write(&tmp, bytes).unwrap();
+        fs::rename(tmp, self.inbox().join(as_name)).unwrap();
+    }
+
+    /// Creates the shared folders (for dropping files before any start).
+    pub fn create_inbox(&self) {
+        fs::create_dir_all(self.inbox()).unwrap();
+    }
+}
+
+/// A running service; killed when dropped.
+pub struct Service {
+    pub child: Option<Child>,
+}
+
+impl Service {
+    pub fn pid(&self) -> u32 {
+        self.child.as_ref().unwrap().id()
+    }
+
+    pub fn signal(&self, sig: &str) {
+        let ok = Command::new("kill")
+            .arg(format!("-{sig}"))
+            .arg(self.pid().to_string())
+            .status()
+            .unwrap()
+            .success();
+        assert!(ok, "kill -{sig} failed");
+    }
+
+    /// Waits for the process to exit, at most `limit`.
+    pub fn wait_exit(&mut self, limit: Duration) -> Option<ExitStatus> {
+        let start = Instant::now();
+        while start.elapsed() < limit {
+            if let Some(s) = self.child.as_mut().unwrap().try_wait().unwrap() {
+                return Some(s);
+            }
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        None
+    }
+
+    pub fn is_running(&mut self) -> bool {
+        self.child.as_mut().unwrap().try_wait().unwrap().is_none()
+    }
+
+    /// SIGKILL, like a power cut for the process.
+    pub fn kill9(&mut self) {
+        let mut c = self.child.take().unwrap();
+        c.kill().unwrap();
+        c.wait().unwrap();
+    }
+
+    /// SIGTERM and wait (at most 15 s) for a clean exit.
+    pub fn stop(&mut self) -> ExitStatus {
+        self.signal("TERM");
+        self.wait_exit(Duration::from_secs(15))
+            .expect("service did not stop on SIGTERM")
+    }
+}
+
+impl Drop for Service {
+    fn drop(&mut self) {
+        if let Some(mut c) = self.child.take() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+pub fn read_json(path: &Path) -> Option<serde_json::Value> {
+    serde_json::from_slice(&fs::read(path).ok()?).ok()
+}
+
+pub fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = fs::read_dir(dir)
+        .map(|r| {
+            r.filter_map(Result::ok)
+                .map(|e| e.file_name().into_string().unwrap())
+                .collect()
+        })
+        .unwrap_or_default();
+    v.sort();
+    v
+}
+
+pub fn visible(dir: &Path) -> Vec<String> {
+    names(dir)
+        .into_iter()
+        .filter(|n| !n.starts_with('.'))
+        .collect()
+}
+
+/// Polls `cond` every 25 ms until it holds or `limit` passes.
+pub fn wait_for(limit: Duration, mut cond: impl FnMut() -> bool) -> bool {
+    let start = Instant::now();
+    loop {
+        if cond() {
+            return true;
+        }
+        if start.elapsed() > limit {
+            return false;
+        }
+        std::thread::sleep(Duration::from_millis(25));
+    }
+}

@@ -1,0 +1,640 @@
+//! `flatcut watch` end to end: the real binary on temporary folders, with
+//! short settle/rescan times. Slow and panicking jobs come from the
+//! documented test-only `FLATCUT_FAULT_INJECT` (see `src/daemon/fault.rs`).
+mod common;
+mod daemon_common;
+
+use std::collections::BTreeSet;
+use std::fs;
+use std::io::Write;
+use std::time::{Duration, Instant};
+
+use daemon_common::{Site, wait_for};
+
+/// Triangle limit of the tests: head.off (2918 triangles) is over it,
+/// patch-01.off (1396) and ALSTOM_TEST4.off (2033) are under.
+const JOBS: &str = "workers = 2\nmax_triangles = 2500";
+
+/// A one-triangle ASCII STL.
+const TINY_STL: &[u8] = b"solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
+
+fn sorted(v: impl IntoIterator<Item = String>) -> Vec<String> {
+    let mut v: Vec<_> = v.into_iter().collect();
+    v.sort();
+    v
+}
+
+/// Every input ends in exactly one place, and nothing is in between.
+fn assert_settled(site: &Site, valid: &[String], bad: &[String]) {
+    // A job's folder is removed from processing just after it is published.
+    wait_for(Duration::from_secs(5), || site.processing_count() == 0);
+    assert_eq!(
+        site.published_inputs(),
+        sorted(valid.iter().cloned()),
+        "outbox"
+    );
+    assert_eq!(
+        site.jobs().len(),
+        valid.len(),
+        "one job folder per valid input"
+    );
+    assert_eq!(site.failed_inputs(), sorted(bad.iter().cloned()), "failed/");
+    assert_eq!(
+        site.failed_all().len(),
+        2 * bad.len(),
+        "each failed input has its error file, nothing else"
+    );
+    assert_eq!(site.processing_count(), 0, "nothing left in processing");
+    assert!(
+        site.hidden_in_outbox().is_empty(),
+        "no build folder left: {:?}",
+        site.hidden_in_outbox()
+    );
+}
+
+#[test]
+fn two_hundred_mixed_files_dropped_at_once_each_end_in_one_place() {
+    let patch = shared_mesh!("patch-01.off");
+    let alstom = shared_mesh!("ALSTOM_TEST4.off");
+    let head = shared_mesh!("head.off");
+    let pig = shared_mesh!("pig.stl");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    let mut service = site.start(None);
+
+    let truncated = fs::read(&pig).unwrap()[..20_000].to_vec();
+    let (mut valid, mut bad) = (Vec::new(), Vec::new());
+    let mut problems = Vec::new();
+    for i in 0..200 {
+        match i % 8 {
+            0..=2 => {
+                let name = format!("patch-{i:03}.off");
+                site.drop_file(&patch, &name);
+                valid.push(name);
+            }
+            3..=4 => {
+                let name = format!("panel-{i:03}.OFF");
+                site.drop_file(&alstom, &name);
+                valid.push(name);
+            }
+            5 => {
+                let name = format!("empty-{i:03}.off");
+                site.drop_bytes(b"", &name);
+                problems.push((name.clone(), "empty"));
+                bad.push(name);
+            }
+            6 => {
+                let name = if i % 16 == 6 {
+                    format!("garbage-{i:03}.stl")
+                } else {
+                    format!("truncated-{i:03}.stl")
+                };
+                if name.starts_with("garbage") {
+                    site.drop_bytes(&[0xA5; 3000], &name);
+                } else {
+                    site.drop_bytes(&truncated, &name);
+                }
+                bad.push(name);
+            }
+            _ => {
+                let name = format!("head-{i:03}.off");
+                site.drop_file(&head, &name);
+                problems.push((name.clone(), "limit"));
+                bad.push(name);
+            }
+        }
+    }
+    let total = valid.len() + bad.len();
+    assert!(
+        wait_for(Duration::from_secs(90), || site.jobs().len()
+            + site.failed_inputs().len()
+            >= total
+            && site.processing_count() == 0),
+        "only {} published and {} failed of {total}; stderr:\n{}",
+        site.jobs().len(),
+        site.failed_inputs().len(),
+        site.stderr()
+    );
+    assert_settled(&site, &valid, &bad);
+    assert!(
+        fs::read_dir(site.inbox()).unwrap().next().is_none(),
+        "inbox emptied"
+    );
+    assert_eq!(
+        daemon_common::visible(&site.archive()).len(),
+        valid.len(),
+        "inputs archived"
+    );
+
+    for name in &bad {
+        let e = site.error_json(name);
+        let reason = e["reason"].as_str().unwrap();
+        assert!(
+            reason.contains(name.as_str()),
+            "{name}: the reason names the file: {reason}"
+        );
+        assert!(
+            !reason.contains("processing"),
+            "{name}: names the input, not its claim: {reason}"
+        );
+        assert_eq!(e["stage"], "load", "{name}");
+        assert_eq!(e["attempts"], 1, "{name}");
+        assert_eq!(e["sha256"].as_str().map(str::len), Some(64), "{name}");
+        assert!(
+            e["time"].as_str().is_some_and(|t| t.starts_with("20")),
+            "{name}"
+        );
+    }
+    for (name, word) in &problems {
+        let reason = site.error_json(name)["reason"].as_str().unwrap().to_owned();
+        assert!(
+            reason.contains(word),
+            "{name}: expected {word:?} in {reason}"
+        );
+    }
+    assert!(wait_for(Duration::from_secs(3), || {
+        let s = site.status();
+        s["done_total"] == valid.len()
+            && s["failed_total"] == bad.len()
+            && s["queue_depth"] == 0
+            && s["in_flight"] == 0
+    }));
+    let s = site.status();
+    assert_eq!(
+        s["last_success"]["file"]
+            .as_str()
+            .map(|f| valid.iter().any(|v| v == f)),
+        Some(true)
+    );
+    assert_eq!(s["watcher"], "inotify");
+    assert!(s["last_rescan"].is_string());
+    assert_eq!(service.stop().code(), Some(0));
+
+    // Each job's log events carry job, file, stage, ms and outcome.
+    let log = fs::read_to_string(site.log_file()).unwrap();
+    let published: Vec<serde_json::Value> = log
+        .lines()
+        .map(|l| serde_json::from_str(l).expect("each log line is one JSON object"))
+        .filter(|e: &serde_json::Value| e["outcome"] == "done")
+        .collect();
+    assert_eq!(published.len(), valid.len());
+    for e in &published {
+        for key in ["job", "file", "stage", "ms"] {
+            assert!(!e[key].is_null(), "{key} missing in {e}");
+        }
+    }
+}
+
+#[test]
+fn a_slowly_written_file_is_processed_once_and_complete() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "settle_ms = 400");
+    let _service = site.start(None);
+    let bytes = fs::read(&patch).unwrap();
+    // Written in place, in 6 pieces, with pauses of 300 ms (over half the
+    // settle time): never quiet long enough to be taken half-written.
+    let mut f = fs::File::create(site.inbox().join("slow.off")).unwrap();
+    for piece in bytes.chunks(bytes.len().div_ceil(6)) {
+        f.write_all(piece).unwrap();
+        f.flush().unwrap();
+        std::thread::sleep(Duration::from_millis(300));
+    }
+    drop(f);
+    assert!(
+        wait_for(Duration::from_secs(10), || site.jobs().len() == 1),
+        "{}",
+        site.stderr()
+    );
+    std::thread::sleep(Duration::from_millis(1500)); // a second job would show by now
+    assert_settled(&site, &["slow.off".into()], &[]);
+    let report = daemon_common::read_json(&site.outbox().join("slow/report.json")).unwrap();
+    assert_eq!(report["input"]["bytes"], bytes.len());
+    assert_eq!(report["whole"]["triangles"], 1396);
+}
+
+#[test]
+fn kill_9_while_jobs_run_then_restart_loses_and_duplicates_nothing() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    let mut service = site.start(Some("delay:3000:slow"));
+    let names: Vec<String> = (0..6).map(|i| format!("slow-{i}.off")).collect();
+    for n in &names {
+        site.drop_file(&patch, n);
+    }
+    assert!(wait_for(
+        Duration::from_secs(10),
+        || site.status()["in_flight"] == 2
+    ));
+    service.kill9();
+    assert!(
+        site.processing_count() >= 2,
+        "claimed jobs were interrupted"
+    );
+
+    let mut service = site.start(None);
+    assert!(
+        wait_for(Duration::from_secs(20), || site.jobs().len() == names.len()
+            && site.processing_count() == 0),
+        "{}",
+        site.stderr()
+    );
+    assert_settled(&site, &names, &[]);
+    let log = fs::read_to_string(site.log_file()).unwrap();
+    assert!(
+        log.contains("requeued after an unfinished attempt"),
+        "the attempt was counted"
+    );
+    assert_eq!(service.stop().code(), Some(0));
+}
+
+#[test]
+fn files_that_arrive_while_the_service_is_down_are_processed_after_start() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    site.create_inbox();
+    let names: Vec<String> = (0..5).map(|i| format!("early-{i}.off")).collect();
+    for n in &names {
+        site.drop_file(&patch, n);
+    }
+    let _service = site.start(None);
+    assert!(
+        wait_for(Duration::from_secs(10), || site.jobs().len() == names.len()),
+        "{}",
+        site.stderr()
+    );
+    assert_settled(&site, &names, &[]);
+}
+
+#[test]
+fn two_instances_on_one_inbox_process_each_file_exactly_once() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let (a, b) = (Site::new(tmp.path(), "a"), Site::new(tmp.path(), "b"));
+    a.write_config(JOBS, "settle_ms = 100");
+    b.write_config(JOBS, "settle_ms = 100");
+    let _sa = a.start(None);
+    let _sb = b.start(None);
+    let names: Vec<String> = (0..60).map(|i| format!("shared-{i:02}.off")).collect();
+    for n in &names {
+        a.drop_file(&patch, n);
+    }
+    assert!(
+        wait_for(Duration::from_secs(30), || a.jobs().len() >= names.len()
+            && a.processing_count() + b.processing_count() == 0),
+        "{}\n{}",
+        a.stderr(),
+        b.stderr()
+    );
+    std::thread::sleep(Duration::from_millis(500));
+    assert_settled(&a, &names, &[]);
+    assert!(
+        a.jobs().iter().all(|j| !j.ends_with("-2")),
+        "no input published twice"
+    );
+    let archived: BTreeSet<String> = daemon_common::visible(&a.archive())
+        .into_iter()
+        .chain(daemon_common::visible(&b.archive()))
+        .collect();
+    let (na, nb) = (
+        daemon_common::visible(&a.archive()).len(),
+        daemon_common::visible(&b.archive()).len(),
+    );
+    assert_eq!(
+        na + nb,
+        names.len(),
+        "each input archived by exactly one instance"
+    );
+    assert_eq!(archived.len(), names.len());
+    let (da, db) = (
+        a.status()["done_total"].as_u64().unwrap(),
+        b.status()["done_total"].as_u64().unwrap(),
+    );
+    assert_eq!((da, db), (na as u64, nb as u64));
+}
+
+#[test]
+fn a_second_instance_on_the_same_state_folder_is_refused_with_exit_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    let _first = site.start(None);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_flatcut"))
+        .arg("watch")
+        .arg("--config")
+        .arg(site.config_file())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("another flatcut instance"));
+}
+
+#[test]
+fn sigterm_lets_running_jobs_finish_within_the_grace_period() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(&format!("{JOBS}\nshutdown_grace_s = 10"), "");
+    let mut service = site.start(Some("delay:1000:slow"));
+    let names: Vec<String> = (0..4).map(|i| format!("slow-{i}.off")).collect();
+    for n in &names {
+        site.drop_file(&patch, n);
+    }
+    assert!(wait_for(
+        Duration::from_secs(10),
+        || site.status()["in_flight"] == 2
+    ));
+    let t = Instant::now();
+    service.signal("TERM");
+    let exit = service
+        .wait_exit(Duration::from_secs(10))
+        .expect("exits within the grace period");
+    assert_eq!(exit.code(), Some(0));
+    assert!(
+        t.elapsed() < Duration::from_secs(3),
+        "waited only for the running jobs"
+    );
+    assert_eq!(site.jobs().len(), 2, "the two running jobs finished");
+    assert_eq!(site.status()["state"], "stopped");
+    // The two claimed but not started are still there, and are done after a restart.
+    let _service = site.start(None);
+    assert!(
+        wait_for(Duration::from_secs(10), || site.jobs().len() == 4),
+        "{}",
+        site.stderr()
+    );
+    assert_settled(&site, &names, &[]);
+}
+
+#[test]
+fn sigterm_past_the_grace_period_exits_and_leaves_jobs_for_the_next_start() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(
+        &format!("{JOBS}\nshutdown_grace_s = 1\nmax_attempts = 1"),
+        "",
+    );
+    let mut service = site.start(Some("delay:5000:slow"));
+    let names: Vec<String> = (0..3).map(|i| format!("slow-{i}.off")).collect();
+    for n in &names {
+        site.drop_file(&patch, n);
+    }
+    assert!(wait_for(
+        Duration::from_secs(10),
+        || site.status()["in_flight"] == 2
+    ));
+    let t = Instant::now();
+    service.signal("TERM");
+    let exit = service
+        .wait_exit(Duration::from_secs(4))
+        .expect("exits soon after the grace period");
+    assert_eq!(exit.code(), Some(0));
+    let took = t.elapsed();
+    assert!(
+        took >= Duration::from_millis(900) && took < Duration::from_secs(3),
+        "took {took:?}"
+    );
+    assert!(site.jobs().is_empty());
+    assert_eq!(
+        site.processing_count(),
+        3,
+        "nothing lost: all three wait in processing"
+    );
+    // An interrupted attempt does not count: with max_attempts = 1 they still run.
+    let _service = site.start(None);
+    assert!(
+        wait_for(Duration::from_secs(10), || site.jobs().len() == 3),
+        "{}",
+        site.stderr()
+    );
+    assert_settled(&site, &names, &[]);
+}
+
+#[test]
+fn a_panicking_job_and_an_over_limit_input_fail_with_reason_and_service_keeps_serving() {
+    let patch = shared_mesh!("patch-01.off");
+    let head = shared_mesh!("head.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    let mut service = site.start(Some("panic:boom"));
+    site.drop_file(&patch, "boom.off");
+    site.drop_file(&head, "big.off");
+    assert!(
+        wait_for(Duration::from_secs(10), || site.failed_inputs().len() == 2),
+        "{}",
+        site.stderr()
+    );
+    let panic = site.error_json("boom.off");
+    assert!(
+        panic["reason"].as_str().unwrap().contains("panicked"),
+        "{panic}"
+    );
+    assert!(panic["stage"].is_null());
+    let big = site.error_json("big.off");
+    let reason = big["reason"].as_str().unwrap();
+    assert!(
+        reason.contains("2918") && reason.contains("2500"),
+        "{reason}"
+    );
+    assert_eq!(big["stage"], "load");
+
+    site.drop_file(&patch, "after.off");
+    assert!(
+        wait_for(Duration::from_secs(10), || site.jobs() == ["after"]),
+        "{}",
+        site.stderr()
+    );
+    assert!(service.is_running());
+    assert_settled(
+        &site,
+        &["after.off".into()],
+        &["big.off".into(), "boom.off".into()],
+    );
+}
+
+#[test]
+fn an_overrunning_job_is_retried_then_failed_and_its_late_result_discarded() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config("workers = 3\ntimeout_s = 1\nmax_attempts = 2", "");
+    let mut service = site.start(Some("delay:2500:slow"));
+    site.drop_file(&patch, "slow.off");
+    assert!(
+        wait_for(Duration::from_secs(10), || site.failed_inputs().len() == 1),
+        "{}",
+        site.stderr()
+    );
+    let e = site.error_json("slow.off");
+    assert!(
+        e["reason"]
+            .as_str()
+            .unwrap()
+            .contains("timed out after 1 s"),
+        "{e}"
+    );
+    assert_eq!(e["attempts"], 2);
+    site.drop_file(&patch, "quick.off");
+    assert!(
+        wait_for(Duration::from_secs(10), || site.jobs().len() == 1),
+        "{}",
+        site.stderr()
+    );
+    // The abandoned attempts return (2.5 s) and are discarded, not published.
+    assert!(wait_for(
+        Duration::from_secs(5),
+        || site.status()["overrunning"] == 0
+    ));
+    assert_settled(&site, &["quick.off".into()], &["slow.off".into()]);
+    assert_eq!(service.stop().code(), Some(0));
+}
+
+#[test]
+fn when_every_worker_is_held_by_an_overrun_the_service_exits_1_for_a_restart() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config("workers = 1\ntimeout_s = 1\nmax_attempts = 3", "");
+    let mut service = site.start(Some("delay:20000:stuck"));
+    site.drop_file(&patch, "stuck.off");
+    let exit = service
+        .wait_exit(Duration::from_secs(10))
+        .expect("the service gives up");
+    assert_eq!(exit.code(), Some(1));
+    assert_eq!(
+        site.processing_count(),
+        1,
+        "the job stays journalled for the next start"
+    );
+}
+
+#[test]
+fn sighup_reloads_the_config_and_an_invalid_one_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "extensions = [\"off\"]");
+    let mut service = site.start(None);
+    site.drop_bytes(TINY_STL, "one.stl");
+    std::thread::sleep(Duration::from_millis(800));
+    assert!(site.jobs().is_empty(), "stl is not allowed yet");
+
+    site.write_config(JOBS, "extensions = [\"off\", \"stl\"]");
+    service.signal("HUP");
+    assert!(
+        wait_for(Duration::from_secs(5), || site.jobs() == ["one"]),
+        "{}",
+        site.stderr()
+    );
+
+    fs::write(site.config_file(), "[jobs]\nwrokers = 2\n").unwrap();
+    service.signal("HUP");
+    site.drop_bytes(TINY_STL, "two.stl");
+    assert!(
+        wait_for(Duration::from_secs(5), || site.jobs().len() == 2),
+        "{}",
+        site.stderr()
+    );
+    assert!(service.is_running());
+    assert!(
+        site.stderr().contains("wrokers"),
+        "the refusal names the key"
+    );
+}
+
+#[test]
+fn hidden_temporary_unknown_and_special_files_are_not_processed() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    let _service = site.start(None);
+    let ignored = [
+        ".hidden.off",
+        "upload.off.part",
+        "copy.off.tmp",
+        "edit.off~",
+        "._mac.off",
+        "notes.txt",
+    ];
+    for n in ignored {
+        fs::copy(&patch, site.inbox().join(n)).unwrap();
+    }
+    fs::write(site.inbox().join(".~lock.x.off#"), "lock").unwrap();
+    std::os::unix::fs::symlink(&patch, site.inbox().join("link.off")).unwrap();
+    let fifo = site.inbox().join("pipe.off");
+    assert!(
+        std::process::Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    site.drop_file(&patch, "real.off");
+    assert!(wait_for(Duration::from_secs(10), || site.jobs().len() == 1
+        && site.failed_inputs().len() == 2));
+    std::thread::sleep(Duration::from_millis(800));
+    assert_settled(
+        &site,
+        &["real.off".into()],
+        &["link.off".into(), "pipe.off".into()],
+    );
+    for n in ["link.off", "pipe.off"] {
+        let reason = site.error_json(n)["reason"].as_str().unwrap().to_owned();
+        assert!(reason.contains("not a regular file"), "{n}: {reason}");
+    }
+    let left = daemon_common::names(&site.inbox());
+    for n in ignored {
+        assert!(left.iter().any(|l| l == n), "{n} left alone");
+    }
+}
+
+#[test]
+fn same_content_under_another_name_is_skipped_when_configured_and_logged() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(&format!("{JOBS}\nduplicates = \"skip\""), "");
+    let _service = site.start(None);
+    site.drop_file(&patch, "first.off");
+    assert!(wait_for(Duration::from_secs(10), || site.jobs().len() == 1));
+    site.drop_file(&patch, "again.off");
+    assert!(
+        wait_for(Duration::from_secs(10), || site.status()["skipped_total"]
+            == 1),
+        "{}",
+        site.stderr()
+    );
+    assert_eq!(site.jobs(), ["first"]);
+    assert_eq!(
+        daemon_common::visible(&site.archive()),
+        ["again.off", "first.off"]
+    );
+    let log = fs::read_to_string(site.log_file()).unwrap();
+    assert!(
+        log.lines()
+            .any(|l| l.contains("\"outcome\":\"duplicate\"") && l.contains("again.off"))
+    );
+}
+
+#[test]
+fn watch_with_a_bad_config_exits_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("bad.toml");
+    fs::write(&file, "[jobs]\nmax_attempts = 0\n").unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_flatcut"))
+        .arg("watch")
+        .arg("--config")
+        .arg(&file)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("jobs.max_attempts"));
+}
