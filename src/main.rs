@@ -54,11 +54,6 @@ enum Command {
     },
 }
 
-fn not_yet(what: &str) -> ExitCode {
-    eprintln!("flatcut {what}: not implemented yet");
-    ExitCode::from(2)
-}
-
 /// `check-config FILE`: the effective configuration as TOML on stdout, or
 /// the reason it is refused on stderr (exit 2).
 fn check_config(file: &std::path::Path) -> ExitCode {
