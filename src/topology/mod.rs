@@ -129,27 +129,46 @@ pub struct Topology {
     pub non_manifold_vertices: Vec<u32>,
 }
 
-/// Half-edges sorted by their undirected edge key `low << 32 | high`; equal
-/// keys are adjacent, so a run is the set of half-edges on one edge.
-pub(crate) fn sorted_half_edges(triangles: &[[u32; 3]]) -> Vec<(u64, u32)> {
-    let mut keyed: Vec<(u64, u32)> = triangles
-        .par_iter()
-        .enumerate()
-        .flat_map_iter(|(f, t)| {
-            (0..3).map(move |k| {
-                let (a, b) = (t[k], t[(k + 1) % 3]);
-                let key = (u64::from(a.min(b)) << 32) | u64::from(a.max(b));
-                (key, (3 * f + k) as u32)
-            })
-        })
-        .collect();
-    keyed.par_sort_unstable();
-    keyed
+/// The undirected edge of half-edge `h` as `low << 32 | high`.
+#[inline]
+pub(crate) fn edge_key(tris: &[[u32; 3]], h: u32) -> u64 {
+    let (a, b) = (tail(tris, h), head(tris, h));
+    (u64::from(a.min(b)) << 32) | u64::from(a.max(b))
 }
 
-/// Iterates over the runs of equal keys in a sorted half-edge list.
-pub(crate) fn runs(sorted: &[(u64, u32)]) -> impl Iterator<Item = &[(u64, u32)]> {
-    sorted.chunk_by(|a, b| a.0 == b.0)
+/// All half-edges ordered by [`edge_key`], so the half-edges of one edge are
+/// adjacent. A counting sort on the low vertex, then an insertion sort of
+/// each vertex's few half-edges on the high vertex: linear time, no keys
+/// stored.
+pub(crate) fn sorted_half_edges(tris: &[[u32; 3]], nv: usize) -> Vec<u32> {
+    let low = |h: u32| (edge_key(tris, h) >> 32) as usize;
+    let nh = 3 * tris.len() as u32;
+    let mut start = vec![0u32; nv + 1];
+    for h in 0..nh {
+        start[low(h) + 1] += 1;
+    }
+    for v in 0..nv {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut sorted = vec![0u32; nh as usize];
+    for h in 0..nh {
+        let slot = &mut fill[low(h)];
+        sorted[*slot as usize] = h;
+        *slot += 1;
+    }
+    sorted
+        .par_chunk_by_mut(|&a, &b| low(a) == low(b))
+        .for_each(|bucket| bucket.sort_unstable_by_key(|&h| edge_key(tris, h)));
+    sorted
+}
+
+/// Iterates over the runs of half-edges on one edge in a sorted list.
+pub(crate) fn runs<'a>(
+    tris: &'a [[u32; 3]],
+    sorted: &'a [u32],
+) -> impl Iterator<Item = &'a [u32]> + 'a {
+    sorted.chunk_by(move |&a, &b| edge_key(tris, a) == edge_key(tris, b))
 }
 
 impl Topology {
@@ -160,7 +179,7 @@ impl Topology {
         let tris = &mesh.triangles;
         let nv = mesh.positions.len();
         let nh = 3 * tris.len();
-        let sorted = sorted_half_edges(tris);
+        let sorted = sorted_half_edges(tris, nv);
 
         let mut twin = vec![NONE; nh];
         let mut half_edge_edge = vec![0u32; nh];
@@ -168,18 +187,18 @@ impl Topology {
         let mut edge_half_edge = Vec::with_capacity(nh / 2 + 1);
         let mut edge_faces = Vec::with_capacity(nh / 2 + 1);
         let mut non_manifold_edges = Vec::new();
-        for run in runs(&sorted) {
+        for run in runs(tris, &sorted) {
             let e = edges.len() as u32;
-            let key = run[0].0;
+            let key = edge_key(tris, run[0]);
             edges.push([(key >> 32) as u32, key as u32]);
-            edge_half_edge.push(run[0].1);
-            for &(_, h) in run {
+            edge_half_edge.push(run[0]);
+            for &h in run {
                 half_edge_edge[h as usize] = e;
             }
-            let f0 = face_of(run[0].1);
+            let f0 = face_of(run[0]);
             match run {
                 [_] => edge_faces.push([f0, NONE]),
-                [(_, h0), (_, h1)] => {
+                [h0, h1] => {
                     edge_faces.push([f0, face_of(*h1)]);
                     if head(tris, *h0) == tail(tris, *h1) {
                         twin[*h0 as usize] = *h1;
@@ -187,7 +206,7 @@ impl Topology {
                     }
                 }
                 _ => {
-                    edge_faces.push([f0, face_of(run[1].1)]);
+                    edge_faces.push([f0, face_of(run[1])]);
                     non_manifold_edges.push(e);
                 }
             }

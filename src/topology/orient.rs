@@ -27,8 +27,8 @@ pub fn orient(mesh: &mut Mesh) -> OrientReport {
     let nf = tris.len();
     // The other half-edge of each two-face edge, whatever its direction.
     let mut mate = vec![NONE; 3 * nf];
-    for run in runs(&sorted_half_edges(tris)) {
-        if let [(_, a), (_, b)] = run {
+    for run in runs(tris, &sorted_half_edges(tris, mesh.positions.len())) {
+        if let [a, b] = run {
             mate[*a as usize] = *b;
             mate[*b as usize] = *a;
         }
