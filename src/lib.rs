@@ -2,6 +2,7 @@
 //! Segmentation based on Concave Region and Flattenability, CAD&A 2022) and
 //! flatten each segment into a true-scale 2D pattern.
 pub mod config;
+pub mod cut;
 pub mod daemon;
 pub mod error;
 pub mod features;

@@ -1,0 +1,544 @@
+//! Cutting lines and segments: section 5 of the paper, eqs. (15)-(23),
+//! Algorithm 1 and section 5.2, read as NOTES.md decisions 9-14.
+//!
+//! The feature vertices are grouped into clusters ([`cluster`]); each cluster
+//! gives one cutting line, largest first (decision 14). For a cluster, the
+//! segment that holds it is projected on its total-least-squares plane
+//! ([`frame`], eqs. 15-19), a robust polynomial y' = f(x') is fitted to the
+//! cluster ([`curve`], eqs. 20, 21), and the zero set of g = f(x') − y' on the
+//! segment is traced from boundary to boundary, or as closed loops on a
+//! closed segment ([`trace`], eqs. 22, 23, Algorithm 1). Of its strands the
+//! one passing closest to the cluster is the cut; if cutting along it does
+//! not separate the segment (a strand ending in a hole, a loop around a
+//! handle) the next strands that continue it are added, up to
+//! `max_strands`. The crossed triangles are split and the cut opened
+//! ([`split`], section 5.2); the segments are the connected components.
+//!
+//! A cut is refused, with the reason kept in [`Segmentation::refused`],
+//! when its strand reaches no boundary and does not close, passes too far
+//! from its cluster, does not separate the segment, or would leave a segment
+//! under `min_area_share` of the whole. Nothing is forced.
+mod cluster;
+mod curve;
+mod frame;
+mod split;
+mod trace;
+
+pub use cluster::clusters;
+pub use curve::Curve;
+pub use frame::Frame;
+pub use trace::{CutPoint, LevelSet, Strand, level_values, min_angle, pieces};
+
+use nalgebra::Vector3;
+
+use crate::mesh::Mesh;
+use std::collections::HashMap;
+
+use crate::topology::{NONE, Topology, head, runs, sorted_half_edges, tail};
+
+/// The `[cut]` section of the configuration.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CutParams {
+    /// Stop cutting once there are this many segments.
+    pub max_segments: usize,
+    /// Degree n of the polynomial of eq. (20).
+    pub degree: usize,
+    /// Clusters with fewer feature vertices are noise, not cutting lines.
+    pub min_cluster_size: usize,
+    /// Feature vertices at most this many edges apart join one cluster.
+    pub cluster_hops: usize,
+    /// A crossing within this fraction of its edge's length from a vertex is
+    /// moved onto the vertex.
+    pub snap: f64,
+    /// No triangle made by a cut has an angle under this (degrees), unless
+    /// the triangle it was cut from already had one.
+    pub min_angle_deg: f64,
+    /// A cut that would leave a segment with less than this share of the
+    /// whole area is refused.
+    pub min_area_share: f64,
+    /// The chosen strand must pass within this many mean edge lengths of
+    /// its cluster (median over the cluster's vertices).
+    pub max_offset: f64,
+    /// At most this many strands of S ∩ M make one cut (a strand into a hole
+    /// is continued on the hole's other side).
+    pub max_strands: usize,
+}
+
+impl Default for CutParams {
+    fn default() -> Self {
+        Self {
+            max_segments: 8,
+            degree: 3,
+            min_cluster_size: 10,
+            cluster_hops: 2,
+            snap: 0.05,
+            min_angle_deg: 3.0,
+            min_area_share: 0.02,
+            max_offset: 6.0,
+            max_strands: 4,
+        }
+    }
+}
+
+/// One segment: a connected mesh with its provenance.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Segment {
+    pub mesh: Mesh,
+    /// Per vertex, the input vertex it copies, or [`NONE`] for a new vertex
+    /// made on a cut.
+    pub source_vertex: Vec<u32>,
+    /// Per triangle, the input triangle it is (part of).
+    pub source_face: Vec<u32>,
+    /// Boundary edges `(a, b)` of this segment that lie on a cut, as its
+    /// boundary runs (a → b), with the id of the segment across the cut.
+    pub seam_edges: Vec<(u32, u32, u32)>,
+}
+
+/// One cutting line as applied.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct CutLine {
+    /// The cluster's rank (0 is the largest cluster).
+    pub id: usize,
+    /// Feature vertices of the cluster in the segment that was cut.
+    pub cluster_size: usize,
+    /// The degree of f actually fitted (lower than asked when the cluster
+    /// cannot determine more).
+    pub degree: usize,
+    /// f in the normalised variable u = (x' − x_center)/x_scale, see
+    /// [`Curve`].
+    pub coeffs: Vec<f64>,
+    pub x_center: f64,
+    pub x_scale: f64,
+    /// The plane P and frame of eqs. (15)-(19) the curve lives in.
+    pub frame: Frame,
+    /// Total 3D length of the cut.
+    pub length: f64,
+    /// The cut's 3D points, strand after strand (see `strands`); serialised
+    /// as their count.
+    #[serde(serialize_with = "count")]
+    pub points: Vec<[f64; 3]>,
+    /// Number of points of each strand, in order.
+    pub strands: Vec<usize>,
+    /// The cut is made of closed loops.
+    pub closed: bool,
+}
+
+fn count<S: serde::Serializer>(p: &[[f64; 3]], s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_u64(p.len() as u64)
+}
+
+impl CutLine {
+    /// g = f(x') − y' at `p` (eqs. 22, 23): zero on the cutting surface S.
+    pub fn g(&self, p: [f64; 3]) -> f64 {
+        let l = self.frame.to_local(p);
+        self.curve().eval(l[0]) - l[1]
+    }
+
+    fn curve(&self) -> Curve {
+        Curve {
+            coeffs: self.coeffs.clone(),
+            x_center: self.x_center,
+            x_scale: self.x_scale,
+        }
+    }
+}
+
+/// The result of [`segment`].
+#[derive(Clone, Debug, Default)]
+pub struct Segmentation {
+    pub segments: Vec<Segment>,
+    pub cuts: Vec<CutLine>,
+    /// Why each refused cut was refused, one line each.
+    pub refused: Vec<String>,
+}
+
+/// Cuts `mesh` along the cutting lines of the clusters of its `feature`
+/// vertices (one flag per input vertex), largest cluster first, until
+/// `max_segments` segments exist or no cluster is left. The segments start
+/// as the input's connected components.
+pub fn segment(mesh: &Mesh, topo: &Topology, feature: &[bool], params: &CutParams) -> Segmentation {
+    let mut cutter = Cutter::new(mesh, topo, params);
+    let mut cuts = Vec::new();
+    let mut refused = Vec::new();
+    let clusters = clusters(
+        topo,
+        feature,
+        params.cluster_hops,
+        params.min_cluster_size.max(1),
+    );
+    for (id, c) in clusters.iter().enumerate() {
+        if cutter.pieces.len() >= params.max_segments {
+            refused.push(format!(
+                "cluster {id} ({} vertices): not cut, max_segments = {} reached",
+                c.len(),
+                params.max_segments
+            ));
+            continue;
+        }
+        match cutter.cut(c, id) {
+            Ok(line) => cuts.push(line),
+            Err(why) => {
+                tracing::info!(cluster = id, size = c.len(), reason = %why, "cut refused");
+                refused.push(format!("cluster {id} ({} vertices): {why}", c.len()));
+            }
+        }
+    }
+    Segmentation {
+        segments: cutter.finish(),
+        cuts,
+        refused,
+    }
+}
+
+/// One cut through the given `seeds` (input vertices, e.g. a feature cluster
+/// or the worst region of a flattening), on the component holding most of
+/// them. The segments of the whole mesh after the cut, and the line; or the
+/// reason the cut was refused.
+pub fn cut_once(
+    mesh: &Mesh,
+    topo: &Topology,
+    seeds: &[u32],
+    params: &CutParams,
+) -> Result<(Vec<Segment>, CutLine), String> {
+    let mut cutter = Cutter::new(mesh, topo, params);
+    let line = cutter.cut(seeds, 0)?;
+    Ok((cutter.finish(), line))
+}
+
+/// A connected part of the input during cutting: its mesh, and per vertex
+/// the id of the point it copies (the input vertices are points
+/// `0..input_vertices`; every new cut vertex is a new point shared by its
+/// copies on both sides).
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Piece {
+    pub mesh: Mesh,
+    pub point: Vec<u32>,
+    pub source_face: Vec<u32>,
+}
+
+/// Cuts applied one after another, each to the piece holding its seeds.
+struct Cutter<'a> {
+    pieces: Vec<Piece>,
+    input_vertices: u32,
+    next_point: u32,
+    whole_area: f64,
+    params: &'a CutParams,
+}
+
+impl<'a> Cutter<'a> {
+    fn new(mesh: &Mesh, topo: &Topology, params: &'a CutParams) -> Self {
+        let nv = mesh.positions.len() as u32;
+        let point: Vec<u32> = (0..nv).collect();
+        let faces: Vec<u32> = (0..mesh.triangles.len() as u32).collect();
+        Self {
+            pieces: split::components(mesh, topo, &point, &faces),
+            input_vertices: nv,
+            next_point: nv,
+            whole_area: area(mesh),
+            params,
+        }
+    }
+
+    /// The piece holding most of `seeds` and the seeds' vertices in it.
+    fn locate(&self, seeds: &[u32]) -> Option<(usize, Vec<u32>)> {
+        let mut at = vec![(NONE, NONE); self.input_vertices as usize];
+        for (i, p) in self.pieces.iter().enumerate() {
+            for (v, &pt) in p.point.iter().enumerate() {
+                if pt < self.input_vertices && at[pt as usize].0 == NONE {
+                    at[pt as usize] = (i as u32, v as u32);
+                }
+            }
+        }
+        let mut count = vec![0usize; self.pieces.len()];
+        for &s in seeds {
+            if let Some(&(p, _)) = at.get(s as usize).filter(|a| a.0 != NONE) {
+                count[p as usize] += 1;
+            }
+        }
+        let best = (0..count.len()).max_by(|&a, &b| count[a].cmp(&count[b]).then(b.cmp(&a)))?;
+        if count[best] == 0 {
+            return None;
+        }
+        let local = seeds
+            .iter()
+            .filter_map(|&s| at.get(s as usize))
+            .filter(|a| a.0 == best as u32)
+            .map(|a| a.1)
+            .collect();
+        Some((best, local))
+    }
+
+    /// Applies one cut through `seeds`; see the module documentation.
+    fn cut(&mut self, seeds: &[u32], id: usize) -> Result<CutLine, String> {
+        let p = &self.params;
+        let (which, local_seeds) = self
+            .locate(seeds)
+            .ok_or("none of its vertices is in a segment")?;
+        if local_seeds.len() < p.min_cluster_size.min(seeds.len()).max(1) {
+            return Err(format!(
+                "only {} of its vertices are left in one segment",
+                local_seeds.len()
+            ));
+        }
+        let piece = &self.pieces[which];
+        let mesh = &piece.mesh;
+        let topo = Topology::build(mesh);
+        let frame = Frame::fit(mesh, &local_seeds).ok_or("the segment has no area")?;
+        let local: Vec<[f64; 2]> = mesh
+            .positions
+            .iter()
+            .map(|&q| {
+                let l = frame.to_local(q);
+                [l[0], l[1]]
+            })
+            .collect();
+        let seed_xy: Vec<[f64; 2]> = local_seeds.iter().map(|&v| local[v as usize]).collect();
+        let curve =
+            Curve::fit(&seed_xy, p.degree).ok_or("the curve fit failed (non-finite input)")?;
+        let ell = mean_edge_length(mesh, &topo);
+        let level = LevelSet::new(
+            mesh,
+            &topo,
+            &local,
+            &curve,
+            p.snap,
+            p.min_angle_deg.to_radians(),
+            1e-9 * ell,
+        );
+        let strands = level.strands(&topo);
+        let open_surface = !topo.boundary_loops.is_empty();
+        let mut candidates: Vec<(f64, &Strand)> = strands
+            .iter()
+            .filter(|s| s.closed != open_surface && s.points.len() >= if s.closed { 3 } else { 2 })
+            .map(|s| (offset(mesh, &topo, s, &local_seeds), s))
+            .collect();
+        if candidates.is_empty() {
+            return Err(if open_surface {
+                "no strand of S ∩ M runs from the boundary to the boundary".into()
+            } else {
+                "the segment is closed and S ∩ M has no closed loop on it".into()
+            });
+        }
+        candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let limit = p.max_offset * ell;
+        if candidates[0].0 > limit {
+            return Err(format!(
+                "the nearest strand of S ∩ M passes {:.3} from the cluster (median), over the limit {:.3}",
+                candidates[0].0, limit
+            ));
+        }
+        let mut chosen = vec![candidates.remove(0).1];
+        let (parts, added) = loop {
+            let (parts, added) = split::cut_along(piece, &topo, &chosen, self.next_point);
+            if parts.len() > 1 {
+                break (parts, added);
+            }
+            let next = continuation(&topo, &chosen, &mut candidates);
+            match next {
+                Some(s) if chosen.len() < p.max_strands => chosen.push(s),
+                _ => {
+                    return Err(format!(
+                        "cutting along {} strand(s) of S ∩ M does not separate the segment",
+                        chosen.len()
+                    ));
+                }
+            }
+        };
+        let shares: Vec<f64> = parts
+            .iter()
+            .map(|q| area(&q.mesh) / self.whole_area)
+            .collect();
+        if let Some(small) = shares.iter().copied().find(|&s| s < p.min_area_share) {
+            return Err(format!(
+                "it would leave a segment with {:.2} % of the area (minimum {:.2} %)",
+                100.0 * small,
+                100.0 * p.min_area_share
+            ));
+        }
+
+        let mut points = Vec::new();
+        let mut lengths = Vec::new();
+        let mut length = 0.0;
+        for s in &chosen {
+            let pts: Vec<[f64; 3]> = s
+                .points
+                .iter()
+                .map(|&q| trace::position(mesh, &topo, q))
+                .collect();
+            let closing = (s.closed && pts.len() > 2).then(|| [pts[pts.len() - 1], pts[0]]);
+            length += pts
+                .windows(2)
+                .map(|w| [w[0], w[1]])
+                .chain(closing)
+                .map(|[a, b]| (Vector3::from(a) - Vector3::from(b)).norm())
+                .sum::<f64>();
+            lengths.push(pts.len());
+            points.extend(pts);
+        }
+        let line = CutLine {
+            id,
+            cluster_size: local_seeds.len(),
+            degree: curve.coeffs.len() - 1,
+            coeffs: curve.coeffs.clone(),
+            x_center: curve.x_center,
+            x_scale: curve.x_scale,
+            frame,
+            length,
+            points,
+            strands: lengths,
+            closed: chosen[0].closed,
+        };
+        tracing::debug!(
+            cluster = id,
+            strands = chosen.len(),
+            snapped = level.snapped.len(),
+            length,
+            "cut applied"
+        );
+        self.next_point += added;
+        self.pieces.splice(which..=which, parts);
+        Ok(line)
+    }
+
+    /// The segments, with their seams matched across cuts: a boundary
+    /// half-edge a → b of one piece is a seam when another piece (or the
+    /// same one, across a slit) has the boundary half-edge b → a between the
+    /// same points.
+    fn finish(self) -> Vec<Segment> {
+        let nv = self.input_vertices;
+        let boundaries: Vec<Vec<(u32, u32)>> = self
+            .pieces
+            .iter()
+            .map(|p| boundary_half_edges(&p.mesh))
+            .collect();
+        let mut by_points: HashMap<(u32, u32), u32> = HashMap::new();
+        for (i, (p, b)) in self.pieces.iter().zip(&boundaries).enumerate() {
+            for &(a, c) in b {
+                by_points.insert((p.point[a as usize], p.point[c as usize]), i as u32);
+            }
+        }
+        self.pieces
+            .into_iter()
+            .zip(boundaries)
+            .map(|(p, b)| {
+                let seam_edges = b
+                    .iter()
+                    .filter_map(|&(a, c)| {
+                        let key = (p.point[c as usize], p.point[a as usize]);
+                        by_points.get(&key).map(|&other| (a, c, other))
+                    })
+                    .collect();
+                Segment {
+                    source_vertex: p
+                        .point
+                        .iter()
+                        .map(|&q| if q < nv { q } else { NONE })
+                        .collect(),
+                    source_face: p.source_face,
+                    seam_edges,
+                    mesh: p.mesh,
+                }
+            })
+            .collect()
+    }
+}
+
+/// Half-edges a → b of `mesh` that no face runs b → a along: its boundary,
+/// in the order of their faces.
+fn boundary_half_edges(mesh: &Mesh) -> Vec<(u32, u32)> {
+    let tris = &mesh.triangles;
+    let mut out: Vec<(u32, u32, u32)> = Vec::new();
+    for run in runs(&sorted_half_edges(tris)) {
+        let paired = matches!(run, [(_, h0), (_, h1)] if tail(tris, *h0) != tail(tris, *h1));
+        if !paired {
+            out.extend(run.iter().map(|&(_, h)| (h, tail(tris, h), head(tris, h))));
+        }
+    }
+    out.sort_unstable();
+    out.into_iter().map(|(_, a, b)| (a, b)).collect()
+}
+
+/// Median distance from the `seeds` (at most 64 of them, evenly picked) to
+/// the nearest point of strand `s`.
+fn offset(mesh: &Mesh, topo: &Topology, s: &Strand, seeds: &[u32]) -> f64 {
+    let pts: Vec<Vector3<f64>> = s
+        .points
+        .iter()
+        .map(|&q| Vector3::from(trace::position(mesh, topo, q)))
+        .collect();
+    let step = seeds.len().div_ceil(64).max(1);
+    let mut d: Vec<f64> = seeds
+        .iter()
+        .step_by(step)
+        .map(|&v| {
+            let p = Vector3::from(mesh.positions[v as usize]);
+            pts.iter()
+                .map(|q| (q - p).norm_squared())
+                .fold(f64::INFINITY, f64::min)
+                .sqrt()
+        })
+        .collect();
+    if d.is_empty() {
+        return f64::INFINITY;
+    }
+    let mid = d.len() / 2;
+    *d.select_nth_unstable_by(mid, f64::total_cmp).1
+}
+
+/// The next strand to add when the chosen ones do not separate the segment:
+/// on an open segment the nearest candidate that starts or ends on a
+/// boundary loop a chosen strand ends on (the line continued across a
+/// hole), on a closed one the nearest candidate. Taken out of `candidates`.
+fn continuation<'s>(
+    topo: &Topology,
+    chosen: &[&Strand],
+    candidates: &mut Vec<(f64, &'s Strand)>,
+) -> Option<&'s Strand> {
+    let pick = if topo.boundary_loops.is_empty() {
+        (!candidates.is_empty()).then_some(0)
+    } else {
+        let mut loop_of = vec![NONE; topo.vertex_neighbors.rows()];
+        for (i, l) in topo.boundary_loops.iter().enumerate() {
+            for &v in l {
+                loop_of[v as usize] = i as u32;
+            }
+        }
+        let ends = |s: &Strand| -> [u32; 2] {
+            let at = |q: Option<&CutPoint>| match q {
+                Some(CutPoint::Vertex(v)) => loop_of[*v as usize],
+                Some(CutPoint::Edge { edge, .. }) => {
+                    loop_of[topo.edges[*edge as usize][0] as usize]
+                }
+                None => NONE,
+            };
+            [at(s.points.first()), at(s.points.last())]
+        };
+        let touched: Vec<u32> = chosen
+            .iter()
+            .flat_map(|s| ends(s))
+            .filter(|&l| l != NONE)
+            .collect();
+        candidates
+            .iter()
+            .position(|(_, s)| ends(s).iter().any(|l| touched.contains(l)))
+    }?;
+    Some(candidates.remove(pick).1)
+}
+
+/// Mean edge length of a mesh.
+fn mean_edge_length(mesh: &Mesh, topo: &Topology) -> f64 {
+    let p = |v: u32| Vector3::from(mesh.positions[v as usize]);
+    let sum: f64 = topo.edges.iter().map(|&[a, b]| (p(a) - p(b)).norm()).sum();
+    sum / topo.edges.len().max(1) as f64
+}
+
+/// Total area of a mesh.
+pub fn area(mesh: &Mesh) -> f64 {
+    (0..mesh.triangles.len())
+        .map(|f| {
+            let [a, b, c] = mesh.corners(f).map(Vector3::from);
+            0.5 * (b - a).cross(&(c - a)).norm()
+        })
+        .sum()
+}
