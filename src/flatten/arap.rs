@@ -7,7 +7,7 @@
 //! - Local step: `R_t` maximises `tr(R_tᵀ S_t)` with the cross-covariance
 //!   `S_t = Σ w_ij (u_i − u_j)(x_i − x_j)ᵀ`. For 2×2 matrices the SVD
 //!   solution with the reflection fix (`U diag(1, det UVᵀ) Vᵀ`) is the
-//!   rotation by `θ = atan2(S₁₀ − S₀₁, S₀₀ + S₁₁)`: closed form, and never a
+//!   rotation by `θ = atan2(S₁₀ − S₀₁, S₀₀ + S₁₁)` (taken by normalising that vector): closed form, and never a
 //!   reflection, so the local step cannot introduce a flip.
 //! - Global step: `L u = b`, `b_i = Σ_t Σ_j w_ij R_t (x_i − x_j)`, with `L`
 //!   the cotangent Laplacian of the 3D metric. `L` does not depend on `u` or
@@ -16,6 +16,7 @@
 //!
 //! The pattern stays at the scale ARAP gives: nothing is rescaled afterwards.
 use faer::Mat;
+use faer::dyn_stack::MemBuffer;
 use faer::sparse::Triplet;
 use rayon::prelude::*;
 
@@ -132,8 +133,11 @@ impl<'a> Arap<'a> {
             s[2] += w[k] * d[k][1] * e[k][0];
             s[3] += w[k] * d[k][1] * e[k][1];
         }
-        let theta = (s[2] - s[1]).atan2(s[0] + s[3]);
-        let (sin, cos) = theta.sin_cos();
+        // (cos θ, sin θ) ∝ (S₀₀ + S₁₁, S₁₀ − S₀₁); identity when S has no
+        // rotational part (a collapsed triangle)
+        let (x, y) = (s[0] + s[3], s[2] - s[1]);
+        let h = x.hypot(y);
+        let (cos, sin) = if h > 0.0 { (x / h, y / h) } else { (1.0, 0.0) };
         *r = [cos, sin];
         let mut energy = 0.0;
         for k in 0..3 {
@@ -145,7 +149,13 @@ impl<'a> Arap<'a> {
     }
 
     /// Global step: solve `L u = b(R)` with the pinned vertex kept in place.
-    fn global_step(&self, uv: &mut [[f64; 2]], rot: &[[f64; 2]], rhs: &mut Mat<f64>) {
+    fn global_step(
+        &self,
+        uv: &mut [[f64; 2]],
+        rot: &[[f64; 2]],
+        rhs: &mut Mat<f64>,
+        scratch: &mut MemBuffer,
+    ) {
         rhs.fill(0.0);
         let fixed = uv[self.pin];
         for ((t, f), (w, r)) in self
@@ -181,7 +191,7 @@ impl<'a> Arap<'a> {
                 }
             }
         }
-        self.laplacian.solve_in_place(rhs);
+        self.laplacian.solve_in_place(rhs, scratch);
         for (v, p) in uv.iter_mut().enumerate() {
             let r = self.row[v];
             if r != usize::MAX {
@@ -195,6 +205,7 @@ impl<'a> Arap<'a> {
     pub fn run(&self, uv: &mut [[f64; 2]], max_iterations: usize, tolerance: f64) -> ArapRun {
         let mut rot = vec![[1.0, 0.0]; self.triangles.len()];
         let mut rhs = Mat::<f64>::zeros(self.row.len().saturating_sub(1), 2);
+        let mut scratch = self.laplacian.scratch(2);
         let mut previous = f64::INFINITY;
         let mut run = ArapRun {
             iterations: 0,
@@ -213,7 +224,7 @@ impl<'a> Arap<'a> {
                 break;
             }
             previous = energy;
-            self.global_step(uv, &rot, &mut rhs);
+            self.global_step(uv, &rot, &mut rhs, &mut scratch);
             run.iterations += 1;
         }
         run

@@ -113,7 +113,7 @@ pub fn lscm(
     }
     let system = Factored::new(size, &lower)?;
     let mut x = Mat::from_fn(size, 1, |r, _| rhs[r]);
-    system.solve_in_place(&mut x);
+    system.solve_in_place(&mut x, &mut system.scratch(1));
 
     let mut uv: Vec<[f64; 2]> = (0..n)
         .map(|v| {

@@ -2,15 +2,23 @@
 //! definite matrix, assembled once from triplets, factored once with faer's
 //! sparse Cholesky (`L Lᵀ`, AMD-ordered), then reused for every right-hand
 //! side (ARAP solves against the same factor in every iteration).
-use faer::linalg::solvers::Solve;
+//!
+//! The triangular solves run sequentially: measured on the 2-core machine,
+//! faer's parallel supernodal solve was an order of magnitude slower than
+//! the sequential one for these Laplacians (small supernodes, thread
+//! hand-offs dominate). The factorisation uses faer's global parallelism.
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::llt::factor::LltRegularization;
+use faer::sparse::linalg::cholesky::{SymbolicCholesky, factorize_symbolic_cholesky};
 use faer::sparse::{SparseColMat, Triplet};
-use faer::{Mat, Side};
+use faer::{Conj, Mat, Par, Side};
 
 use super::FlattenError;
 
 /// A factored sparse SPD matrix.
 pub struct Factored {
-    llt: faer::sparse::linalg::solvers::Llt<usize, f64>,
+    symbolic: SymbolicCholesky<usize>,
+    values: Vec<f64>,
     n: usize,
 }
 
@@ -19,20 +27,61 @@ impl Factored {
     /// summed). Fails when the matrix is not numerically positive definite
     /// (a disconnected mesh, or a kernel the pins did not remove).
     pub fn new(n: usize, lower: &[Triplet<usize, usize, f64>]) -> Result<Self, FlattenError> {
+        let solver = |what: &str, e: &dyn std::fmt::Debug| {
+            FlattenError::Solver(format!("{what} of the {n}×{n} matrix failed: {e:?}"))
+        };
         let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, lower)
-            .map_err(|e| FlattenError::Solver(format!("assembling the {n}×{n} matrix: {e:?}")))?;
-        let llt = a.sp_cholesky(Side::Lower).map_err(|e| {
-            FlattenError::Solver(format!(
-                "Cholesky of the {n}×{n} matrix failed ({e:?}): the segment is probably not connected"
-            ))
-        })?;
-        Ok(Self { llt, n })
+            .map_err(|e| solver("assembly", &e))?;
+        let symbolic = factorize_symbolic_cholesky(
+            a.symbolic(),
+            Side::Lower,
+            Default::default(),
+            Default::default(),
+        )
+        .map_err(|e| solver("symbolic Cholesky", &e))?;
+        let mut values = Vec::new();
+        values
+            .try_reserve_exact(symbolic.len_val())
+            .map_err(|e| solver("allocating the factor", &e))?;
+        values.resize(symbolic.len_val(), 0.0);
+        let par = faer::get_global_parallelism();
+        let mut mem = MemBuffer::try_new(
+            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+        )
+        .map_err(|e| solver("allocating scratch", &e))?;
+        symbolic
+            .factorize_numeric_llt::<f64>(
+                &mut values,
+                a.as_ref(),
+                Side::Lower,
+                LltRegularization::default(),
+                par,
+                MemStack::new(&mut mem),
+                Default::default(),
+            )
+            .map_err(|e| {
+                FlattenError::Solver(format!(
+                    "Cholesky of the {n}×{n} matrix failed ({e:?}): the segment is probably not connected"
+                ))
+            })?;
+        Ok(Self {
+            symbolic,
+            values,
+            n,
+        })
+    }
+
+    /// Scratch memory for solving with `ncols` right-hand sides; allocate
+    /// once, reuse for every solve.
+    pub fn scratch(&self, ncols: usize) -> MemBuffer {
+        MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(ncols, Par::Seq))
     }
 
     /// Solve `A x = b` for the columns of `rhs` (length `n` each), in place.
-    pub fn solve_in_place(&self, rhs: &mut Mat<f64>) {
+    pub fn solve_in_place(&self, rhs: &mut Mat<f64>, scratch: &mut MemBuffer) {
         debug_assert_eq!(rhs.nrows(), self.n);
-        self.llt.solve_in_place(rhs.as_mut());
+        faer::sparse::linalg::cholesky::LltRef::new(&self.symbolic, &self.values)
+            .solve_in_place_with_conj(Conj::No, rhs.as_mut(), Par::Seq, MemStack::new(scratch));
     }
 }
 
@@ -51,7 +100,8 @@ mod tests {
         ];
         let f = Factored::new(2, &t).unwrap();
         let mut b = Mat::from_fn(2, 1, |i, _| [1.0, 2.0][i]);
-        f.solve_in_place(&mut b);
+        let mut scratch = f.scratch(1);
+        f.solve_in_place(&mut b, &mut scratch);
         assert!((b[(0, 0)] - 1.0 / 11.0).abs() < 1e-14);
         assert!((b[(1, 0)] - 7.0 / 11.0).abs() < 1e-14);
         // a graph Laplacian without a pin is singular
