@@ -24,8 +24,11 @@ fn developable_cylinder_flattens_as_one_piece() {
     assert!((d.area_ratio - 1.0).abs() < 1e-3, "{d:?}");
 }
 
+/// Positions, UVs and triangles as read back from an OBJ.
+type Obj = (Vec<[f64; 3]>, Vec<[f64; 2]>, Vec<[usize; 3]>);
+
 /// A minimal OBJ reader for `v x y z`, `vt u v` and `f a/a b/b c/c` lines.
-fn parse_obj(text: &str) -> (Vec<[f64; 3]>, Vec<[f64; 2]>, Vec<[usize; 3]>) {
+fn parse_obj(text: &str) -> Obj {
     let (mut v, mut vt, mut f) = (Vec::new(), Vec::new(), Vec::new());
     for line in text.lines() {
         let mut it = line.split_whitespace();
