@@ -638,3 +638,29 @@ fn watch_with_a_bad_config_exits_2() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("jobs.max_attempts"));
 }
+
+#[test]
+fn watcher_events_alone_bring_a_file_in_with_inotify_and_with_polling() {
+    let patch = shared_mesh!("patch-01.off");
+    for (mode, watch) in [
+        ("inotify", "rescan_s = 600"),
+        (
+            "poll",
+            "rescan_s = 600\npoll = true\npoll_interval_ms = 200",
+        ),
+    ] {
+        let tmp = tempfile::tempdir().unwrap();
+        let site = Site::new(tmp.path(), "a");
+        site.write_config(JOBS, watch);
+        let _service = site.start(None);
+        assert_eq!(site.status()["watcher"], mode);
+        // After the first listing only an event can make the service look again.
+        std::thread::sleep(Duration::from_millis(300));
+        site.drop_file(&patch, "evented.off");
+        assert!(
+            wait_for(Duration::from_secs(5), || site.jobs().len() == 1),
+            "{mode}: {}",
+            site.stderr()
+        );
+    }
+}

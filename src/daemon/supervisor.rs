@@ -61,6 +61,8 @@ pub struct Supervisor {
     tracker: Tracker,
     ready: VecDeque<(JobDir, Instant)>,
     running: HashMap<String, Running>,
+    /// Attempts per job that ended in `Outcome::Retry` or a timeout, in this process.
+    retries: HashMap<String, u32>,
     /// Abandoned attempts still holding a worker.
     overrunning: Arc<AtomicUsize>,
     done_tx: mpsc::UnboundedSender<Finished>,
@@ -122,6 +124,7 @@ impl Supervisor {
             tracker: Tracker::default(),
             ready: VecDeque::new(),
             running: HashMap::new(),
+            retries: HashMap::new(),
             overrunning: Arc::new(AtomicUsize::new(0)),
             done_tx,
             done_rx,
@@ -364,6 +367,12 @@ impl Supervisor {
             .remove(&job.id)
             .map_or(0.0, |r| r.started.elapsed().as_secs_f64() * 1e3);
         self.status_dirty = true;
+        if !matches!(
+            completion,
+            Completion::Outcome(Outcome::Retry { .. }) | Completion::Lost | Completion::TimedOut
+        ) {
+            self.retries.remove(&job.id);
+        }
         let retry_reason = match completion {
             Completion::Outcome(Outcome::Done {
                 dest,
@@ -409,11 +418,20 @@ impl Supervisor {
                 return;
             }
         };
-        if journal.attempts >= self.config.jobs.max_attempts {
-            let reason = format!(
-                "gave up after {} attempts: {retry_reason}",
-                journal.attempts
-            );
+        if std::fs::symlink_metadata(job.input()).is_err() {
+            tracing::error!(job = %job.id, file = %job.name, stage = "work", outcome = "gone",
+                reason = retry_reason, "the input vanished from processing; its job is dropped");
+            let _ = job.remove();
+            return;
+        }
+        // An attempt that could not even start (e.g. the disk is full) does
+        // not raise the journal's count: count retries here too.
+        let retries = self.retries.entry(job.id.clone()).or_insert(0);
+        *retries += 1;
+        let tries = journal.attempts.max(*retries);
+        if tries >= self.config.jobs.max_attempts {
+            self.retries.remove(&job.id);
+            let reason = format!("gave up after {tries} attempts: {retry_reason}");
             self.fail_now(&job, &mut journal, reason, "work");
         } else {
             tracing::warn!(job = %job.id, file = %job.name, stage = "work", ms, outcome = "retry",

@@ -1,0 +1,160 @@
+//! A crash between any two steps of a job is finished (or the job redone) on
+//! the next start: `state/processing/` is laid out as a killed service leaves
+//! it, one job per journal step, and one start must settle every job exactly once.
+mod common;
+mod daemon_common;
+
+use std::fs;
+use std::path::Path;
+use std::time::Duration;
+
+use daemon_common::{Site, read_json, wait_for};
+use serde_json::json;
+
+fn job(site: &Site, id: &str, input: &Path, name: &str, journal: Option<serde_json::Value>) {
+    let dir = site.processing().join(id);
+    fs::create_dir_all(&dir).unwrap();
+    fs::copy(input, dir.join(name)).unwrap();
+    if let Some(mut j) = journal {
+        let base = json!({"job": id, "file": name, "claimed_at": "2026-01-01T00:00:00.000Z",
+                          "sha256": null, "bytes": null});
+        for (k, v) in base.as_object().unwrap() {
+            j[k] = v.clone();
+        }
+        fs::write(dir.join(".journal.json"), serde_json::to_vec(&j).unwrap()).unwrap();
+    }
+}
+
+fn fake_job_folder(dir: &Path, file: &str) {
+    fs::create_dir_all(dir).unwrap();
+    let report = json!({"input": {"file": file}, "marker": "built before the crash"});
+    fs::write(
+        dir.join("report.json"),
+        serde_json::to_vec(&report).unwrap(),
+    )
+    .unwrap();
+}
+
+#[test]
+fn every_journal_step_left_by_a_crash_is_finished_once_on_start() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config("workers = 2\nmax_attempts = 3", "");
+    for d in [
+        site.outbox(),
+        site.failed(),
+        site.processing(),
+        site.inbox(),
+    ] {
+        fs::create_dir_all(d).unwrap();
+    }
+    let outbox = site.outbox();
+
+    // Built completely, crashed before the rename.
+    let built = outbox.join(".flatcut-J1-a1");
+    fake_job_folder(&built, "pub.off");
+    job(
+        &site,
+        "J1",
+        &patch,
+        "pub.off",
+        Some(
+            json!({"attempts": 1, "state": "publishing", "built": built, "dest": outbox.join("pub")}),
+        ),
+    );
+    // Renamed, crashed before the input was archived.
+    fake_job_folder(&outbox.join("done"), "done.off");
+    job(
+        &site,
+        "J2",
+        &patch,
+        "done.off",
+        Some(json!({"attempts": 1, "state": "published", "dest": outbox.join("done")})),
+    );
+    // Linked into failed/, crashed before the error file.
+    fs::copy(&patch, site.failed().join("bad.off")).unwrap();
+    let record = json!({"file": "bad.off", "job": "J3", "reason": "load: bad.off: recorded before the crash",
+        "stage": "load", "attempts": 1, "sha256": null, "time": "2026-01-01T00:00:00.000Z",
+        "flatcut_version": "0.1.0"});
+    job(
+        &site,
+        "J3",
+        &patch,
+        "bad.off",
+        Some(
+            json!({"attempts": 1, "state": "failing", "dest": site.failed().join("bad.off"), "record": record}),
+        ),
+    );
+    // Killed during its last allowed attempt.
+    job(
+        &site,
+        "J4",
+        &patch,
+        "stuck.off",
+        Some(json!({"attempts": 3, "state": "running"})),
+    );
+    // Claimed, crashed before the journal was written.
+    job(&site, "J5", &patch, "crash.off", None);
+    // Killed during an attempt, with a half-written build folder.
+    fs::create_dir_all(outbox.join(".flatcut-J6-a1/segments")).unwrap();
+    job(
+        &site,
+        "J6",
+        &patch,
+        "again.off",
+        Some(json!({"attempts": 1, "state": "running"})),
+    );
+    // An empty job folder (crash between mkdir and the claim's rename).
+    fs::create_dir_all(site.processing().join("J7")).unwrap();
+
+    let mut service = site.start(None);
+    assert!(
+        wait_for(Duration::from_secs(10), || site.processing_count() == 0
+            && site.jobs().len() == 4),
+        "{}",
+        site.stderr()
+    );
+    assert_eq!(site.jobs(), ["again", "crash", "done", "pub"]);
+    assert!(
+        site.hidden_in_outbox().is_empty(),
+        "{:?}",
+        site.hidden_in_outbox()
+    );
+    for (folder, recovered) in [
+        ("pub", true),
+        ("done", true),
+        ("crash", false),
+        ("again", false),
+    ] {
+        let r = read_json(&outbox.join(folder).join("report.json")).unwrap();
+        assert_eq!(
+            r["marker"].is_string(),
+            recovered,
+            "{folder}: published as built, not redone"
+        );
+    }
+    assert_eq!(site.failed_inputs(), ["bad.off", "stuck.off"]);
+    assert_eq!(site.failed_all().len(), 4);
+    assert_eq!(
+        site.error_json("bad.off")["reason"],
+        "load: bad.off: recorded before the crash"
+    );
+    let stuck = site.error_json("stuck.off");
+    assert!(
+        stuck["reason"]
+            .as_str()
+            .unwrap()
+            .contains("gave up after 3 attempts"),
+        "{stuck}"
+    );
+    assert_eq!(
+        daemon_common::visible(&site.archive()),
+        ["again.off", "crash.off", "done.off", "pub.off"]
+    );
+    assert!(wait_for(Duration::from_secs(3), || {
+        let s = site.status();
+        s["done_total"] == 4 && s["failed_total"] == 2
+    }));
+    assert_eq!(service.stop().code(), Some(0));
+}
