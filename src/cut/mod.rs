@@ -449,10 +449,11 @@ impl<'a> Cutter<'a> {
 fn boundary_half_edges(mesh: &Mesh) -> Vec<(u32, u32)> {
     let tris = &mesh.triangles;
     let mut out: Vec<(u32, u32, u32)> = Vec::new();
-    for run in runs(&sorted_half_edges(tris)) {
-        let paired = matches!(run, [(_, h0), (_, h1)] if tail(tris, *h0) != tail(tris, *h1));
+    let sorted = sorted_half_edges(tris, mesh.positions.len());
+    for run in runs(tris, &sorted) {
+        let paired = matches!(run, &[h0, h1] if tail(tris, h0) != tail(tris, h1));
         if !paired {
-            out.extend(run.iter().map(|&(_, h)| (h, tail(tris, h), head(tris, h))));
+            out.extend(run.iter().map(|&h| (h, tail(tris, h), head(tris, h))));
         }
     }
     out.sort_unstable();

@@ -17,7 +17,7 @@ use super::Piece;
 use super::cluster::{find, union};
 use super::trace::{CutPoint, Strand, pieces};
 use crate::mesh::Mesh;
-use crate::topology::{NONE, Topology, face_of, next, runs, sorted_half_edges};
+use crate::topology::{NONE, Topology, edge_key, face_of, next, runs, sorted_half_edges};
 
 /// Cuts `piece` (with topology `topo`) along `strands`; new cut vertices get
 /// point ids from `next_point` on. Returns the pieces (connected components
@@ -97,14 +97,15 @@ pub fn cut_along(
     let mut corner: Vec<u32> = (0..nh as u32).collect();
     let mut face: Vec<u32> = (0..triangles.len() as u32).collect();
     let tail = |h: u32| triangles[(h / 3) as usize][(h % 3) as usize];
-    for run in runs(&sorted_half_edges(&triangles)) {
-        let [(k, h0), (_, h1)] = run else { continue };
-        if tail(*h0) == tail(*h1) || cut_edges.contains(k) {
+    let sorted = sorted_half_edges(&triangles, positions.len());
+    for run in runs(&triangles, &sorted) {
+        let &[h0, h1] = run else { continue };
+        if tail(h0) == tail(h1) || cut_edges.contains(&edge_key(&triangles, h0)) {
             continue; // same direction (not twins) or opened by the cut
         }
-        union(&mut corner, *h0, next(*h1));
-        union(&mut corner, next(*h0), *h1);
-        union(&mut face, face_of(*h0), face_of(*h1));
+        union(&mut corner, h0, next(h1));
+        union(&mut corner, next(h0), h1);
+        union(&mut face, face_of(h0), face_of(h1));
     }
 
     // One piece per face component; one vertex per fan.
@@ -139,6 +140,7 @@ pub fn cut_along(
     (out, added)
 }
 
+/// The same key as [`edge_key`], from the two vertices.
 #[inline]
 fn key(a: u32, b: u32) -> u64 {
     (u64::from(a.min(b)) << 32) | u64::from(a.max(b))
