@@ -664,3 +664,61 @@ fn watcher_events_alone_bring_a_file_in_with_inotify_and_with_polling() {
         );
     }
 }
+
+#[test]
+fn systemd_hears_ready_watchdog_pings_and_stopping() {
+    use std::os::unix::net::UnixDatagram;
+    let tmp = tempfile::tempdir().unwrap();
+    let socket_path = tmp.path().join("notify.sock");
+    let socket = UnixDatagram::bind(&socket_path).unwrap();
+    socket
+        .set_read_timeout(Some(Duration::from_millis(200)))
+        .unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    let sock = socket_path.display().to_string();
+    // WatchdogSec=0.4 s: the service pings every 0.2 s while its loop runs.
+    let mut service = site.start_env(
+        None,
+        &[("NOTIFY_SOCKET", &sock), ("WATCHDOG_USEC", "400000")],
+    );
+    let mut messages = Vec::new();
+    let mut buf = [0u8; 4096];
+    let t = Instant::now();
+    while t.elapsed() < Duration::from_millis(1500) {
+        if let Ok(n) = socket.recv(&mut buf) {
+            messages.push(String::from_utf8_lossy(&buf[..n]).into_owned());
+        }
+    }
+    assert!(
+        messages
+            .first()
+            .is_some_and(|m| m.lines().any(|l| l == "READY=1")),
+        "{messages:?}"
+    );
+    let pings = messages
+        .iter()
+        .filter(|m| m.lines().any(|l| l == "WATCHDOG=1"))
+        .count();
+    assert!(
+        (4..=12).contains(&pings),
+        "about one ping per 0.2 s, got {pings}: {messages:?}"
+    );
+    service.signal("TERM");
+    let mut stopping = false;
+    let t = Instant::now();
+    while !stopping && t.elapsed() < Duration::from_secs(5) {
+        if let Ok(n) = socket.recv(&mut buf) {
+            stopping = String::from_utf8_lossy(&buf[..n])
+                .lines()
+                .any(|l| l == "STOPPING=1");
+        }
+    }
+    assert!(stopping);
+    assert_eq!(
+        service
+            .wait_exit(Duration::from_secs(5))
+            .and_then(|s| s.code()),
+        Some(0)
+    );
+}

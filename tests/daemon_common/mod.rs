@@ -80,6 +80,11 @@ impl Site {
 
     /// Starts `flatcut watch` on this site's configuration.
     pub fn start(&self, fault: Option<&str>) -> Service {
+        self.start_env(fault, &[])
+    }
+
+    /// [`Site::start`] with extra environment variables.
+    pub fn start_env(&self, fault: Option<&str>, env: &[(&str, &str)]) -> Service {
         let stderr = fs::File::create(self.root.join(&self.name).join("stderr.txt")).unwrap();
         let mut cmd = Command::new(env!("CARGO_BIN_EXE_flatcut"));
         cmd.arg("watch")
@@ -93,6 +98,7 @@ impl Site {
         if let Some(f) = fault {
             cmd.env("FLATCUT_FAULT_INJECT", f);
         }
+        cmd.envs(env.iter().copied());
         let child = cmd.spawn().unwrap();
         let service = Service { child: Some(child) };
         let status = self.status_file();
