@@ -1,7 +1,5 @@
 //! From parsed triangles to the mesh every stage may rely on: welded, with
 //! no degenerate or duplicate triangle and no vertex that no triangle uses.
-use rustc_hash::FxHashSet;
-
 use super::weld::{weld_exact, weld_within};
 use super::{Mesh, Parsed};
 use crate::error::InputProblem;
@@ -49,15 +47,7 @@ pub(super) fn clean(
     triangles.retain(|&t| !is_degenerate(&positions, t));
     let degenerate = before - triangles.len();
 
-    let before = triangles.len();
-    let mut seen = FxHashSet::with_capacity_and_hasher(triangles.len(), Default::default());
-    triangles.retain(|&t| {
-        let mut key = t;
-        key.sort_unstable();
-        seen.insert(key)
-    });
-    drop(seen);
-    let duplicate = before - triangles.len();
+    let duplicate = drop_duplicates(positions.len(), &mut triangles);
 
     if triangles.is_empty() {
         return Err(InputProblem::NoTriangles);
@@ -87,6 +77,58 @@ fn is_degenerate(positions: &[[f64; 3]], [a, b, c]: [u32; 3]) -> bool {
         u[0] * v[1] - u[1] * v[0],
     ];
     n == [0.0; 3]
+}
+
+/// Removes every triangle whose vertex set (in any order) an earlier one
+/// has; returns how many went. Triangles are bucketed by their smallest
+/// vertex (a counting sort over flat arrays) as `(middle, largest, index)`,
+/// and each bucket is sorted: equal sets end up side by side, the earliest
+/// first.
+fn drop_duplicates(vertex_count: usize, triangles: &mut Vec<[u32; 3]>) -> usize {
+    let sorted = |t: [u32; 3]| {
+        let mut k = t;
+        k.sort_unstable();
+        k
+    };
+    let mut start = vec![0u32; vertex_count + 1];
+    for &t in triangles.iter() {
+        start[sorted(t)[0] as usize + 1] += 1;
+    }
+    for v in 0..vertex_count {
+        start[v + 1] += start[v];
+    }
+    let mut fill = start.clone();
+    let mut bucketed = vec![(0u32, 0u32, 0u32); triangles.len()];
+    for (f, &t) in triangles.iter().enumerate() {
+        let [a, b, c] = sorted(t);
+        let slot = &mut fill[a as usize];
+        bucketed[*slot as usize] = (b, c, f as u32);
+        *slot += 1;
+    }
+    drop(fill);
+    let mut duplicate = vec![false; triangles.len()];
+    let mut removed = 0;
+    for v in 0..vertex_count {
+        let bucket = &mut bucketed[start[v] as usize..start[v + 1] as usize];
+        if bucket.len() < 2 {
+            continue;
+        }
+        bucket.sort_unstable();
+        for w in bucket.windows(2) {
+            if (w[0].0, w[0].1) == (w[1].0, w[1].1) {
+                duplicate[w[1].2 as usize] = true;
+                removed += 1;
+            }
+        }
+    }
+    if removed > 0 {
+        let mut f = 0;
+        triangles.retain(|_| {
+            f += 1;
+            !duplicate[f - 1]
+        });
+    }
+    removed
 }
 
 /// Removes vertices no triangle uses, keeping the order of the others;

@@ -235,12 +235,14 @@ fn check_byte_limit(len: u64, opts: &ReadOptions) -> Result<(), InputProblem> {
 }
 
 /// Refuses a triangle count over the limit; parsers call it before allocating.
+/// Triangles are indexed by `u32`, which bounds the limit too.
 fn check_triangle_limit(count: u64, opts: &ReadOptions) -> Result<(), InputProblem> {
-    if count > opts.max_triangles {
+    let limit = opts.max_triangles.min(u64::from(u32::MAX));
+    if count > limit {
         return Err(InputProblem::OverLimit {
             what: "triangle count",
             actual: count,
-            limit: opts.max_triangles,
+            limit,
         });
     }
     Ok(())

@@ -110,6 +110,9 @@ pub(super) fn parse(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputPro
     let mut polygon: Vec<u32> = Vec::new();
     let mut face = 0u64;
     for element in &elements {
+        if element.properties.is_empty() && matches!(encoding, Encoding::Binary { .. }) {
+            continue; // takes no bytes, however many there are
+        }
         for _ in 0..element.count {
             let mut p = [0.0; 3];
             reader.start_element();
@@ -301,6 +304,8 @@ fn check_counts(
                 }
             })
             .sum();
+        // An ASCII element is a line, so at least its line break.
+        let per_element = per_element.max(u64::from(encoding == Encoding::Ascii));
         let need = e.count.saturating_mul(per_element);
         needed = needed.saturating_add(need);
         if needed > available + slack {

@@ -3,7 +3,7 @@
 //! binary exporters write into the 80-byte header. Corners are welded exactly
 //! while reading, so the raw triangle soup is never stored.
 use super::text::{Scanner, shown, starts_with_word};
-use super::weld::ExactWelder;
+use super::weld::{Bits, ExactWelder};
 use super::{Parsed, ReadOptions, check_triangle_limit};
 use crate::error::InputProblem;
 
@@ -43,7 +43,8 @@ fn parse_binary(bytes: &[u8], n: u64, opts: &ReadOptions) -> Result<Parsed, Inpu
     check_triangle_limit(n, opts)?;
     // n fits: the file holds 50·n bytes, and the limit was checked.
     let n = n as usize;
-    let mut welder = ExactWelder::with_capacity(n / 2 + 3);
+    // A closed mesh has about n/2 vertices; an open one a few more.
+    let mut welder = ExactWelder::with_capacity(n / 2 + n / 16 + 3);
     let mut triangles = Vec::with_capacity(n);
     for (f, record) in bytes[HEADER as usize..]
         .chunks_exact(RECORD as usize)
@@ -54,16 +55,16 @@ fn parse_binary(bytes: &[u8], n: u64, opts: &ReadOptions) -> Result<Parsed, Inpu
             let at = 12 + 12 * k;
             let c = |i: usize| {
                 let b = &record[at + 4 * i..at + 4 * i + 4];
-                f64::from(f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
+                f32::from_le_bytes([b[0], b[1], b[2], b[3]])
             };
-            let p = [c(0), c(1), c(2)];
-            if let Some(&value) = p.iter().find(|v| !v.is_finite()) {
+            let q = [c(0), c(1), c(2)];
+            if let Some(&value) = q.iter().find(|v| !v.is_finite()) {
                 return Err(InputProblem::NonFinite {
                     vertex: (3 * f + k) as u64,
-                    value,
+                    value: f64::from(value),
                 });
             }
-            *corner = welder.insert(p)?;
+            *corner = welder.insert(Bits::of_f32(q), q.map(f64::from))?;
         }
         triangles.push(tri);
     }
@@ -79,7 +80,7 @@ fn parse_binary(bytes: &[u8], n: u64, opts: &ReadOptions) -> Result<Parsed, Inpu
 /// `endfacet` … `endsolid`; several solids may follow each other.
 fn parse_ascii(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputProblem> {
     let mut s = Scanner::new(bytes, None);
-    let mut welder = ExactWelder::default();
+    let mut welder = ExactWelder::with_capacity(0);
     let mut triangles: Vec<[u32; 3]> = Vec::new();
     let mut corners: Option<([u32; 3], usize)> = None;
     let mut raw_vertices = 0usize;
@@ -114,7 +115,7 @@ fn parse_ascii(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputProblem>
                     });
                 }
                 raw_vertices += 1;
-                tri[*k] = welder.insert(p)?;
+                tri[*k] = welder.insert(Bits::of(p), p)?;
                 *k += 1;
             }
             b"endloop" => match corners.take() {

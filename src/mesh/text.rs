@@ -147,7 +147,7 @@ pub(crate) trait Number: Sized {
 impl Number for f64 {
     #[inline]
     fn parse(token: &[u8]) -> Option<f64> {
-        std::str::from_utf8(token).ok()?.parse().ok()
+        fast_float2::parse(token).ok()
     }
 }
 
@@ -157,6 +157,18 @@ impl Number for u64 {
         let digits = token.strip_prefix(b"+").unwrap_or(token);
         if digits.is_empty() {
             return None;
+        }
+        if digits.len() <= 19 {
+            // At most 19 digits: below 10^19 < 2^64, no overflow possible.
+            let mut n = 0u64;
+            for &b in digits {
+                let d = b.wrapping_sub(b'0');
+                if d > 9 {
+                    return None;
+                }
+                n = n * 10 + u64::from(d);
+            }
+            return Some(n);
         }
         digits.iter().try_fold(0u64, |n, &b| {
             let d = b.wrapping_sub(b'0');
@@ -231,6 +243,43 @@ mod tests {
         assert_eq!(i64::parse(b"-9223372036854775809"), None);
         assert_eq!(i64::parse(b"-+1"), None);
         assert_eq!(i64::parse(b"-"), None);
+    }
+
+    #[test]
+    fn floats_parse_as_the_standard_library_does() {
+        let tokens = [
+            "1.5",
+            "+1.5",
+            "-0",
+            "-0.0",
+            "1e5",
+            "1E-5",
+            ".5",
+            "5.",
+            "nan",
+            "NaN",
+            "inf",
+            "-infinity",
+            "1e999",
+            "4.9e-324",
+            "0.1",
+            "3.14159265358979323846264338327950288",
+            "0x10",
+            "1_0",
+            "",
+            "-",
+            "+",
+            "e5",
+            "1e",
+            "1.2.3",
+            "--1",
+            "1,5",
+        ];
+        for t in tokens {
+            let ours = f64::parse(t.as_bytes());
+            let std = t.parse::<f64>().ok();
+            assert_eq!(ours.map(f64::to_bits), std.map(f64::to_bits), "{t:?}");
+        }
     }
 
     #[test]

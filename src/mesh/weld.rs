@@ -5,25 +5,57 @@
 //! everywhere without this. Exact welding hashes the bit pattern of the
 //! coordinates (with -0.0 made 0.0); welding with a tolerance hashes grid
 //! cells of that size and searches the 27 cells around each point.
+use std::hash::{Hash, Hasher};
+
 use rustc_hash::FxHashMap;
 
 use crate::error::InputProblem;
 
+/// The bit pattern of a point, the key of exact welding. Hashed as whole
+/// words (not as a byte slice) because the hash is the inner loop.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Bits<T>([T; 3]);
+
+impl Bits<u64> {
+    /// -0.0 and 0.0 made equal: adding 0.0 turns -0.0 into 0.0 and leaves
+    /// every other value alone.
+    #[inline]
+    pub(crate) fn of(p: [f64; 3]) -> Self {
+        Bits(p.map(|c| (c + 0.0).to_bits()))
+    }
+}
+
+impl Bits<u32> {
+    /// For STL's `f32` corners: half the key size of [`Bits::<u64>::of`],
+    /// same equality (`f32` to `f64` is exact).
+    #[inline]
+    pub(crate) fn of_f32(p: [f32; 3]) -> Self {
+        Bits(p.map(|c| (c + 0.0).to_bits()))
+    }
+}
+
+impl Hash for Bits<u64> {
+    #[inline]
+    fn hash<H: Hasher>(&self, h: &mut H) {
+        self.0.iter().for_each(|&w| h.write_u64(w));
+    }
+}
+
+impl Hash for Bits<u32> {
+    #[inline]
+    fn hash<H: Hasher>(&self, h: &mut H) {
+        h.write_u64(u64::from(self.0[0]) | u64::from(self.0[1]) << 32);
+        h.write_u32(self.0[2]);
+    }
+}
+
 /// Deduplicates exactly equal points as they are inserted.
-#[derive(Default)]
-pub(crate) struct ExactWelder {
-    index: FxHashMap<[u64; 3], u32>,
+pub(crate) struct ExactWelder<K> {
+    index: FxHashMap<K, u32>,
     pub(crate) positions: Vec<[f64; 3]>,
 }
 
-/// The bit pattern of a point, with -0.0 and 0.0 made equal (adding 0.0
-/// turns -0.0 into 0.0 and leaves every other value alone).
-#[inline]
-fn key(p: [f64; 3]) -> [u64; 3] {
-    p.map(|c| (c + 0.0).to_bits())
-}
-
-impl ExactWelder {
+impl<K: Hash + Eq> ExactWelder<K> {
     pub(crate) fn with_capacity(n: usize) -> Self {
         ExactWelder {
             index: FxHashMap::with_capacity_and_hasher(n, Default::default()),
@@ -31,11 +63,11 @@ impl ExactWelder {
         }
     }
 
-    /// The index of `p`, adding it if it is new.
+    /// The index of the point `p` whose bits are `key`, adding it if new.
     #[inline]
-    pub(crate) fn insert(&mut self, p: [f64; 3]) -> Result<u32, InputProblem> {
+    pub(crate) fn insert(&mut self, key: K, p: [f64; 3]) -> Result<u32, InputProblem> {
         let next = self.positions.len();
-        match self.index.entry(key(p)) {
+        match self.index.entry(key) {
             std::collections::hash_map::Entry::Occupied(e) => Ok(*e.get()),
             std::collections::hash_map::Entry::Vacant(e) => {
                 let id = vertex_id(next)?;
@@ -65,7 +97,7 @@ pub(crate) fn weld_exact(
     let mut welder = ExactWelder::with_capacity(positions.len());
     let remap = positions
         .iter()
-        .map(|&p| welder.insert(p))
+        .map(|&p| welder.insert(Bits::of(p), p))
         .collect::<Result<_, _>>()?;
     Ok((welder.positions, remap))
 }
