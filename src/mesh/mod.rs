@@ -12,6 +12,7 @@
 //! elements, counting each. The parsers are small and hand-written (fuzzed by
 //! `tests/fuzz_readers.rs`) because they must refuse bad counts before
 //! allocating and report the file and line of every problem.
+use std::io::Read;
 use std::path::Path;
 use std::time::Instant;
 
@@ -164,11 +165,15 @@ pub fn read(path: &Path, opts: &ReadOptions) -> Result<(Mesh, ReadReport)> {
         let ext = path.extension().map(|e| e.to_string_lossy().into_owned());
         input(InputProblem::UnknownFormat(ext.unwrap_or_default()))
     })?;
-    let len = std::fs::metadata(path)
-        .map_err(|e| input(InputProblem::Io(e)))?
-        .len();
+    let io = |e| input(InputProblem::Io(e));
+    let file = std::fs::File::open(path).map_err(io)?;
+    let len = file.metadata().map_err(io)?.len();
     check_byte_limit(len, opts).map_err(input)?;
-    let bytes = std::fs::read(path).map_err(|e| input(InputProblem::Io(e)))?;
+    // Read at most one byte past the limit, in case the file grew since.
+    let mut bytes = Vec::with_capacity(len as usize);
+    file.take(opts.max_bytes.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(io)?;
     let (mesh, mut report) = read_bytes(&bytes, format, path, opts)?;
     report.read_ms = start.elapsed().as_secs_f64() * 1e3;
     Ok((mesh, report))
