@@ -63,6 +63,9 @@ pub struct CutParams {
     /// At most this many strands of S ∩ M make one cut (a strand into a hole
     /// is continued on the hole's other side).
     pub max_strands: usize,
+    /// Strands tried in turn as the start of a cut, nearest first, before
+    /// the cluster is refused.
+    pub tries: usize,
 }
 
 impl Default for CutParams {
@@ -77,6 +80,7 @@ impl Default for CutParams {
             min_area_share: 0.02,
             max_offset: 6.0,
             max_strands: 4,
+            tries: 3,
         }
     }
 }
@@ -308,54 +312,56 @@ impl<'a> Cutter<'a> {
         );
         let strands = level.strands(&topo);
         let open_surface = !topo.boundary_loops.is_empty();
-        let mut candidates: Vec<(f64, &Strand)> = strands
+        let limit = p.max_offset * ell;
+        // Boundary-to-boundary strands first (Algorithm 1), then loops (a
+        // surface closed but for small holes), each nearest first; strands
+        // too far from the cluster are not this cluster's cut.
+        let mut candidates: Vec<(bool, f64, &Strand)> = strands
             .iter()
-            .filter(|s| s.closed != open_surface && s.points.len() >= if s.closed { 3 } else { 2 })
-            .map(|s| (offset(mesh, &topo, s, &local_seeds), s))
+            .filter(|s| {
+                (open_surface || s.closed) && s.points.len() >= if s.closed { 3 } else { 2 }
+            })
+            .map(|s| (s.closed, offset(mesh, &topo, s, &local_seeds), s))
             .collect();
-        if candidates.is_empty() {
-            return Err(if open_surface {
-                "no strand of S ∩ M runs from the boundary to the boundary".into()
+        candidates.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let nearest = candidates.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
+        // Only a strand near the cluster starts a cut; any may continue it.
+        let starts = candidates.iter().filter(|c| c.1 <= limit).count();
+        if starts == 0 {
+            return Err(if nearest.is_finite() {
+                format!(
+                    "the nearest strand of S ∩ M passes {nearest:.3} from the cluster (median), over the limit {limit:.3}"
+                )
+            } else if open_surface {
+                "S ∩ M has no strand on the segment".into()
             } else {
                 "the segment is closed and S ∩ M has no closed loop on it".into()
             });
         }
-        candidates.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let limit = p.max_offset * ell;
-        if candidates[0].0 > limit {
-            return Err(format!(
-                "the nearest strand of S ∩ M passes {:.3} from the cluster (median), over the limit {:.3}",
-                candidates[0].0, limit
-            ));
-        }
-        let mut chosen = vec![candidates.remove(0).1];
-        let (parts, added) = loop {
-            let (parts, added) = split::cut_along(piece, &topo, &chosen, self.next_point);
-            if parts.len() > 1 {
-                break (parts, added);
-            }
-            let next = continuation(&topo, &chosen, &mut candidates);
-            match next {
-                Some(s) if chosen.len() < p.max_strands => chosen.push(s),
-                _ => {
-                    return Err(format!(
-                        "cutting along {} strand(s) of S ∩ M does not separate the segment",
-                        chosen.len()
-                    ));
-                }
-            }
-        };
-        let shares: Vec<f64> = parts
-            .iter()
-            .map(|q| area(&q.mesh) / self.whole_area)
+        let mut reasons = Vec::new();
+        let mut accepted = None;
+        let near: Vec<usize> = (0..candidates.len())
+            .filter(|&i| candidates[i].1 <= limit)
+            .take(p.tries.max(1))
             .collect();
-        if let Some(small) = shares.iter().copied().find(|&s| s < p.min_area_share) {
-            return Err(format!(
-                "it would leave a segment with {:.2} % of the area (minimum {:.2} %)",
-                100.0 * small,
-                100.0 * p.min_area_share
-            ));
+        for first in near {
+            let mut pool: Vec<(f64, &Strand)> = candidates
+                .iter()
+                .enumerate()
+                .filter(|&(i, _)| i != first)
+                .map(|(_, c)| (c.1, c.2))
+                .collect();
+            match self.attempt(piece, &topo, candidates[first].2, &mut pool) {
+                Ok(found) => {
+                    accepted = Some(found);
+                    break;
+                }
+                Err(why) => reasons.push(why),
+            }
         }
+        let Some((parts, added, chosen)) = accepted else {
+            return Err(reasons.join("; "));
+        };
 
         let mut points = Vec::new();
         let mut lengths = Vec::new();
@@ -399,6 +405,47 @@ impl<'a> Cutter<'a> {
         self.next_point += added;
         self.pieces.splice(which..=which, parts);
         Ok(line)
+    }
+
+    /// Cuts `piece` along `first`, continued by strands from `pool` until
+    /// it separates (at most `max_strands`); checks the area shares.
+    #[allow(clippy::type_complexity)]
+    fn attempt<'s>(
+        &self,
+        piece: &Piece,
+        topo: &Topology,
+        first: &'s Strand,
+        pool: &mut Vec<(f64, &'s Strand)>,
+    ) -> Result<(Vec<Piece>, u32, Vec<&'s Strand>), String> {
+        let p = self.params;
+        let mut chosen = vec![first];
+        let (parts, added) = loop {
+            let (parts, added) = split::cut_along(piece, topo, &chosen, self.next_point);
+            if parts.len() > 1 {
+                break (parts, added);
+            }
+            match continuation(topo, &chosen, pool) {
+                Some(s) if chosen.len() < p.max_strands => chosen.push(s),
+                _ => {
+                    return Err(format!(
+                        "cutting along {} strand(s) of S ∩ M does not separate the segment",
+                        chosen.len()
+                    ));
+                }
+            }
+        };
+        let small = parts
+            .iter()
+            .map(|q| area(&q.mesh) / self.whole_area)
+            .fold(f64::INFINITY, f64::min);
+        if small < p.min_area_share {
+            return Err(format!(
+                "it would leave a segment with {:.2} % of the area (minimum {:.2} %)",
+                100.0 * small,
+                100.0 * p.min_area_share
+            ));
+        }
+        Ok((parts, added, chosen))
     }
 
     /// The segments, with their seams matched across cuts: a boundary

@@ -12,20 +12,10 @@ pub fn area(m: &Mesh) -> f64 {
     flatcut::cut::area(m)
 }
 
-/// Σϖ (eq. 13) over interior vertices, from the angle sums.
+/// Σϖ (eq. 13) of a mesh.
 pub fn sum_omega(m: &Mesh) -> f64 {
     let t = Topology::build(m);
-    let g = Geometry::compute(m, &t);
-    let mut theta = vec![0.0; m.positions.len()];
-    for (f, tri) in m.triangles.iter().enumerate() {
-        for k in 0..3 {
-            theta[tri[k] as usize] += g.corner_angle[f][k];
-        }
-    }
-    (0..m.positions.len())
-        .filter(|&v| !t.boundary_vertex[v])
-        .map(|v| (theta[v] - std::f64::consts::TAU).abs())
-        .sum()
+    flatcut::features::sum_omega(m, &t, &Geometry::compute(m, &t))
 }
 
 fn p3(m: &Mesh, v: u32) -> Vector3<f64> {
