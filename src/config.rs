@@ -41,6 +41,8 @@ pub struct Config {
     pub log: Log,
     pub mesh: MeshSection,
     pub features: crate::features::FeatureParams,
+    pub cut: crate::cut::CutParams,
+    pub flatten: crate::flatten::FlattenParams,
 }
 
 /// The daemon's folders. Relative paths resolve against the working directory.
@@ -310,6 +312,8 @@ impl Config {
         crate::pipeline::JobParams {
             read: self.read_options(),
             features: self.features.clone(),
+            cut: self.cut.clone(),
+            flatten: self.flatten.clone(),
         }
     }
 }

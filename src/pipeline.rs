@@ -11,9 +11,17 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::error::{Error, InputProblem};
+use rayon::prelude::*;
+
+use crate::cut::{self, CutParams, Segment};
+use crate::export;
 use crate::features::{self, FeatureParams};
+use crate::flatten::{Disk, FlattenParams, Pattern, flatten, make_disk};
+use crate::geometry::Geometry;
 use crate::load::load;
 use crate::mesh::ReadOptions;
+use crate::report::{FeatureReport, InputInfo, Report, SegmentReport, WholeReport};
+use crate::topology::Topology;
 use tracing::info;
 
 /// Everything a job needs besides its input.
@@ -21,6 +29,8 @@ use tracing::info;
 pub struct JobParams {
     pub read: ReadOptions,
     pub features: FeatureParams,
+    pub cut: CutParams,
+    pub flatten: FlattenParams,
 }
 
 /// The pipeline's stages, as named in logs and error files.
@@ -74,12 +84,7 @@ pub struct JobSummary {
 /// writing inside `job_dir`: the caller publishes `job_dir` atomically.
 pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummary, JobError> {
     let stage = |stage| move |error| JobError { stage, error };
-    let mut timings_ms = BTreeMap::new();
-    let mut clock = Instant::now();
-    let mut lap = |name: &str, timings: &mut BTreeMap<String, f64>| {
-        timings.insert(name.to_owned(), clock.elapsed().as_secs_f64() * 1e3);
-        clock = Instant::now();
-    };
+    let mut timings = Timings::new(input);
 
     let sha256 = crate::fsutil::sha256_file(input).map_err(|e| JobError {
         stage: Stage::Load,
@@ -89,62 +94,172 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         },
     })?;
     let loaded = load(input, &params.read).map_err(stage(Stage::Load))?;
-    lap("load", &mut timings_ms);
-    info!(
-        file = %input.display(),
-        stage = "load",
-        triangles = loaded.mesh.triangle_count(),
-        ms = timings_ms["load"],
-        "loaded"
-    );
+    timings.lap(Stage::Load);
 
     let feats = features::compute(&loaded.mesh, &loaded.topo, &loaded.geo, &params.features);
-    lap("features", &mut timings_ms);
-    info!(
-        file = %input.display(),
-        stage = "features",
-        feature_vertices = feats.counts.feature,
-        sum_omega = feats.sum_omega,
-        ms = timings_ms["features"],
-        "features"
-    );
+    timings.lap(Stage::Features);
 
-    let mut whole = serde_json::to_value(&loaded.whole).unwrap_or_default();
-    whole["sum_omega"] = feats.sum_omega.into();
-    whole["flv"] = feats.flv.into();
-    whole["angle_defect_sum"] = feats.angle_defect_sum.into();
-    let report = serde_json::json!({
-        "flatcut_version": env!("CARGO_PKG_VERSION"),
-        "input": {
-            "file": input.file_name().map(|n| n.to_string_lossy()),
-            "sha256": sha256,
-            "bytes": loaded.whole.read.bytes,
+    // Beyond the paper (NOTES.md decision 14): a surface that already
+    // flattens within the target is not cut at all; otherwise the paper's
+    // segmentation runs on the whole.
+    let no_features = vec![false; loaded.mesh.vertex_count()];
+    let uncut = cut::segment(&loaded.mesh, &loaded.topo, &no_features, &params.cut);
+    timings.lap(Stage::Cut);
+    let attempt = flatten_segments(&uncut.segments, &params.flatten);
+    timings.lap(Stage::Flatten);
+    let (seg, patterns) = match attempt {
+        Ok(p) if p.iter().all(|p| p.pattern.meets_target(&params.flatten)) => {
+            let mut seg = uncut;
+            seg.refused.push(format!(
+                "not cut: every component flattens within the target (edge_max <= {}, no flips, no overlaps)",
+                params.flatten.edge_max_target
+            ));
+            (seg, p)
+        }
+        _ => {
+            let seg = cut::segment(&loaded.mesh, &loaded.topo, &feats.feature, &params.cut);
+            timings.lap(Stage::Cut);
+            let p =
+                flatten_segments(&seg.segments, &params.flatten).map_err(stage(Stage::Flatten))?;
+            timings.lap(Stage::Flatten);
+            (seg, p)
+        }
+    };
+    seg.refused
+        .iter()
+        .for_each(|r| info!(file = %input.display(), stage = "cut", "{r}"));
+
+    let segments =
+        export::write_segments(job_dir, &seg.segments, &patterns).map_err(stage(Stage::Write))?;
+    let report = Report {
+        flatcut_version: env!("CARGO_PKG_VERSION"),
+        input: InputInfo {
+            file: input
+                .file_name()
+                .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+            sha256,
+            bytes: loaded.whole.read.bytes,
         },
-        "whole": whole,
-        "features": {
-            "eps": feats.eps,
-            "rule": feats.rule,
-            "counts": feats.counts,
+        whole: WholeReport {
+            whole: &loaded.whole,
+            sum_omega: feats.sum_omega,
+            flv: feats.flv,
+            angle_defect_sum: feats.angle_defect_sum,
         },
-        "components": loaded.components,
-        "timings_ms": timings_ms,
-        "params": params,
-    });
-    let file = job_dir.join("report.json");
-    let text = serde_json::to_vec_pretty(&report).map_err(|e| JobError {
-        stage: Stage::Write,
-        error: Error::Output {
-            file: file.clone(),
-            source: e.into(),
+        features: FeatureReport {
+            eps: feats.eps,
+            rule: &feats.rule,
+            counts: feats.counts,
         },
-    })?;
-    std::fs::write(&file, text)
-        .map_err(|source| Error::Output { file, source })
-        .map_err(stage(Stage::Write))?;
-    lap("write", &mut timings_ms);
+        cuts: &seg.cuts,
+        refused_cuts: &seg.refused,
+        segments: segments
+            .into_iter()
+            .zip(&patterns)
+            .map(|(files, p)| p.report(files, &params.flatten))
+            .collect(),
+        components: &loaded.components,
+        timings_ms: &timings.ms,
+        params,
+    };
+    export::write_report(job_dir, &report).map_err(stage(Stage::Write))?;
+    timings.lap(Stage::Write);
     Ok(JobSummary {
         triangles: loaded.mesh.triangle_count(),
-        segments: 0,
-        timings_ms,
+        segments: seg.segments.len(),
+        timings_ms: timings.ms,
     })
+}
+
+/// Opens every segment into a disk and flattens it, in parallel.
+fn flatten_segments(
+    segments: &[Segment],
+    params: &FlattenParams,
+) -> Result<Vec<SegmentPattern>, Error> {
+    segments
+        .par_iter()
+        .enumerate()
+        .map(|(id, s)| SegmentPattern::of(id, s, params))
+        .collect()
+}
+
+/// Stage timings, each logged as it ends (a repeated stage adds up).
+struct Timings<'a> {
+    input: &'a Path,
+    clock: Instant,
+    ms: BTreeMap<String, f64>,
+}
+
+impl<'a> Timings<'a> {
+    fn new(input: &'a Path) -> Self {
+        Self {
+            input,
+            clock: Instant::now(),
+            ms: BTreeMap::new(),
+        }
+    }
+
+    fn lap(&mut self, stage: Stage) {
+        let ms = self.clock.elapsed().as_secs_f64() * 1e3;
+        self.clock = Instant::now();
+        info!(file = %self.input.display(), stage = %stage, ms, "stage done");
+        *self.ms.entry(stage.to_string()).or_default() += ms;
+    }
+}
+
+/// One segment opened into a disk and flattened, with its own Σϖ and FLV.
+pub struct SegmentPattern {
+    pub id: usize,
+    pub disk: Disk,
+    pub pattern: Pattern,
+    pub vertices: usize,
+    pub edges: usize,
+    pub triangles: usize,
+    pub sum_omega: f64,
+    pub neighbours: Vec<u32>,
+}
+
+impl SegmentPattern {
+    fn of(id: usize, s: &Segment, params: &FlattenParams) -> Result<Self, Error> {
+        let topo = Topology::build(&s.mesh);
+        let geo = Geometry::compute(&s.mesh, &topo);
+        let disk = make_disk(&s.mesh)?;
+        let pattern = flatten(&disk.mesh, params)?;
+        let mut neighbours: Vec<u32> = s.seam_edges.iter().map(|e| e.2).collect();
+        neighbours.sort_unstable();
+        neighbours.dedup();
+        Ok(Self {
+            id,
+            vertices: s.mesh.vertex_count(),
+            edges: topo.edges.len(),
+            triangles: s.mesh.triangle_count(),
+            sum_omega: features::sum_omega(&s.mesh, &topo, &geo),
+            neighbours,
+            disk,
+            pattern,
+        })
+    }
+
+    fn report(
+        &self,
+        files: BTreeMap<&'static str, String>,
+        params: &FlattenParams,
+    ) -> SegmentReport {
+        SegmentReport {
+            id: self.id,
+            vertices: self.vertices,
+            edges: self.edges,
+            triangles: self.triangles,
+            sum_omega: self.sum_omega,
+            flv: features::flv(self.sum_omega),
+            area_3d: self.pattern.area_3d,
+            area_2d: self.pattern.area_2d,
+            distortion: self.pattern.distortion,
+            meets_target: self.pattern.meets_target(params),
+            neighbours: self.neighbours.clone(),
+            disk_seams: self.disk.seams.iter().map(|s| s.length).collect(),
+            arap_iterations: self.pattern.arap_iterations,
+            files,
+        }
+    }
 }

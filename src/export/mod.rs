@@ -1,0 +1,127 @@
+//! The job folder's files (CONTRACT.md "One job's output"): each segment as
+//! an OBJ with its pattern's UVs, the whole cut mesh coloured by segment, and
+//! `report.json`. Everything is written inside the job's temporary folder;
+//! the caller publishes the folder whole.
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use rayon::prelude::*;
+
+use crate::cut::Segment;
+use crate::error::{Error, Result};
+use crate::mesh::{Mesh, PlyColors, PlyEncoding, write_obj, write_ply};
+use crate::pipeline::SegmentPattern;
+use crate::report::Report;
+
+/// The file of segment `id` in folder `dir` with extension `ext`, as a path
+/// relative to the job folder.
+pub fn segment_file(dir: &str, id: usize, ext: &str) -> String {
+    format!("{dir}/segment_{id:02}.{ext}")
+}
+
+/// A colour per segment, well apart for neighbouring ids (golden-angle hues).
+pub fn segment_color(id: usize) -> [u8; 3] {
+    let h = (id as f64 * 137.507_764) % 360.0;
+    let (s, v) = (0.65, 0.92);
+    let c = v * s;
+    let x = c * (1.0 - ((h / 60.0) % 2.0 - 1.0).abs());
+    let (r, g, b) = match (h / 60.0) as u32 {
+        0 => (c, x, 0.0),
+        1 => (x, c, 0.0),
+        2 => (0.0, c, x),
+        3 => (0.0, x, c),
+        4 => (x, 0.0, c),
+        _ => (c, 0.0, x),
+    };
+    let m = v - c;
+    [r, g, b].map(|t| ((t + m) * 255.0).round() as u8)
+}
+
+/// Writes `segments/segment_NN.obj` (the segment opened into a disk, one
+/// `vt` per vertex) for every segment and `segmented.ply`; returns per
+/// segment the files written, relative to `job_dir`.
+pub fn write_segments(
+    job_dir: &Path,
+    segments: &[Segment],
+    patterns: &[SegmentPattern],
+) -> Result<Vec<BTreeMap<&'static str, String>>> {
+    create_dir(&job_dir.join("segments"))?;
+    let files = patterns
+        .par_iter()
+        .map(|p| {
+            let obj = segment_file("segments", p.id, "obj");
+            write_obj(&job_dir.join(&obj), &p.disk.mesh, Some(&p.pattern.uv))?;
+            Ok(BTreeMap::from([("obj", obj)]))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let (whole, colors) = coloured_union(segments);
+    write_ply(
+        &job_dir.join("segmented.ply"),
+        &whole,
+        PlyEncoding::BinaryLittleEndian,
+        PlyColors::Face(&colors),
+    )?;
+    Ok(files)
+}
+
+/// All segments in one mesh (seam vertices stay duplicated, so each
+/// segment's faces keep their own vertices) with a face colour per segment.
+fn coloured_union(segments: &[Segment]) -> (Mesh, Vec<[u8; 3]>) {
+    let mut whole = Mesh::default();
+    let mut colors = Vec::new();
+    for (id, s) in segments.iter().enumerate() {
+        let base = whole.positions.len() as u32;
+        whole.positions.extend_from_slice(&s.mesh.positions);
+        whole
+            .triangles
+            .extend(s.mesh.triangles.iter().map(|t| t.map(|v| v + base)));
+        colors.extend(std::iter::repeat_n(
+            segment_color(id),
+            s.mesh.triangles.len(),
+        ));
+    }
+    (whole, colors)
+}
+
+/// Writes `report.json`.
+pub fn write_report(job_dir: &Path, report: &Report) -> Result<()> {
+    let file = job_dir.join("report.json");
+    let text = serde_json::to_vec_pretty(report).map_err(|e| Error::Output {
+        file: file.clone(),
+        source: e.into(),
+    })?;
+    std::fs::write(&file, text).map_err(|source| Error::Output { file, source })
+}
+
+fn create_dir(dir: &Path) -> Result<()> {
+    std::fs::create_dir_all(dir).map_err(|source| Error::Output {
+        file: dir.to_owned(),
+        source,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn neighbouring_segment_colours_differ() {
+        for id in 0..16 {
+            let (a, b) = (segment_color(id), segment_color(id + 1));
+            let d: i32 = a
+                .iter()
+                .zip(&b)
+                .map(|(x, y)| (*x as i32 - *y as i32).abs())
+                .sum();
+            assert!(d > 60, "{id}: {a:?} vs {b:?}");
+        }
+    }
+
+    #[test]
+    fn segment_files_are_numbered_with_two_digits() {
+        assert_eq!(
+            segment_file("patterns", 3, "svg"),
+            "patterns/segment_03.svg"
+        );
+    }
+}

@@ -1,0 +1,123 @@
+//! `flatcut segment` as a user runs it: one complete job folder per input,
+//! deterministic reports, and exit code 1 when an input fails while the
+//! others are still written.
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use flatcut::mesh::{ReadOptions, read};
+
+fn segment(inputs: &[&Path], out: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_flatcut"))
+        .arg("segment")
+        .args(inputs)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .expect("the flatcut binary runs")
+}
+
+fn report(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read(dir.join("report.json")).expect("report.json exists");
+    serde_json::from_slice(&text).expect("report.json is JSON")
+}
+
+#[test]
+fn head_scan_gives_a_complete_job_folder() {
+    let input = shared_mesh!("head.off");
+    let out = tempfile::tempdir().expect("temp dir");
+    let run = segment(&[&input], out.path());
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let job = out.path().join("head");
+    let r = report(&job);
+    assert_eq!(r["input"]["file"], "head.off");
+    assert_eq!(r["whole"]["triangles"].as_u64(), Some(2918));
+    let segments = r["segments"].as_array().expect("segments array");
+    assert!(!segments.is_empty());
+    let mut triangles = 0;
+    let mut area = 0.0;
+    for s in segments {
+        let obj = job.join(s["files"]["obj"].as_str().expect("obj file named"));
+        let (mesh, _) = read(&obj, &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(
+            mesh.triangle_count() as u64,
+            s["triangles"].as_u64().unwrap_or(0)
+        );
+        assert!(std::fs::read_to_string(&obj).is_ok_and(|t| t.contains("\nvt ")));
+        triangles += mesh.triangle_count();
+        area += s["area_3d"].as_f64().unwrap_or(0.0);
+        let d = &s["distortion"];
+        for key in [
+            "edge_rms",
+            "edge_max",
+            "area_ratio",
+            "stretch_max",
+            "flipped",
+            "overlaps",
+        ] {
+            assert!(d[key].is_number(), "distortion.{key} missing: {d}");
+        }
+    }
+    let whole_area = r["whole"]["area"].as_f64().unwrap_or(0.0);
+    assert!(
+        (area - whole_area).abs() < 1e-9 * whole_area,
+        "{area} vs {whole_area}"
+    );
+    assert!(triangles >= 2918);
+    let (ply, _) =
+        read(&job.join("segmented.ply"), &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(
+        ply.triangle_count(),
+        segments
+            .iter()
+            .map(|s| s["triangles"].as_u64().unwrap_or(0) as usize)
+            .sum::<usize>()
+    );
+    // Nothing but the job folder is left in OUT (no temporary folders).
+    let names: Vec<_> = std::fs::read_dir(out.path())
+        .expect("list out")
+        .map(|e| e.expect("entry").file_name())
+        .collect();
+    assert_eq!(names, vec![std::ffi::OsString::from("head")]);
+}
+
+#[test]
+fn same_input_gives_the_same_report_apart_from_timings() {
+    let input = shared_mesh!("patch-01.off");
+    let out = tempfile::tempdir().expect("temp dir");
+    let mut reports = Vec::new();
+    for _ in 0..2 {
+        let run = segment(&[&input], out.path());
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let mut r = report(&out.path().join("patch-01"));
+        r["timings_ms"] = serde_json::Value::Null;
+        r["whole"]["read_ms"] = serde_json::Value::Null;
+        reports.push(r);
+    }
+    assert_eq!(reports[0], reports[1]);
+}
+
+#[test]
+fn one_bad_input_fails_the_run_but_not_the_others() {
+    let good = shared_mesh!("patch-01.off");
+    let dir = tempfile::tempdir().expect("temp dir");
+    let bad = dir.path().join("broken.stl");
+    std::fs::write(&bad, b"solid x\nfacet normal 0 0 1\n").expect("write bad input");
+    let out = dir.path().join("out");
+    let run = segment(&[&bad, &good], &out);
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{err}");
+    assert!(err.contains("broken.stl"), "{err}");
+    assert!(out.join("patch-01").join("report.json").is_file());
+    assert!(!out.join("broken").exists());
+    assert!(bad.exists(), "the bad input is kept");
+}
