@@ -53,14 +53,29 @@ fn large_meshes() -> PathBuf {
         .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("large-meshes"))
 }
 
-/// Reads `path` once and prints the peak heap of the load per triangle.
+/// CPU time this thread has run, in ms (Linux; `None` elsewhere). On a
+/// machine shared with other work this is what a read costs, where wall
+/// time also counts the waiting for a core.
+fn thread_cpu_ms() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = stat.split_whitespace().next()?.parse().ok()?;
+    Some(ns / 1e6)
+}
+
+/// Reads `path` once and prints its time and the peak heap of the load per
+/// triangle (the file's bytes included).
 fn report_peak(path: &Path) {
     let base = LIVE.load(Ordering::Relaxed);
     PEAK.store(base, Ordering::Relaxed);
+    let cpu = thread_cpu_ms();
     let (mesh, report) = read(path, &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    let cpu = thread_cpu_ms()
+        .zip(cpu)
+        .map(|(b, a)| b - a)
+        .unwrap_or(f64::NAN);
     let peak = PEAK.load(Ordering::Relaxed) - base;
     eprintln!(
-        "{}: {} vertices, {} triangles, {:.0} ms, peak heap {:.1} MB = {:.0} bytes/triangle",
+        "{}: {} vertices, {} triangles, wall {:.0} ms, thread CPU {cpu:.0} ms, peak heap {:.1} MB = {:.0} bytes/triangle",
         path.display(),
         mesh.vertex_count(),
         mesh.triangle_count(),

@@ -84,14 +84,27 @@ fn parse_ascii(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputProblem>
     let mut triangles: Vec<[u32; 3]> = Vec::new();
     let mut corners: Option<([u32; 3], usize)> = None;
     let mut raw_vertices = 0usize;
+    let mut lower = [0u8; 8];
     while let Some(tok) = s.token() {
-        match tok {
+        // Keywords in any case (some exporters write `SOLID`, `FACET`, ...).
+        let keyword: &[u8] = match lower.get_mut(..tok.len()) {
+            Some(buf) => {
+                buf.copy_from_slice(tok);
+                buf.make_ascii_lowercase();
+                buf
+            }
+            None => tok,
+        };
+        match keyword {
             b"solid" | b"endsolid" | b"facet" => {
                 // A name, or `normal nx ny nz`: nothing we use.
                 s.next_line();
             }
             b"outer" => {
-                if s.token_in_line() != Some(b"loop") {
+                if !s
+                    .token_in_line()
+                    .is_some_and(|t| t.eq_ignore_ascii_case(b"loop"))
+                {
                     return Err(s.malformed("expected \"outer loop\""));
                 }
                 corners = Some(([0; 3], 0));
@@ -126,8 +139,8 @@ fn parse_ascii(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputProblem>
                 _ => return Err(s.malformed("a facet without exactly three vertices")),
             },
             b"endfacet" => {}
-            other => {
-                return Err(s.malformed(&format!("unexpected {:?} in ASCII STL", shown(other))));
+            _ => {
+                return Err(s.malformed(&format!("unexpected {:?} in ASCII STL", shown(tok))));
             }
         }
     }
@@ -156,6 +169,18 @@ solid b\nfacet normal 0 0 1\nouter loop\nvertex 1 0 0\nvertex 1 1 0\nvertex 0 1 
         assert_eq!(p.raw_vertices, 6);
         assert_eq!(p.positions.len(), 4);
         assert_eq!(p.triangles, vec![[0, 1, 2], [1, 3, 2]]);
+    }
+
+    #[test]
+    fn ascii_keywords_in_capitals() {
+        let text = b"SOLID A\nFACET NORMAL 0 0 1\nOUTER LOOP\nVERTEX 0 0 0\nVERTEX 1 0 0\nVERTEX 0 1 0\nENDLOOP\nENDFACET\nENDSOLID A\n";
+        assert_eq!(
+            parse(text, &ReadOptions::default())
+                .unwrap()
+                .triangles
+                .len(),
+            1
+        );
     }
 
     #[test]
