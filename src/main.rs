@@ -3,6 +3,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use flatcut::features::Threshold;
 use flatcut::load::{Loaded, load};
 use flatcut::mesh::ReadOptions;
 
@@ -15,6 +16,73 @@ use flatcut::mesh::ReadOptions;
 struct Cli {
     #[command(subcommand)]
     command: Command,
+}
+
+/// Command-line values that replace the configuration's for one run.
+#[derive(clap::Args, Debug)]
+struct Overrides {
+    /// Stop cutting once there are this many segments ([cut] max_segments, default 8).
+    #[arg(long, value_name = "N")]
+    max_segments: Option<usize>,
+    /// Degree of the cutting curve's polynomial, eq. (20) ([cut] degree, default 3).
+    #[arg(long, value_name = "N")]
+    degree: Option<usize>,
+    /// ε1 for P, eq. (4): a number, "positive", or qX for the X-quantile ([features] eps1).
+    #[arg(long, value_name = "EPS", value_parser = parse_threshold)]
+    eps1: Option<Threshold>,
+    /// ε2 for T, eq. (6), as --eps1 ([features] eps2).
+    #[arg(long, value_name = "EPS", value_parser = parse_threshold)]
+    eps2: Option<Threshold>,
+    /// ε3 for H, eq. (9), as --eps1 ([features] eps3).
+    #[arg(long, value_name = "EPS", value_parser = parse_threshold)]
+    eps3: Option<Threshold>,
+    /// ε4 for ϖ, eq. (12), as --eps1 ([features] eps4, default q0.9).
+    #[arg(long, value_name = "EPS", value_parser = parse_threshold)]
+    eps4: Option<Threshold>,
+    /// Largest relative edge-length error a pattern may have ([flatten] edge_max_target, default 0.02).
+    #[arg(long, value_name = "X")]
+    edge_max_target: Option<f64>,
+}
+
+impl Overrides {
+    fn apply(&self, mut c: flatcut::config::Config) -> flatcut::config::Config {
+        if let Some(n) = self.max_segments {
+            c.cut.max_segments = n;
+        }
+        if let Some(n) = self.degree {
+            c.cut.degree = n;
+        }
+        for (set, eps) in [
+            (&self.eps1, &mut c.features.eps1),
+            (&self.eps2, &mut c.features.eps2),
+            (&self.eps3, &mut c.features.eps3),
+            (&self.eps4, &mut c.features.eps4),
+        ] {
+            if let Some(t) = set {
+                *eps = t.clone();
+            }
+        }
+        if let Some(x) = self.edge_max_target {
+            c.flatten.edge_max_target = x;
+        }
+        c
+    }
+}
+
+/// A threshold from the command line: a number, `positive`, or `qX`.
+fn parse_threshold(s: &str) -> Result<Threshold, String> {
+    let bad = || format!("{s:?}: expected a number, \"positive\" or qX with 0 <= X <= 1");
+    if s == "positive" {
+        Ok(Threshold::Positive)
+    } else if let Some(q) = s.strip_prefix('q') {
+        let q: f64 = q.parse().map_err(|_| bad())?;
+        (0.0..=1.0)
+            .contains(&q)
+            .then_some(Threshold::Quantile(q))
+            .ok_or_else(bad)
+    } else {
+        s.parse().map(Threshold::Value).map_err(|_| bad())
+    }
 }
 
 #[derive(Subcommand, Debug)]
@@ -30,6 +98,8 @@ enum Command {
         /// Configuration file (defaults are used without one).
         #[arg(long)]
         config: Option<PathBuf>,
+        #[command(flatten)]
+        overrides: Overrides,
     },
     /// Print topology and features of one mesh: vertices, edges, triangles,
     /// boundary loops, components, genus, non-manifold elements, what reading
@@ -88,7 +158,8 @@ fn main() -> ExitCode {
             inputs,
             out,
             config,
-        } => segment(&inputs, &out, config.as_deref()),
+            overrides,
+        } => segment(&inputs, &out, config.as_deref(), &overrides),
         Command::Inspect { input, json } => inspect(&input, json),
         Command::Watch { config } => watch(&config),
         Command::CheckConfig { file } => check_config(&file),
@@ -172,10 +243,11 @@ fn segment(
     inputs: &[PathBuf],
     out: &std::path::Path,
     config: Option<&std::path::Path>,
+    overrides: &Overrides,
 ) -> ExitCode {
     init_cli_logging();
     let config = match config.map(flatcut::config::Config::load).transpose() {
-        Ok(c) => c.unwrap_or_default(),
+        Ok(c) => overrides.apply(c.unwrap_or_default()),
         Err(e) => {
             eprintln!("flatcut segment: {e}");
             return ExitCode::from(2);
