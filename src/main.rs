@@ -59,7 +59,7 @@ impl Overrides {
             (&self.eps4, &mut c.features.eps4),
         ] {
             if let Some(t) = set {
-                *eps = t.clone();
+                *eps = *t;
             }
         }
         if let Some(x) = self.edge_max_target {
