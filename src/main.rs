@@ -3,9 +3,9 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use flatcut::features::Threshold;
+use flatcut::features::{self, Features, Threshold};
 use flatcut::load::{Loaded, load};
-use flatcut::mesh::ReadOptions;
+use flatcut::mesh::{PlyColors, PlyEncoding, write_ply};
 
 /// Cut scanned 3D surfaces into quasi-developable segments and flatten them
 /// into true-scale 2D patterns.
@@ -103,13 +103,21 @@ enum Command {
     },
     /// Print topology and features of one mesh: vertices, edges, triangles,
     /// boundary loops, components, genus, non-manifold elements, what reading
-    /// repaired, area, bounding box and timings.
+    /// repaired, area, bounding box, Σϖ, FLV, the angle defect, thresholds,
+    /// flag counts and timings.
     Inspect {
         /// The mesh to inspect.
         input: PathBuf,
         /// Print JSON instead of text.
         #[arg(long)]
         json: bool,
+        /// Configuration file: its [mesh] and [features] sections apply.
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Also write the mesh as binary PLY with the feature vertices
+        /// coloured red (the rest grey).
+        #[arg(long, value_name = "FILE")]
+        features_ply: Option<PathBuf>,
     },
     /// Run the drop-folder daemon.
     Watch {
@@ -160,27 +168,69 @@ fn main() -> ExitCode {
             config,
             overrides,
         } => segment(&inputs, &out, config.as_deref(), &overrides),
-        Command::Inspect { input, json } => inspect(&input, json),
+        Command::Inspect {
+            input,
+            json,
+            config,
+            features_ply,
+        } => inspect(&input, json, config.as_deref(), features_ply.as_deref()),
         Command::Watch { config } => watch(&config),
         Command::CheckConfig { file } => check_config(&file),
     }
 }
 
-/// `flatcut inspect`: the `whole` object of a job report, as text or JSON.
-fn inspect(input: &std::path::Path, json: bool) -> ExitCode {
-    let loaded = match load(input, &ReadOptions::default()) {
+/// `flatcut inspect`: the `whole` and `features` objects of a job report,
+/// as text or JSON; with `--features-ply`, the feature vertices as colours.
+fn inspect(
+    input: &std::path::Path,
+    json: bool,
+    config: Option<&std::path::Path>,
+    features_ply: Option<&std::path::Path>,
+) -> ExitCode {
+    let params = match config.map(flatcut::config::Config::load).transpose() {
+        Ok(c) => c.unwrap_or_default().job_params(),
+        Err(e) => {
+            eprintln!("flatcut inspect: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let loaded = match load(input, &params.read) {
         Ok(l) => l,
         Err(e) => {
             eprintln!("flatcut: {e}");
             return ExitCode::from(1);
         }
     };
+    let start = std::time::Instant::now();
+    let feats = features::compute(&loaded.mesh, &loaded.topo, &loaded.geo, &params.features);
+    let features_ms = start.elapsed().as_secs_f64() * 1e3;
+    if let Some(path) = features_ply {
+        let colors = feats.vertex_colors();
+        if let Err(e) = write_ply(
+            path,
+            &loaded.mesh,
+            PlyEncoding::BinaryLittleEndian,
+            PlyColors::Vertex(&colors),
+        ) {
+            eprintln!("flatcut: {e}");
+            return ExitCode::from(1);
+        }
+    }
     if json {
+        let mut whole = serde_json::to_value(&loaded.whole).unwrap_or_default();
+        whole["sum_omega"] = feats.sum_omega.into();
+        whole["flv"] = feats.flv.into();
+        whole["angle_defect_sum"] = feats.angle_defect_sum.into();
         let value = serde_json::json!({
             "file": input,
-            "whole": loaded.whole,
+            "whole": whole,
+            "features": { "eps": feats.eps, "rule": feats.rule, "counts": feats.counts },
             "components": loaded.components,
-            "timings_ms": { "read": loaded.read_ms, "topology": loaded.topology_ms },
+            "timings_ms": {
+                "read": loaded.read_ms,
+                "topology": loaded.topology_ms,
+                "features": features_ms,
+            },
         });
         match serde_json::to_string_pretty(&value) {
             Ok(s) => println!("{s}"),
@@ -191,8 +241,23 @@ fn inspect(input: &std::path::Path, json: bool) -> ExitCode {
         }
     } else {
         print_inspection(input, &loaded);
+        print_features(&feats, features_ms);
     }
     ExitCode::SUCCESS
+}
+
+fn print_features(f: &Features, ms: f64) {
+    println!(
+        "  sum_omega {:.6}  FLV {:.6e}  angle defect sum(2pi - theta) {:.6}",
+        f.sum_omega, f.flv, f.angle_defect_sum
+    );
+    let c = &f.counts;
+    println!(
+        "  eps {:.6e} {:.6e} {:.6e} {:.6e}  counts w1 {}  w2 {}  w3 {}  w4 {}  feature {}",
+        f.eps[0], f.eps[1], f.eps[2], f.eps[3], c.w1, c.w2, c.w3, c.w4, c.feature
+    );
+    let rule: Vec<&str> = f.rule.iter().map(|r| r.name()).collect();
+    println!("  rule {}  (features {ms:.1} ms)", rule.join(" & "));
 }
 
 fn print_inspection(input: &std::path::Path, l: &Loaded) {

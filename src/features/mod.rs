@@ -133,6 +133,18 @@ pub struct Features {
     pub counts: FeatureCounts,
 }
 
+impl Features {
+    /// Per-vertex colours for looking at the selection the way the paper's
+    /// Figures 7(f) and 8(f) show it: feature vertices red, the rest light
+    /// grey.
+    pub fn vertex_colors(&self) -> Vec<[u8; 3]> {
+        self.feature
+            .iter()
+            .map(|&f| if f { [220, 30, 30] } else { [200, 200, 200] })
+            .collect()
+    }
+}
+
 /// Computes every feature of section 4 and selects the feature vertices.
 pub fn compute(mesh: &Mesh, topo: &Topology, geo: &Geometry, params: &FeatureParams) -> Features {
     let nv = mesh.positions.len();

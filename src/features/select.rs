@@ -28,6 +28,16 @@ impl Flag {
         Flag::Flatness,
     ];
 
+    /// The name used in the configuration and the report.
+    pub fn name(self) -> &'static str {
+        match self {
+            Flag::Vertex => "vertex",
+            Flag::Triangle => "triangle",
+            Flag::Curvature => "curvature",
+            Flag::Flatness => "flatness",
+        }
+    }
+
     /// Position in `Features::w` and `Features::eps` (w1 is 0).
     pub fn index(self) -> usize {
         self as usize

@@ -475,6 +475,9 @@ fn params_parse_every_threshold_form() {
         serde_json::to_value(&d.rule).unwrap(),
         serde_json::json!(["vertex", "triangle", "flatness"])
     );
+    for f in Flag::ALL {
+        assert_eq!(serde_json::to_value(f).unwrap(), f.name());
+    }
 }
 
 #[test]
