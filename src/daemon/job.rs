@@ -284,7 +284,9 @@ pub fn spawn(
 ) -> tokio::sync::oneshot::Receiver<Outcome> {
     let (tx, rx) = tokio::sync::oneshot::channel();
     pool.spawn(move || {
-        let outcome = attempt(&ctx, &job, &gate);
+        // The pipeline's own events carry the job and file through this span.
+        let span = tracing::info_span!("job", job = %job.id, file = %job.name);
+        let outcome = span.in_scope(|| attempt(&ctx, &job, &gate));
         if matches!(outcome, Outcome::Abandoned) {
             // The waiter counted this attempt as overrunning; its worker is free again.
             overrunning.fetch_sub(1, Ordering::AcqRel);

@@ -98,7 +98,7 @@ pub fn init(logs: &Path, log: &Log) -> io::Result<FilterHandle> {
         LogFormat::Json => tracing_subscriber::fmt::layer()
             .json()
             .flatten_event(true)
-            .with_current_span(false)
+            .with_current_span(true)
             .with_span_list(false)
             .with_thread_names(true)
             .with_writer(writer)
