@@ -51,6 +51,38 @@ fn bench(c: &mut Criterion) {
         })
     });
     g.finish();
+    for (name, pool) in [("rayon", None), ("one thread", Some(&one))] {
+        let run = || features::compute(&l.mesh, &l.topo, &l.geo, &params);
+        let (wall, cpu) = cpu_and_wall(10, || match pool {
+            Some(p) => drop(p.install(run)),
+            None => drop(run()),
+        });
+        eprintln!("features ({name}): wall {wall:.1} ms, CPU of all threads {cpu:.1} ms per call");
+    }
+}
+
+/// CPU time of all this process's threads, in ms (Linux; 0 elsewhere). On a
+/// machine shared with other work this is what the call costs, where wall
+/// time also counts the waiting for a core.
+fn process_cpu_ms() -> f64 {
+    let Ok(tasks) = std::fs::read_dir("/proc/self/task") else {
+        return 0.0;
+    };
+    tasks
+        .filter_map(|t| std::fs::read_to_string(t.ok()?.path().join("schedstat")).ok())
+        .filter_map(|s| s.split_whitespace().next()?.parse::<f64>().ok())
+        .sum::<f64>()
+        / 1e6
+}
+
+/// Mean wall and CPU time in ms of `n` calls of `f`.
+fn cpu_and_wall(n: usize, mut f: impl FnMut()) -> (f64, f64) {
+    let (cpu0, t0) = (process_cpu_ms(), std::time::Instant::now());
+    for _ in 0..n {
+        f();
+    }
+    let wall = t0.elapsed().as_secs_f64() * 1e3 / n as f64;
+    (wall, (process_cpu_ms() - cpu0) / n as f64)
 }
 
 criterion_group!(benches, bench);

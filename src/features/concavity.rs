@@ -31,31 +31,35 @@ pub fn edge_p(pi: &Vector3<f64>, pj: &Vector3<f64>, ni: &Vector3<f64>, nj: &Vect
 /// "at least one adjacent vertex satisfies P > ε1" reads p(v_i) > ε1.
 ///
 /// Because P is symmetric, both ends of a concave edge get the flag: on a
-/// V-groove the vertex-level region is the crease and its one-ring. A vertex
-/// without neighbours (never produced by the readers) gets 0.
+/// V-groove the vertex-level region is the crease and its one-ring. P is
+/// computed once per edge (in parallel), then each edge's value is taken into
+/// the max of both its ends in one sequential pass. A vertex without
+/// neighbours (never produced by the readers) gets 0.
 pub fn vertex_concavity(mesh: &Mesh, topo: &Topology, geo: &Geometry) -> Vec<f64> {
-    (0..mesh.positions.len())
-        .into_par_iter()
-        .map(|i| {
-            let pi = Vector3::from(mesh.positions[i]);
-            let ni = &geo.vertex_normal[i];
-            let row = topo.vertex_neighbors.row(i);
-            if row.is_empty() {
-                return 0.0;
-            }
-            row.iter()
-                .map(|&j| {
-                    let j = j as usize;
-                    edge_p(
-                        &pi,
-                        &Vector3::from(mesh.positions[j]),
-                        ni,
-                        &geo.vertex_normal[j],
-                    )
-                })
-                .fold(f64::NEG_INFINITY, f64::max)
+    let pos = |v: u32| Vector3::from(mesh.positions[v as usize]);
+    let per_edge: Vec<f64> = topo
+        .edges
+        .par_iter()
+        .map(|&[a, b]| {
+            edge_p(
+                &pos(a),
+                &pos(b),
+                &geo.vertex_normal[a as usize],
+                &geo.vertex_normal[b as usize],
+            )
         })
-        .collect()
+        .collect();
+    let mut p = vec![f64::NEG_INFINITY; mesh.positions.len()];
+    for (&[a, b], &x) in topo.edges.iter().zip(&per_edge) {
+        p[a as usize] = p[a as usize].max(x);
+        p[b as usize] = p[b as usize].max(x);
+    }
+    for x in &mut p {
+        if *x == f64::NEG_INFINITY {
+            *x = 0.0;
+        }
+    }
+    p
 }
 
 /// T(f_i f_j), eqs. (5) and (7) with the direction corrected (NOTES.md

@@ -10,27 +10,21 @@ use std::f64::consts::TAU;
 
 use rayon::prelude::*;
 
-use super::curvature::corner_of;
 use crate::geometry::Geometry;
 use crate::mesh::Mesh;
 use crate::topology::Topology;
 
-/// θ(v_i) = Σ_j θ_j, the sum of the inner angles at v_i of its triangles F^i.
-#[inline]
-pub fn angle_sum(mesh: &Mesh, topo: &Topology, geo: &Geometry, v: usize) -> f64 {
-    topo.vertex_faces
-        .row(v)
-        .iter()
-        .map(|&f| geo.corner_angle[f as usize][corner_of(&mesh.triangles[f as usize], v as u32)])
-        .sum()
-}
-
-/// θ for every vertex.
-pub fn angle_sums(mesh: &Mesh, topo: &Topology, geo: &Geometry) -> Vec<f64> {
-    (0..mesh.positions.len())
-        .into_par_iter()
-        .map(|v| angle_sum(mesh, topo, geo, v))
-        .collect()
+/// θ(v_i) = Σ_j θ_j, the sum of the inner angles at v_i of its triangles
+/// F^i, for every vertex: one sequential pass over the faces, each adding its
+/// three corner angles to its corners (streaming, in a fixed order).
+pub fn angle_sums(mesh: &Mesh, geo: &Geometry) -> Vec<f64> {
+    let mut theta = vec![0.0; mesh.positions.len()];
+    for (t, a) in mesh.triangles.iter().zip(&geo.corner_angle) {
+        for k in 0..3 {
+            theta[t[k] as usize] += a[k];
+        }
+    }
+    theta
 }
 
 /// ϖ(v_i) = |θ(v_i) − 2π|, eq. (11), for an interior vertex; 0 on the
@@ -40,12 +34,11 @@ pub fn omega_of(theta: f64, boundary: bool) -> f64 {
     if boundary { 0.0 } else { (theta - TAU).abs() }
 }
 
-/// Σϖ, eq. (13), over the interior vertices of a mesh, without storing the
-/// per-vertex values: the cheap call for per-segment reports.
+/// Σϖ, eq. (13), over the interior vertices of a mesh: the cheap call for
+/// per-segment reports.
 pub fn sum_omega(mesh: &Mesh, topo: &Topology, geo: &Geometry) -> f64 {
-    ordered_sum(mesh.positions.len(), |v| {
-        omega_of(angle_sum(mesh, topo, geo, v), topo.boundary_vertex[v])
-    })
+    let theta = angle_sums(mesh, geo);
+    ordered_sum(theta.len(), |v| omega_of(theta[v], topo.boundary_vertex[v]))
 }
 
 /// FLV = 10 × 0.5^Σϖ, eq. (14): 10 for a developable surface, falling by half

@@ -27,7 +27,7 @@ use serde::{Deserialize, Deserializer, Serialize};
 
 pub use concavity::{edge_p, face_pair_t, triangle_concavity, vertex_concavity};
 pub use curvature::mean_curvature;
-pub use flattenability::{angle_sum, angle_sums, flv, omega_of, sum_omega};
+pub use flattenability::{angle_sums, flv, omega_of, sum_omega};
 pub use select::Flag;
 pub use thresholds::{NOISE, Threshold, quantile};
 
@@ -151,7 +151,7 @@ pub fn compute(mesh: &Mesh, topo: &Topology, geo: &Geometry, params: &FeaturePar
     let p = vertex_concavity(mesh, topo, geo);
     let t = triangle_concavity(topo, geo);
     let h = mean_curvature(mesh, topo, geo);
-    let theta = angle_sums(mesh, topo, geo);
+    let theta = angle_sums(mesh, geo);
     let interior = |v: usize| !topo.boundary_vertex[v];
     let omega: Vec<f64> = theta
         .iter()

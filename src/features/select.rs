@@ -4,7 +4,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::mesh::Mesh;
-use crate::topology::{Topology, prev};
+use crate::topology::Topology;
 
 /// One of the four flags, by the name the configuration and the report use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -44,24 +44,17 @@ impl Flag {
     }
 }
 
-/// w2, eq. (6): a vertex is flagged when one of the interior edges at it
-/// joins a pair of faces with T > ε2 (both vertices of that edge are).
+/// w2, eq. (6): both vertices of every interior edge whose pair of faces
+/// has T > ε2 (one sequential pass over the edges).
 pub fn triangle_flags(mesh: &Mesh, topo: &Topology, t: &[f64], eps2: f64) -> Vec<bool> {
-    (0..mesh.positions.len())
-        .into_par_iter()
-        .map(|v| {
-            topo.vertex_faces.row(v).iter().any(|&f| {
-                let k = super::curvature::corner_of(&mesh.triangles[f as usize], v as u32);
-                let out = 3 * f + k as u32;
-                // The corner's two half-edges, leaving and entering v, cover
-                // every edge at v.
-                [out, prev(out)].into_iter().any(|h| {
-                    topo.twin[h as usize] != crate::topology::NONE
-                        && t[topo.half_edge_edge[h as usize] as usize] > eps2
-                })
-            })
-        })
-        .collect()
+    let mut w = vec![false; mesh.positions.len()];
+    for (e, &[a, b]) in topo.edges.iter().enumerate() {
+        if t[e] > eps2 && topo.is_interior_edge(e) {
+            w[a as usize] = true;
+            w[b as usize] = true;
+        }
+    }
+    w
 }
 
 /// `values[i] > eps` for every i where `keep(i)`.
