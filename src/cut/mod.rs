@@ -224,6 +224,9 @@ pub(crate) struct Piece {
 /// Cuts applied one after another, each to the piece holding its seeds.
 struct Cutter<'a> {
     pieces: Vec<Piece>,
+    /// Topology of each piece, built when a cut first needs it and kept
+    /// while the piece is not cut (refused clusters cost no rebuild).
+    topos: Vec<Option<Topology>>,
     input_vertices: u32,
     next_point: u32,
     whole_area: f64,
@@ -235,8 +238,10 @@ impl<'a> Cutter<'a> {
         let nv = mesh.positions.len() as u32;
         let point: Vec<u32> = (0..nv).collect();
         let faces: Vec<u32> = (0..mesh.triangles.len() as u32).collect();
+        let pieces = split::components(mesh, topo, &point, &faces);
         Self {
-            pieces: split::components(mesh, topo, &point, &faces),
+            topos: pieces.iter().map(|_| None).collect(),
+            pieces,
             input_vertices: nv,
             next_point: nv,
             whole_area: area(mesh),
@@ -285,9 +290,14 @@ impl<'a> Cutter<'a> {
                 local_seeds.len()
             ));
         }
+        if self.topos[which].is_none() {
+            self.topos[which] = Some(Topology::build(&self.pieces[which].mesh));
+        }
         let piece = &self.pieces[which];
         let mesh = &piece.mesh;
-        let topo = Topology::build(mesh);
+        let Some(topo) = &self.topos[which] else {
+            return Err("internal: no topology".into());
+        };
         let frame = Frame::fit(mesh, &local_seeds).ok_or("the segment has no area")?;
         let local: Vec<[f64; 2]> = mesh
             .positions
@@ -300,17 +310,17 @@ impl<'a> Cutter<'a> {
         let seed_xy: Vec<[f64; 2]> = local_seeds.iter().map(|&v| local[v as usize]).collect();
         let curve =
             Curve::fit(&seed_xy, p.degree).ok_or("the curve fit failed (non-finite input)")?;
-        let ell = mean_edge_length(mesh, &topo);
+        let ell = mean_edge_length(mesh, topo);
         let level = LevelSet::new(
             mesh,
-            &topo,
+            topo,
             &local,
             &curve,
             p.snap,
             p.min_angle_deg.to_radians(),
             1e-9 * ell,
         );
-        let strands = level.strands(&topo);
+        let strands = level.strands(topo);
         let open_surface = !topo.boundary_loops.is_empty();
         let limit = p.max_offset * ell;
         // Boundary-to-boundary strands first (Algorithm 1), then loops (a
@@ -321,7 +331,7 @@ impl<'a> Cutter<'a> {
             .filter(|s| {
                 (open_surface || s.closed) && s.points.len() >= if s.closed { 3 } else { 2 }
             })
-            .map(|s| (s.closed, offset(mesh, &topo, s, &local_seeds), s))
+            .map(|s| (s.closed, offset(mesh, topo, s, &local_seeds), s))
             .collect();
         candidates.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
         let nearest = candidates.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
@@ -351,7 +361,7 @@ impl<'a> Cutter<'a> {
                 .filter(|&(i, _)| i != first)
                 .map(|(_, c)| (c.1, c.2))
                 .collect();
-            match self.attempt(piece, &topo, candidates[first].2, &mut pool) {
+            match self.attempt(piece, topo, candidates[first].2, &mut pool) {
                 Ok(found) => {
                     accepted = Some(found);
                     break;
@@ -370,7 +380,7 @@ impl<'a> Cutter<'a> {
             let pts: Vec<[f64; 3]> = s
                 .points
                 .iter()
-                .map(|&q| trace::position(mesh, &topo, q))
+                .map(|&q| trace::position(mesh, topo, q))
                 .collect();
             let closing = (s.closed && pts.len() > 2).then(|| [pts[pts.len() - 1], pts[0]]);
             length += pts
@@ -403,6 +413,7 @@ impl<'a> Cutter<'a> {
             "cut applied"
         );
         self.next_point += added;
+        self.topos.splice(which..=which, parts.iter().map(|_| None));
         self.pieces.splice(which..=which, parts);
         Ok(line)
     }

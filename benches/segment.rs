@@ -1,0 +1,97 @@
+//! Features + cutting (`features::compute` then `cut::segment`) on a
+//! ~100k-triangle scan, with and without writing the segments as OBJ (into
+//! memory, so disk speed is not measured). The mesh is mannequin-devil.off
+//! (25 888 triangles, from the shared test meshes) refined 1 → 4 by edge
+//! midpoints: 103 552 triangles of the same surface. The 202k-triangle
+//! dragon (`dragon_vrip_res2.ply` from `fetch-large.sh`) runs too when
+//! present. Each is skipped with a message when its file is missing.
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use flatcut::cut::{CutParams, segment};
+use flatcut::features::{self, FeatureParams};
+use flatcut::load::{Loaded, load};
+use flatcut::mesh::{Mesh, ReadOptions, write_obj_to};
+
+/// Each triangle into four through its edge midpoints (shared per edge).
+fn refine(m: &Mesh) -> Mesh {
+    let mut positions = m.positions.clone();
+    let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut at = |a: u32, b: u32, positions: &mut Vec<[f64; 3]>| {
+        *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+            let (p, q) = (positions[a as usize], positions[b as usize]);
+            positions.push([
+                (p[0] + q[0]) / 2.0,
+                (p[1] + q[1]) / 2.0,
+                (p[2] + q[2]) / 2.0,
+            ]);
+            (positions.len() - 1) as u32
+        })
+    };
+    let mut triangles = Vec::with_capacity(4 * m.triangles.len());
+    for &[a, b, c] in &m.triangles {
+        let (ab, bc, ca) = (
+            at(a, b, &mut positions),
+            at(b, c, &mut positions),
+            at(c, a, &mut positions),
+        );
+        triangles.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
+    }
+    Mesh::new(positions, triangles)
+}
+
+fn segment_and_write(l: &Loaded, write: bool) -> usize {
+    let f = features::compute(&l.mesh, &l.topo, &l.geo, &FeatureParams::default());
+    let s = segment(&l.mesh, &l.topo, &f.feature, &CutParams::default());
+    if write {
+        let mut out = Vec::new();
+        for g in &s.segments {
+            write_obj_to(&mut out, &g.mesh, None).unwrap_or_else(|e| panic!("{e}"));
+        }
+        return out.len();
+    }
+    s.segments.len()
+}
+
+fn bench_one(c: &mut Criterion, name: &str, l: &Loaded) {
+    let mut g = c.benchmark_group(name);
+    g.sample_size(10);
+    g.bench_function("features_and_cut", |b| {
+        b.iter(|| segment_and_write(l, false))
+    });
+    g.bench_function("features_cut_and_write_obj", |b| {
+        b.iter(|| segment_and_write(l, true))
+    });
+    g.finish();
+}
+
+fn bench(c: &mut Criterion) {
+    let shared = std::env::var_os("FLATCUT_MESHES")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/meshes"));
+    let devil = shared.join("mannequin-devil.off");
+    if devil.is_file() {
+        let l = load(&devil, &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+        let fine = flatcut::load::prepare(refine(&l.mesh), Default::default());
+        bench_one(c, "mannequin_devil_x4_103k", &fine);
+    } else {
+        eprintln!("SKIPPED: {} missing", devil.display());
+    }
+    let large = std::env::var_os("FLATCUT_LARGE_MESHES")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("large-meshes"));
+    let dragon = large.join("dragon_vrip_res2.ply");
+    if dragon.is_file() {
+        let l = load(&dragon, &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+        bench_one(c, "dragon_res2_202k", &l);
+    } else {
+        eprintln!(
+            "SKIPPED: {} missing (run ../shared/data/fetch-large.sh large-meshes)",
+            dragon.display()
+        );
+    }
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
