@@ -2,6 +2,16 @@
 //! an OBJ with its pattern's UVs, the whole cut mesh coloured by segment, and
 //! `report.json`. Everything is written inside the job's temporary folder;
 //! the caller publishes the folder whole.
+//!
+//! Pattern exports (`patterns/segment_NN.svg`, `.dxf`, `preview.png`): each
+//! writer takes the pattern data and a path. Patterns are in input units;
+//! `mm_per_unit` (1 for millimetre input) converts them to the millimetres
+//! every pattern export is written in.
+pub mod colour;
+pub mod dxf;
+pub mod preview;
+pub mod svg;
+
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -100,6 +110,31 @@ fn create_dir(dir: &Path) -> Result<()> {
     })
 }
 
+/// Write `bytes` to `path`, naming the file on failure.
+fn write_file(path: &Path, bytes: &[u8]) -> Result<()> {
+    std::fs::write(path, bytes).map_err(|source| Error::Output {
+        file: path.to_path_buf(),
+        source,
+    })
+}
+
+/// A round length near `target` (1, 2 or 5 × 10^k): the scale bar's length.
+pub fn nice_length(target: f64) -> f64 {
+    if !(target > 0.0 && target.is_finite()) {
+        return 1.0;
+    }
+    let p = 10f64.powf(target.log10().floor());
+    let m = target / p;
+    let step = if m >= 5.0 {
+        5.0
+    } else if m >= 2.0 {
+        2.0
+    } else {
+        1.0
+    };
+    step * p
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -123,5 +158,13 @@ mod tests {
             segment_file("patterns", 3, "svg"),
             "patterns/segment_03.svg"
         );
+    }
+
+    #[test]
+    fn nice_lengths() {
+        assert_eq!(nice_length(37.0), 20.0);
+        assert_eq!(nice_length(0.7), 0.5);
+        assert_eq!(nice_length(100.0), 100.0);
+        assert_eq!(nice_length(-1.0), 1.0);
     }
 }

@@ -82,6 +82,9 @@ pub struct Pattern {
     pub arap_iterations: usize,
     /// Whether ARAP stopped on the energy tolerance (not the iteration cap).
     pub arap_converged: bool,
+    /// The pattern's outline: the boundary loop's vertices, the interior on
+    /// the left (counter-clockwise in the pattern).
+    pub outline: Vec<u32>,
     /// Surface area of the segment (input units²).
     pub area_3d: f64,
     /// Area of the pattern (input units²).
@@ -135,6 +138,7 @@ fn flatten_disk(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenE
         )));
     }
     let boundary = &topo.boundary_loops[0];
+    let outline = boundary.clone();
     let frames: Vec<frames::Frame> = mesh
         .triangles
         .iter()
@@ -172,6 +176,7 @@ fn flatten_disk(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenE
         stretch,
         arap_iterations: run.iterations,
         arap_converged: run.converged,
+        outline,
         area_3d,
         area_2d: area_3d * distortion.area_ratio,
     })

@@ -1,0 +1,59 @@
+//! Flattening a synthetic disk of 100k and of 1M triangles (targets: 1 s
+//! and 10 s on the 2-core machine): a wavy height field over a square, so
+//! ARAP has real work (it is not developable) and no mesh file is needed.
+//!
+//! `cargo bench --bench flatten` (set FLATCUT_BENCH_1M=0 to skip the large
+//! one).
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use flatcut::flatten::{FlattenParams, flatten};
+use flatcut::mesh::Mesh;
+
+/// `n × n` quads over a 100 × 100 square, z = 4 sin(x/9) cos(y/13).
+fn wavy_disk(n: usize) -> Mesh {
+    let mut positions = Vec::with_capacity((n + 1) * (n + 1));
+    for j in 0..=n {
+        for i in 0..=n {
+            let (x, y) = (100.0 * i as f64 / n as f64, 100.0 * j as f64 / n as f64);
+            positions.push([x, y, 4.0 * (x / 9.0).sin() * (y / 13.0).cos()]);
+        }
+    }
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let mut triangles = Vec::with_capacity(2 * n * n);
+    for j in 0..n {
+        for i in 0..n {
+            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    Mesh::new(positions, triangles)
+}
+
+fn bench(c: &mut Criterion) {
+    let params = FlattenParams::default();
+    let mut g = c.benchmark_group("flatten");
+    g.sample_size(10).warm_up_time(Duration::from_millis(100));
+    let mut sizes = vec![("100k", 224)];
+    if std::env::var("FLATCUT_BENCH_1M").map_or(true, |v| v != "0") {
+        sizes.push(("1M", 707));
+    }
+    for (name, n) in sizes {
+        let mesh = wavy_disk(n);
+        let p = flatten(&mesh, &params).expect("the synthetic disk flattens");
+        eprintln!(
+            "{name}: {} triangles, {} ARAP iterations (converged: {}), {:?}",
+            mesh.triangle_count(),
+            p.arap_iterations,
+            p.arap_converged,
+            p.distortion
+        );
+        g.measurement_time(Duration::from_secs(if n > 500 { 60 } else { 10 }));
+        g.bench_function(name, |b| b.iter(|| flatten(black_box(&mesh), &params)));
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
