@@ -35,7 +35,9 @@ fn left_seams(mesh: &Mesh, p: &Pattern) -> Vec<(u32, u32, u32)> {
     let n = p.outline.len();
     (0..n)
         .map(|k| (p.outline[k], p.outline[(k + 1) % n]))
-        .filter(|&(a, b)| mesh.positions[a as usize][0] == 0.0 && mesh.positions[b as usize][0] == 0.0)
+        .filter(|&(a, b)| {
+            mesh.positions[a as usize][0] == 0.0 && mesh.positions[b as usize][0] == 0.0
+        })
         .map(|(a, b)| (a, b, 7))
         .collect()
 }
@@ -57,7 +59,11 @@ fn svg_is_true_scale_in_mm_with_labelled_seams() {
     assert!(svg.contains(r#"width="140.000mm""#), "{}", &svg[..200]);
     assert!(svg.contains(r#"viewBox="0 0 140.000 "#));
     assert_eq!(svg.matches("<path d=").count(), m.triangle_count());
-    assert_eq!(svg.matches(">07</text>").count(), 1, "one label per seam run");
+    assert_eq!(
+        svg.matches(">07</text>").count(),
+        1,
+        "one label per seam run"
+    );
     assert!(svg.contains("20 mm"), "scale bar of a round length");
     // input in cm: the same pattern is 10× larger in mm
     let svg_cm = render(&view, 10.0);
@@ -93,7 +99,10 @@ fn dxf_reads_back_as_a_closed_polyline_of_the_outline() {
     assert_eq!(polylines.len(), 1);
     let pl = polylines[0];
     assert!(pl.is_closed());
-    let pts: Vec<(f64, f64)> = pl.vertices().map(|v| (v.location.x, v.location.y)).collect();
+    let pts: Vec<(f64, f64)> = pl
+        .vertices()
+        .map(|v| (v.location.x, v.location.y))
+        .collect();
     assert_eq!(pts.len(), p.outline.len());
     let dxf_len: f64 = (0..pts.len())
         .map(|k| {
@@ -103,7 +112,10 @@ fn dxf_reads_back_as_a_closed_polyline_of_the_outline() {
         .sum();
     let uv_len: f64 = (0..p.outline.len())
         .map(|k| {
-            let (a, b) = (p.uv[p.outline[k] as usize], p.uv[p.outline[(k + 1) % p.outline.len()] as usize]);
+            let (a, b) = (
+                p.uv[p.outline[k] as usize],
+                p.uv[p.outline[(k + 1) % p.outline.len()] as usize],
+            );
             (b[0] - a[0]).hypot(b[1] - a[1])
         })
         .sum();
@@ -111,7 +123,10 @@ fn dxf_reads_back_as_a_closed_polyline_of_the_outline() {
     // and the pattern keeps the 3D boundary length closely (a mild bend)
     let l3: f64 = (0..p.outline.len())
         .map(|k| {
-            let (a, b) = (m.positions[p.outline[k] as usize], m.positions[p.outline[(k + 1) % p.outline.len()] as usize]);
+            let (a, b) = (
+                m.positions[p.outline[k] as usize],
+                m.positions[p.outline[(k + 1) % p.outline.len()] as usize],
+            );
             ((b[0] - a[0]).powi(2) + (b[1] - a[1]).powi(2) + (b[2] - a[2]).powi(2)).sqrt()
         })
         .sum();
@@ -146,6 +161,10 @@ fn preview_png_shows_every_pattern() {
     let img = tiny_skia::Pixmap::load_png(&path).unwrap();
     assert_eq!(img.width(), 1600);
     // the flat sheet is isometric: its pixels are the scale's blue
-    let blue = img.pixels().iter().filter(|p| (p.red(), p.green(), p.blue()) == (40, 90, 220)).count();
+    let blue = img
+        .pixels()
+        .iter()
+        .filter(|p| (p.red(), p.green(), p.blue()) == (40, 90, 220))
+        .count();
     assert!(blue > 10_000, "{blue} blue pixels");
 }

@@ -22,10 +22,23 @@ pub fn render(view: &PatternView, mm_per_unit: f64) -> String {
     let mut pair = |code: u32, value: &str| {
         let _ = write!(s, "{code:>3}\n{value}\n");
     };
-    for (c, v) in [(0, "SECTION"), (2, "HEADER"), (9, "$ACADVER"), (1, "AC1009"), (9, "$INSUNITS"), (70, "4")] {
+    for (c, v) in [
+        (0, "SECTION"),
+        (2, "HEADER"),
+        (9, "$ACADVER"),
+        (1, "AC1009"),
+        (9, "$INSUNITS"),
+        (70, "4"),
+    ] {
         pair(c, v);
     }
-    for (c, v) in [(0, "ENDSEC"), (0, "SECTION"), (2, "ENTITIES"), (0, "POLYLINE"), (8, "PATTERN")] {
+    for (c, v) in [
+        (0, "ENDSEC"),
+        (0, "SECTION"),
+        (2, "ENTITIES"),
+        (0, "POLYLINE"),
+        (8, "PATTERN"),
+    ] {
         pair(c, v);
     }
     pair(66, "1"); // vertices follow

@@ -58,18 +58,30 @@ pub fn render(views: &[PatternView], mm_per_unit: f64) -> std::result::Result<Ve
         .map(|v| bbox(v.pattern.uv.iter().map(|p| p.map(|c| c * mm_per_unit))))
         .collect();
     let sizes: Vec<[f64; 2]> = boxes.iter().map(|b| [b[2] - b[0], b[3] - b[1]]).collect();
-    let total = sizes.iter().map(|s| s[0].max(s[1])).fold(0.0, f64::max).max(1e-9);
+    let total = sizes
+        .iter()
+        .map(|s| s[0].max(s[1]))
+        .fold(0.0, f64::max)
+        .max(1e-9);
     let (at, [lw, lh]) = layout(&sizes, 0.08 * total);
     let scale = ((WIDTH as f64 - 2.0 * PAD as f64) / lw.max(1e-9)) as f32; // px per mm
     let text_h = 2.5 * GLYPH;
-    let height = (lh as f32 * scale + 2.0 * PAD + 2.0 * text_h).ceil().clamp(64.0, 16000.0) as u32;
+    let height = (lh as f32 * scale + 2.0 * PAD + 2.0 * text_h)
+        .ceil()
+        .clamp(64.0, 16000.0) as u32;
     let mut pix = Pixmap::new(WIDTH, height).ok_or("cannot allocate the preview image")?;
     pix.fill(Color::WHITE);
-    let mut paint = Paint::default();
-    paint.anti_alias = false;
+    // triangles without anti-aliasing: no background shows between them
+    let mut paint = Paint {
+        anti_alias: false,
+        ..Paint::default()
+    };
     for (k, v) in views.iter().enumerate() {
         // pattern mm (y up) → pixels (y down); one row of text above each
-        let (ox, oy) = (PAD + at[k][0] as f32 * scale, PAD + text_h + at[k][1] as f32 * scale);
+        let (ox, oy) = (
+            PAD + at[k][0] as f32 * scale,
+            PAD + text_h + at[k][1] as f32 * scale,
+        );
         let b = boxes[k];
         let px = |p: [f64; 2]| {
             [
@@ -78,7 +90,8 @@ pub fn render(views: &[PatternView], mm_per_unit: f64) -> std::result::Result<Ve
             ]
         };
         for (t, tri) in v.mesh.triangles.iter().enumerate() {
-            let [r, g, bl] = stretch_rgb(v.pattern.stretch.get(t).copied().unwrap_or(f64::INFINITY));
+            let [r, g, bl] =
+                stretch_rgb(v.pattern.stretch.get(t).copied().unwrap_or(f64::INFINITY));
             paint.set_color_rgba8(r, g, bl, 255);
             let c = tri.map(|i| px(v.pattern.uv[i as usize]));
             let mut pb = PathBuilder::new();
@@ -87,7 +100,13 @@ pub fn render(views: &[PatternView], mm_per_unit: f64) -> std::result::Result<Ve
             pb.line_to(c[2][0], c[2][1]);
             pb.close();
             if let Some(path) = pb.finish() {
-                pix.fill_path(&path, &paint, FillRule::Winding, Transform::identity(), None);
+                pix.fill_path(
+                    &path,
+                    &paint,
+                    FillRule::Winding,
+                    Transform::identity(),
+                    None,
+                );
             }
         }
         let mut pb = PathBuilder::new();
@@ -109,7 +128,13 @@ pub fn render(views: &[PatternView], mm_per_unit: f64) -> std::result::Result<Ve
         if let Some(path) = pb.finish() {
             pix.stroke_path(&path, &ink, &stroke, Transform::identity(), None);
         }
-        draw_text(&mut pix, &format!("{:02}", v.id), ox, oy - 0.6 * GLYPH, &ink);
+        draw_text(
+            &mut pix,
+            &format!("{:02}", v.id),
+            ox,
+            oy - 0.6 * GLYPH,
+            &ink,
+        );
     }
     // scale bar: a round length near a quarter of the width
     let bar_mm = nice_length(0.25 * lw);
@@ -131,7 +156,13 @@ pub fn render(views: &[PatternView], mm_per_unit: f64) -> std::result::Result<Ve
         };
         pix.stroke_path(&path, &ink, &stroke, Transform::identity(), None);
     }
-    draw_text(&mut pix, &format!("{bar_mm}mm"), x0 + bar + 10.0, y0 + 0.5 * GLYPH, &ink);
+    draw_text(
+        &mut pix,
+        &format!("{bar_mm}mm"),
+        x0 + bar + 10.0,
+        y0 + 0.5 * GLYPH,
+        &ink,
+    );
     pix.encode_png().map_err(|e| e.to_string())
 }
 
@@ -157,7 +188,10 @@ fn glyph(c: char) -> &'static [&'static [(f32, f32)]] {
         '8' => &[A, B, C, D, E, F, G],
         '9' => &[A, B, C, D, F, G],
         '.' => &[&[(0.25, 0.0), (0.35, 0.0)]],
-        'm' => &[&[(0.0, 0.0), (0.0, 0.6), (0.6, 0.6), (0.6, 0.0)], &[(0.3, 0.6), (0.3, 0.0)]],
+        'm' => &[
+            &[(0.0, 0.0), (0.0, 0.6), (0.6, 0.6), (0.6, 0.0)],
+            &[(0.3, 0.6), (0.3, 0.0)],
+        ],
         _ => &[],
     }
 }

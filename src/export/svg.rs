@@ -36,14 +36,27 @@ pub(crate) fn outline_mm(view: &PatternView, mm_per_unit: f64) -> (Vec<[f64; 2]>
         .iter()
         .map(|&v| view.pattern.uv[v as usize].map(|c| c * mm_per_unit))
         .collect();
-    (pts, bbox(view.pattern.uv.iter().map(|p| p.map(|c| c * mm_per_unit))))
+    (
+        pts,
+        bbox(view.pattern.uv.iter().map(|p| p.map(|c| c * mm_per_unit))),
+    )
 }
 
 /// `[min x, min y, max x, max y]` of the points (zeros when empty).
 pub(crate) fn bbox(points: impl Iterator<Item = [f64; 2]>) -> [f64; 4] {
-    let mut b = [f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY];
+    let mut b = [
+        f64::INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::NEG_INFINITY,
+    ];
     for p in points {
-        b = [b[0].min(p[0]), b[1].min(p[1]), b[2].max(p[0]), b[3].max(p[1])];
+        b = [
+            b[0].min(p[0]),
+            b[1].min(p[1]),
+            b[2].max(p[0]),
+            b[3].max(p[1]),
+        ];
     }
     if b[0].is_finite() { b } else { [0.0; 4] }
 }
@@ -55,7 +68,9 @@ pub(crate) fn seam_runs(outline: &[u32], seams: &[(u32, u32, u32)]) -> Vec<(usiz
     let n = outline.len();
     let label = |k: usize| across.get(&(outline[k], outline[(k + 1) % n])).copied();
     // start after a change so a run across the loop's start stays whole
-    let start = (0..n).find(|&k| label(k) != label((k + n - 1) % n)).unwrap_or(0);
+    let start = (0..n)
+        .find(|&k| label(k) != label((k + n - 1) % n))
+        .unwrap_or(0);
     let mut runs: Vec<(usize, usize, u32)> = Vec::new();
     for i in 0..n {
         let k = (start + i) % n;
@@ -97,7 +112,13 @@ pub fn render(view: &PatternView, mm_per_unit: f64) -> String {
     );
     s.push_str("<g stroke=\"none\">\n");
     for (t, tri) in view.mesh.triangles.iter().enumerate() {
-        let [r, g, bl] = stretch_rgb(view.pattern.stretch.get(t).copied().unwrap_or(f64::INFINITY));
+        let [r, g, bl] = stretch_rgb(
+            view.pattern
+                .stretch
+                .get(t)
+                .copied()
+                .unwrap_or(f64::INFINITY),
+        );
         let [p, q, o] = tri.map(uv);
         let _ = writeln!(
             s,
@@ -108,7 +129,13 @@ pub fn render(view: &PatternView, mm_per_unit: f64) -> String {
     s.push_str("</g>\n<path fill=\"none\" stroke=\"black\" stroke-width=\"0.3\" d=\"");
     for (k, p) in outline.iter().enumerate() {
         let p = to(*p);
-        let _ = write!(s, "{}{:.3} {:.3}", if k == 0 { 'M' } else { 'L' }, p[0], p[1]);
+        let _ = write!(
+            s,
+            "{}{:.3} {:.3}",
+            if k == 0 { 'M' } else { 'L' },
+            p[0],
+            p[1]
+        );
     }
     s.push_str("Z\"/>\n");
     let n = view.pattern.outline.len();
@@ -116,11 +143,20 @@ pub fn render(view: &PatternView, mm_per_unit: f64) -> String {
         s.push_str("<path fill=\"none\" stroke=\"#8a2be2\" stroke-width=\"0.6\" d=\"");
         for i in 0..=count {
             let p = uv(view.pattern.outline[(first + i) % n]);
-            let _ = write!(s, "{}{:.3} {:.3}", if i == 0 { 'M' } else { 'L' }, p[0], p[1]);
+            let _ = write!(
+                s,
+                "{}{:.3} {:.3}",
+                if i == 0 { 'M' } else { 'L' },
+                p[0],
+                p[1]
+            );
         }
         s.push_str("\"/>\n");
         let mid = first + count / 2;
-        let (a, c) = (uv(view.pattern.outline[mid % n]), uv(view.pattern.outline[(mid + 1) % n]));
+        let (a, c) = (
+            uv(view.pattern.outline[mid % n]),
+            uv(view.pattern.outline[(mid + 1) % n]),
+        );
         let _ = writeln!(
             s,
             r##"<text x="{:.3}" y="{:.3}" font-size="{font:.2}" font-family="sans-serif" text-anchor="middle" fill="#8a2be2">{other:02}</text>"##,

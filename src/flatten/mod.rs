@@ -154,6 +154,7 @@ fn flatten_disk(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenE
     )?;
     let arap = arap::Arap::new(n, &mesh.triangles, &frames, min_area)?;
     let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
+    place(&mut uv);
     let (distortion, stretch) = metrics::measure(
         &mesh.positions,
         &mesh.triangles,
@@ -180,6 +181,34 @@ fn flatten_disk(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenE
         area_3d,
         area_2d: area_3d * distortion.area_ratio,
     })
+}
+
+/// Move the pattern rigidly (no reflection, no scaling: the figures do not
+/// change) so its principal axis runs along x and its bounding box starts
+/// at the origin: patterns come out lying flat and comparable.
+fn place(uv: &mut [[f64; 2]]) {
+    let n = uv.len().max(1) as f64;
+    let c = uv
+        .iter()
+        .fold([0.0, 0.0], |a, p| [a[0] + p[0] / n, a[1] + p[1] / n]);
+    let (mut sxx, mut syy, mut sxy) = (0.0, 0.0, 0.0);
+    for p in uv.iter() {
+        let (x, y) = (p[0] - c[0], p[1] - c[1]);
+        sxx += x * x;
+        syy += y * y;
+        sxy += x * y;
+    }
+    let theta = 0.5 * (2.0 * sxy).atan2(sxx - syy);
+    let (sin, cos) = (-theta).sin_cos();
+    let mut lo = [f64::INFINITY; 2];
+    for p in uv.iter_mut() {
+        let (x, y) = (p[0] - c[0], p[1] - c[1]);
+        *p = [cos * x - sin * y, sin * x + cos * y];
+        lo = [lo[0].min(p[0]), lo[1].min(p[1])];
+    }
+    for p in uv.iter_mut() {
+        *p = [p[0] - lo[0], p[1] - lo[1]];
+    }
 }
 
 /// Flatten every segment, in parallel.
