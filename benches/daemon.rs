@@ -89,7 +89,8 @@ fn main() {
         .spawn()
         .unwrap();
     let _service = Service(child);
-    wait_until(Duration::from_secs(10), Duration::from_millis(20), || {
+    // A busy shared machine can take a while to start a process.
+    wait_until(Duration::from_secs(30), Duration::from_millis(20), || {
         r.join("status.json").exists()
     })
     .expect("service ready");
