@@ -129,8 +129,8 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         .iter()
         .for_each(|r| info!(file = %input.display(), stage = "cut", "{r}"));
 
-    let segments =
-        export::write_segments(job_dir, &seg.segments, &patterns).map_err(stage(Stage::Write))?;
+    let segments = export::write_segments(job_dir, &seg.segments, &patterns, 1.0)
+        .map_err(stage(Stage::Write))?;
     let report = Report {
         flatcut_version: env!("CARGO_PKG_VERSION"),
         input: InputInfo {
@@ -217,6 +217,9 @@ pub struct SegmentPattern {
     pub triangles: usize,
     pub sum_omega: f64,
     pub neighbours: Vec<u32>,
+    /// The cut seams on the pattern's outline, as edges of `disk.mesh`
+    /// with the id of the segment across.
+    pub seams: Vec<(u32, u32, u32)>,
 }
 
 impl SegmentPattern {
@@ -225,6 +228,16 @@ impl SegmentPattern {
         let geo = Geometry::compute(&s.mesh, &topo);
         let disk = make_disk(&s.mesh)?;
         let pattern = flatten(&disk.mesh, params)?;
+        let across: std::collections::HashMap<(u32, u32), u32> =
+            s.seam_edges.iter().map(|&(a, b, o)| ((a, b), o)).collect();
+        let outline = &pattern.outline;
+        let seams = (0..outline.len())
+            .filter_map(|i| {
+                let (u, v) = (outline[i], outline[(i + 1) % outline.len()]);
+                let key = (disk.origin[u as usize], disk.origin[v as usize]);
+                across.get(&key).map(|&o| (u, v, o))
+            })
+            .collect();
         let mut neighbours: Vec<u32> = s.seam_edges.iter().map(|e| e.2).collect();
         neighbours.sort_unstable();
         neighbours.dedup();
@@ -235,6 +248,7 @@ impl SegmentPattern {
             triangles: s.mesh.triangle_count(),
             sum_omega: features::sum_omega(&s.mesh, &topo, &geo),
             neighbours,
+            seams,
             disk,
             pattern,
         })

@@ -42,6 +42,14 @@ fn head_scan_gives_a_complete_job_folder() {
     let mut triangles = 0;
     let mut area = 0.0;
     for s in segments {
+        for kind in ["svg", "dxf"] {
+            let f = job.join(s["files"][kind].as_str().expect("pattern file named"));
+            assert!(
+                std::fs::metadata(&f).is_ok_and(|m| m.len() > 100),
+                "{}",
+                f.display()
+            );
+        }
         let obj = job.join(s["files"]["obj"].as_str().expect("obj file named"));
         let (mesh, _) = read(&obj, &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(

@@ -47,23 +47,44 @@ pub fn segment_color(id: usize) -> [u8; 3] {
     [r, g, b].map(|t| ((t + m) * 255.0).round() as u8)
 }
 
-/// Writes `segments/segment_NN.obj` (the segment opened into a disk, one
-/// `vt` per vertex) for every segment and `segmented.ply`; returns per
-/// segment the files written, relative to `job_dir`.
+/// What the pattern exports need of a flattened segment.
+fn view_of(p: &SegmentPattern) -> svg::PatternView<'_> {
+    svg::PatternView {
+        id: p.id,
+        mesh: &p.disk.mesh,
+        pattern: &p.pattern,
+        seams: &p.seams,
+    }
+}
+
+/// Writes, for every segment, `segments/segment_NN.obj` (the segment opened
+/// into a disk, one `vt` per vertex) and `patterns/segment_NN.svg` and
+/// `.dxf` (in mm: `mm_per_unit` is 1 for millimetre input), then
+/// `preview.png` and `segmented.ply`; returns per segment the files
+/// written, relative to `job_dir`.
 pub fn write_segments(
     job_dir: &Path,
     segments: &[Segment],
     patterns: &[SegmentPattern],
+    mm_per_unit: f64,
 ) -> Result<Vec<BTreeMap<&'static str, String>>> {
     create_dir(&job_dir.join("segments"))?;
+    create_dir(&job_dir.join("patterns"))?;
     let files = patterns
         .par_iter()
         .map(|p| {
             let obj = segment_file("segments", p.id, "obj");
             write_obj(&job_dir.join(&obj), &p.disk.mesh, Some(&p.pattern.uv))?;
-            Ok(BTreeMap::from([("obj", obj)]))
+            let view = view_of(p);
+            let svg = segment_file("patterns", p.id, "svg");
+            svg::write_svg(&job_dir.join(&svg), &view, mm_per_unit)?;
+            let dxf = segment_file("patterns", p.id, "dxf");
+            dxf::write_dxf(&job_dir.join(&dxf), &view, mm_per_unit)?;
+            Ok(BTreeMap::from([("obj", obj), ("svg", svg), ("dxf", dxf)]))
         })
         .collect::<Result<Vec<_>>>()?;
+    let views: Vec<_> = patterns.iter().map(view_of).collect();
+    preview::write_preview(&job_dir.join("preview.png"), &views, mm_per_unit)?;
     let (whole, colors) = coloured_union(segments);
     write_ply(
         &job_dir.join("segmented.ply"),
