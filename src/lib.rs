@@ -13,5 +13,6 @@ pub mod geometry;
 pub mod load;
 pub mod mesh;
 pub mod pipeline;
+pub mod refine;
 pub mod report;
 pub mod topology;

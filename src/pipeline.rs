@@ -11,15 +11,15 @@ use std::time::Instant;
 use serde::Serialize;
 
 use crate::error::{Error, InputProblem};
-use rayon::prelude::*;
 
-use crate::cut::{self, CutParams, Segment};
+use crate::cut::{CutParams, Segment};
 use crate::export;
 use crate::features::{self, FeatureParams};
-use crate::flatten::{Disk, FlattenParams, Pattern, flatten, make_disk};
+use crate::flatten::{Disk, FlattenParams, Pattern};
 use crate::geometry::Geometry;
 use crate::load::load;
 use crate::mesh::ReadOptions;
+use crate::refine::{self, Flat};
 use crate::report::{FeatureReport, InputInfo, Report, SegmentReport, WholeReport};
 use crate::topology::Topology;
 use tracing::info;
@@ -99,37 +99,25 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
     let feats = features::compute(&loaded.mesh, &loaded.topo, &loaded.geo, &params.features);
     timings.lap(Stage::Features);
 
-    // Beyond the paper (NOTES.md decision 14): a surface that already
-    // flattens within the target is not cut at all; otherwise the paper's
-    // segmentation runs on the whole.
-    let no_features = vec![false; loaded.mesh.vertex_count()];
-    let uncut = cut::segment(&loaded.mesh, &loaded.topo, &no_features, &params.cut);
-    timings.lap(Stage::Cut);
-    let attempt = flatten_segments(&uncut.segments, &params.flatten);
-    timings.lap(Stage::Flatten);
-    let (seg, patterns) = match attempt {
-        Ok(p) if p.iter().all(|p| p.pattern.meets_target(&params.flatten)) => {
-            let mut seg = uncut;
-            seg.refused.push(format!(
-                "not cut: every component flattens within the target (edge_max <= {}, no flips, no overlaps)",
-                params.flatten.edge_max_target
-            ));
-            (seg, p)
-        }
-        _ => {
-            let seg = cut::segment(&loaded.mesh, &loaded.topo, &feats.feature, &params.cut);
-            timings.lap(Stage::Cut);
-            let p =
-                flatten_segments(&seg.segments, &params.flatten).map_err(stage(Stage::Flatten))?;
-            timings.lap(Stage::Flatten);
-            (seg, p)
-        }
-    };
-    seg.refused
+    // Beyond the paper: the segments are chosen by the patterns they give
+    // (uncut if that meets the target, else the paper's cuts, refined).
+    let plan = refine::plan(&loaded.mesh, &loaded.topo, &feats.feature, params)
+        .map_err(stage(Stage::Flatten))?;
+    timings.add(Stage::Cut, plan.cut_ms);
+    timings.add(Stage::Flatten, plan.flatten_ms);
+    timings.restart();
+    plan.refused
         .iter()
         .for_each(|r| info!(file = %input.display(), stage = "cut", "{r}"));
+    let patterns: Vec<SegmentPattern> = plan
+        .segments
+        .iter()
+        .zip(plan.flats)
+        .enumerate()
+        .map(|(id, (s, flat))| SegmentPattern::of(id, s, flat))
+        .collect();
 
-    let segments = export::write_segments(job_dir, &seg.segments, &patterns, 1.0)
+    let segments = export::write_segments(job_dir, &plan.segments, &patterns, 1.0)
         .map_err(stage(Stage::Write))?;
     let report = Report {
         flatcut_version: env!("CARGO_PKG_VERSION"),
@@ -151,8 +139,8 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             rule: &feats.rule,
             counts: feats.counts,
         },
-        cuts: &seg.cuts,
-        refused_cuts: &seg.refused,
+        cuts: &plan.cuts,
+        refused_cuts: &plan.refused,
         segments: segments
             .into_iter()
             .zip(&patterns)
@@ -166,21 +154,9 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
     timings.lap(Stage::Write);
     Ok(JobSummary {
         triangles: loaded.mesh.triangle_count(),
-        segments: seg.segments.len(),
+        segments: plan.segments.len(),
         timings_ms: timings.ms,
     })
-}
-
-/// Opens every segment into a disk and flattens it, in parallel.
-fn flatten_segments(
-    segments: &[Segment],
-    params: &FlattenParams,
-) -> Result<Vec<SegmentPattern>, Error> {
-    segments
-        .par_iter()
-        .enumerate()
-        .map(|(id, s)| SegmentPattern::of(id, s, params))
-        .collect()
 }
 
 /// Stage timings, each logged as it ends (a repeated stage adds up).
@@ -205,6 +181,17 @@ impl<'a> Timings<'a> {
         info!(file = %self.input.display(), stage = %stage, ms, "stage done");
         *self.ms.entry(stage.to_string()).or_default() += ms;
     }
+
+    /// Adds `ms` measured elsewhere to `stage`, logged.
+    fn add(&mut self, stage: Stage, ms: f64) {
+        info!(file = %self.input.display(), stage = %stage, ms, "stage done");
+        *self.ms.entry(stage.to_string()).or_default() += ms;
+    }
+
+    /// Starts the next lap now (the time since was counted by `add`).
+    fn restart(&mut self) {
+        self.clock = Instant::now();
+    }
 }
 
 /// One segment opened into a disk and flattened, with its own Σϖ and FLV.
@@ -223,11 +210,10 @@ pub struct SegmentPattern {
 }
 
 impl SegmentPattern {
-    fn of(id: usize, s: &Segment, params: &FlattenParams) -> Result<Self, Error> {
+    fn of(id: usize, s: &Segment, flat: Flat) -> Self {
         let topo = Topology::build(&s.mesh);
         let geo = Geometry::compute(&s.mesh, &topo);
-        let disk = make_disk(&s.mesh)?;
-        let pattern = flatten(&disk.mesh, params)?;
+        let Flat { disk, pattern } = flat;
         let across: std::collections::HashMap<(u32, u32), u32> =
             s.seam_edges.iter().map(|&(a, b, o)| ((a, b), o)).collect();
         let outline = &pattern.outline;
@@ -241,7 +227,7 @@ impl SegmentPattern {
         let mut neighbours: Vec<u32> = s.seam_edges.iter().map(|e| e.2).collect();
         neighbours.sort_unstable();
         neighbours.dedup();
-        Ok(Self {
+        Self {
             id,
             vertices: s.mesh.vertex_count(),
             edges: topo.edges.len(),
@@ -251,7 +237,7 @@ impl SegmentPattern {
             seams,
             disk,
             pattern,
-        })
+        }
     }
 
     fn report(
@@ -270,8 +256,10 @@ impl SegmentPattern {
             area_2d: self.pattern.area_2d,
             distortion: self.pattern.distortion,
             meets_target: self.pattern.meets_target(params),
+            edge_max_excess: (self.pattern.distortion.edge_max - params.edge_max_target).max(0.0),
             neighbours: self.neighbours.clone(),
             disk_seams: self.disk.seams.iter().map(|s| s.length).collect(),
+            darts: self.disk.seams.iter().filter(|s| s.dart).count(),
             arap_iterations: self.pattern.arap_iterations,
             files,
         }

@@ -71,10 +71,15 @@ pub struct SegmentReport {
     pub distortion: Distortion,
     /// `edge_max` within the target, no flips, no overlaps.
     pub meets_target: bool,
+    /// How far `edge_max` is over the target (0 when within it).
+    pub edge_max_excess: f64,
     /// Segments across this one's cut seams.
     pub neighbours: Vec<u32>,
     /// Extra seams cut to open the segment into a disk, with their lengths.
     pub disk_seams: Vec<f64>,
+    /// How many of the disk seams are darts (slits to a cone point, made by
+    /// the refinement).
+    pub darts: usize,
     pub arap_iterations: usize,
     pub files: BTreeMap<&'static str, String>,
 }

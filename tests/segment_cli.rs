@@ -129,3 +129,77 @@ fn one_bad_input_fails_the_run_but_not_the_others() {
     assert!(!out.join("broken").exists());
     assert!(bad.exists(), "the bad input is kept");
 }
+
+#[test]
+fn developable_cylinder_comes_out_as_one_piece() {
+    let input = shared_mesh!("cylinder_locally_refined.off");
+    let out = tempfile::tempdir().expect("temp dir");
+    let run = segment(&[&input], out.path());
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let r = report(&out.path().join("cylinder_locally_refined"));
+    let segments = r["segments"].as_array().expect("segments array");
+    assert_eq!(segments.len(), 1, "{}", r["refused_cuts"]);
+    let d = &segments[0]["distortion"];
+    assert!(d["edge_rms"].as_f64().is_some_and(|e| e <= 0.002), "{d}");
+    assert_eq!(
+        (d["flipped"].as_u64(), d["overlaps"].as_u64()),
+        (Some(0), Some(0)),
+        "{d}"
+    );
+}
+
+/// Every segment of the face scans either meets the target or is named in
+/// the report with its `edge_max`; the flags agree with the figures.
+#[test]
+fn face_scans_report_which_segments_miss_the_target() {
+    let inputs = [
+        shared_mesh!("head.off"),
+        shared_mesh!("holes.off"),
+        shared_mesh!("mannequin-devil.off"),
+    ];
+    let out = tempfile::tempdir().expect("temp dir");
+    let refs: Vec<&Path> = inputs.iter().map(|p| p.as_path()).collect();
+    let run = segment(&refs, out.path());
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    for name in ["head", "holes", "mannequin-devil"] {
+        let r = report(&out.path().join(name));
+        let target = r["params"]["flatten"]["edge_max_target"]
+            .as_f64()
+            .expect("target");
+        let refused: Vec<&str> = r["refused_cuts"]
+            .as_array()
+            .expect("refused_cuts")
+            .iter()
+            .filter_map(|v| v.as_str())
+            .collect();
+        let segments = r["segments"].as_array().expect("segments array");
+        assert!(segments.len() >= 2, "{name}: {refused:?}");
+        for s in segments {
+            let d = &s["distortion"];
+            let edge_max = d["edge_max"].as_f64().expect("edge_max");
+            let flaws = d["flipped"].as_u64().unwrap_or(1) + d["overlaps"].as_u64().unwrap_or(1);
+            let meets = edge_max <= target && flaws == 0;
+            assert_eq!(s["meets_target"].as_bool(), Some(meets), "{name}: {s}");
+            let excess = s["edge_max_excess"].as_f64().expect("edge_max_excess");
+            assert!((excess - (edge_max - target).max(0.0)).abs() < 1e-12);
+            if !meets {
+                let line = format!(
+                    "segment {} misses the target: edge_max {edge_max:.4}",
+                    s["id"]
+                );
+                assert!(
+                    refused.iter().any(|r| r.starts_with(&line)),
+                    "{name}: {line} not in {refused:?}"
+                );
+            }
+        }
+    }
+}

@@ -126,6 +126,32 @@ pub struct CutLine {
     pub strands: Vec<usize>,
     /// The cut is made of closed loops.
     pub closed: bool,
+    /// Which step of the segmentation made the cut.
+    pub kind: CutKind,
+}
+
+/// Which step of the segmentation made a cut.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CutKind {
+    /// The paper's cut of a feature cluster of the whole input.
+    Feature,
+    /// Refinement: the paper's method on one segment that flattened badly
+    /// (its own features and thresholds).
+    Refinement,
+    /// Refinement: through the region where a segment's pattern misses the
+    /// distortion target.
+    WorstRegion,
+}
+
+impl std::fmt::Display for CutKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            CutKind::Feature => "feature cut",
+            CutKind::Refinement => "refinement cut",
+            CutKind::WorstRegion => "worst-region cut",
+        })
+    }
 }
 
 fn count<S: serde::Serializer>(p: &[[f64; 3]], s: S) -> Result<S::Ok, S::Error> {
@@ -162,34 +188,10 @@ pub struct Segmentation {
 /// `max_segments` segments exist or no cluster is left. The segments start
 /// as the input's connected components.
 pub fn segment(mesh: &Mesh, topo: &Topology, feature: &[bool], params: &CutParams) -> Segmentation {
-    let mut cutter = Cutter::new(mesh, topo, params);
-    let mut cuts = Vec::new();
-    let mut refused = Vec::new();
-    let clusters = clusters(
-        topo,
-        feature,
-        params.cluster_hops,
-        params.min_cluster_size.max(1),
-    );
-    for (id, c) in clusters.iter().enumerate() {
-        if cutter.pieces.len() >= params.max_segments {
-            refused.push(format!(
-                "cluster {id} ({} vertices): not cut, max_segments = {} reached",
-                c.len(),
-                params.max_segments
-            ));
-            continue;
-        }
-        match cutter.cut(c, id) {
-            Ok(line) => cuts.push(line),
-            Err(why) => {
-                tracing::info!(cluster = id, size = c.len(), reason = %why, "cut refused");
-                refused.push(format!("cluster {id} ({} vertices): {why}", c.len()));
-            }
-        }
-    }
+    let mut segmenter = Segmenter::new(mesh, topo, params);
+    let (cuts, refused) = segmenter.cut_features(topo, feature);
     Segmentation {
-        segments: cutter.finish(),
+        segments: segmenter.segments(),
         cuts,
         refused,
     }
@@ -205,9 +207,11 @@ pub fn cut_once(
     seeds: &[u32],
     params: &CutParams,
 ) -> Result<(Vec<Segment>, CutLine), String> {
-    let mut cutter = Cutter::new(mesh, topo, params);
-    let line = cutter.cut(seeds, 0)?;
-    Ok((cutter.finish(), line))
+    let mut segmenter = Segmenter::new(mesh, topo, params);
+    let (which, local) = segmenter.locate(seeds)?;
+    let proposal = segmenter.propose(which, &local, 0)?;
+    let line = segmenter.apply(proposal);
+    Ok((segmenter.segments(), line))
 }
 
 /// A connected part of the input during cutting: its mesh, and per vertex
@@ -215,32 +219,58 @@ pub fn cut_once(
 /// `0..input_vertices`; every new cut vertex is a new point shared by its
 /// copies on both sides).
 #[derive(Clone, Debug, Default)]
-pub(crate) struct Piece {
+pub struct Piece {
     pub mesh: Mesh,
     pub point: Vec<u32>,
     pub source_face: Vec<u32>,
 }
 
-/// Cuts applied one after another, each to the piece holding its seeds.
-struct Cutter<'a> {
+/// Cuts applied one after another, each to the piece holding its seeds:
+/// the paper's segmentation ([`Segmenter::cut_features`]) and any cut a
+/// caller asks for on one piece ([`Segmenter::propose`], then
+/// [`Segmenter::apply`] if the caller likes the result, e.g. the
+/// pipeline's refinement of pieces that flatten badly).
+pub struct Segmenter<'a> {
     pieces: Vec<Piece>,
     /// Topology of each piece, built when a cut first needs it and kept
     /// while the piece is not cut (refused clusters cost no rebuild).
     topos: Vec<Option<Topology>>,
+    /// A number per piece that no other piece, earlier or later, has: lets
+    /// a caller keep per-piece results across cuts.
+    uids: Vec<u64>,
+    next_uid: u64,
     input_vertices: u32,
     next_point: u32,
     whole_area: f64,
     params: &'a CutParams,
 }
 
-impl<'a> Cutter<'a> {
-    fn new(mesh: &Mesh, topo: &Topology, params: &'a CutParams) -> Self {
+/// A cut worked out on one piece but not applied: the pieces it would make.
+pub struct Proposal {
+    which: usize,
+    parts: Vec<Piece>,
+    added: u32,
+    line: CutLine,
+}
+
+impl Proposal {
+    /// The pieces the cut would make, in place of the piece it cuts.
+    pub fn parts(&self) -> &[Piece] {
+        &self.parts
+    }
+}
+
+impl<'a> Segmenter<'a> {
+    /// The input's connected components, uncut.
+    pub fn new(mesh: &Mesh, topo: &Topology, params: &'a CutParams) -> Self {
         let nv = mesh.positions.len() as u32;
         let point: Vec<u32> = (0..nv).collect();
         let faces: Vec<u32> = (0..mesh.triangles.len() as u32).collect();
         let pieces = split::components(mesh, topo, &point, &faces);
         Self {
             topos: pieces.iter().map(|_| None).collect(),
+            uids: (0..pieces.len() as u64).collect(),
+            next_uid: pieces.len() as u64,
             pieces,
             input_vertices: nv,
             next_point: nv,
@@ -249,8 +279,73 @@ impl<'a> Cutter<'a> {
         }
     }
 
-    /// The piece holding most of `seeds` and the seeds' vertices in it.
-    fn locate(&self, seeds: &[u32]) -> Option<(usize, Vec<u32>)> {
+    /// The pieces so far.
+    pub fn pieces(&self) -> &[Piece] {
+        &self.pieces
+    }
+
+    /// Piece `i`'s number, unique over the segmenter's life.
+    pub fn uid(&self, i: usize) -> u64 {
+        self.uids[i]
+    }
+
+    /// The paper's cuts: one per cluster of the `feature` vertices (flags
+    /// per input vertex, `topo` the input's), largest first, until
+    /// `max_segments` pieces exist. The cuts made, and why the others were
+    /// refused.
+    pub fn cut_features(
+        &mut self,
+        topo: &Topology,
+        feature: &[bool],
+    ) -> (Vec<CutLine>, Vec<String>) {
+        let params = self.params;
+        let mut cuts = Vec::new();
+        let mut refused = Vec::new();
+        let clusters = clusters(
+            topo,
+            feature,
+            params.cluster_hops,
+            params.min_cluster_size.max(1),
+        );
+        for (id, c) in clusters.iter().enumerate() {
+            if self.pieces.len() >= params.max_segments {
+                refused.push(format!(
+                    "cluster {id} ({} vertices): not cut, max_segments = {} reached",
+                    c.len(),
+                    params.max_segments
+                ));
+                continue;
+            }
+            match self
+                .locate(c)
+                .and_then(|(which, local)| self.propose(which, &local, id))
+            {
+                Ok(p) => cuts.push(self.apply(p)),
+                Err(why) => {
+                    tracing::info!(cluster = id, size = c.len(), reason = %why, "cut refused");
+                    refused.push(format!("cluster {id} ({} vertices): {why}", c.len()));
+                }
+            }
+        }
+        (cuts, refused)
+    }
+
+    /// The piece holding most of `seeds` (input vertices) and the seeds'
+    /// vertices in it.
+    pub fn locate(&self, seeds: &[u32]) -> Result<(usize, Vec<u32>), String> {
+        let (which, local) = self
+            .locate_any(seeds)
+            .ok_or("none of its vertices is in a segment")?;
+        if local.len() < self.params.min_cluster_size.min(seeds.len()).max(1) {
+            return Err(format!(
+                "only {} of its vertices are left in one segment",
+                local.len()
+            ));
+        }
+        Ok((which, local))
+    }
+
+    fn locate_any(&self, seeds: &[u32]) -> Option<(usize, Vec<u32>)> {
         let mut at = vec![(NONE, NONE); self.input_vertices as usize];
         for (i, p) in self.pieces.iter().enumerate() {
             for (v, &pt) in p.point.iter().enumerate() {
@@ -278,17 +373,18 @@ impl<'a> Cutter<'a> {
         Some((best, local))
     }
 
-    /// Applies one cut through `seeds`; see the module documentation.
-    fn cut(&mut self, seeds: &[u32], id: usize) -> Result<CutLine, String> {
-        let p = &self.params;
-        let (which, local_seeds) = self
-            .locate(seeds)
-            .ok_or("none of its vertices is in a segment")?;
-        if local_seeds.len() < p.min_cluster_size.min(seeds.len()).max(1) {
-            return Err(format!(
-                "only {} of its vertices are left in one segment",
-                local_seeds.len()
-            ));
+    /// Works out one cut of piece `which` through its vertices
+    /// `local_seeds`, numbered `id` in the report; see the module
+    /// documentation. Nothing changes until [`Segmenter::apply`].
+    pub fn propose(
+        &mut self,
+        which: usize,
+        local_seeds: &[u32],
+        id: usize,
+    ) -> Result<Proposal, String> {
+        let p = self.params;
+        if local_seeds.is_empty() {
+            return Err("no seed vertices".into());
         }
         if self.topos[which].is_none() {
             self.topos[which] = Some(Topology::build(&self.pieces[which].mesh));
@@ -298,7 +394,7 @@ impl<'a> Cutter<'a> {
         let Some(topo) = &self.topos[which] else {
             return Err("internal: no topology".into());
         };
-        let frame = Frame::fit(mesh, &local_seeds).ok_or("the segment has no area")?;
+        let frame = Frame::fit(mesh, local_seeds).ok_or("the segment has no area")?;
         let local: Vec<[f64; 2]> = mesh
             .positions
             .iter()
@@ -331,7 +427,7 @@ impl<'a> Cutter<'a> {
             .filter(|s| {
                 (open_surface || s.closed) && s.points.len() >= if s.closed { 3 } else { 2 }
             })
-            .map(|s| (s.closed, offset(mesh, topo, s, &local_seeds), s))
+            .map(|s| (s.closed, offset(mesh, topo, s, local_seeds), s))
             .collect();
         candidates.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
         let nearest = candidates.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
@@ -404,18 +500,38 @@ impl<'a> Cutter<'a> {
             points,
             strands: lengths,
             closed: chosen[0].closed,
+            kind: CutKind::Feature,
         };
         tracing::debug!(
             cluster = id,
             strands = chosen.len(),
             snapped = level.snapped.len(),
             length,
-            "cut applied"
+            "cut found"
         );
+        Ok(Proposal {
+            which,
+            parts,
+            added,
+            line,
+        })
+    }
+
+    /// Makes a proposed cut: its parts replace the piece it cut.
+    pub fn apply(&mut self, proposal: Proposal) -> CutLine {
+        let Proposal {
+            which,
+            parts,
+            added,
+            line,
+        } = proposal;
         self.next_point += added;
+        let first = self.next_uid;
+        self.next_uid += parts.len() as u64;
+        self.uids.splice(which..=which, first..self.next_uid);
         self.topos.splice(which..=which, parts.iter().map(|_| None));
         self.pieces.splice(which..=which, parts);
-        Ok(line)
+        line
     }
 
     /// Cuts `piece` along `first`, continued by strands from `pool` until
@@ -463,7 +579,7 @@ impl<'a> Cutter<'a> {
     /// half-edge a → b of one piece is a seam when another piece (or the
     /// same one, across a slit) has the boundary half-edge b → a between the
     /// same points.
-    fn finish(self) -> Vec<Segment> {
+    pub fn segments(&self) -> Vec<Segment> {
         let nv = self.input_vertices;
         let boundaries: Vec<Vec<(u32, u32)>> = self
             .pieces
@@ -477,7 +593,7 @@ impl<'a> Cutter<'a> {
             }
         }
         self.pieces
-            .into_iter()
+            .iter()
             .zip(boundaries)
             .map(|(p, b)| {
                 let seam_edges = b
@@ -493,9 +609,9 @@ impl<'a> Cutter<'a> {
                         .iter()
                         .map(|&q| if q < nv { q } else { NONE })
                         .collect(),
-                    source_face: p.source_face,
+                    source_face: p.source_face.clone(),
                     seam_edges,
-                    mesh: p.mesh,
+                    mesh: p.mesh.clone(),
                 }
             })
             .collect()

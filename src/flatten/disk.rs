@@ -30,6 +30,8 @@ pub struct Seam {
     /// Length in input units.
     pub length: f64,
     pub closed: bool,
+    /// A dart ([`dart`]), not a seam that makes the segment a disk.
+    pub dart: bool,
 }
 
 /// The segment opened into a disk.
@@ -75,9 +77,49 @@ pub fn make_disk(mesh: &Mesh) -> Result<Disk, FlattenError> {
         (0, _) => join_loops(mesh, &topo),
         _ => cut_graph(mesh, &topo),
     };
-    let seams = chains(mesh, &topo, &cut);
+    open_along(mesh, &topo, &cut)
+}
+
+/// A dart: `disk` slit further along the shortest edge path from its
+/// interior vertex `apex` to its boundary. The pattern-maker's answer to a
+/// cone point (a nose tip, a horn): the disk stays one piece, and the
+/// angle defect at `apex` opens into the slit instead of stretching the
+/// pattern. The new seam and the origins refer to the segment, like the
+/// disk's own.
+pub fn dart(disk: &Disk, apex: u32) -> Result<Disk, FlattenError> {
+    let mesh = &disk.mesh;
+    let topo = Topology::build(mesh);
+    let n = mesh.vertex_count();
+    if apex as usize >= n || topo.boundary_vertex[apex as usize] {
+        return Err(FlattenError::NotADisk(format!(
+            "a dart needs an interior apex, vertex {apex} is not one"
+        )));
+    }
+    let mut source = vec![false; n];
+    source[apex as usize] = true;
+    let path = shortest_path(mesh, &topo, &source, &topo.boundary_vertex)
+        .ok_or_else(|| FlattenError::NotADisk("no path from the apex to the boundary".into()))?;
+    let slit = open_along(mesh, &topo, &path)?;
+    let to_segment = |v: u32| disk.origin[v as usize];
+    let mut seams = disk.seams.clone();
+    seams.extend(slit.seams.into_iter().map(|s| Seam {
+        vertices: s.vertices.into_iter().map(to_segment).collect(),
+        dart: true,
+        ..s
+    }));
+    Ok(Disk {
+        origin: slit.origin.into_iter().map(to_segment).collect(),
+        mesh: slit.mesh,
+        seams,
+    })
+}
+
+/// Cuts `mesh` open along the edges `cut` (un-twinned, each fan of a vertex
+/// then given its own copy) and checks that a disk results.
+fn open_along(mesh: &Mesh, topo: &Topology, cut: &[u32]) -> Result<Disk, FlattenError> {
+    let seams = chains(mesh, topo, cut);
     let mut cut_topo = topo.clone();
-    for &e in &cut {
+    for &e in cut {
         let h = topo.edge_half_edge[e as usize];
         let t = topo.twin[h as usize];
         cut_topo.twin[h as usize] = NONE;
@@ -349,6 +391,7 @@ fn chains(mesh: &Mesh, topo: &Topology, cut: &[u32]) -> Vec<Seam> {
                 vertices,
                 length,
                 closed,
+                dart: false,
             });
         }
     };

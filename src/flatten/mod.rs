@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::mesh::Mesh;
 use crate::topology::Topology;
-pub use disk::{Disk, Seam, make_disk};
+pub use disk::{Disk, Seam, dart, make_disk};
 pub use metrics::Distortion;
 
 /// The `[flatten]` section of the configuration.
@@ -36,6 +36,14 @@ pub struct FlattenParams {
     /// A segment meets the target when its `edge_max` is at most this (and
     /// it has no flips and no overlaps); others are candidates for re-cutting.
     pub edge_max_target: f64,
+    /// A cut made to refine a segment that misses the target (and the
+    /// segmentation as a whole, against leaving the input uncut) is kept
+    /// only if it removes the flips/overlaps or lowers the worst `edge_max`
+    /// by at least this share.
+    pub refine_min_gain: f64,
+    /// Most darts (slits from the boundary to a cone point) the refinement
+    /// cuts into one segment.
+    pub max_darts: usize,
 }
 
 impl Default for FlattenParams {
@@ -44,6 +52,8 @@ impl Default for FlattenParams {
             arap_max_iterations: 100,
             arap_tolerance: 1e-6,
             edge_max_target: 0.02,
+            refine_min_gain: 0.1,
+            max_darts: 4,
         }
     }
 }

@@ -1,0 +1,540 @@
+//! Beyond the paper: the segmentation is judged by the patterns it gives.
+//!
+//! The paper stops at FLV, which any partition raises (NOTES.md decision
+//! 6); our users cut material, so a seam is worth making only when it
+//! makes the patterns better. [`plan`] decides the segments in three steps:
+//! 1. the input's components, uncut, are flattened; if every one meets the
+//!    target (`edge_max` within `edge_max_target`, no flips, no overlaps)
+//!    nothing is cut;
+//! 2. otherwise the paper's segmentation runs (section 5, one cut per
+//!    feature cluster), and every piece is flattened;
+//! 3. refinement: the worst piece missing the target is cut again. First a
+//!    dart ([`crate::flatten::dart`]: a slit from the boundary to the cone
+//!    point of the region that misses the target), which adds no piece;
+//!    then separating cuts: the paper's method on that piece alone (its own
+//!    features and thresholds, largest cluster first), else a cut through
+//!    the region where its pattern misses the target. A change is kept only
+//!    when it makes the piece better by [`Badness::improves_on`] (a split
+//!    only when it also beats the dart); a piece nothing improves is left as
+//!    it is and the report says why. This repeats until every piece meets
+//!    the target or nothing improves any more; splits stop at
+//!    `max_segments` pieces, darts at `max_darts` per piece.
+//!
+//! Finally, if the cut result is not better than the uncut one (a
+//! developable surface whose worst edge is a local defect of the mesh that
+//! no seam removes), the uncut result is kept: seams that buy nothing are
+//! not made.
+use std::collections::HashMap;
+use std::f64::consts::TAU;
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use crate::cut::{CutKind, CutLine, Piece, Segment, Segmenter, clusters};
+use crate::error::Result;
+use crate::features;
+use crate::flatten::{Disk, FlattenParams, Pattern, dart, flatten, make_disk};
+use crate::geometry::Geometry;
+use crate::mesh::Mesh;
+use crate::pipeline::JobParams;
+use crate::topology::{NONE, Topology};
+
+/// One piece opened into a disk and flattened.
+pub struct Flat {
+    pub disk: Disk,
+    pub pattern: Pattern,
+}
+
+impl Flat {
+    /// Opens `mesh` into a disk ([`make_disk`]) and flattens it.
+    pub fn of(mesh: &Mesh, params: &FlattenParams) -> Result<Self> {
+        let disk = make_disk(mesh)?;
+        let pattern = flatten(&disk.mesh, params)?;
+        Ok(Self { disk, pattern })
+    }
+}
+
+/// How far patterns are from usable: their flipped triangles and boundary
+/// overlaps (a pattern with either cannot be cut), then the worst
+/// `edge_max`; compared in that order.
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
+pub struct Badness {
+    pub flaws: usize,
+    pub edge_max: f64,
+}
+
+impl Badness {
+    pub fn of(p: &Pattern) -> Self {
+        Self::worst([p])
+    }
+
+    /// Of several patterns: their flaws added up, the largest `edge_max`.
+    pub fn worst<'p>(patterns: impl IntoIterator<Item = &'p Pattern>) -> Self {
+        patterns.into_iter().fold(
+            Self {
+                flaws: 0,
+                edge_max: 0.0,
+            },
+            |a, p| {
+                let d = &p.distortion;
+                let e = if d.edge_max.is_nan() {
+                    f64::INFINITY
+                } else {
+                    d.edge_max
+                };
+                Self {
+                    flaws: a.flaws + d.flipped + d.overlaps,
+                    edge_max: a.edge_max.max(e),
+                }
+            },
+        )
+    }
+
+    /// Whether `self` (after a cut) is better enough than `before` to be
+    /// worth the seam: fewer flaws, or as many and an `edge_max` lower by at
+    /// least the share `min_gain`.
+    pub fn improves_on(self, before: Self, min_gain: f64) -> bool {
+        self.flaws < before.flaws
+            || (self.flaws == before.flaws && self.edge_max <= (1.0 - min_gain) * before.edge_max)
+    }
+}
+
+impl std::fmt::Display for Badness {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "edge_max {:.4}", self.edge_max)?;
+        if self.flaws > 0 {
+            write!(f, " with {} flips/overlaps", self.flaws)?;
+        }
+        Ok(())
+    }
+}
+
+/// The segments decided on, each with its flattening, and the cuts made.
+pub struct Plan {
+    pub segments: Vec<Segment>,
+    pub flats: Vec<Flat>,
+    pub cuts: Vec<CutLine>,
+    /// Cuts tried and not made, and segments left missing the target, with
+    /// the reason; one line each.
+    pub refused: Vec<String>,
+    /// Time spent cutting and flattening (ms).
+    pub cut_ms: f64,
+    pub flatten_ms: f64,
+}
+
+/// Decides the segments of `mesh` (see the module documentation).
+/// `feature` flags the input's feature vertices for the paper's cuts.
+pub fn plan(mesh: &Mesh, topo: &Topology, feature: &[bool], params: &JobParams) -> Result<Plan> {
+    let mut uncut = State::new(Segmenter::new(mesh, topo, &params.cut), params);
+    uncut.flatten_new()?;
+    let target = params.flatten.edge_max_target;
+    if uncut
+        .flats
+        .values()
+        .all(|f| f.pattern.meets_target(&params.flatten))
+    {
+        uncut.refused.push(format!(
+            "not cut: every component flattens within the target (edge_max <= {target}, no flips, no overlaps)"
+        ));
+        return Ok(uncut.finish());
+    }
+    let mut cut = State::new(Segmenter::new(mesh, topo, &params.cut), params);
+    let clock = Instant::now();
+    let (lines, refused) = cut.segmenter.cut_features(topo, feature);
+    cut.cut_ms += ms(clock);
+    cut.cuts = lines;
+    cut.refused = refused;
+    cut.flatten_new()?;
+    cut.refine()?;
+
+    let (before, after) = (uncut.worst(), cut.worst());
+    let (mut uncut, mut cut) = (uncut.finish(), cut.finish());
+    let mut kept = if after.improves_on(before, params.flatten.refine_min_gain) {
+        cut.cut_ms += uncut.cut_ms;
+        cut.flatten_ms += uncut.flatten_ms;
+        cut
+    } else {
+        uncut.refused.push(format!(
+            "not cut: the {} cut(s) found leave {after} against {before} uncut, less than the gain of {} % a seam must buy",
+            cut.cuts.len(),
+            100.0 * params.flatten.refine_min_gain
+        ));
+        uncut
+            .refused
+            .extend(cut.refused.iter().map(|r| format!("(not kept) {r}")));
+        uncut.cut_ms += cut.cut_ms;
+        uncut.flatten_ms += cut.flatten_ms;
+        uncut
+    };
+    kept.refused.shrink_to_fit();
+    Ok(kept)
+}
+
+/// A segmentation under way, with the flattening of each piece by uid.
+struct State<'a> {
+    segmenter: Segmenter<'a>,
+    params: &'a JobParams,
+    flats: HashMap<u64, Flat>,
+    cuts: Vec<CutLine>,
+    refused: Vec<String>,
+    /// Pieces that no re-cut improved, with the reasons.
+    stuck: HashMap<u64, String>,
+    cut_ms: f64,
+    flatten_ms: f64,
+}
+
+impl<'a> State<'a> {
+    fn new(segmenter: Segmenter<'a>, params: &'a JobParams) -> Self {
+        Self {
+            segmenter,
+            params,
+            flats: HashMap::new(),
+            cuts: Vec::new(),
+            refused: Vec::new(),
+            stuck: HashMap::new(),
+            cut_ms: 0.0,
+            flatten_ms: 0.0,
+        }
+    }
+
+    /// Flattens every piece not flattened yet, in parallel.
+    fn flatten_new(&mut self) -> Result<()> {
+        let clock = Instant::now();
+        let todo: Vec<usize> = (0..self.segmenter.pieces().len())
+            .filter(|&i| !self.flats.contains_key(&self.segmenter.uid(i)))
+            .collect();
+        let pieces = self.segmenter.pieces();
+        let flat: Vec<Flat> = todo
+            .par_iter()
+            .map(|&i| Flat::of(&pieces[i].mesh, &self.params.flatten))
+            .collect::<Result<_>>()?;
+        for (i, f) in todo.into_iter().zip(flat) {
+            self.flats.insert(self.segmenter.uid(i), f);
+        }
+        self.flatten_ms += ms(clock);
+        Ok(())
+    }
+
+    fn flat(&self, i: usize) -> &Flat {
+        &self.flats[&self.segmenter.uid(i)]
+    }
+
+    fn worst(&self) -> Badness {
+        Badness::worst(self.flats.values().map(|f| &f.pattern))
+    }
+
+    /// Step 3 of the module documentation.
+    fn refine(&mut self) -> Result<()> {
+        let fp = &self.params.flatten;
+        let max = self.params.cut.max_segments;
+        loop {
+            let n = self.segmenter.pieces().len();
+            let worst = (0..n)
+                .filter(|&i| !self.stuck.contains_key(&self.segmenter.uid(i)))
+                .filter(|&i| !self.flat(i).pattern.meets_target(fp))
+                .max_by(|&a, &b| {
+                    let (ba, bb) = (
+                        Badness::of(&self.flat(a).pattern),
+                        Badness::of(&self.flat(b).pattern),
+                    );
+                    ba.partial_cmp(&bb)
+                        .unwrap_or(std::cmp::Ordering::Equal)
+                        .then(b.cmp(&a))
+                });
+            let Some(w) = worst else { break };
+            if let Err(why) = self.recut(w, n < max)? {
+                self.stuck.insert(self.segmenter.uid(w), why);
+            }
+        }
+        let n = self.segmenter.pieces().len();
+        if n >= max && (0..n).any(|i| !self.flat(i).pattern.meets_target(fp)) {
+            self.refused.push(format!(
+                "refinement: max_segments = {max} reached, so segments missing the target could only be given darts"
+            ));
+        }
+        Ok(())
+    }
+
+    /// Refines piece `w`: a dart first (it adds no piece), kept at once if
+    /// it meets the target; else the separating cuts in turn (only when
+    /// `split`), the first that improves the piece taken unless the dart
+    /// is as good; else the dart if it improves the piece.
+    /// `Ok(Err(reasons))` when nothing does.
+    fn recut(&mut self, w: usize, split: bool) -> Result<std::result::Result<(), String>> {
+        let fp = &self.params.flatten;
+        let before = Badness::of(&self.flat(w).pattern);
+        let mut reasons = Vec::new();
+        let worst = worst_triangles(self.flat(w), fp.edge_max_target);
+        let darted = self.try_dart(w, &worst, before, &mut reasons);
+        if let Some(f) = darted.as_ref().filter(|f| f.pattern.meets_target(fp)) {
+            tracing::info!(%before, after = %Badness::of(&f.pattern), "dart cut");
+            self.replace(w, darted);
+            return Ok(Ok(()));
+        }
+        let clock = Instant::now();
+        let candidates = if split {
+            candidates(
+                &self.segmenter.pieces()[w],
+                self.flat(w),
+                &worst,
+                self.params,
+            )
+        } else {
+            Vec::new()
+        };
+        self.cut_ms += ms(clock);
+        for (kind, id, seeds) in candidates {
+            let clock = Instant::now();
+            let proposal = self.segmenter.propose(w, &seeds, id);
+            self.cut_ms += ms(clock);
+            let proposal = match proposal {
+                Ok(p) => p,
+                Err(why) => {
+                    reasons.push(format!("{kind} {id}: {why}"));
+                    continue;
+                }
+            };
+            let clock = Instant::now();
+            let parts: Result<Vec<Flat>> = proposal
+                .parts()
+                .par_iter()
+                .map(|p| Flat::of(&p.mesh, fp))
+                .collect();
+            self.flatten_ms += ms(clock);
+            let parts = match parts {
+                Ok(p) => p,
+                Err(e) => {
+                    reasons.push(format!("{kind} {id}: a part does not flatten: {e}"));
+                    continue;
+                }
+            };
+            let after = Badness::worst(parts.iter().map(|f| &f.pattern));
+            if !after.improves_on(before, fp.refine_min_gain) {
+                reasons.push(format!(
+                    "{kind} {id}: its parts have {after} against {before}"
+                ));
+                continue;
+            }
+            if let Some(d) = &darted {
+                let dart_badness = Badness::of(&d.pattern);
+                if !after.improves_on(dart_badness, fp.refine_min_gain) {
+                    reasons.push(format!(
+                        "{kind} {id}: its parts ({after}) are no better than a dart ({dart_badness})"
+                    ));
+                    break;
+                }
+            }
+            let old = self.segmenter.uid(w);
+            let count = parts.len();
+            let mut line = self.segmenter.apply(proposal);
+            line.kind = kind;
+            self.flats.remove(&old);
+            for (i, f) in (w..w + count).zip(parts) {
+                self.flats.insert(self.segmenter.uid(i), f);
+            }
+            tracing::info!(%kind, %before, %after, "segment re-cut");
+            self.cuts.push(line);
+            return Ok(Ok(()));
+        }
+        if let Some(f) = &darted {
+            tracing::info!(%before, after = %Badness::of(&f.pattern), "dart cut");
+            self.replace(w, darted);
+            return Ok(Ok(()));
+        }
+        Ok(Err(reasons.join("; ")))
+    }
+
+    /// Piece `w`'s flattening replaced by `flat` (when there is one).
+    fn replace(&mut self, w: usize, flat: Option<Flat>) {
+        if let Some(f) = flat {
+            self.flats.insert(self.segmenter.uid(w), f);
+        }
+    }
+
+    /// Piece `w` with one more dart, to the apex of the `worst` region,
+    /// flattened; `None` (and the reason in `reasons`) when a dart cannot be
+    /// cut or does not improve on `before`.
+    fn try_dart(
+        &mut self,
+        w: usize,
+        worst: &[u32],
+        before: Badness,
+        reasons: &mut Vec<String>,
+    ) -> Option<Flat> {
+        let fp = &self.params.flatten;
+        let flat = self.flat(w);
+        let darts = flat.disk.seams.iter().filter(|s| s.dart).count();
+        if darts >= fp.max_darts {
+            reasons.push(format!(
+                "no dart: it has max_darts = {} already",
+                fp.max_darts
+            ));
+            return None;
+        }
+        let clock = Instant::now();
+        let darted = dart_apex(flat, worst)
+            .ok_or_else(|| {
+                "the region missing the target has no interior vertex of positive curvature"
+                    .to_string()
+            })
+            .and_then(|apex| dart(&flat.disk, apex).map_err(|e| e.to_string()))
+            .and_then(|disk| {
+                flatten(&disk.mesh, fp)
+                    .map(|pattern| Flat { disk, pattern })
+                    .map_err(|e| e.to_string())
+            });
+        self.flatten_ms += ms(clock);
+        match darted {
+            Ok(f) => {
+                let after = Badness::of(&f.pattern);
+                if after.improves_on(before, fp.refine_min_gain) {
+                    return Some(f);
+                }
+                reasons.push(format!("dart: gives {after} against {before}"));
+            }
+            Err(why) => reasons.push(format!("no dart: {why}")),
+        }
+        None
+    }
+
+    /// The segments in their final order, each with its flattening; a line
+    /// in `refused` for every segment left missing the target.
+    fn finish(mut self) -> Plan {
+        let segments = self.segmenter.segments();
+        let fp = &self.params.flatten;
+        let mut flats = Vec::with_capacity(segments.len());
+        for i in 0..segments.len() {
+            let uid = self.segmenter.uid(i);
+            let Some(f) = self.flats.remove(&uid) else {
+                continue;
+            };
+            if !f.pattern.meets_target(fp) {
+                let d = &f.pattern.distortion;
+                self.refused.push(format!(
+                    "segment {i} misses the target: edge_max {:.4} (target {}), {} flipped, {} overlaps{}",
+                    d.edge_max,
+                    fp.edge_max_target,
+                    d.flipped,
+                    d.overlaps,
+                    self.stuck
+                        .get(&uid)
+                        .map_or_else(String::new, |why| format!("; no re-cut improved it: {why}"))
+                ));
+            }
+            flats.push(f);
+        }
+        Plan {
+            segments,
+            flats,
+            cuts: self.cuts,
+            refused: self.refused,
+            cut_ms: self.cut_ms,
+            flatten_ms: self.flatten_ms,
+        }
+    }
+}
+
+/// The separating cuts to try on a piece that misses the target, in order:
+/// the paper's method on the piece alone (its feature clusters, largest
+/// first, at most `tries`), then through the region where its pattern
+/// misses the target (`worst`, from [`worst_triangles`]). Seeds are
+/// vertices of the piece.
+fn candidates(
+    piece: &Piece,
+    flat: &Flat,
+    worst: &[u32],
+    params: &JobParams,
+) -> Vec<(CutKind, usize, Vec<u32>)> {
+    let cp = &params.cut;
+    let topo = Topology::build(&piece.mesh);
+    let geo = Geometry::compute(&piece.mesh, &topo);
+    let feats = features::compute(&piece.mesh, &topo, &geo, &params.features);
+    let mut out: Vec<(CutKind, usize, Vec<u32>)> = clusters(
+        &topo,
+        &feats.feature,
+        cp.cluster_hops,
+        cp.min_cluster_size.max(1),
+    )
+    .into_iter()
+    .take(cp.tries.max(1))
+    .enumerate()
+    .map(|(id, c)| (CutKind::Refinement, id, c))
+    .collect();
+    let mut seeds: Vec<u32> = worst
+        .iter()
+        .flat_map(|&t| flat.disk.mesh.triangles[t as usize])
+        .map(|v| flat.disk.origin[v as usize])
+        .filter(|&o| o != NONE)
+        .collect();
+    seeds.sort_unstable();
+    seeds.dedup();
+    if !seeds.is_empty() {
+        out.push((CutKind::WorstRegion, 0, seeds));
+    }
+    out
+}
+
+/// The region where a pattern misses the target: the triangles of the
+/// disk that are flipped or stretched by more than `1 + target`, worst
+/// first; at least the ten worst triangles, so a region exists even when
+/// only an edge misses.
+fn worst_triangles(flat: &Flat, target: f64) -> Vec<u32> {
+    let tris = &flat.disk.mesh.triangles;
+    let uv = &flat.pattern.uv;
+    // The pattern runs counter-clockwise, so a flipped triangle has a
+    // negative signed area; it ranks above every stretch.
+    let badness: Vec<f64> = tris
+        .iter()
+        .zip(&flat.pattern.stretch)
+        .map(|(t, &s)| {
+            let [a, b, c] = t.map(|v| uv[v as usize]);
+            let area = (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]);
+            if area <= 0.0 || s.is_nan() {
+                f64::INFINITY
+            } else {
+                s
+            }
+        })
+        .collect();
+    let mut order: Vec<u32> = (0..tris.len() as u32).collect();
+    order.sort_by(|&a, &b| {
+        badness[b as usize]
+            .total_cmp(&badness[a as usize])
+            .then(a.cmp(&b))
+    });
+    let over = order
+        .iter()
+        .take_while(|&&t| badness[t as usize] > 1.0 + target)
+        .count();
+    order.truncate(over.max(10));
+    order
+}
+
+/// The apex of a dart for a pattern missing the target: of the interior
+/// vertices of the `worst` triangles, the one with the largest positive
+/// angle defect 2π − θ (eq. 11 before the absolute value) on the disk. Only
+/// there does a slit open into a gap; at a saddle (θ > 2π) its two sides
+/// would have to overlap in the plane.
+fn dart_apex(flat: &Flat, worst: &[u32]) -> Option<u32> {
+    let mesh = &flat.disk.mesh;
+    let topo = Topology::build(mesh);
+    let geo = Geometry::compute(mesh, &topo);
+    let mut theta = vec![0.0f64; mesh.vertex_count()];
+    for (t, tri) in mesh.triangles.iter().enumerate() {
+        for k in 0..3 {
+            theta[tri[k] as usize] += geo.corner_angle[t][k];
+        }
+    }
+    worst
+        .iter()
+        .flat_map(|&t| mesh.triangles[t as usize])
+        .filter(|&v| !topo.boundary_vertex[v as usize] && theta[v as usize] < TAU)
+        .max_by(|&a, &b| {
+            let defect = |v: u32| TAU - theta[v as usize];
+            defect(a).total_cmp(&defect(b)).then(b.cmp(&a))
+        })
+}
+
+fn ms(since: Instant) -> f64 {
+    since.elapsed().as_secs_f64() * 1e3
+}

@@ -1,0 +1,168 @@
+//! The refinement beyond the paper, on surfaces whose answer is known by
+//! hand: a cone (developable everywhere but its apex: one dart to the apex
+//! makes it flatten exactly), a sphere cap (nowhere developable: cuts and
+//! darts lower its distortion, each change is kept only if it helps), and
+//! a plane (nothing to refine).
+use std::f64::consts::{PI, TAU};
+
+use flatcut::flatten::{FlattenParams, dart, flatten, make_disk};
+use flatcut::mesh::Mesh;
+use flatcut::pipeline::JobParams;
+use flatcut::refine::{Badness, plan};
+use flatcut::topology::Topology;
+
+/// A polar grid: the centre vertex 0, then `rings` rings of `around`
+/// vertices at radius parameter r = 1..=rings, mapped by `f(r, angle)`.
+fn polar(rings: usize, around: usize, f: impl Fn(f64, f64) -> [f64; 3]) -> Mesh {
+    let mut positions = vec![f(0.0, 0.0)];
+    for r in 1..=rings {
+        for k in 0..around {
+            positions.push(f(r as f64 / rings as f64, TAU * k as f64 / around as f64));
+        }
+    }
+    let id = |r: usize, k: usize| (1 + (r - 1) * around + k % around) as u32;
+    let mut triangles = Vec::new();
+    for k in 0..around {
+        triangles.push([0, id(1, k), id(1, k + 1)]);
+    }
+    for r in 1..rings {
+        for k in 0..around {
+            triangles.push([id(r, k), id(r + 1, k), id(r + 1, k + 1)]);
+            triangles.push([id(r, k), id(r + 1, k + 1), id(r, k + 1)]);
+        }
+    }
+    Mesh::new(positions, triangles)
+}
+
+/// A cone of half-angle `alpha` with its apex as vertex 0, slant length 1.
+/// Every quad between two rulings is planar (two rulings through the apex
+/// span a plane), so the mesh is developable except at the apex.
+fn cone(alpha: f64) -> Mesh {
+    polar(12, 48, |s, a| {
+        let (rad, h) = (s * alpha.sin(), s * alpha.cos());
+        [rad * a.cos(), rad * a.sin(), -h]
+    })
+}
+
+fn sphere_cap() -> Mesh {
+    polar(16, 64, |s, a| {
+        let t = s * PI / 3.0;
+        [t.sin() * a.cos(), t.sin() * a.sin(), t.cos()]
+    })
+}
+
+#[test]
+fn a_dart_to_the_apex_flattens_a_cone_exactly() {
+    let m = cone(PI / 6.0);
+    let params = FlattenParams::default();
+    let whole = flatten(&m, &params).unwrap().distortion;
+    assert!(
+        whole.edge_max > params.edge_max_target,
+        "the apex's angle defect 2π(1 − sin α) = π must distort: {whole:?}"
+    );
+    let disk = make_disk(&m).unwrap();
+    let darted = dart(&disk, 0).unwrap();
+    assert_eq!(darted.seams.len(), 1);
+    assert!(darted.seams[0].dart);
+    // the slit runs along a ruling, from the apex to the rim: length 1
+    assert!(
+        (darted.seams[0].length - 1.0).abs() < 1e-9,
+        "{:?}",
+        darted.seams[0]
+    );
+    let d = flatten(&darted.mesh, &params).unwrap().distortion;
+    assert!(
+        d.edge_max < 1e-6,
+        "a cone opened along a ruling is developable: {d:?}"
+    );
+    assert_eq!((d.flipped, d.overlaps), (0, 0));
+    // every new vertex copies a vertex of the segment
+    let n = m.vertex_count() as u32;
+    assert!(darted.origin.iter().all(|&o| o < n));
+    assert_eq!(darted.mesh.vertex_count(), m.vertex_count() + 12);
+}
+
+#[test]
+fn a_dart_needs_an_interior_apex() {
+    let m = cone(PI / 6.0);
+    let disk = make_disk(&m).unwrap();
+    let rim = m.vertex_count() as u32 - 1;
+    assert!(dart(&disk, rim).is_err());
+    assert!(dart(&disk, 99_999).is_err());
+}
+
+#[test]
+fn the_plan_darts_a_cone_instead_of_cutting_it_apart() {
+    let m = cone(PI / 6.0);
+    let topo = Topology::build(&m);
+    let params = JobParams::default();
+    let p = plan(&m, &topo, &vec![false; m.vertex_count()], &params).unwrap();
+    assert_eq!(p.segments.len(), 1, "{:?}", p.refused);
+    let flat = &p.flats[0];
+    assert!(flat.disk.seams.iter().any(|s| s.dart));
+    assert!(
+        flat.pattern.meets_target(&params.flatten),
+        "{:?}",
+        flat.pattern.distortion
+    );
+}
+
+#[test]
+fn refinement_lowers_a_sphere_caps_distortion_and_keeps_its_area() {
+    let m = sphere_cap();
+    let topo = Topology::build(&m);
+    let params = JobParams::default();
+    let uncut = flatten(&m, &params.flatten).unwrap();
+    let before = Badness::of(&uncut);
+    let p = plan(&m, &topo, &vec![false; m.vertex_count()], &params).unwrap();
+    let after = Badness::worst(p.flats.iter().map(|f| &f.pattern));
+    assert!(
+        after.improves_on(before, params.flatten.refine_min_gain),
+        "{after} against {before} uncut; {:?}",
+        p.refused
+    );
+    assert!(p.segments.len() <= params.cut.max_segments);
+    assert_eq!(p.segments.len(), p.flats.len());
+    let area: f64 = p.flats.iter().map(|f| f.pattern.area_3d).sum();
+    assert!((area - uncut.area_3d).abs() < 1e-9 * uncut.area_3d);
+    // every segment still missing the target is named, with its edge_max
+    for (i, f) in p.flats.iter().enumerate() {
+        if !f.pattern.meets_target(&params.flatten) {
+            let line = format!(
+                "segment {i} misses the target: edge_max {:.4}",
+                f.pattern.distortion.edge_max
+            );
+            assert!(
+                p.refused.iter().any(|r| r.starts_with(&line)),
+                "{line} not in {:?}",
+                p.refused
+            );
+        }
+    }
+}
+
+#[test]
+fn a_plane_is_not_refined() {
+    let m = polar(6, 24, |s, a| [s * a.cos(), s * a.sin(), 0.0]);
+    let topo = Topology::build(&m);
+    let p = plan(
+        &m,
+        &topo,
+        &vec![true; m.vertex_count()],
+        &JobParams::default(),
+    )
+    .unwrap();
+    assert_eq!(p.segments.len(), 1);
+    assert!(p.cuts.is_empty());
+    assert!(p.flats[0].disk.seams.is_empty());
+    assert!(p.refused.iter().any(|r| r.starts_with("not cut")));
+}
+
+#[test]
+fn badness_orders_flaws_before_distortion() {
+    let b = |flaws, edge_max| Badness { flaws, edge_max };
+    assert!(b(0, 0.5).improves_on(b(1, 0.1), 0.1));
+    assert!(!b(1, 0.1).improves_on(b(0, 0.5), 0.1));
+    assert!(b(0, 0.089).improves_on(b(0, 0.1), 0.1));
+    assert!(!b(0, 0.091).improves_on(b(0, 0.1), 0.1));
+}
