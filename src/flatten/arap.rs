@@ -16,13 +16,12 @@
 //!
 //! The pattern stays at the scale ARAP gives: nothing is rescaled afterwards.
 use faer::Mat;
-use faer::dyn_stack::MemBuffer;
 use faer::sparse::Triplet;
 use rayon::prelude::*;
 
 use super::FlattenError;
 use super::frames::{Frame, sub2};
-use super::solve::Factored;
+use super::solve::{Factored, Scratch};
 
 /// Work per triangle below which the local step runs serially.
 const PAR_MIN_TRIANGLES: usize = 4096;
@@ -154,7 +153,7 @@ impl<'a> Arap<'a> {
         uv: &mut [[f64; 2]],
         rot: &[[f64; 2]],
         rhs: &mut Mat<f64>,
-        scratch: &mut MemBuffer,
+        scratch: &mut Scratch,
     ) {
         rhs.fill(0.0);
         let fixed = uv[self.pin];

@@ -50,7 +50,7 @@ impl Default for FlattenParams {
     fn default() -> Self {
         Self {
             arap_max_iterations: 100,
-            arap_tolerance: 1e-6,
+            arap_tolerance: 1e-5,
             edge_max_target: 0.02,
             refine_min_gain: 0.1,
             max_darts: 4,

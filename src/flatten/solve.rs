@@ -3,17 +3,28 @@
 //! sparse Cholesky (`L Lᵀ`, AMD-ordered), then reused for every right-hand
 //! side (ARAP solves against the same factor in every iteration).
 //!
-//! The triangular solves run sequentially: measured on the 2-core machine,
+//! Each triangular solve runs sequentially: measured on the 2-core machine,
 //! faer's parallel supernodal solve was an order of magnitude slower than
 //! the sequential one for these Laplacians (small supernodes, thread
-//! hand-offs dominate). The factorisation uses faer's global parallelism.
+//! hand-offs dominate). Instead, the columns of a large right-hand side
+//! (ARAP's u and v) are solved side by side on rayon threads, one
+//! sequential solve each. The factorisation uses faer's global
+//! parallelism.
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{SymbolicCholesky, factorize_symbolic_cholesky};
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Conj, Mat, Par, Side};
+use rayon::prelude::*;
 
 use super::FlattenError;
+
+/// Unknowns below which the columns are solved one after the other (the
+/// thread hand-off costs more than the solve).
+const PAR_MIN_UNKNOWNS: usize = 20_000;
+
+/// Scratch memory for [`Factored::solve_in_place`], one buffer per column.
+pub struct Scratch(Vec<MemBuffer>);
 
 /// A factored sparse SPD matrix.
 pub struct Factored {
@@ -71,17 +82,42 @@ impl Factored {
         })
     }
 
-    /// Scratch memory for solving with `ncols` right-hand sides; allocate
-    /// once, reuse for every solve.
-    pub fn scratch(&self, ncols: usize) -> MemBuffer {
-        MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(ncols, Par::Seq))
+    /// Scratch memory for solving with `ncols` right-hand sides (one
+    /// buffer per column); allocate once, reuse for every solve.
+    pub fn scratch(&self, ncols: usize) -> Scratch {
+        Scratch(
+            (0..ncols.max(1))
+                .map(|_| MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(1, Par::Seq)))
+                .collect(),
+        )
     }
 
-    /// Solve `A x = b` for the columns of `rhs` (length `n` each), in place.
-    pub fn solve_in_place(&self, rhs: &mut Mat<f64>, scratch: &mut MemBuffer) {
+    /// Solve `A x = b` for the columns of `rhs` (length `n` each), in place;
+    /// the columns in parallel when the system is large.
+    pub fn solve_in_place(&self, rhs: &mut Mat<f64>, scratch: &mut Scratch) {
         debug_assert_eq!(rhs.nrows(), self.n);
-        faer::sparse::linalg::cholesky::LltRef::new(&self.symbolic, &self.values)
-            .solve_in_place_with_conj(Conj::No, rhs.as_mut(), Par::Seq, MemStack::new(scratch));
+        debug_assert!(scratch.0.len() >= rhs.ncols());
+        let llt = faer::sparse::linalg::cholesky::LltRef::new(&self.symbolic, &self.values);
+        let solve = |col: faer::MatMut<'_, f64>, buf: &mut MemBuffer| {
+            llt.solve_in_place_with_conj(Conj::No, col, Par::Seq, MemStack::new(buf));
+        };
+        let mut columns: Vec<faer::MatMut<'_, f64>> = Vec::with_capacity(rhs.ncols());
+        let mut rest = rhs.as_mut();
+        while rest.ncols() > 0 {
+            let (col, tail) = rest.split_at_col_mut(1);
+            columns.push(col);
+            rest = tail;
+        }
+        if self.n >= PAR_MIN_UNKNOWNS && columns.len() > 1 {
+            columns
+                .into_par_iter()
+                .zip(scratch.0.par_iter_mut())
+                .for_each(|(col, buf)| solve(col, buf));
+        } else {
+            for (col, buf) in columns.into_iter().zip(scratch.0.iter_mut()) {
+                solve(col, buf);
+            }
+        }
     }
 }
 
