@@ -2,13 +2,15 @@
 //! dragon (from `fetch-large.sh`, skipped with a message when missing) and a
 //! 1M-triangle binary STL written by our own writer. Before timing, each
 //! file is read once under a counting allocator to report the peak heap per
-//! triangle of the whole load (file bytes included).
+//! triangle of the whole load (file bytes included), then with the
+//! topology built. `*_and_topology` time read + weld + topology together.
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use flatcut::mesh::{Mesh, ReadOptions, read, write_stl};
+use flatcut::topology::Topology;
 
 /// Tracks the live and peak heap bytes.
 struct Counting;
@@ -74,14 +76,19 @@ fn report_peak(path: &Path) {
         .map(|(b, a)| b - a)
         .unwrap_or(f64::NAN);
     let peak = PEAK.load(Ordering::Relaxed) - base;
+    let topo = Topology::build(&mesh);
+    let peak_topo = PEAK.load(Ordering::Relaxed) - base;
+    let per = |b: usize| b as f64 / mesh.triangle_count() as f64;
     eprintln!(
-        "{}: {} vertices, {} triangles, wall {:.0} ms, thread CPU {cpu:.0} ms, peak heap {:.1} MB = {:.0} bytes/triangle",
+        "{}: {} vertices, {} triangles, wall {:.0} ms, thread CPU {cpu:.0} ms, peak heap {:.1} MB = {:.0} bytes/triangle; with the topology ({} edges) {:.0} bytes/triangle",
         path.display(),
         mesh.vertex_count(),
         mesh.triangle_count(),
         report.read_ms,
         peak as f64 / 1e6,
-        peak as f64 / mesh.triangle_count() as f64
+        per(peak),
+        topo.edges.len(),
+        per(peak_topo)
     );
 }
 
@@ -119,6 +126,9 @@ fn bench_read(c: &mut Criterion) {
         group.bench_function("dragon_ascii_ply_871k", |b| {
             b.iter(|| read(&dragon, &opts).unwrap())
         });
+        group.bench_function("dragon_ascii_ply_871k_and_topology", |b| {
+            b.iter(|| Topology::build(&read(&dragon, &opts).unwrap().0))
+        });
     } else {
         eprintln!(
             "SKIPPED dragon: {} not found (bash ../shared/data/fetch-large.sh large-meshes, or set FLATCUT_LARGE_MESHES)",
@@ -131,6 +141,9 @@ fn bench_read(c: &mut Criterion) {
     write_stl(&stl, &grid(708), true).unwrap();
     report_peak(&stl);
     group.bench_function("binary_stl_1m", |b| b.iter(|| read(&stl, &opts).unwrap()));
+    group.bench_function("binary_stl_1m_and_topology", |b| {
+        b.iter(|| Topology::build(&read(&stl, &opts).unwrap().0))
+    });
     group.finish();
 }
 
