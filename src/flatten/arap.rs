@@ -22,7 +22,6 @@ use rayon::prelude::*;
 use super::FlattenError;
 use super::frames::{Frame, sub2};
 use super::solve::{Factored, Scratch};
-use crate::topology::Csr;
 
 /// Work per triangle below which the local step runs serially.
 const PAR_MIN_TRIANGLES: usize = 4096;
@@ -37,11 +36,6 @@ pub struct Arap<'a> {
     /// Row of each vertex in the reduced system; `usize::MAX` for the pin.
     row: Vec<usize>,
     pin: usize,
-    /// Per row, its vertex, the corners (`3t + k`) of that vertex, and the
-    /// Laplacian's coupling to the pin (moved to the right-hand side).
-    vertex_of_row: Vec<u32>,
-    corners: Csr,
-    pin_coupling: Vec<f64>,
     laplacian: Factored,
 }
 
@@ -95,36 +89,12 @@ impl<'a> Arap<'a> {
             }
         }
         let laplacian = Factored::new(r, &lower)?;
-        let vertex_of_row: Vec<u32> = (0..vertex_count as u32)
-            .filter(|&v| v as usize != pin)
-            .collect();
-        let mut pin_coupling = vec![0.0; r];
-        for (t, w) in triangles.iter().zip(&weights) {
-            for k in 0..3 {
-                let (i, j) = (t[(k + 1) % 3] as usize, t[(k + 2) % 3] as usize);
-                match (row[i], row[j]) {
-                    (ri, usize::MAX) if ri != usize::MAX => pin_coupling[ri] += w[k],
-                    (usize::MAX, rj) if rj != usize::MAX => pin_coupling[rj] += w[k],
-                    _ => {}
-                }
-            }
-        }
-        let corners = Csr::from_pairs(vertex_count, 3 * triangles.len(), |emit| {
-            for (t, tri) in triangles.iter().enumerate() {
-                for (k, &v) in tri.iter().enumerate() {
-                    emit(v, (3 * t + k) as u32);
-                }
-            }
-        });
         Ok(Self {
             triangles,
             frames,
             weights,
             row,
             pin,
-            vertex_of_row,
-            corners,
-            pin_coupling,
             laplacian,
         })
     }
@@ -177,81 +147,47 @@ impl<'a> Arap<'a> {
         energy
     }
 
-    /// The right-hand side's share of triangle `t` at each of its corners:
-    /// `Σ_j w_ij R_t (x_i − x_j)` over the triangle's two edges at the
-    /// corner.
-    #[inline]
-    fn corner_terms(&self, t: usize, r: [f64; 2]) -> [[f64; 2]; 3] {
-        let (f, w) = (&self.frames[t], &self.weights[t]);
-        let [cos, sin] = r;
-        let mut out = [[0.0; 2]; 3];
-        for (k, &wk) in w.iter().enumerate() {
-            let (i, j) = ((k + 1) % 3, (k + 2) % 3);
-            let e = f.edge(j, i); // x_i − x_j
-            let b = [
-                wk * (cos * e[0] - sin * e[1]),
-                wk * (sin * e[0] + cos * e[1]),
-            ];
-            out[i] = [out[i][0] + b[0], out[i][1] + b[1]];
-            out[j] = [out[j][0] - b[0], out[j][1] - b[1]];
-        }
-        out
-    }
-
     /// Global step: solve `L u = b(R)` with the pinned vertex kept in place.
-    /// `b` is gathered per vertex from per-corner terms, both in parallel
-    /// on large meshes (no scattered writes to share).
     fn global_step(
         &self,
         uv: &mut [[f64; 2]],
         rot: &[[f64; 2]],
-        terms: &mut [[[f64; 2]; 3]],
         rhs: &mut Mat<f64>,
         scratch: &mut Scratch,
     ) {
+        rhs.fill(0.0);
         let fixed = uv[self.pin];
-        let par = self.triangles.len() >= PAR_MIN_TRIANGLES;
-        let term = |(t, out): (usize, &mut [[f64; 2]; 3])| *out = self.corner_terms(t, rot[t]);
-        if par {
-            terms.par_iter_mut().enumerate().for_each(term);
-        } else {
-            terms.iter_mut().enumerate().for_each(term);
-        }
-        let gather = |r: usize| {
-            let v = self.vertex_of_row[r] as usize;
-            let c = self.pin_coupling[r];
-            let mut b = [c * fixed[0], c * fixed[1]];
-            for &corner in self.corners.row(v) {
-                let q = terms[corner as usize / 3][corner as usize % 3];
-                b = [b[0] + q[0], b[1] + q[1]];
-            }
-            b
-        };
+        for ((t, f), (w, r)) in self
+            .triangles
+            .iter()
+            .zip(self.frames)
+            .zip(self.weights.iter().zip(rot))
         {
-            let (u, v) = rhs.as_mut().split_at_col_mut(1);
-            let (u, v) = (
-                u.col_mut(0)
-                    .try_as_col_major_mut()
-                    .map(|c| c.as_slice_mut()),
-                v.col_mut(0)
-                    .try_as_col_major_mut()
-                    .map(|c| c.as_slice_mut()),
-            );
-            let (Some(u), Some(v)) = (u, v) else {
-                unreachable!("a Mat's columns are contiguous")
-            };
-            let fill = |(r, (ur, vr)): (usize, (&mut f64, &mut f64))| {
-                let b = gather(r);
-                *ur = b[0];
-                *vr = b[1];
-            };
-            if par {
-                u.par_iter_mut()
-                    .zip(v.par_iter_mut())
-                    .enumerate()
-                    .for_each(fill);
-            } else {
-                u.iter_mut().zip(v.iter_mut()).enumerate().for_each(fill);
+            let [cos, sin] = *r;
+            for k in 0..3 {
+                let (i, j) = (t[(k + 1) % 3] as usize, t[(k + 2) % 3] as usize);
+                let e = f.edge((k + 2) % 3, (k + 1) % 3); // x_i − x_j
+                let b = [
+                    w[k] * (cos * e[0] - sin * e[1]),
+                    w[k] * (sin * e[0] + cos * e[1]),
+                ];
+                let (ri, rj) = (self.row[i], self.row[j]);
+                if ri != usize::MAX {
+                    rhs[(ri, 0)] += b[0];
+                    rhs[(ri, 1)] += b[1];
+                    if rj == usize::MAX {
+                        rhs[(ri, 0)] += w[k] * fixed[0];
+                        rhs[(ri, 1)] += w[k] * fixed[1];
+                    }
+                }
+                if rj != usize::MAX {
+                    rhs[(rj, 0)] -= b[0];
+                    rhs[(rj, 1)] -= b[1];
+                    if ri == usize::MAX {
+                        rhs[(rj, 0)] += w[k] * fixed[0];
+                        rhs[(rj, 1)] += w[k] * fixed[1];
+                    }
+                }
             }
         }
         self.laplacian.solve_in_place(rhs, scratch);
@@ -269,7 +205,6 @@ impl<'a> Arap<'a> {
         let mut rot = vec![[1.0, 0.0]; self.triangles.len()];
         let mut rhs = Mat::<f64>::zeros(self.row.len().saturating_sub(1), 2);
         let mut scratch = self.laplacian.scratch(2);
-        let mut terms = vec![[[0.0; 2]; 3]; self.triangles.len()];
         let mut previous = f64::INFINITY;
         let mut run = ArapRun {
             iterations: 0,
@@ -288,7 +223,7 @@ impl<'a> Arap<'a> {
                 break;
             }
             previous = energy;
-            self.global_step(uv, &rot, &mut terms, &mut rhs, &mut scratch);
+            self.global_step(uv, &rot, &mut rhs, &mut scratch);
             run.iterations += 1;
         }
         run

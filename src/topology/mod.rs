@@ -55,7 +55,7 @@ pub struct Csr {
 impl Csr {
     /// Builds rows from `(row, item)` pairs by counting sort; items keep the
     /// order in which `pairs` yields them.
-    pub fn from_pairs(rows: usize, len: usize, pairs: impl Fn(&mut dyn FnMut(u32, u32))) -> Self {
+    fn from_pairs(rows: usize, len: usize, pairs: impl Fn(&mut dyn FnMut(u32, u32))) -> Self {
         let mut offsets = vec![0u32; rows + 1];
         pairs(&mut |r, _| offsets[r as usize + 1] += 1);
         for i in 0..rows {
