@@ -12,16 +12,17 @@
 //! - Global step: `L u = b`, `b_i = Σ_t Σ_j w_ij R_t (x_i − x_j)`, with `L`
 //!   the cotangent Laplacian of the 3D metric. `L` does not depend on `u` or
 //!   `R`, so it is factored once (one vertex pinned to remove the
-//!   translation) and every iteration is two triangular solves.
+//!   translation) and every iteration is two triangular solves, u and v
+//!   side by side.
 //!
 //! The pattern stays at the scale ARAP gives: nothing is rescaled afterwards.
 use faer::Mat;
-use faer::sparse::Triplet;
 use rayon::prelude::*;
 
 use super::FlattenError;
 use super::frames::{Frame, sub2};
-use super::solve::{Factored, Scratch};
+use super::solve::{Assembly, Factored, Scratch};
+use crate::topology::Csr;
 
 /// Work per triangle below which the local step runs serially.
 const PAR_MIN_TRIANGLES: usize = 4096;
@@ -33,9 +34,10 @@ pub struct Arap<'a> {
     frames: &'a [Frame],
     /// `½ cot` of the angle opposite edge k (k = corner index) per triangle.
     weights: Vec<[f64; 3]>,
-    /// Row of each vertex in the reduced system; `usize::MAX` for the pin.
-    row: Vec<usize>,
+    /// The pinned vertex (its row of `L` is the identity)...
     pin: usize,
+    /// ...and the entries of `L` its pinning took out, `(row, coefficient)`.
+    pin_terms: Vec<(usize, f64)>,
     laplacian: Factored,
 }
 
@@ -51,10 +53,11 @@ pub struct ArapRun {
 }
 
 impl<'a> Arap<'a> {
-    /// Assemble and factor the cotangent Laplacian. `min_area` floors the
-    /// triangle areas in the cotangents (see [`Frame::cotangents`]).
+    /// Assemble and factor the cotangent Laplacian on the pattern of
+    /// `neighbours` (the vertex adjacency, sorted rows). `min_area` floors
+    /// the triangle areas in the cotangents (see [`Frame::cotangents`]).
     pub fn new(
-        vertex_count: usize,
+        neighbours: &Csr,
         triangles: &'a [[u32; 3]],
         frames: &'a [Frame],
         min_area: f64,
@@ -63,38 +66,36 @@ impl<'a> Arap<'a> {
             .iter()
             .map(|f| f.cotangents(min_area).map(|c| 0.5 * c))
             .collect();
-        let pin = 0;
-        let mut row = vec![usize::MAX; vertex_count];
-        let mut r = 0;
-        for (v, slot) in row.iter_mut().enumerate() {
-            if v != pin {
-                *slot = r;
-                r += 1;
-            }
-        }
-        let mut lower = Vec::with_capacity(6 * triangles.len());
+        let n = neighbours.rows();
+        let mut laplacian = Assembly::new(n, |a, rows| {
+            rows.push(a);
+            let row = neighbours.row(a);
+            let higher = row.partition_point(|&b| (b as usize) <= a);
+            rows.extend(row[higher..].iter().map(|&b| b as usize));
+        });
         for (t, w) in triangles.iter().zip(&weights) {
             for k in 0..3 {
                 let (i, j) = (t[(k + 1) % 3] as usize, t[(k + 2) % 3] as usize);
-                let (ri, rj) = (row[i], row[j]);
-                if ri != usize::MAX {
-                    lower.push(Triplet::new(ri, ri, w[k]));
-                }
-                if rj != usize::MAX {
-                    lower.push(Triplet::new(rj, rj, w[k]));
-                }
-                if ri != usize::MAX && rj != usize::MAX {
-                    lower.push(Triplet::new(ri.max(rj), ri.min(rj), -w[k]));
-                }
+                laplacian.add(i, i, w[k]);
+                laplacian.add(j, j, w[k]);
+                laplacian.add(i, j, -w[k]);
             }
         }
-        let laplacian = Factored::new(r, &lower)?;
+        let pin = 0;
+        let mut pinned = vec![false; n];
+        pinned[pin] = true;
+        let pin_terms = laplacian
+            .pin(&pinned)
+            .into_iter()
+            .map(|(row, _, c)| (row, c))
+            .collect();
+        let laplacian = Factored::new(laplacian)?;
         Ok(Self {
             triangles,
             frames,
             weights,
-            row,
             pin,
+            pin_terms,
             laplacian,
         })
     }
@@ -156,7 +157,6 @@ impl<'a> Arap<'a> {
         scratch: &mut Scratch,
     ) {
         rhs.fill(0.0);
-        let fixed = uv[self.pin];
         for ((t, f), (w, r)) in self
             .triangles
             .iter()
@@ -171,30 +171,25 @@ impl<'a> Arap<'a> {
                     w[k] * (cos * e[0] - sin * e[1]),
                     w[k] * (sin * e[0] + cos * e[1]),
                 ];
-                let (ri, rj) = (self.row[i], self.row[j]);
-                if ri != usize::MAX {
-                    rhs[(ri, 0)] += b[0];
-                    rhs[(ri, 1)] += b[1];
-                    if rj == usize::MAX {
-                        rhs[(ri, 0)] += w[k] * fixed[0];
-                        rhs[(ri, 1)] += w[k] * fixed[1];
-                    }
-                }
-                if rj != usize::MAX {
-                    rhs[(rj, 0)] -= b[0];
-                    rhs[(rj, 1)] -= b[1];
-                    if ri == usize::MAX {
-                        rhs[(rj, 0)] += w[k] * fixed[0];
-                        rhs[(rj, 1)] += w[k] * fixed[1];
-                    }
-                }
+                rhs[(i, 0)] += b[0];
+                rhs[(i, 1)] += b[1];
+                rhs[(j, 0)] -= b[0];
+                rhs[(j, 1)] -= b[1];
+            }
+        }
+        let fixed = uv[self.pin];
+        for d in 0..2 {
+            rhs[(self.pin, d)] = fixed[d];
+        }
+        for &(row, c) in &self.pin_terms {
+            for d in 0..2 {
+                rhs[(row, d)] -= c * fixed[d];
             }
         }
         self.laplacian.solve_in_place(rhs, scratch);
         for (v, p) in uv.iter_mut().enumerate() {
-            let r = self.row[v];
-            if r != usize::MAX {
-                *p = [rhs[(r, 0)], rhs[(r, 1)]];
+            if v != self.pin {
+                *p = [rhs[(v, 0)], rhs[(v, 1)]];
             }
         }
     }
@@ -203,7 +198,7 @@ impl<'a> Arap<'a> {
     /// `tolerance` or `max_iterations` global solves were made.
     pub fn run(&self, uv: &mut [[f64; 2]], max_iterations: usize, tolerance: f64) -> ArapRun {
         let mut rot = vec![[1.0, 0.0]; self.triangles.len()];
-        let mut rhs = Mat::<f64>::zeros(self.row.len().saturating_sub(1), 2);
+        let mut rhs = Mat::<f64>::zeros(uv.len(), 2);
         let mut scratch = self.laplacian.scratch(2);
         let mut previous = f64::INFINITY;
         let mut run = ArapRun {

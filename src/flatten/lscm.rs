@@ -12,11 +12,11 @@
 //! boundary vertices (approximately: two sweeps), placed at their 3D distance;
 //! the result is then rescaled so its area equals the 3D area.
 use faer::Mat;
-use faer::sparse::Triplet;
 
 use super::FlattenError;
 use super::frames::{Frame, cross2, dist3};
-use super::solve::Factored;
+use super::solve::{Assembly, Factored};
+use crate::topology::Csr;
 
 /// The two pins: an approximately farthest pair of boundary vertices
 /// (farthest from an arbitrary boundary vertex, then farthest from that).
@@ -40,55 +40,43 @@ pub fn farthest_boundary_pair(positions: &[[f64; 3]], boundary: &[u32]) -> Optio
 /// LSCM of a disk: one UV per vertex, at the 3D area. `frames[t]` is
 /// triangle `t` laid flat; `min_area` floors the areas in the cotangents;
 /// `boundary` is the boundary loop in the direction of its half-edges (the
-/// interior on the left, as [`crate::topology::Topology`] gives it).
+/// interior on the left, as [`crate::topology::Topology`] gives it);
+/// `neighbours` is the vertex adjacency (sorted rows, as the topology gives
+/// it), the pattern of the system.
 pub fn lscm(
     positions: &[[f64; 3]],
     triangles: &[[u32; 3]],
     frames: &[Frame],
     min_area: f64,
     boundary: &[u32],
+    neighbours: &Csr,
 ) -> Result<Vec<[f64; 2]>, FlattenError> {
     let n = positions.len();
     let (p0, p1) = farthest_boundary_pair(positions, boundary).ok_or(FlattenError::NoBoundary)?;
     let d = dist3(positions[p0 as usize], positions[p1 as usize]);
 
-    // Unknowns: u of every free vertex, then v of every free vertex.
-    // dof(a) for a in 0..2n (a < n: u of vertex a, else v of vertex a − n).
-    let mut fixed = vec![f64::NAN; 2 * n];
-    let (p0, p1) = (p0 as usize, p1 as usize);
-    fixed[p0] = 0.0;
-    fixed[n + p0] = 0.0;
-    fixed[p1] = d;
-    fixed[n + p1] = 0.0;
-    let mut free = vec![usize::MAX; 2 * n];
-    let mut nf = 0;
-    for (v, slot) in free[..n].iter_mut().enumerate() {
-        if v != p0 && v != p1 {
-            *slot = nf;
-            nf += 1;
-        }
+    // Unknowns: u of vertex a is a, v of vertex a is n + a. The area term
+    // couples u of a boundary vertex with v of its two boundary neighbours.
+    let mut along = vec![[u32::MAX; 2]; n];
+    for (k, &i) in boundary.iter().enumerate() {
+        let j = boundary[(k + 1) % boundary.len()];
+        along[i as usize][0] = j;
+        along[j as usize][1] = i;
     }
-    for v in 0..n {
-        let r = free[v];
-        if r != usize::MAX {
-            free[n + v] = nf + r;
+    let mut system = Assembly::new(2 * n, |c, rows| {
+        let (a, off) = if c < n { (c, 0) } else { (c - n, n) };
+        rows.push(c);
+        let row = neighbours.row(a);
+        let higher = row.partition_point(|&b| (b as usize) <= a);
+        rows.extend(row[higher..].iter().map(|&b| off + b as usize));
+        if off == 0 && along[a][0] != u32::MAX {
+            let [next, prev] = along[a].map(|b| n + b as usize);
+            rows.push(next.min(prev));
+            if next != prev {
+                rows.push(next.max(prev));
+            }
         }
-    }
-    let size = 2 * nf;
-    let mut lower: Vec<Triplet<usize, usize, f64>> =
-        Vec::with_capacity(12 * triangles.len() + 2 * boundary.len());
-    let mut rhs = vec![0.0; size];
-    // Adds `val` to Q[a][b] and Q[b][a] (once to Q[a][a] when a == b); the
-    // lower triangle is stored, pinned unknowns move to the right-hand side.
-    let mut add = |a: usize, b: usize, val: f64| {
-        let (fa, fb) = (free[a], free[b]);
-        match (fa != usize::MAX, fb != usize::MAX) {
-            (true, true) => lower.push(Triplet::new(fa.max(fb), fa.min(fb), val)),
-            (true, false) => rhs[fa] -= val * fixed[b],
-            (false, true) => rhs[fb] -= val * fixed[a],
-            (false, false) => {}
-        }
-    };
+    });
     // Dirichlet energies: E_D(u) = ½ uᵀ L u with L_ij = −½ Σ cot of the
     // angles opposite edge ij, the same L for u and v.
     for (t, f) in triangles.iter().zip(frames) {
@@ -97,9 +85,9 @@ pub fn lscm(
             let (i, j) = (f_at(t, k + 1), f_at(t, k + 2));
             let w = 0.5 * c;
             for off in [0, n] {
-                add(off + i, off + i, w);
-                add(off + j, off + j, w);
-                add(off + i, off + j, -w);
+                system.add(off + i, off + i, w);
+                system.add(off + j, off + j, w);
+                system.add(off + i, off + j, -w);
             }
         }
     }
@@ -108,25 +96,25 @@ pub fn lscm(
     for (k, &i) in boundary.iter().enumerate() {
         let j = boundary[(k + 1) % boundary.len()] as usize;
         let i = i as usize;
-        add(i, n + j, -0.5);
-        add(j, n + i, 0.5);
+        system.add(i, n + j, -0.5);
+        system.add(j, n + i, 0.5);
     }
-    let system = Factored::new(size, &lower)?;
-    let mut x = Mat::from_fn(size, 1, |r, _| rhs[r]);
+    // The pins: p0 at the origin, p1 at (d, 0).
+    let (p0, p1) = (p0 as usize, p1 as usize);
+    let mut x = Mat::<f64>::zeros(2 * n, 1);
+    x[(p1, 0)] = d;
+    let mut pinned = vec![false; 2 * n];
+    for dof in [p0, n + p0, p1, n + p1] {
+        pinned[dof] = true;
+    }
+    for (row, fixed, c) in system.pin(&pinned) {
+        let value = x[(fixed, 0)];
+        x[(row, 0)] -= c * value;
+    }
+    let system = Factored::new(system)?;
     system.solve_in_place(&mut x, &mut system.scratch(1));
 
-    let mut uv: Vec<[f64; 2]> = (0..n)
-        .map(|v| {
-            let get = |a: usize| {
-                if free[a] == usize::MAX {
-                    fixed[a]
-                } else {
-                    x[(free[a], 0)]
-                }
-            };
-            [get(v), get(n + v)]
-        })
-        .collect();
+    let mut uv: Vec<[f64; 2]> = (0..n).map(|v| [x[(v, 0)], x[(n + v, 0)]]).collect();
     // Rescale to the 3D area (the pins fixed a chord length, not a scale).
     let (mut a2, mut a3) = (0.0, 0.0);
     for (t, f) in triangles.iter().zip(frames) {

@@ -6,8 +6,14 @@
 use super::frames::{cross2, sub2};
 
 /// Number of pairs of edges of the closed boundary loop `boundary` that
-/// share no vertex and intersect (touching counts: a vertex lying on
-/// another edge is already a defect).
+/// share no vertex and cross properly: each has its ends strictly on
+/// opposite sides of the other's line, farther than a tolerance (1e-9 of the
+/// mean boundary edge length). Contacts within the tolerance are not
+/// overlaps: the two sides of a seam that closes up exactly (a flat annulus
+/// cut open) touch along the seam and meet at its ends, and such a pattern
+/// is cut with one knife stroke along the seam. A boundary that really runs
+/// over itself crosses properly somewhere, so nothing real is missed but a
+/// crossing exactly through a vertex, which floating point does not make.
 pub fn crossing_pairs(uv: &[[f64; 2]], boundary: &[u32]) -> usize {
     let edges: Vec<[u32; 2]> = (0..boundary.len())
         .map(|k| [boundary[k], boundary[(k + 1) % boundary.len()]])
@@ -32,6 +38,7 @@ pub fn crossing_pairs(uv: &[[f64; 2]], boundary: &[u32]) -> usize {
     if !(lo[0].is_finite() && lo[1].is_finite() && hi[0].is_finite() && hi[1].is_finite()) {
         return 0;
     }
+    let tolerance = 1e-9 * total_len / m as f64;
     // Cells about the mean edge length, at most ~4 cells per edge.
     let extent = [(hi[0] - lo[0]).max(1e-300), (hi[1] - lo[1]).max(1e-300)];
     let mut cell = (total_len / m as f64).max(1e-300);
@@ -94,7 +101,7 @@ pub fn crossing_pairs(uv: &[[f64; 2]], boundary: &[u32]) -> usize {
                         continue;
                     }
                     let seg = |e: [u32; 2]| (uv[e[0] as usize], uv[e[1] as usize]);
-                    if segments_intersect(seg(ei), seg(ej)) {
+                    if segments_cross(seg(ei), seg(ej), tolerance) {
                         count += 1;
                     }
                 }
@@ -104,26 +111,27 @@ pub fn crossing_pairs(uv: &[[f64; 2]], boundary: &[u32]) -> usize {
     count
 }
 
-/// Whether closed segments `(a, b)` and `(c, d)` share a point.
-pub fn segments_intersect((a, b): ([f64; 2], [f64; 2]), (c, d): ([f64; 2], [f64; 2])) -> bool {
-    let orient = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| cross2(sub2(q, p), sub2(r, p));
-    let on = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
-        r[0] >= p[0].min(q[0])
-            && r[0] <= p[0].max(q[0])
-            && r[1] >= p[1].min(q[1])
-            && r[1] <= p[1].max(q[1])
+/// Whether segments `(a, b)` and `(c, d)` cross properly: each has its ends
+/// on opposite sides of the other's line, both farther than `tolerance`.
+pub fn segments_cross(
+    (a, b): ([f64; 2], [f64; 2]),
+    (c, d): ([f64; 2], [f64; 2]),
+    tolerance: f64,
+) -> bool {
+    // +1 / −1: left / right of p → q; 0: within the tolerance of the line
+    let side = |p: [f64; 2], q: [f64; 2], r: [f64; 2]| {
+        let pq = sub2(q, p);
+        let x = cross2(pq, sub2(r, p));
+        let tol = tolerance * pq[0].hypot(pq[1]);
+        if x > tol {
+            1
+        } else if x < -tol {
+            -1
+        } else {
+            0
+        }
     };
-    let (d1, d2) = (orient(c, d, a), orient(c, d, b));
-    let (d3, d4) = (orient(a, b, c), orient(a, b, d));
-    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
-        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
-    {
-        return true;
-    }
-    (d1 == 0.0 && on(c, d, a))
-        || (d2 == 0.0 && on(c, d, b))
-        || (d3 == 0.0 && on(a, b, c))
-        || (d4 == 0.0 && on(a, b, d))
+    side(c, d, a) * side(c, d, b) < 0 && side(a, b, c) * side(a, b, d) < 0
 }
 
 #[cfg(test)]
@@ -162,10 +170,37 @@ mod tests {
                     continue;
                 }
                 let s = |e: [u32; 2]| (pts[e[0] as usize], pts[e[1] as usize]);
-                brute += usize::from(segments_intersect(s(a), s(b)));
+                brute += usize::from(segments_cross(s(a), s(b), 1e-12));
             }
         }
         assert_eq!(brute, 14); // {7/3}: each edge crosses 4 others → 7·4/2
         assert_eq!(crossing_pairs(&pts, &ring(n)), brute);
+    }
+
+    #[test]
+    fn a_closed_slit_touches_without_overlapping() {
+        // a square with a slit from the middle of its bottom edge to its
+        // centre, both sides of the slit on the same points (up to 1e-15)
+        let pts = [
+            [0.0, 0.0],
+            [0.5, 0.0],
+            [0.5, 0.5],
+            [0.5 + 1e-15, 0.0],
+            [1.0, 0.0],
+            [1.0, 1.0],
+            [0.0, 1.0],
+        ];
+        assert_eq!(crossing_pairs(&pts, &ring(7)), 0);
+        // a slit whose sides really cross over each other
+        let crossed = [
+            [0.0, 0.0],
+            [0.6, 0.1],
+            [0.5, 0.5],
+            [0.4, 0.0],
+            [1.0, 0.0],
+            [1.0, 1.0],
+            [0.0, 1.0],
+        ];
+        assert_eq!(crossing_pairs(&crossed, &ring(7)), 1);
     }
 }

@@ -1,7 +1,12 @@
 //! The one sparse linear solve both LSCM and ARAP need: a symmetric positive
-//! definite matrix, assembled once from triplets, factored once with faer's
-//! sparse Cholesky (`L Lᵀ`, AMD-ordered), then reused for every right-hand
-//! side (ARAP solves against the same factor in every iteration).
+//! definite matrix, assembled once on a pattern known from the mesh
+//! ([`Assembly`]), factored once with faer's sparse Cholesky (`L Lᵀ`,
+//! AMD-ordered), then reused for every right-hand side (ARAP solves against
+//! the same factor in every iteration).
+//!
+//! The pattern is built straight from the vertex adjacency instead of from
+//! triplets: on a 1M-triangle disk, faer's triplet assembly (a sort of 24M
+//! triplets) took 0.85 s of the LSCM's 4 s and 0.27 s of ARAP's factor.
 //!
 //! Each triangular solve runs sequentially: measured on the 2-core machine,
 //! faer's parallel supernodal solve was an order of magnitude slower than
@@ -13,7 +18,7 @@
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{SymbolicCholesky, factorize_symbolic_cholesky};
-use faer::sparse::{SparseColMat, Triplet};
+use faer::sparse::{SparseColMat, SymbolicSparseColMat};
 use faer::{Conj, Mat, Par, Side};
 use rayon::prelude::*;
 
@@ -26,6 +31,84 @@ const PAR_MIN_UNKNOWNS: usize = 20_000;
 /// Scratch memory for [`Factored::solve_in_place`], one buffer per column.
 pub struct Scratch(Vec<MemBuffer>);
 
+/// A symmetric matrix being assembled on a fixed sparsity pattern: its lower
+/// triangle by columns, each column's rows sorted with the diagonal first.
+pub struct Assembly {
+    col_ptr: Vec<usize>,
+    rows: Vec<usize>,
+    values: Vec<f64>,
+}
+
+impl Assembly {
+    /// The `n × n` pattern whose column `c` holds the rows `column(c, rows)`
+    /// appends: strictly increasing, the first one `c`.
+    pub fn new(n: usize, mut column: impl FnMut(usize, &mut Vec<usize>)) -> Self {
+        let mut col_ptr = Vec::with_capacity(n + 1);
+        let mut rows = Vec::new();
+        col_ptr.push(0);
+        for c in 0..n {
+            let start = rows.len();
+            column(c, &mut rows);
+            debug_assert_eq!(
+                rows.get(start),
+                Some(&c),
+                "column {c} starts at its diagonal"
+            );
+            debug_assert!(rows[start..].windows(2).all(|w| w[0] < w[1]));
+            col_ptr.push(rows.len());
+        }
+        let values = vec![0.0; rows.len()];
+        Self {
+            col_ptr,
+            rows,
+            values,
+        }
+    }
+
+    /// Adds `value` to entries `(i, j)` and `(j, i)` (once on the diagonal).
+    /// The entry must be in the pattern: the pattern and the terms come
+    /// from the same triangles.
+    #[inline]
+    pub fn add(&mut self, i: usize, j: usize, value: f64) {
+        let (r, c) = (i.max(j), i.min(j));
+        let (start, end) = (self.col_ptr[c], self.col_ptr[c + 1]);
+        let k = self.rows[start..end]
+            .binary_search(&r)
+            .unwrap_or_else(|_| unreachable!("entry ({r}, {c}) is not in the pattern"));
+        self.values[start + k] += value;
+    }
+
+    /// Fixes the unknowns `pinned` (a flag per unknown): their rows and
+    /// columns become the identity, and the entries taken out are returned
+    /// as `(free row, pinned unknown, coefficient)`, which a right-hand side
+    /// must move over: `b[row] −= coefficient · x[pinned]`, `b[pinned] = x[pinned]`.
+    /// The pattern is kept (explicit zeros), so the ordering sees the mesh.
+    pub fn pin(&mut self, pinned: &[bool]) -> Vec<(usize, usize, f64)> {
+        let mut taken = Vec::new();
+        for c in 0..self.col_ptr.len() - 1 {
+            for k in self.col_ptr[c]..self.col_ptr[c + 1] {
+                let r = self.rows[k];
+                if r == c {
+                    if pinned[c] {
+                        self.values[k] = 1.0;
+                    }
+                } else if pinned[r] != pinned[c] {
+                    let (free, fixed) = if pinned[c] { (r, c) } else { (c, r) };
+                    taken.push((free, fixed, self.values[k]));
+                    self.values[k] = 0.0;
+                } else if pinned[r] {
+                    self.values[k] = 0.0;
+                }
+            }
+        }
+        taken
+    }
+
+    fn n(&self) -> usize {
+        self.col_ptr.len() - 1
+    }
+}
+
 /// A factored sparse SPD matrix.
 pub struct Factored {
     symbolic: SymbolicCholesky<usize>,
@@ -34,15 +117,21 @@ pub struct Factored {
 }
 
 impl Factored {
-    /// Factor the `n × n` matrix given by `lower` (row ≥ col; duplicates are
-    /// summed). Fails when the matrix is not numerically positive definite
-    /// (a disconnected mesh, or a kernel the pins did not remove).
-    pub fn new(n: usize, lower: &[Triplet<usize, usize, f64>]) -> Result<Self, FlattenError> {
+    /// Factor the assembled matrix. Fails when it is not numerically
+    /// positive definite (a disconnected mesh, or a kernel the pins did not
+    /// remove).
+    pub fn new(assembly: Assembly) -> Result<Self, FlattenError> {
+        let n = assembly.n();
         let solver = |what: &str, e: &dyn std::fmt::Debug| {
             FlattenError::Solver(format!("{what} of the {n}×{n} matrix failed: {e:?}"))
         };
-        let a = SparseColMat::<usize, f64>::try_new_from_triplets(n, n, lower)
-            .map_err(|e| solver("assembly", &e))?;
+        let Assembly {
+            col_ptr,
+            rows,
+            values,
+        } = assembly;
+        let pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, rows);
+        let a = SparseColMat::<usize, f64>::new(pattern, values);
         let symbolic = factorize_symbolic_cholesky(
             a.symbolic(),
             Side::Lower,
@@ -128,24 +217,38 @@ mod tests {
     #[test]
     fn solves_a_small_spd_system_and_rejects_a_singular_one() {
         // [[4,1],[1,3]] x = [1,2]  ->  x = [1/11, 7/11]
-        let t = [
-            Triplet::new(0, 0, 4.0),
-            Triplet::new(1, 0, 1.0),
-            Triplet::new(1, 1, 2.0),
-            Triplet::new(1, 1, 1.0), // duplicates are summed
-        ];
-        let f = Factored::new(2, &t).unwrap();
+        let mut a = Assembly::new(2, |c, rows| rows.extend(c..2));
+        a.add(0, 0, 4.0);
+        a.add(0, 1, 1.0);
+        a.add(1, 1, 2.0);
+        a.add(1, 1, 1.0); // terms are summed
+        let f = Factored::new(a).unwrap();
         let mut b = Mat::from_fn(2, 1, |i, _| [1.0, 2.0][i]);
         let mut scratch = f.scratch(1);
         f.solve_in_place(&mut b, &mut scratch);
         assert!((b[(0, 0)] - 1.0 / 11.0).abs() < 1e-14);
         assert!((b[(1, 0)] - 7.0 / 11.0).abs() < 1e-14);
         // a graph Laplacian without a pin is singular
-        let t = [
-            Triplet::new(0, 0, 1.0),
-            Triplet::new(1, 0, -1.0),
-            Triplet::new(1, 1, 1.0),
-        ];
-        assert!(Factored::new(2, &t).is_err());
+        let mut a = Assembly::new(2, |c, rows| rows.extend(c..2));
+        a.add(0, 0, 1.0);
+        a.add(0, 1, -1.0);
+        a.add(1, 1, 1.0);
+        let mut pinned = Assembly::new(2, |c, rows| rows.extend(c..2));
+        pinned.add(0, 0, 1.0);
+        pinned.add(0, 1, -1.0);
+        pinned.add(1, 1, 1.0);
+        assert!(Factored::new(a).is_err());
+        // pinning x0 = 3 makes it regular: x1 − x0 = 0 gives x1 = 3
+        let taken = pinned.pin(&[true, false]);
+        assert_eq!(taken, vec![(1, 0, -1.0)]);
+        let f = Factored::new(pinned).unwrap();
+        let mut b = Mat::from_fn(2, 1, |i, _| [3.0, 0.0][i]);
+        for &(row, fixed, c) in &taken {
+            let x = b[(fixed, 0)];
+            b[(row, 0)] -= c * x;
+        }
+        f.solve_in_place(&mut b, &mut f.scratch(1));
+        assert_eq!(b[(0, 0)], 3.0);
+        assert!((b[(1, 0)] - 3.0).abs() < 1e-14);
     }
 }
