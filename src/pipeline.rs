@@ -261,6 +261,7 @@ impl SegmentPattern {
             disk_seams: self.disk.seams.iter().map(|s| s.length).collect(),
             darts: self.disk.seams.iter().filter(|s| s.dart).count(),
             arap_iterations: self.pattern.arap_iterations,
+            start: self.pattern.start,
             files,
         }
     }

@@ -56,11 +56,14 @@ impl Flat {
 
 /// How far patterns are from usable: their flipped triangles and boundary
 /// overlaps (a pattern with either cannot be cut), then the worst
-/// `edge_max`; compared in that order.
+/// `edge_max`, then `edge_rms` pooled over all their edges. The order
+/// compares in that sequence (which piece is worst); [`Self::improves_on`]
+/// says when a change is worth a seam.
 #[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
 pub struct Badness {
     pub flaws: usize,
     pub edge_max: f64,
+    pub edge_rms: f64,
 }
 
 impl Badness {
@@ -68,40 +71,61 @@ impl Badness {
         Self::worst([p])
     }
 
-    /// Of several patterns: their flaws added up, the largest `edge_max`.
+    /// Of several patterns: their flaws added up, the largest `edge_max`,
+    /// the root mean square of the relative edge errors of all their edges.
     pub fn worst<'p>(patterns: impl IntoIterator<Item = &'p Pattern>) -> Self {
-        patterns.into_iter().fold(
-            Self {
-                flaws: 0,
-                edge_max: 0.0,
+        let (mut flaws, mut edge_max, mut sum_sq, mut edges) = (0, 0.0f64, 0.0, 0usize);
+        for p in patterns {
+            let d = &p.distortion;
+            flaws += p.flaws();
+            edge_max = edge_max.max(if d.edge_max.is_nan() {
+                f64::INFINITY
+            } else {
+                d.edge_max
+            });
+            sum_sq += d.edge_rms * d.edge_rms * p.edge_count() as f64;
+            edges += p.edge_count();
+        }
+        let edge_rms = (sum_sq / edges.max(1) as f64).sqrt();
+        Self {
+            flaws,
+            edge_max,
+            edge_rms: if edge_rms.is_nan() {
+                f64::INFINITY
+            } else {
+                edge_rms
             },
-            |a, p| {
-                let d = &p.distortion;
-                let e = if d.edge_max.is_nan() {
-                    f64::INFINITY
-                } else {
-                    d.edge_max
-                };
-                Self {
-                    flaws: a.flaws + d.flipped + d.overlaps,
-                    edge_max: a.edge_max.max(e),
-                }
-            },
-        )
+        }
     }
 
     /// Whether `self` (after a cut) is better enough than `before` to be
-    /// worth the seam: fewer flaws, or as many and an `edge_max` lower by at
-    /// least the share `min_gain`.
-    pub fn improves_on(self, before: Self, min_gain: f64) -> bool {
+    /// worth the seam, with `g = refine_min_gain`: fewer flaws; or as many,
+    /// and either the worst `edge_max` lower by the share `g` with the
+    /// pooled `edge_rms` no higher, or — while `before`'s pooled `edge_rms`
+    /// is above `edge_max_target` — that `edge_rms` lower by the share `g`.
+    /// The pooled error matters because `edge_max` is one edge: a few
+    /// triangles at a horn's tip can hold it up while the rest of the
+    /// surface flattens far better in pieces. Once the error is within the
+    /// target on average, only the worst edge is worth a seam: a
+    /// developable surface is not cut to polish an already good pattern.
+    pub fn improves_on(self, before: Self, params: &FlattenParams) -> bool {
+        let g = params.refine_min_gain;
+        let gain = |now: f64, was: f64| now <= (1.0 - g) * was;
         self.flaws < before.flaws
-            || (self.flaws == before.flaws && self.edge_max <= (1.0 - min_gain) * before.edge_max)
+            || (self.flaws == before.flaws
+                && ((gain(self.edge_max, before.edge_max) && self.edge_rms <= before.edge_rms)
+                    || (before.edge_rms > params.edge_max_target
+                        && gain(self.edge_rms, before.edge_rms))))
     }
 }
 
 impl std::fmt::Display for Badness {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "edge_max {:.4}", self.edge_max)?;
+        write!(
+            f,
+            "edge_max {:.4}, edge_rms {:.4}",
+            self.edge_max, self.edge_rms
+        )?;
         if self.flaws > 0 {
             write!(f, " with {} flips/overlaps", self.flaws)?;
         }
@@ -149,7 +173,7 @@ pub fn plan(mesh: &Mesh, topo: &Topology, feature: &[bool], params: &JobParams) 
 
     let (before, after) = (uncut.worst(), cut.worst());
     let (mut uncut, mut cut) = (uncut.finish(), cut.finish());
-    let mut kept = if after.improves_on(before, params.flatten.refine_min_gain) {
+    let mut kept = if after.improves_on(before, &params.flatten) {
         cut.cut_ms += uncut.cut_ms;
         cut.flatten_ms += uncut.flatten_ms;
         cut
@@ -309,7 +333,7 @@ impl<'a> State<'a> {
                 }
             };
             let after = Badness::worst(parts.iter().map(|f| &f.pattern));
-            if !after.improves_on(before, fp.refine_min_gain) {
+            if !after.improves_on(before, fp) {
                 reasons.push(format!(
                     "{kind} {id}: its parts have {after} against {before}"
                 ));
@@ -317,7 +341,7 @@ impl<'a> State<'a> {
             }
             if let Some(d) = &darted {
                 let dart_badness = Badness::of(&d.pattern);
-                if !after.improves_on(dart_badness, fp.refine_min_gain) {
+                if !after.improves_on(dart_badness, fp) {
                     reasons.push(format!(
                         "{kind} {id}: its parts ({after}) are no better than a dart ({dart_badness})"
                     ));
@@ -387,7 +411,7 @@ impl<'a> State<'a> {
         match darted {
             Ok(f) => {
                 let after = Badness::of(&f.pattern);
-                if after.improves_on(before, fp.refine_min_gain) {
+                if after.improves_on(before, fp) {
                     return Some(f);
                 }
                 reasons.push(format!("dart: gives {after} against {before}"));

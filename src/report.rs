@@ -81,5 +81,8 @@ pub struct SegmentReport {
     /// the refinement).
     pub darts: usize,
     pub arap_iterations: usize,
+    /// Where ARAP started: "lscm", or "tutte" when the LSCM start folded
+    /// the pattern and the injective fallback did better.
+    pub start: crate::flatten::Start,
     pub files: BTreeMap<&'static str, String>,
 }

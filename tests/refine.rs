@@ -117,7 +117,7 @@ fn refinement_lowers_a_sphere_caps_distortion_and_keeps_its_area() {
     let p = plan(&m, &topo, &vec![false; m.vertex_count()], &params).unwrap();
     let after = Badness::worst(p.flats.iter().map(|f| &f.pattern));
     assert!(
-        after.improves_on(before, params.flatten.refine_min_gain),
+        after.improves_on(before, &params.flatten),
         "{after} against {before} uncut; {:?}",
         p.refused
     );
@@ -160,9 +160,27 @@ fn a_plane_is_not_refined() {
 
 #[test]
 fn badness_orders_flaws_before_distortion() {
-    let b = |flaws, edge_max| Badness { flaws, edge_max };
-    assert!(b(0, 0.5).improves_on(b(1, 0.1), 0.1));
-    assert!(!b(1, 0.1).improves_on(b(0, 0.5), 0.1));
-    assert!(b(0, 0.089).improves_on(b(0, 0.1), 0.1));
-    assert!(!b(0, 0.091).improves_on(b(0, 0.1), 0.1));
+    let b = |flaws, edge_max, edge_rms| Badness {
+        flaws,
+        edge_max,
+        edge_rms,
+    };
+    let p = FlattenParams {
+        refine_min_gain: 0.1,
+        edge_max_target: 0.02,
+        ..FlattenParams::default()
+    };
+    // fewer flaws win whatever the figures
+    assert!(b(0, 0.5, 0.2).improves_on(b(1, 0.1, 0.01), &p));
+    assert!(!b(1, 0.1, 0.01).improves_on(b(0, 0.5, 0.2), &p));
+    // edge_max lower by the gain, edge_rms not higher
+    assert!(b(0, 0.089, 0.01).improves_on(b(0, 0.1, 0.01), &p));
+    assert!(!b(0, 0.091, 0.01).improves_on(b(0, 0.1, 0.01), &p));
+    assert!(!b(0, 0.05, 0.011).improves_on(b(0, 0.1, 0.01), &p));
+    // the pooled edge_rms lower by the gain, even with a worse edge_max,
+    // while it is above the target...
+    assert!(b(0, 2.0, 0.089).improves_on(b(0, 1.0, 0.1), &p));
+    assert!(!b(0, 2.0, 0.091).improves_on(b(0, 1.0, 0.1), &p));
+    // ...but not once it is within it
+    assert!(!b(0, 0.2, 0.0089).improves_on(b(0, 0.1, 0.01), &p));
 }

@@ -67,12 +67,7 @@ impl<'a> Arap<'a> {
             .map(|f| f.cotangents(min_area).map(|c| 0.5 * c))
             .collect();
         let n = neighbours.rows();
-        let mut laplacian = Assembly::new(n, |a, rows| {
-            rows.push(a);
-            let row = neighbours.row(a);
-            let higher = row.partition_point(|&b| (b as usize) <= a);
-            rows.extend(row[higher..].iter().map(|&b| b as usize));
-        });
+        let mut laplacian = Assembly::on_mesh(neighbours);
         for (t, w) in triangles.iter().zip(&weights) {
             for k in 0..3 {
                 let (i, j) = (t[(k + 1) % 3] as usize, t[(k + 2) % 3] as usize);
@@ -89,7 +84,7 @@ impl<'a> Arap<'a> {
             .into_iter()
             .map(|(row, _, c)| (row, c))
             .collect();
-        let laplacian = Factored::new(laplacian)?;
+        let laplacian = Factored::new(&laplacian)?;
         Ok(Self {
             triangles,
             frames,

@@ -15,7 +15,7 @@ use faer::Mat;
 
 use super::FlattenError;
 use super::frames::{Frame, cross2, dist3};
-use super::solve::{Assembly, Factored};
+use super::solve::{Assembly, Factored, push_lower_column};
 use crate::topology::Csr;
 
 /// The two pins: an approximately farthest pair of boundary vertices
@@ -65,10 +65,7 @@ pub fn lscm(
     }
     let mut system = Assembly::new(2 * n, |c, rows| {
         let (a, off) = if c < n { (c, 0) } else { (c - n, n) };
-        rows.push(c);
-        let row = neighbours.row(a);
-        let higher = row.partition_point(|&b| (b as usize) <= a);
-        rows.extend(row[higher..].iter().map(|&b| off + b as usize));
+        push_lower_column(neighbours, a, off, rows);
         if off == 0 && along[a][0] != u32::MAX {
             let [next, prev] = along[a].map(|b| n + b as usize);
             rows.push(next.min(prev));
@@ -111,7 +108,7 @@ pub fn lscm(
         let value = x[(fixed, 0)];
         x[(row, 0)] -= c * value;
     }
-    let system = Factored::new(system)?;
+    let system = Factored::new(&system)?;
     system.solve_in_place(&mut x, &mut system.scratch(1));
 
     let mut uv: Vec<[f64; 2]> = (0..n).map(|v| [x[(v, 0)], x[(n + v, 0)]]).collect();

@@ -5,7 +5,11 @@
 //! [`lscm::lscm`] (free boundary, two far-apart pins, rescaled to the 3D
 //! area) followed by [`arap::Arap`] local/global iterations, whose result is
 //! kept at the scale it has. [`metrics::measure`] then reports the figures
-//! of CONTRACT.md "Distortion".
+//! of CONTRACT.md "Distortion". When that pattern folds (flipped triangles
+//! or a boundary that crosses itself), it is flattened again from
+//! [`tutte::tutte`]'s embedding, which has neither, by the symmetric
+//! Dirichlet energy with steps that keep it so ([`slim::Slim`]), and the
+//! pattern with fewer flaws is kept; [`Pattern::start`] says which.
 //!
 //! [`flatten`] is a pure function of one mesh and [`FlattenParams`], so the
 //! pipeline can call it again on the pieces of a segment it re-cuts.
@@ -15,7 +19,9 @@ pub mod frames;
 pub mod lscm;
 pub mod metrics;
 pub mod overlap;
+pub mod slim;
 mod solve;
+pub mod tutte;
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -44,6 +50,11 @@ pub struct FlattenParams {
     /// Most darts (slits from the boundary to a cone point) the refinement
     /// cuts into one segment.
     pub max_darts: usize,
+    /// A pattern that folds from the LSCM start is flattened again by the
+    /// injective fallback (Tutte + SLIM, a factorisation per iteration)
+    /// only up to this many triangles; larger ones are left to the
+    /// refinement's cuts.
+    pub fallback_max_triangles: usize,
 }
 
 impl Default for FlattenParams {
@@ -54,6 +65,7 @@ impl Default for FlattenParams {
             edge_max_target: 0.02,
             refine_min_gain: 0.1,
             max_darts: 4,
+            fallback_max_triangles: 200_000,
         }
     }
 }
@@ -79,6 +91,18 @@ pub enum FlattenError {
     Solver(String),
 }
 
+/// Where ARAP started from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Start {
+    /// LSCM, free boundary, then ARAP (the default).
+    Lscm,
+    /// Tutte's embedding, then SLIM's injective descent of the symmetric
+    /// Dirichlet energy (the fallback for a pattern that folds from the
+    /// LSCM start).
+    Tutte,
+}
+
 /// A flattened segment.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Pattern {
@@ -92,6 +116,8 @@ pub struct Pattern {
     pub arap_iterations: usize,
     /// Whether ARAP stopped on the energy tolerance (not the iteration cap).
     pub arap_converged: bool,
+    /// Where ARAP started from.
+    pub start: Start,
     /// The pattern's outline: the boundary loop's vertices, the interior on
     /// the left (counter-clockwise in the pattern).
     pub outline: Vec<u32>,
@@ -106,7 +132,19 @@ impl Pattern {
     /// flipped triangle, no boundary overlap.
     pub fn meets_target(&self, params: &FlattenParams) -> bool {
         let d = &self.distortion;
-        d.edge_max <= params.edge_max_target && d.flipped == 0 && d.overlaps == 0
+        d.edge_max <= params.edge_max_target && self.flaws() == 0
+    }
+
+    /// Edges of the pattern's mesh, by Euler's formula for a disk
+    /// (V − E + F = 1), seam edges counted once per side.
+    pub fn edge_count(&self) -> usize {
+        (self.uv.len() + self.stretch.len()).saturating_sub(1)
+    }
+
+    /// Flipped triangles plus boundary overlaps: what makes a pattern
+    /// impossible to cut as it is.
+    pub fn flaws(&self) -> usize {
+        self.distortion.flipped + self.distortion.overlaps
     }
 }
 
@@ -173,34 +211,59 @@ fn flatten_disk(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenE
         || arap::Arap::new(&topo.vertex_neighbors, &mesh.triangles, &frames, min_area),
     );
     let (mut uv, arap) = (uv?, arap?);
-    let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
-    place(&mut uv);
-    let (distortion, stretch) = metrics::measure(
-        &mesh.positions,
-        &mesh.triangles,
-        &frames,
-        &topo.edges,
-        boundary,
-        &uv,
-    );
     let area_3d: f64 = frames.iter().map(|f| f.area).sum();
+    let finish = |mut uv: Vec<[f64; 2]>, run: arap::ArapRun, start: Start| {
+        place(&mut uv);
+        let (distortion, stretch) = metrics::measure(
+            &mesh.positions,
+            &mesh.triangles,
+            &frames,
+            &topo.edges,
+            boundary,
+            &uv,
+        );
+        Pattern {
+            uv,
+            distortion,
+            stretch,
+            arap_iterations: run.iterations,
+            arap_converged: run.converged,
+            start,
+            outline: outline.clone(),
+            area_3d,
+            area_2d: area_3d * distortion.area_ratio,
+        }
+    };
+    let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
+    let mut pattern = finish(uv, run, Start::Lscm);
+    if pattern.flaws() > 0 && mesh.triangle_count() <= params.fallback_max_triangles {
+        let mut uv = tutte::tutte(&mesh.positions, boundary, &topo.vertex_neighbors, area_3d)?;
+        let mut slim = slim::Slim::new(&topo.vertex_neighbors, &mesh.triangles, &frames, min_area);
+        let run = slim.run(
+            &mut uv,
+            boundary,
+            params.arap_max_iterations,
+            params.arap_tolerance,
+        )?;
+        let injective = finish(uv, run, Start::Tutte);
+        tracing::debug!(
+            triangles = mesh.triangle_count(),
+            lscm_flaws = pattern.flaws(),
+            tutte_flaws = injective.flaws(),
+            "pattern folded from the LSCM start; flattened again from Tutte's embedding"
+        );
+        if injective.flaws() < pattern.flaws() {
+            pattern = injective;
+        }
+    }
     tracing::debug!(
         triangles = mesh.triangle_count(),
-        iterations = run.iterations,
-        converged = run.converged,
-        edge_rms = distortion.edge_rms,
+        iterations = pattern.arap_iterations,
+        converged = pattern.arap_converged,
+        edge_rms = pattern.distortion.edge_rms,
         "flattened segment"
     );
-    Ok(Pattern {
-        uv,
-        distortion,
-        stretch,
-        arap_iterations: run.iterations,
-        arap_converged: run.converged,
-        outline,
-        area_3d,
-        area_2d: area_3d * distortion.area_ratio,
-    })
+    Ok(pattern)
 }
 
 /// Move the pattern rigidly (no reflection, no scaling: the figures do not

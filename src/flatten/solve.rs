@@ -18,11 +18,12 @@
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{SymbolicCholesky, factorize_symbolic_cholesky};
-use faer::sparse::{SparseColMat, SymbolicSparseColMat};
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, Mat, Par, Side};
 use rayon::prelude::*;
 
 use super::FlattenError;
+use crate::topology::Csr;
 
 /// Unknowns below which the columns are solved one after the other (the
 /// thread hand-off costs more than the solve).
@@ -65,6 +66,15 @@ impl Assembly {
         }
     }
 
+    /// The pattern of a matrix over the mesh's vertices (a Laplacian): column
+    /// `a` holds `a` and `a`'s higher neighbours in `neighbours` (the vertex
+    /// adjacency, sorted rows).
+    pub fn on_mesh(neighbours: &Csr) -> Self {
+        Self::new(neighbours.rows(), |a, rows| {
+            push_lower_column(neighbours, a, 0, rows)
+        })
+    }
+
     /// Adds `value` to entries `(i, j)` and `(j, i)` (once on the diagonal).
     /// The entry must be in the pattern: the pattern and the terms come
     /// from the same triangles.
@@ -104,9 +114,35 @@ impl Assembly {
         taken
     }
 
+    /// All entries back to zero, the pattern kept (to assemble again).
+    pub fn clear(&mut self) {
+        self.values.fill(0.0);
+    }
+
     fn n(&self) -> usize {
         self.col_ptr.len() - 1
     }
+
+    fn matrix(&self) -> SparseColMatRef<'_, usize, f64> {
+        let n = self.n();
+        SparseColMatRef::new(
+            SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.rows),
+            &self.values,
+        )
+    }
+}
+
+fn solver_error(n: usize, what: &str, e: &dyn std::fmt::Debug) -> FlattenError {
+    FlattenError::Solver(format!("{what} of the {n}×{n} matrix failed: {e:?}"))
+}
+
+/// Appends the rows of a mesh-pattern column for the unknowns `offset + v`:
+/// `offset + a`, then `offset + b` for the neighbours `b > a`.
+pub fn push_lower_column(neighbours: &Csr, a: usize, offset: usize, rows: &mut Vec<usize>) {
+    rows.push(offset + a);
+    let row = neighbours.row(a);
+    let higher = row.partition_point(|&b| (b as usize) <= a);
+    rows.extend(row[higher..].iter().map(|&b| offset + b as usize));
 }
 
 /// A factored sparse SPD matrix.
@@ -120,39 +156,46 @@ impl Factored {
     /// Factor the assembled matrix. Fails when it is not numerically
     /// positive definite (a disconnected mesh, or a kernel the pins did not
     /// remove).
-    pub fn new(assembly: Assembly) -> Result<Self, FlattenError> {
+    pub fn new(assembly: &Assembly) -> Result<Self, FlattenError> {
         let n = assembly.n();
-        let solver = |what: &str, e: &dyn std::fmt::Debug| {
-            FlattenError::Solver(format!("{what} of the {n}×{n} matrix failed: {e:?}"))
-        };
-        let Assembly {
-            col_ptr,
-            rows,
-            values,
-        } = assembly;
-        let pattern = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, rows);
-        let a = SparseColMat::<usize, f64>::new(pattern, values);
         let symbolic = factorize_symbolic_cholesky(
-            a.symbolic(),
+            assembly.matrix().symbolic(),
             Side::Lower,
             Default::default(),
             Default::default(),
         )
-        .map_err(|e| solver("symbolic Cholesky", &e))?;
+        .map_err(|e| solver_error(n, "symbolic Cholesky", &e))?;
         let mut values = Vec::new();
         values
             .try_reserve_exact(symbolic.len_val())
-            .map_err(|e| solver("allocating the factor", &e))?;
+            .map_err(|e| solver_error(n, "allocating the factor", &e))?;
         values.resize(symbolic.len_val(), 0.0);
+        let mut factored = Self {
+            symbolic,
+            values,
+            n,
+        };
+        factored.refactor(assembly)?;
+        Ok(factored)
+    }
+
+    /// Factors `assembly` again, numerically only: it must have the pattern
+    /// of the matrix this was made from, whose ordering and symbolic
+    /// analysis are reused (SLIM's weights change every iteration, its
+    /// pattern never).
+    pub fn refactor(&mut self, assembly: &Assembly) -> Result<(), FlattenError> {
+        let n = self.n;
+        debug_assert_eq!(assembly.n(), n);
         let par = faer::get_global_parallelism();
         let mut mem = MemBuffer::try_new(
-            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+            self.symbolic
+                .factorize_numeric_llt_scratch::<f64>(par, Default::default()),
         )
-        .map_err(|e| solver("allocating scratch", &e))?;
-        symbolic
+        .map_err(|e| solver_error(n, "allocating scratch", &e))?;
+        self.symbolic
             .factorize_numeric_llt::<f64>(
-                &mut values,
-                a.as_ref(),
+                &mut self.values,
+                assembly.matrix(),
                 Side::Lower,
                 LltRegularization::default(),
                 par,
@@ -164,11 +207,7 @@ impl Factored {
                     "Cholesky of the {n}×{n} matrix failed ({e:?}): the segment is probably not connected"
                 ))
             })?;
-        Ok(Self {
-            symbolic,
-            values,
-            n,
-        })
+        Ok(())
     }
 
     /// Scratch memory for solving with `ncols` right-hand sides (one
@@ -222,7 +261,7 @@ mod tests {
         a.add(0, 1, 1.0);
         a.add(1, 1, 2.0);
         a.add(1, 1, 1.0); // terms are summed
-        let f = Factored::new(a).unwrap();
+        let f = Factored::new(&a).unwrap();
         let mut b = Mat::from_fn(2, 1, |i, _| [1.0, 2.0][i]);
         let mut scratch = f.scratch(1);
         f.solve_in_place(&mut b, &mut scratch);
@@ -237,11 +276,11 @@ mod tests {
         pinned.add(0, 0, 1.0);
         pinned.add(0, 1, -1.0);
         pinned.add(1, 1, 1.0);
-        assert!(Factored::new(a).is_err());
+        assert!(Factored::new(&a).is_err());
         // pinning x0 = 3 makes it regular: x1 − x0 = 0 gives x1 = 3
         let taken = pinned.pin(&[true, false]);
         assert_eq!(taken, vec![(1, 0, -1.0)]);
-        let f = Factored::new(pinned).unwrap();
+        let f = Factored::new(&pinned).unwrap();
         let mut b = Mat::from_fn(2, 1, |i, _| [3.0, 0.0][i]);
         for &(row, fixed, c) in &taken {
             let x = b[(fixed, 0)];

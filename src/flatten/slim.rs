@@ -1,0 +1,382 @@
+//! The injective fallback: the symmetric Dirichlet energy minimised by
+//! SLIM (Rabinovich, Poranne, Panozzo, Sorkine-Hornung 2017, "Scalable
+//! Locally Injective Mappings"), from an injective start (Tutte's
+//! embedding), every step kept injective.
+//!
+//! ARAP from the LSCM start can fold a pattern where the surface is far
+//! from developable (a horn's tip): triangles flip, or the boundary runs
+//! over itself. ARAP cannot be made to stay injective by shortening its
+//! steps: it has no barrier, so a squashed triangle keeps pulling towards
+//! a flip and the steps shrink to nothing. The symmetric Dirichlet energy
+//! `E = Σ_t A_t (σ1² + σ2² + σ1⁻² + σ2⁻²)` (σ the singular values of the
+//! triangle's Jacobian `J`) grows without bound as a triangle degenerates,
+//! so a line search that never crosses a zero area descends it freely.
+//!
+//! - Local step: per triangle, `J = U Σ Vᵀ`, the closest rotation
+//!   `R = U Vᵀ` and the weights `W = U diag(w1, w2) Uᵀ` with
+//!   `w² = f′(σ) / (2(σ − 1)) = (σ + 1)(σ² + 1) / σ³` for `f(σ) = σ² + σ⁻²`
+//!   (SLIM eq. 7, in closed form).
+//! - Global step: the quadratic proxy `Σ_t A_t |W_t (J_t − R_t)|²`; with
+//!   `∇φ_c` the gradients of the hat functions it is `zᵀ H z − 2 bᵀ z` with
+//!   `H = Σ_t A_t (WᵀW)_t ⊗ (∇φ_c · ∇φ_c′)` over the 2n unknowns (u then
+//!   v) and `b = Σ_t A_t (WᵀW R)_t ∇φ_c`. The pattern is fixed, the values
+//!   change: one symbolic analysis, a numeric factorisation per iteration.
+//! - Line search: at most 0.9 of the first step at which a triangle's
+//!   signed area reaches zero (Smith & Schaefer 2015, §4), halved until the
+//!   energy does not rise and the boundary loop does not cross itself.
+use faer::Mat;
+use rayon::prelude::*;
+
+use super::FlattenError;
+use super::arap::ArapRun;
+use super::frames::{Frame, cross2, sub2};
+use super::metrics::singular_values_2x2;
+use super::overlap::crossing_pairs;
+use super::solve::{Assembly, Factored, push_lower_column};
+use crate::topology::Csr;
+
+/// Work per triangle below which the per-triangle loops run serially.
+const PAR_MIN_TRIANGLES: usize = 4096;
+
+/// Halvings of a step before the run stops.
+const MAX_HALVINGS: usize = 30;
+
+/// One triangle's map from its flat frame: `J = Σ_c uv_c ⊗ g_c`.
+#[derive(Clone, Copy)]
+struct Gradients {
+    /// `∇φ_c` of the three hat functions in the triangle's frame.
+    g: [[f64; 2]; 3],
+    /// The area the energy is weighted by (floored).
+    area: f64,
+}
+
+impl Gradients {
+    fn of(f: &Frame, min_area: f64) -> Self {
+        let [_, [p1x, _], [p2x, p2y]] = f.corners;
+        let area = f.area.max(min_area);
+        let p1x = p1x.max(min_area.sqrt());
+        let p2y = p2y.max(2.0 * area / p1x);
+        // J = Q P⁻¹, P = [[p1x, p2x], [0, p2y]]: the rows of P⁻¹ are ∇φ1, ∇φ2
+        let g1 = [1.0 / p1x, -p2x / (p1x * p2y)];
+        let g2 = [0.0, 1.0 / p2y];
+        Self {
+            g: [[-g1[0] - g2[0], -g1[1] - g2[1]], g1, g2],
+            area,
+        }
+    }
+
+    /// `J` as `[[a, b], [c, d]]` for the corner positions `uv`.
+    #[inline]
+    fn jacobian(&self, uv: [[f64; 2]; 3]) -> [f64; 4] {
+        let mut j = [0.0; 4];
+        for (p, g) in uv.iter().zip(&self.g) {
+            j[0] += p[0] * g[0];
+            j[1] += p[0] * g[1];
+            j[2] += p[1] * g[0];
+            j[3] += p[1] * g[1];
+        }
+        j
+    }
+}
+
+/// `A (σ1² + σ2² + σ1⁻² + σ2⁻²)`, infinite for a flipped or collapsed map.
+#[inline]
+fn symmetric_dirichlet(area: f64, j: [f64; 4]) -> f64 {
+    let [a, b, c, d] = j;
+    if a * d - b * c <= 0.0 {
+        return f64::INFINITY;
+    }
+    let (s1, s2) = singular_values_2x2(a, b, c, d);
+    area * (s1 * s1 + s2 * s2 + 1.0 / (s1 * s1) + 1.0 / (s2 * s2))
+}
+
+/// The local step of one triangle: `WᵀW` (symmetric, as `[m00, m01, m11]`)
+/// and the closest rotation `R` (as `(cos, sin)`).
+#[inline]
+fn local(j: [f64; 4]) -> ([f64; 3], [f64; 2]) {
+    let [a, b, c, d] = j;
+    let (s1, s2) = singular_values_2x2(a, b, c, d);
+    let weight_sq = |s: f64| (s + 1.0) * (s * s + 1.0) / (s * s * s);
+    let (q1, q2) = (weight_sq(s1), weight_sq(s2));
+    // u1: the left singular vector of σ1, the leading eigenvector of J Jᵀ
+    let phi = 0.5 * (2.0 * (a * c + b * d)).atan2(a * a + b * b - c * c - d * d);
+    let (sin, cos) = phi.sin_cos();
+    // WᵀW = w2² I + (w1² − w2²) u1 u1ᵀ
+    let m = [
+        q2 + (q1 - q2) * cos * cos,
+        (q1 - q2) * cos * sin,
+        q2 + (q1 - q2) * sin * sin,
+    ];
+    let (x, y) = (a + d, c - b);
+    let h = x.hypot(y);
+    let r = if h > 0.0 { [x / h, y / h] } else { [1.0, 0.0] };
+    (m, r)
+}
+
+/// The SLIM solver of one mesh.
+pub struct Slim<'a> {
+    triangles: &'a [[u32; 3]],
+    grads: Vec<Gradients>,
+    system: Assembly,
+    n: usize,
+}
+
+impl<'a> Slim<'a> {
+    /// `neighbours` is the vertex adjacency (sorted rows), the pattern.
+    pub fn new(
+        neighbours: &Csr,
+        triangles: &'a [[u32; 3]],
+        frames: &[Frame],
+        min_area: f64,
+    ) -> Self {
+        let n = neighbours.rows();
+        // Unknowns u of vertex a at a, v at n + a; u and v of neighbours are
+        // coupled (W mixes them), so column a also holds v of a and of every
+        // neighbour.
+        let system = Assembly::new(2 * n, |c, rows| {
+            if c < n {
+                push_lower_column(neighbours, c, 0, rows);
+                let start = rows.len();
+                rows.push(n + c);
+                rows.extend(neighbours.row(c).iter().map(|&b| n + b as usize));
+                rows[start..].sort_unstable();
+            } else {
+                push_lower_column(neighbours, c - n, n, rows);
+            }
+        });
+        Self {
+            triangles,
+            grads: frames.iter().map(|f| Gradients::of(f, min_area)).collect(),
+            system,
+            n,
+        }
+    }
+
+    fn corners(&self, t: usize, uv: &[[f64; 2]]) -> [[f64; 2]; 3] {
+        self.triangles[t].map(|v| uv[v as usize])
+    }
+
+    /// The symmetric Dirichlet energy of `uv`.
+    fn energy(&self, uv: &[[f64; 2]]) -> f64 {
+        let term = |t: usize| {
+            let g = &self.grads[t];
+            symmetric_dirichlet(g.area, g.jacobian(self.corners(t, uv)))
+        };
+        if self.triangles.len() >= PAR_MIN_TRIANGLES {
+            (0..self.triangles.len()).into_par_iter().map(term).sum()
+        } else {
+            (0..self.triangles.len()).map(term).sum()
+        }
+    }
+
+    /// Assembles the global step's system at `uv` (vertex `pin` fixed) into
+    /// `self.system` and its right-hand side into `rhs` (2n × 1).
+    fn assemble(&mut self, uv: &[[f64; 2]], pin: usize, rhs: &mut Mat<f64>) {
+        let n = self.n;
+        self.system.clear();
+        rhs.fill(0.0);
+        for (t, tri) in self.triangles.iter().enumerate() {
+            let g = self.grads[t];
+            let ([m00, m01, m11], [cos, sin]) = local(g.jacobian(self.corners(t, uv)));
+            let m = [[m00, m01], [m01, m11]];
+            // M R, R = [[cos, −sin], [sin, cos]]
+            let mr = [
+                [m00 * cos + m01 * sin, -m00 * sin + m01 * cos],
+                [m01 * cos + m11 * sin, -m01 * sin + m11 * cos],
+            ];
+            for (c, &vc) in tri.iter().enumerate() {
+                let gc = g.g[c];
+                for (d, mr_d) in mr.iter().enumerate() {
+                    rhs[(d * n + vc as usize, 0)] += g.area * (mr_d[0] * gc[0] + mr_d[1] * gc[1]);
+                }
+                for (c2, &vc2) in tri.iter().enumerate().skip(c) {
+                    let k = g.area * (gc[0] * g.g[c2][0] + gc[1] * g.g[c2][1]);
+                    for (d, m_d) in m.iter().enumerate() {
+                        for (d2, &m_dd2) in m_d.iter().enumerate() {
+                            let (i, j) = (d * n + vc as usize, d2 * n + vc2 as usize);
+                            // the pair (c, c2) once; (c2, c) is its transpose,
+                            // except on the diagonal block where d ≠ d2 has
+                            // both orders in this loop
+                            if c != c2 || d <= d2 {
+                                self.system.add(i, j, k * m_dd2);
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let mut pinned = vec![false; 2 * n];
+        pinned[pin] = true;
+        pinned[n + pin] = true;
+        rhs[(pin, 0)] = uv[pin][0];
+        rhs[(n + pin, 0)] = uv[pin][1];
+        for (row, fixed, c) in self.system.pin(&pinned) {
+            let value = rhs[(fixed, 0)];
+            rhs[(row, 0)] -= c * value;
+        }
+    }
+
+    /// The largest step `α ≤ 1` from `uv` towards `target` that keeps every
+    /// triangle positively oriented, with a margin of 0.9.
+    fn max_injective_step(&self, uv: &[[f64; 2]], target: &[[f64; 2]]) -> f64 {
+        let root = |tri: &[u32; 3]| {
+            let p = tri.map(|v| uv[v as usize]);
+            let d = tri.map(|v| sub2(target[v as usize], uv[v as usize]));
+            let (e1, e2) = (sub2(p[1], p[0]), sub2(p[2], p[0]));
+            let (f1, f2) = (sub2(d[1], d[0]), sub2(d[2], d[0]));
+            // twice the signed area along the step: a + b α + c α²
+            first_positive_root(
+                cross2(e1, e2),
+                cross2(e1, f2) + cross2(f1, e2),
+                cross2(f1, f2),
+            )
+        };
+        let first = if self.triangles.len() >= PAR_MIN_TRIANGLES {
+            self.triangles
+                .par_iter()
+                .map(root)
+                .reduce(|| f64::INFINITY, f64::min)
+        } else {
+            self.triangles
+                .iter()
+                .map(root)
+                .fold(f64::INFINITY, f64::min)
+        };
+        (0.9 * first).min(1.0)
+    }
+
+    /// Descends from `uv` (in place), which must have no flipped triangle
+    /// and a `boundary` loop that does not cross itself, until the relative
+    /// energy change is below `tolerance` or `max_iterations` steps were
+    /// made. `uv` stays flip-free and free of boundary crossings.
+    pub fn run(
+        &mut self,
+        uv: &mut [[f64; 2]],
+        boundary: &[u32],
+        max_iterations: usize,
+        tolerance: f64,
+    ) -> Result<ArapRun, FlattenError> {
+        let n = self.n;
+        let pin = 0;
+        let mut rhs = Mat::<f64>::zeros(2 * n, 1);
+        let mut factor: Option<Factored> = None;
+        let mut scratch = None;
+        let mut target = vec![[0.0; 2]; n];
+        let mut next = vec![[0.0; 2]; n];
+        let mut run = ArapRun {
+            iterations: 0,
+            energy: self.energy(uv),
+            converged: false,
+        };
+        if !run.energy.is_finite() {
+            return Err(FlattenError::Solver(
+                "the injective start has a flipped or collapsed triangle".into(),
+            ));
+        }
+        while run.iterations < max_iterations {
+            self.assemble(uv, pin, &mut rhs);
+            match factor.as_mut() {
+                Some(f) => f.refactor(&self.system)?,
+                None => factor = Some(Factored::new(&self.system)?),
+            }
+            let f = factor.as_ref().expect("factored above");
+            let scratch = scratch.get_or_insert_with(|| f.scratch(1));
+            f.solve_in_place(&mut rhs, scratch);
+            for (v, p) in target.iter_mut().enumerate() {
+                *p = [rhs[(v, 0)], rhs[(n + v, 0)]];
+            }
+            run.iterations += 1;
+            let mut alpha = self.max_injective_step(uv, &target);
+            let mut accepted = None;
+            for _ in 0..MAX_HALVINGS {
+                for ((q, p), t) in next.iter_mut().zip(uv.iter()).zip(&target) {
+                    *q = [p[0] + alpha * (t[0] - p[0]), p[1] + alpha * (t[1] - p[1])];
+                }
+                let e = self.energy(&next);
+                if e <= run.energy && crossing_pairs(&next, boundary) == 0 {
+                    accepted = Some(e);
+                    break;
+                }
+                alpha *= 0.5;
+            }
+            let Some(e) = accepted else { break };
+            uv.copy_from_slice(&next);
+            let change = (run.energy - e) / run.energy;
+            run.energy = e;
+            if change < tolerance {
+                run.converged = true;
+                break;
+            }
+        }
+        Ok(run)
+    }
+}
+
+/// The smallest positive root of `a + b α + c α²` (∞ when there is none),
+/// for `a > 0` (a triangle's current doubled area).
+fn first_positive_root(a: f64, b: f64, c: f64) -> f64 {
+    let scale = a.abs().max(b.abs()).max(c.abs());
+    if scale == 0.0 {
+        return f64::INFINITY;
+    }
+    let positive = |r: f64| if r > 0.0 { r } else { f64::INFINITY };
+    if c.abs() <= 1e-12 * scale {
+        return if b < 0.0 { -a / b } else { f64::INFINITY };
+    }
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return f64::INFINITY;
+    }
+    // the two roots without cancellation: q / c and a / q
+    let q = -0.5 * (b + b.signum() * disc.sqrt());
+    let r2 = if q != 0.0 { a / q } else { f64::INFINITY };
+    positive(q / c).min(positive(r2))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn first_positive_root_of_known_quadratics() {
+        // 2 − 3α + α² = (1 − α)(2 − α): 1
+        assert!((first_positive_root(2.0, -3.0, 1.0) - 1.0).abs() < 1e-15);
+        // 1 − 2α: ½ (linear)
+        assert!((first_positive_root(1.0, -2.0, 0.0) - 0.5).abs() < 1e-15);
+        // 1 + α²: never zero; 1 + α: only a negative root
+        assert_eq!(first_positive_root(1.0, 0.0, 1.0), f64::INFINITY);
+        assert_eq!(first_positive_root(1.0, 1.0, 0.0), f64::INFINITY);
+        // 1 − α²: roots ±1, the positive one
+        assert!((first_positive_root(1.0, 0.0, -1.0) - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_weights_of_an_isometry_and_of_a_stretch() {
+        // an isometry (rotation by 0.3): WᵀW = w(1)² I = 4 I, R the rotation
+        let (s, c) = 0.3f64.sin_cos();
+        let (m, r) = local([c, -s, s, c]);
+        assert!((m[0] - 4.0).abs() < 1e-12 && m[1].abs() < 1e-12 && (m[2] - 4.0).abs() < 1e-12);
+        assert!((r[0] - c).abs() < 1e-12 && (r[1] - s).abs() < 1e-12);
+        // diag(2, 1): σ1 = 2 along x gets w² = 3·5/8, σ2 = 1 along y gets 4
+        let (m, r) = local([2.0, 0.0, 0.0, 1.0]);
+        assert!((m[0] - 15.0 / 8.0).abs() < 1e-12, "{m:?}");
+        assert!(m[1].abs() < 1e-12 && (m[2] - 4.0).abs() < 1e-12);
+        assert_eq!(r, [1.0, 0.0]);
+        // the energy: 4 A at an isometry, infinite when flipped
+        assert!((symmetric_dirichlet(0.5, [c, -s, s, c]) - 2.0).abs() < 1e-12);
+        assert_eq!(
+            symmetric_dirichlet(0.5, [1.0, 0.0, 0.0, -1.0]),
+            f64::INFINITY
+        );
+    }
+
+    #[test]
+    fn the_jacobian_of_a_triangle_laid_out_as_is_is_the_identity() {
+        let f = Frame::new([[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.5, 1.5, 0.0]]);
+        let g = Gradients::of(&f, 1e-12);
+        let j = g.jacobian(f.corners);
+        for (x, y) in j.iter().zip([1.0, 0.0, 0.0, 1.0]) {
+            assert!((x - y).abs() < 1e-12, "{j:?}");
+        }
+    }
+}

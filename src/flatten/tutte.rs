@@ -1,0 +1,65 @@
+//! Tutte's embedding (Tutte 1963; Floater 1997 for any positive weights):
+//! the boundary loop on a circle, spaced by arc length, and every interior
+//! vertex at the average of its neighbours. For a disk this is bijective
+//! onto the convex polygon: no triangle flips and the boundary cannot cross
+//! itself. It is the start of the injective fallback ([`super::arap`]'s
+//! guarded run), used when ARAP from the LSCM start folds a pattern.
+use faer::Mat;
+
+use super::FlattenError;
+use super::frames::dist3;
+use super::solve::{Assembly, Factored};
+use crate::topology::Csr;
+
+/// Tutte's embedding with uniform weights, the circle's area equal to
+/// `area` (the scale ARAP then starts from). `boundary` runs with the
+/// interior on its left, so the circle is walked counter-clockwise.
+pub fn tutte(
+    positions: &[[f64; 3]],
+    boundary: &[u32],
+    neighbours: &Csr,
+    area: f64,
+) -> Result<Vec<[f64; 2]>, FlattenError> {
+    let n = positions.len();
+    if boundary.len() < 3 {
+        return Err(FlattenError::NoBoundary);
+    }
+    let radius = (area / std::f64::consts::PI).sqrt();
+    let lengths: Vec<f64> = (0..boundary.len())
+        .map(|k| {
+            let (a, b) = (boundary[k], boundary[(k + 1) % boundary.len()]);
+            dist3(positions[a as usize], positions[b as usize])
+        })
+        .collect();
+    let perimeter: f64 = lengths.iter().sum();
+    let mut x = Mat::<f64>::zeros(n, 2);
+    let mut pinned = vec![false; n];
+    let mut walked = 0.0;
+    for (&v, &l) in boundary.iter().zip(&lengths) {
+        let angle = std::f64::consts::TAU * walked / perimeter;
+        x[(v as usize, 0)] = radius * angle.cos();
+        x[(v as usize, 1)] = radius * angle.sin();
+        pinned[v as usize] = true;
+        walked += l;
+    }
+    // L_ii = degree, L_ij = −1: the graph Laplacian, boundary rows fixed.
+    let mut system = Assembly::on_mesh(neighbours);
+    for a in 0..n {
+        for &b in neighbours.row(a) {
+            if (b as usize) > a {
+                system.add(a, a, 1.0);
+                system.add(b as usize, b as usize, 1.0);
+                system.add(a, b as usize, -1.0);
+            }
+        }
+    }
+    for (row, fixed, c) in system.pin(&pinned) {
+        for d in 0..2 {
+            let value = x[(fixed, d)];
+            x[(row, d)] -= c * value;
+        }
+    }
+    let system = Factored::new(&system)?;
+    system.solve_in_place(&mut x, &mut system.scratch(2));
+    Ok((0..n).map(|v| [x[(v, 0)], x[(v, 1)]]).collect())
+}
