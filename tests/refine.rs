@@ -3,7 +3,7 @@
 //! makes it flatten exactly), a sphere cap (nowhere developable: cuts and
 //! darts lower its distortion, each change is kept only if it helps), and
 //! a plane (nothing to refine).
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::PI;
 
 use flatcut::flatten::{FlattenParams, dart, flatten, make_disk};
 use flatcut::mesh::Mesh;
@@ -11,28 +11,8 @@ use flatcut::pipeline::JobParams;
 use flatcut::refine::{Badness, plan};
 use flatcut::topology::Topology;
 
-/// A polar grid: the centre vertex 0, then `rings` rings of `around`
-/// vertices at radius parameter r = 1..=rings, mapped by `f(r, angle)`.
-fn polar(rings: usize, around: usize, f: impl Fn(f64, f64) -> [f64; 3]) -> Mesh {
-    let mut positions = vec![f(0.0, 0.0)];
-    for r in 1..=rings {
-        for k in 0..around {
-            positions.push(f(r as f64 / rings as f64, TAU * k as f64 / around as f64));
-        }
-    }
-    let id = |r: usize, k: usize| (1 + (r - 1) * around + k % around) as u32;
-    let mut triangles = Vec::new();
-    for k in 0..around {
-        triangles.push([0, id(1, k), id(1, k + 1)]);
-    }
-    for r in 1..rings {
-        for k in 0..around {
-            triangles.push([id(r, k), id(r + 1, k), id(r + 1, k + 1)]);
-            triangles.push([id(r, k), id(r + 1, k + 1), id(r, k + 1)]);
-        }
-    }
-    Mesh::new(positions, triangles)
-}
+mod common;
+use common::polar;
 
 /// A cone of half-angle `alpha` with its apex as vertex 0, slant length 1.
 /// Every quad between two rulings is planar (two rulings through the apex

@@ -152,10 +152,11 @@ fn developable_cylinder_comes_out_as_one_piece() {
     );
 }
 
-/// Every segment of the face scans either meets the target or is named in
-/// the report with its `edge_max`; the flags agree with the figures.
+/// Every segment of the face scans can be cut (no flipped triangle, no
+/// boundary overlap), and either meets the target or is named in the report
+/// with its `edge_max`; the flags agree with the figures.
 #[test]
-fn face_scans_report_which_segments_miss_the_target() {
+fn face_scans_give_cuttable_patterns_and_name_the_misses() {
     let inputs = [
         shared_mesh!("head.off"),
         shared_mesh!("holes.off"),
@@ -185,8 +186,9 @@ fn face_scans_report_which_segments_miss_the_target() {
         for s in segments {
             let d = &s["distortion"];
             let edge_max = d["edge_max"].as_f64().expect("edge_max");
-            let flaws = d["flipped"].as_u64().unwrap_or(1) + d["overlaps"].as_u64().unwrap_or(1);
-            let meets = edge_max <= target && flaws == 0;
+            let flaws = (d["flipped"].as_u64(), d["overlaps"].as_u64());
+            assert_eq!(flaws, (Some(0), Some(0)), "{name}: segment {}", s["id"]);
+            let meets = edge_max <= target;
             assert_eq!(s["meets_target"].as_bool(), Some(meets), "{name}: {s}");
             let excess = s["edge_max_excess"].as_f64().expect("edge_max_excess");
             assert!((excess - (edge_max - target).max(0.0)).abs() < 1e-12);

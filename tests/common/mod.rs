@@ -1,6 +1,9 @@
 //! Shared helpers for the integration tests.
 #![allow(dead_code)]
+use std::f64::consts::TAU;
 use std::path::PathBuf;
+
+use flatcut::mesh::Mesh;
 
 /// The shared real meshes: `$FLATCUT_MESHES`, else `../shared/data/meshes`
 /// beside the repository. `None` (and a message on stderr) when absent, so a
@@ -29,4 +32,27 @@ macro_rules! shared_mesh {
             None => return,
         }
     };
+}
+
+/// A polar grid: the centre vertex 0, then `rings` rings of `around`
+/// vertices at radius parameter r = 1..=rings, mapped by `f(r, angle)`.
+pub fn polar(rings: usize, around: usize, f: impl Fn(f64, f64) -> [f64; 3]) -> Mesh {
+    let mut positions = vec![f(0.0, 0.0)];
+    for r in 1..=rings {
+        for k in 0..around {
+            positions.push(f(r as f64 / rings as f64, TAU * k as f64 / around as f64));
+        }
+    }
+    let id = |r: usize, k: usize| (1 + (r - 1) * around + k % around) as u32;
+    let mut triangles = Vec::new();
+    for k in 0..around {
+        triangles.push([0, id(1, k), id(1, k + 1)]);
+    }
+    for r in 1..rings {
+        for k in 0..around {
+            triangles.push([id(r, k), id(r + 1, k), id(r + 1, k + 1)]);
+            triangles.push([id(r, k), id(r + 1, k + 1), id(r, k + 1)]);
+        }
+    }
+    Mesh::new(positions, triangles)
 }
