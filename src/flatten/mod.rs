@@ -237,6 +237,7 @@ fn flatten_disk(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenE
     let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
     let mut pattern = finish(uv, run, Start::Lscm);
     if pattern.flaws() > 0 && mesh.triangle_count() <= params.fallback_max_triangles {
+        let clock = std::time::Instant::now();
         let mut uv = tutte::tutte(&mesh.positions, boundary, &topo.vertex_neighbors, area_3d)?;
         let mut slim = slim::Slim::new(&topo.vertex_neighbors, &mesh.triangles, &frames, min_area);
         let run = slim.run(
@@ -250,6 +251,8 @@ fn flatten_disk(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenE
             triangles = mesh.triangle_count(),
             lscm_flaws = pattern.flaws(),
             tutte_flaws = injective.flaws(),
+            iterations = run.iterations,
+            ms = clock.elapsed().as_secs_f64() * 1e3,
             "pattern folded from the LSCM start; flattened again from Tutte's embedding"
         );
         if injective.flaws() < pattern.flaws() {
