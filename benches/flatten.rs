@@ -2,6 +2,10 @@
 //! and 10 s on the 2-core machine): a wavy height field over a square, so
 //! ARAP has real work (it is not developable) and no mesh file is needed.
 //!
+//! The injective fallback is timed on mannequin-devil.off as one piece
+//! (25 888 triangles; ARAP from LSCM folds it, so it is flattened again from
+//! Tutte's embedding by SLIM), from the shared test meshes.
+//!
 //! `cargo bench --bench flatten` (set FLATCUT_BENCH_1M=0 to skip the large
 //! one).
 use std::hint::black_box;
@@ -51,6 +55,27 @@ fn bench(c: &mut Criterion) {
         );
         g.measurement_time(Duration::from_secs(if n > 500 { 60 } else { 10 }));
         g.bench_function(name, |b| b.iter(|| flatten(black_box(&mesh), &params)));
+    }
+    let devil = std::env::var_os("FLATCUT_MESHES")
+        .map(std::path::PathBuf::from)
+        .unwrap_or_else(|| {
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/meshes")
+        })
+        .join("mannequin-devil.off");
+    match flatcut::load::load(&devil, &Default::default()) {
+        Ok(l) => {
+            let disk = flatcut::flatten::make_disk(&l.mesh).expect("mannequin opens into a disk");
+            let p = flatten(&disk.mesh, &params).expect("mannequin flattens");
+            eprintln!(
+                "mannequin-devil whole: start {:?}, {} iterations, {:?}",
+                p.start, p.arap_iterations, p.distortion
+            );
+            g.measurement_time(Duration::from_secs(30));
+            g.bench_function("fallback_mannequin_devil_26k", |b| {
+                b.iter(|| flatten(black_box(&disk.mesh), &params))
+            });
+        }
+        Err(e) => eprintln!("SKIPPED fallback: {}: {e}", devil.display()),
     }
     g.finish();
 }

@@ -15,13 +15,28 @@ use super::frames::{cross2, sub2};
 /// over itself crosses properly somewhere, so nothing real is missed but a
 /// crossing exactly through a vertex, which floating point does not make.
 pub fn crossing_pairs(uv: &[[f64; 2]], boundary: &[u32]) -> usize {
+    let mut count = 0;
+    for_each_crossing(uv, boundary, |_, _| count += 1);
+    count
+}
+
+/// The crossing pairs [`crossing_pairs`] counts, each as the two edges'
+/// vertices.
+pub fn crossing_edges(uv: &[[f64; 2]], boundary: &[u32]) -> Vec<[[u32; 2]; 2]> {
+    let mut pairs = Vec::new();
+    for_each_crossing(uv, boundary, |a, b| pairs.push([a, b]));
+    pairs
+}
+
+/// Calls `found` with the two edges of every crossing pair, once each.
+fn for_each_crossing(uv: &[[f64; 2]], boundary: &[u32], mut found: impl FnMut([u32; 2], [u32; 2])) {
     let edges: Vec<[u32; 2]> = (0..boundary.len())
         .map(|k| [boundary[k], boundary[(k + 1) % boundary.len()]])
         .collect();
     let edges = &edges[..];
     let m = edges.len();
     if m < 2 {
-        return 0;
+        return;
     }
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     let mut total_len = 0.0;
@@ -36,7 +51,7 @@ pub fn crossing_pairs(uv: &[[f64; 2]], boundary: &[u32]) -> usize {
         total_len += (d[0] * d[0] + d[1] * d[1]).sqrt();
     }
     if !(lo[0].is_finite() && lo[1].is_finite() && hi[0].is_finite() && hi[1].is_finite()) {
-        return 0;
+        return;
     }
     let tolerance = 1e-9 * total_len / m as f64;
     // Cells about the mean edge length, at most ~4 cells per edge.
@@ -84,7 +99,6 @@ pub fn crossing_pairs(uv: &[[f64; 2]], boundary: &[u32]) -> usize {
             }
         }
     }
-    let mut count = 0;
     for y in 0..ny {
         for x in 0..nx {
             let c = y * nx + x;
@@ -102,13 +116,12 @@ pub fn crossing_pairs(uv: &[[f64; 2]], boundary: &[u32]) -> usize {
                     }
                     let seg = |e: [u32; 2]| (uv[e[0] as usize], uv[e[1] as usize]);
                     if segments_cross(seg(ei), seg(ej), tolerance) {
-                        count += 1;
+                        found(ei, ej);
                     }
                 }
             }
         }
     }
-    count
 }
 
 /// Whether segments `(a, b)` and `(c, d)` cross properly: each has its ends

@@ -23,7 +23,15 @@
 //!   change: one symbolic analysis, a numeric factorisation per iteration.
 //! - Line search: at most 0.9 of the first step at which a triangle's
 //!   signed area reaches zero (Smith & Schaefer 2015, §4), halved until the
-//!   energy does not rise and the boundary loop does not cross itself.
+//!   energy does not rise.
+//! - Contact: where the step would make the boundary loop cross itself,
+//!   the vertices of the edges that would cross are frozen where they are
+//!   (pinned from then on) and the global step is solved again, so the rest
+//!   of the pattern keeps relaxing around the contact. Shortening the whole
+//!   step instead stalls it: on mannequin-devil's segment 7 the pattern
+//!   stopped at edge_rms 0.80 that way, and reaches 0.12 with freezing.
+//!   After a few rounds that still cross, the step is halved until the
+//!   boundary stays apart.
 use faer::Mat;
 use rayon::prelude::*;
 
@@ -31,7 +39,7 @@ use super::FlattenError;
 use super::arap::ArapRun;
 use super::frames::{Frame, cross2, sub2};
 use super::metrics::singular_values_2x2;
-use super::overlap::crossing_pairs;
+use super::overlap::{crossing_edges, crossing_pairs};
 use super::solve::{Assembly, Factored, push_lower_column};
 use crate::topology::Csr;
 
@@ -40,6 +48,9 @@ const PAR_MIN_TRIANGLES: usize = 4096;
 
 /// Halvings of a step before the run stops.
 const MAX_HALVINGS: usize = 30;
+
+/// Rounds of freezing contact vertices and solving again per step.
+const MAX_FREEZES: usize = 8;
 
 /// One triangle's map from its flat frame: `J = Σ_c uv_c ⊗ g_c`.
 #[derive(Clone, Copy)]
@@ -169,9 +180,10 @@ impl<'a> Slim<'a> {
         }
     }
 
-    /// Assembles the global step's system at `uv` (vertex `pin` fixed) into
-    /// `self.system` and its right-hand side into `rhs` (2n × 1).
-    fn assemble(&mut self, uv: &[[f64; 2]], pin: usize, rhs: &mut Mat<f64>) {
+    /// Assembles the global step's system at `uv` (the `frozen` vertices
+    /// fixed where they are) into `self.system` and its right-hand side
+    /// into `rhs` (2n × 1).
+    fn assemble(&mut self, uv: &[[f64; 2]], frozen: &[bool], rhs: &mut Mat<f64>) {
         let n = self.n;
         self.system.clear();
         rhs.fill(0.0);
@@ -206,10 +218,12 @@ impl<'a> Slim<'a> {
             }
         }
         let mut pinned = vec![false; 2 * n];
-        pinned[pin] = true;
-        pinned[n + pin] = true;
-        rhs[(pin, 0)] = uv[pin][0];
-        rhs[(n + pin, 0)] = uv[pin][1];
+        for (v, _) in frozen.iter().enumerate().filter(|f| *f.1) {
+            pinned[v] = true;
+            pinned[n + v] = true;
+            rhs[(v, 0)] = uv[v][0];
+            rhs[(n + v, 0)] = uv[v][1];
+        }
         for (row, fixed, c) in self.system.pin(&pinned) {
             let value = rhs[(fixed, 0)];
             rhs[(row, 0)] -= c * value;
@@ -245,6 +259,49 @@ impl<'a> Slim<'a> {
         (0.9 * first).min(1.0)
     }
 
+    /// `next` = `uv` moved towards `target` by the largest injective step
+    /// (halved while the energy rises above `energy`); its energy, or
+    /// `None` when no step lowers it.
+    fn descend(
+        &self,
+        uv: &[[f64; 2]],
+        target: &[[f64; 2]],
+        energy: f64,
+        next: &mut [[f64; 2]],
+    ) -> Option<f64> {
+        let mut alpha = self.max_injective_step(uv, target);
+        for _ in 0..MAX_HALVINGS {
+            step(uv, target, alpha, next);
+            let e = self.energy(next);
+            if e <= energy {
+                return Some(e);
+            }
+            alpha *= 0.5;
+        }
+        None
+    }
+
+    /// As [`Self::descend`], also halving while the `boundary` would cross.
+    fn apart(
+        &self,
+        uv: &[[f64; 2]],
+        target: &[[f64; 2]],
+        energy: f64,
+        boundary: &[u32],
+        next: &mut [[f64; 2]],
+    ) -> Option<f64> {
+        let mut alpha = self.max_injective_step(uv, target);
+        for _ in 0..MAX_HALVINGS {
+            step(uv, target, alpha, next);
+            let e = self.energy(next);
+            if e <= energy && crossing_pairs(next, boundary) == 0 {
+                return Some(e);
+            }
+            alpha *= 0.5;
+        }
+        None
+    }
+
     /// Descends from `uv` (in place), which must have no flipped triangle
     /// and a `boundary` loop that does not cross itself, until the relative
     /// energy change is below `tolerance` or `max_iterations` steps were
@@ -257,7 +314,6 @@ impl<'a> Slim<'a> {
         tolerance: f64,
     ) -> Result<ArapRun, FlattenError> {
         let n = self.n;
-        let pin = 0;
         let mut rhs = Mat::<f64>::zeros(2 * n, 1);
         let mut factor: Option<Factored> = None;
         let mut scratch = None;
@@ -273,33 +329,51 @@ impl<'a> Slim<'a> {
                 "the injective start has a flipped or collapsed triangle".into(),
             ));
         }
-        while run.iterations < max_iterations {
-            self.assemble(uv, pin, &mut rhs);
-            match factor.as_mut() {
-                Some(f) => f.refactor(&self.system)?,
-                None => factor = Some(Factored::new(&self.system)?),
-            }
-            let f = factor.as_ref().expect("factored above");
-            let scratch = scratch.get_or_insert_with(|| f.scratch(1));
-            f.solve_in_place(&mut rhs, scratch);
-            for (v, p) in target.iter_mut().enumerate() {
-                *p = [rhs[(v, 0)], rhs[(n + v, 0)]];
-            }
-            run.iterations += 1;
-            let mut alpha = self.max_injective_step(uv, &target);
+        // Vertex 0 is pinned (the translation); boundary vertices join it
+        // where a step would make the boundary cross itself.
+        let mut frozen = vec![false; n];
+        frozen[0] = true;
+        'descent: while run.iterations < max_iterations {
             let mut accepted = None;
-            for _ in 0..MAX_HALVINGS {
-                for ((q, p), t) in next.iter_mut().zip(uv.iter()).zip(&target) {
-                    *q = [p[0] + alpha * (t[0] - p[0]), p[1] + alpha * (t[1] - p[1])];
+            for _ in 0..=MAX_FREEZES {
+                if run.iterations >= max_iterations {
+                    break 'descent;
                 }
-                let e = self.energy(&next);
-                if e <= run.energy && crossing_pairs(&next, boundary) == 0 {
+                self.assemble(uv, &frozen, &mut rhs);
+                match factor.as_mut() {
+                    Some(f) => f.refactor(&self.system)?,
+                    None => factor = Some(Factored::new(&self.system)?),
+                }
+                let f = factor.as_ref().expect("factored above");
+                let scratch = scratch.get_or_insert_with(|| f.scratch(1));
+                f.solve_in_place(&mut rhs, scratch);
+                for (v, p) in target.iter_mut().enumerate() {
+                    *p = [rhs[(v, 0)], rhs[(n + v, 0)]];
+                }
+                run.iterations += 1;
+                let Some(e) = self.descend(uv, &target, run.energy, &mut next) else {
+                    break 'descent;
+                };
+                let crossings = crossing_edges(&next, boundary);
+                if crossings.is_empty() {
                     accepted = Some(e);
                     break;
                 }
-                alpha *= 0.5;
+                // Contact: the vertices of the edges that would cross stay
+                // where they are, and the rest is solved again.
+                for v in crossings.iter().flatten().flatten() {
+                    frozen[*v as usize] = true;
+                }
             }
-            let Some(e) = accepted else { break };
+            // Still crossing after the freezes: the shortened step of the
+            // last solve that keeps the boundary apart, if there is one.
+            let e = match accepted {
+                Some(e) => e,
+                None => match self.apart(uv, &target, run.energy, boundary, &mut next) {
+                    Some(e) => e,
+                    None => break,
+                },
+            };
             uv.copy_from_slice(&next);
             let change = (run.energy - e) / run.energy;
             run.energy = e;
@@ -309,6 +383,13 @@ impl<'a> Slim<'a> {
             }
         }
         Ok(run)
+    }
+}
+
+/// `next = uv + α (target − uv)`.
+fn step(uv: &[[f64; 2]], target: &[[f64; 2]], alpha: f64, next: &mut [[f64; 2]]) {
+    for ((q, p), t) in next.iter_mut().zip(uv).zip(target) {
+        *q = [p[0] + alpha * (t[0] - p[0]), p[1] + alpha * (t[1] - p[1])];
     }
 }
 
