@@ -4,11 +4,17 @@
 //!
 //! usage: cargo run --release --example flatten_table -- MESH... [--arap-iters N] [--obj DIR]
 //!
+//! Each mesh gets a `flatcut-arap` row (LSCM then ARAP, the fallback off,
+//! the method to set beside libigl's ARAP) and, when that pattern folds and
+//! flatcut's default flattening replaces it by the injective fallback, a
+//! `flatcut-fallback` row (Tutte + SLIM) with what a user actually gets.
+//!
 //! With `--obj DIR`, each flattened mesh is written as `DIR/<stem>.obj` with
-//! its UVs, so `peer_flatten.py`'s `metrics()` can recompute the figures.
+//! its UVs (the default flattening), so `peer_flatten.py`'s `metrics()` can
+//! recompute the figures.
 use std::time::Instant;
 
-use flatcut::flatten::{FlattenParams, flatten};
+use flatcut::flatten::{FlattenParams, Start, flatten};
 use flatcut::mesh::{ReadOptions, read};
 use flatcut::topology::orient;
 
@@ -68,30 +74,41 @@ fn main() -> anyhow::Result<()> {
     ];
     println!("| {} |", cols.join(" | "));
     println!("|{}", "---|".repeat(cols.len()));
+    let arap_only = FlattenParams {
+        fallback_max_triangles: 0,
+        ..params.clone()
+    };
     for path in paths {
         let (mut mesh, _) = read(path.as_ref(), &ReadOptions::default())?;
         orient(&mut mesh);
+        let name = path.rsplit('/').next().unwrap_or(&path);
+        let row = |peer: &str, p: &flatcut::flatten::Pattern, ms: f64| {
+            let d = p.distortion;
+            println!(
+                "| {name} | {} | {peer} | 1 | {ms:.1} | {} | {} | {} | {} | {} | {} | {} |",
+                mesh.triangle_count(),
+                g4(d.edge_rms),
+                g4(d.edge_max),
+                g4(d.area_ratio),
+                g4(d.stretch_max),
+                d.flipped,
+                d.overlaps,
+                p.arap_iterations
+            );
+        };
+        let start = Instant::now();
+        let arap = flatten(&mesh, &arap_only)?;
+        row("flatcut-arap", &arap, start.elapsed().as_secs_f64() * 1e3);
         let start = Instant::now();
         let p = flatten(&mesh, &params)?;
         let ms = start.elapsed().as_secs_f64() * 1e3;
+        if p.start == Start::Tutte {
+            row("flatcut-fallback", &p, ms);
+        }
         if let Some(dir) = &obj_dir {
             let stem = std::path::Path::new(&path).file_stem().unwrap_or_default();
             flatcut::mesh::write_obj(&dir.join(stem).with_extension("obj"), &mesh, Some(&p.uv))?;
         }
-        let d = p.distortion;
-        let name = path.rsplit('/').next().unwrap_or(&path);
-        println!(
-            "| {name} | {} | flatcut-arap | 1 | {:.1} | {} | {} | {} | {} | {} | {} | {} |",
-            mesh.triangle_count(),
-            ms,
-            g4(d.edge_rms),
-            g4(d.edge_max),
-            g4(d.area_ratio),
-            g4(d.stretch_max),
-            d.flipped,
-            d.overlaps,
-            p.arap_iterations
-        );
     }
     Ok(())
 }

@@ -131,7 +131,9 @@ impl<'a> Arap<'a> {
         // (cos θ, sin θ) ∝ (S₀₀ + S₁₁, S₁₀ − S₀₁); identity when S has no
         // rotational part (a collapsed triangle)
         let (x, y) = (s[0] + s[3], s[2] - s[1]);
-        let h = x.hypot(y);
+        // (not hypot: libm's hypot guards against an overflow these sums of
+        // products of lengths cannot reach, and cost a quarter of the step)
+        let h = (x * x + y * y).sqrt();
         let (cos, sin) = if h > 0.0 { (x / h, y / h) } else { (1.0, 0.0) };
         *r = [cos, sin];
         let mut energy = 0.0;

@@ -53,7 +53,7 @@ pub struct FlattenParams {
     /// A pattern that folds from the LSCM start is flattened again by the
     /// injective fallback (Tutte + SLIM, a factorisation per iteration)
     /// only up to this many triangles; larger ones are left to the
-    /// refinement's cuts.
+    /// refinement's cuts. 0 turns the fallback off.
     pub fallback_max_triangles: usize,
 }
 

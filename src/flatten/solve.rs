@@ -29,7 +29,8 @@ use crate::topology::Csr;
 /// thread hand-off costs more than the solve).
 const PAR_MIN_UNKNOWNS: usize = 20_000;
 
-/// Scratch memory for [`Factored::solve_in_place`], one buffer per column.
+/// Scratch memory for [`Factored::solve_in_place`]: one buffer per column
+/// when the columns are solved in parallel, else one for all.
 pub struct Scratch(Vec<MemBuffer>);
 
 /// A symmetric matrix being assembled on a fixed sparsity pattern: its lower
@@ -210,25 +211,41 @@ impl Factored {
         Ok(())
     }
 
-    /// Scratch memory for solving with `ncols` right-hand sides (one
-    /// buffer per column); allocate once, reuse for every solve.
+    /// Scratch memory for solving with `ncols` right-hand sides; allocate
+    /// once, reuse for every solve.
     pub fn scratch(&self, ncols: usize) -> Scratch {
-        Scratch(
-            (0..ncols.max(1))
+        let ncols = ncols.max(1);
+        Scratch(if self.parallel(ncols) {
+            (0..ncols)
                 .map(|_| MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(1, Par::Seq)))
-                .collect(),
-        )
+                .collect()
+        } else {
+            vec![MemBuffer::new(
+                self.symbolic.solve_in_place_scratch::<f64>(ncols, Par::Seq),
+            )]
+        })
+    }
+
+    /// Whether `ncols` columns are solved one per thread: for large systems
+    /// (below, one pass over the factor for all columns is faster).
+    fn parallel(&self, ncols: usize) -> bool {
+        self.n >= PAR_MIN_UNKNOWNS && ncols > 1
     }
 
     /// Solve `A x = b` for the columns of `rhs` (length `n` each), in place;
-    /// the columns in parallel when the system is large.
+    /// the columns in parallel when the system is large. `scratch` must come
+    /// from [`Self::scratch`] for as many columns.
     pub fn solve_in_place(&self, rhs: &mut Mat<f64>, scratch: &mut Scratch) {
         debug_assert_eq!(rhs.nrows(), self.n);
-        debug_assert!(scratch.0.len() >= rhs.ncols());
         let llt = faer::sparse::linalg::cholesky::LltRef::new(&self.symbolic, &self.values);
-        let solve = |col: faer::MatMut<'_, f64>, buf: &mut MemBuffer| {
-            llt.solve_in_place_with_conj(Conj::No, col, Par::Seq, MemStack::new(buf));
+        let solve = |cols: faer::MatMut<'_, f64>, buf: &mut MemBuffer| {
+            llt.solve_in_place_with_conj(Conj::No, cols, Par::Seq, MemStack::new(buf));
         };
+        if !self.parallel(rhs.ncols()) {
+            solve(rhs.as_mut(), &mut scratch.0[0]);
+            return;
+        }
+        debug_assert!(scratch.0.len() >= rhs.ncols());
         let mut columns: Vec<faer::MatMut<'_, f64>> = Vec::with_capacity(rhs.ncols());
         let mut rest = rhs.as_mut();
         while rest.ncols() > 0 {
@@ -236,16 +253,10 @@ impl Factored {
             columns.push(col);
             rest = tail;
         }
-        if self.n >= PAR_MIN_UNKNOWNS && columns.len() > 1 {
-            columns
-                .into_par_iter()
-                .zip(scratch.0.par_iter_mut())
-                .for_each(|(col, buf)| solve(col, buf));
-        } else {
-            for (col, buf) in columns.into_iter().zip(scratch.0.iter_mut()) {
-                solve(col, buf);
-            }
-        }
+        columns
+            .into_par_iter()
+            .zip(scratch.0.par_iter_mut())
+            .for_each(|(col, buf)| solve(col, buf));
     }
 }
 
