@@ -7,7 +7,8 @@
 //!    target (`edge_max` within `edge_max_target`, no flips, no overlaps)
 //!    nothing is cut;
 //! 2. otherwise the paper's segmentation runs (section 5, one cut per
-//!    feature cluster), and every piece is flattened;
+//!    feature cluster), and every piece is flattened (worked out side by
+//!    side with step 1, and dropped when step 1 meets the target);
 //! 3. refinement: the worst piece missing the target is cut again. First a
 //!    dart ([`crate::flatten::dart`]: a slit from the boundary to the cone
 //!    point of the region that misses the target), which adds no piece;
@@ -149,8 +150,30 @@ pub struct Plan {
 /// Decides the segments of `mesh` (see the module documentation).
 /// `feature` flags the input's feature vertices for the paper's cuts.
 pub fn plan(mesh: &Mesh, topo: &Topology, feature: &[bool], params: &JobParams) -> Result<Plan> {
-    let mut uncut = State::new(Segmenter::new(mesh, topo, &params.cut), params);
-    uncut.flatten_new()?;
+    // The uncut flattening and the segmentation are worked out side by side:
+    // most inputs that reach the cutting stage need both (the segmentation
+    // is thrown away when the uncut result already meets the target), and
+    // the uncut one alone can take seconds when it folds and goes through
+    // the injective fallback.
+    let (uncut, cut) = rayon::join(
+        || -> Result<State<'_>> {
+            let mut uncut = State::new(Segmenter::new(mesh, topo, &params.cut), params);
+            uncut.flatten_new()?;
+            Ok(uncut)
+        },
+        || -> Result<State<'_>> {
+            let mut cut = State::new(Segmenter::new(mesh, topo, &params.cut), params);
+            let clock = Instant::now();
+            let (lines, refused) = cut.segmenter.cut_features(topo, feature);
+            cut.cut_ms += ms(clock);
+            cut.cuts = lines;
+            cut.refused = refused;
+            cut.flatten_new()?;
+            cut.refine()?;
+            Ok(cut)
+        },
+    );
+    let mut uncut = uncut?;
     let target = params.flatten.edge_max_target;
     if uncut
         .flats
@@ -162,14 +185,7 @@ pub fn plan(mesh: &Mesh, topo: &Topology, feature: &[bool], params: &JobParams) 
         ));
         return Ok(uncut.finish());
     }
-    let mut cut = State::new(Segmenter::new(mesh, topo, &params.cut), params);
-    let clock = Instant::now();
-    let (lines, refused) = cut.segmenter.cut_features(topo, feature);
-    cut.cut_ms += ms(clock);
-    cut.cuts = lines;
-    cut.refused = refused;
-    cut.flatten_new()?;
-    cut.refine()?;
+    let cut = cut?;
 
     let (before, after) = (uncut.worst(), cut.worst());
     let (mut uncut, mut cut) = (uncut.finish(), cut.finish());

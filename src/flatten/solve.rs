@@ -13,8 +13,13 @@
 //! the sequential one for these Laplacians (small supernodes, thread
 //! hand-offs dominate). Instead, the columns of a large right-hand side
 //! (ARAP's u and v) are solved side by side on rayon threads, one
-//! sequential solve each. The factorisation uses faer's global
-//! parallelism.
+//! sequential solve each. The factorisation is sequential too: the
+//! parallelism is a level up (LSCM and ARAP's factor side by side, segments
+//! side by side). Measured: SLIM on mannequin-devil whole (a 52k-unknown
+//! factorisation per iteration) took 5.0 s with faer's parallel
+//! factorisation against 2.8 s sequential (the threads spent their time
+//! handing off small supernodes); the 1M-triangle disk was the same either
+//! way.
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{SymbolicCholesky, factorize_symbolic_cholesky};
@@ -187,7 +192,7 @@ impl Factored {
     pub fn refactor(&mut self, assembly: &Assembly) -> Result<(), FlattenError> {
         let n = self.n;
         debug_assert_eq!(assembly.n(), n);
-        let par = faer::get_global_parallelism();
+        let par = Par::Seq;
         let mut mem = MemBuffer::try_new(
             self.symbolic
                 .factorize_numeric_llt_scratch::<f64>(par, Default::default()),
