@@ -13,13 +13,14 @@
 //! the sequential one for these Laplacians (small supernodes, thread
 //! hand-offs dominate). Instead, the columns of a large right-hand side
 //! (ARAP's u and v) are solved side by side on rayon threads, one
-//! sequential solve each. The factorisation is sequential too: the
-//! parallelism is a level up (LSCM and ARAP's factor side by side, segments
-//! side by side). Measured: SLIM on mannequin-devil whole (a 52k-unknown
-//! factorisation per iteration) took 5.0 s with faer's parallel
-//! factorisation against 2.8 s sequential (the threads spent their time
-//! handing off small supernodes); the 1M-triangle disk was the same either
-//! way.
+//! sequential solve each. The factorisation uses faer's parallelism only
+//! from 100k unknowns on; below, the parallelism is a level up (LSCM and
+//! ARAP's factor side by side, segments side by side). Measured: SLIM on
+//! mannequin-devil whole (a 52k-unknown factorisation per iteration) took
+//! 5.0 s with faer's parallel factorisation against 2.3 s sequential (the
+//! threads spent their time handing off small supernodes), while the
+//! 100k-triangle disk (LSCM: 100k unknowns) took 402 ms with it and 509 ms
+//! without.
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{SymbolicCholesky, factorize_symbolic_cholesky};
@@ -33,6 +34,9 @@ use crate::topology::Csr;
 /// Unknowns below which the columns are solved one after the other (the
 /// thread hand-off costs more than the solve).
 const PAR_MIN_UNKNOWNS: usize = 20_000;
+
+/// Unknowns below which the factorisation runs on one thread.
+const PAR_MIN_FACTOR: usize = 100_000;
 
 /// Scratch memory for [`Factored::solve_in_place`]: one buffer per column
 /// when the columns are solved in parallel, else one for all.
@@ -192,7 +196,11 @@ impl Factored {
     pub fn refactor(&mut self, assembly: &Assembly) -> Result<(), FlattenError> {
         let n = self.n;
         debug_assert_eq!(assembly.n(), n);
-        let par = Par::Seq;
+        let par = if n >= PAR_MIN_FACTOR {
+            faer::get_global_parallelism()
+        } else {
+            Par::Seq
+        };
         let mut mem = MemBuffer::try_new(
             self.symbolic
                 .factorize_numeric_llt_scratch::<f64>(par, Default::default()),
