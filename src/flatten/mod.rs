@@ -55,6 +55,9 @@ pub struct FlattenParams {
     /// only up to this many triangles; larger ones are left to the
     /// refinement's cuts. 0 turns the fallback off.
     pub fallback_max_triangles: usize,
+    /// The fallback stops when its energy (symmetric Dirichlet) changes by
+    /// less than this, relatively (or after `arap_max_iterations`).
+    pub fallback_tolerance: f64,
 }
 
 impl Default for FlattenParams {
@@ -66,6 +69,7 @@ impl Default for FlattenParams {
             refine_min_gain: 0.1,
             max_darts: 4,
             fallback_max_triangles: 200_000,
+            fallback_tolerance: 1e-3,
         }
     }
 }
@@ -244,7 +248,7 @@ fn flatten_disk(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenE
             &mut uv,
             boundary,
             params.arap_max_iterations,
-            params.arap_tolerance,
+            params.fallback_tolerance,
         )?;
         let injective = finish(uv, run, Start::Tutte);
         tracing::debug!(
