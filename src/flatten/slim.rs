@@ -259,42 +259,23 @@ impl<'a> Slim<'a> {
         (0.9 * first).min(1.0)
     }
 
-    /// `next` = `uv` moved towards `target` by the largest injective step
-    /// (halved while the energy rises above `energy`); its energy, or
-    /// `None` when no step lowers it.
-    fn descend(
+    /// `next` = `uv` moved towards `target` by the largest injective step,
+    /// halved while the energy rises above `energy` (and, with `apart`,
+    /// while that boundary loop would cross itself); its energy, or `None`
+    /// when no step will do.
+    fn line_search(
         &self,
         uv: &[[f64; 2]],
         target: &[[f64; 2]],
         energy: f64,
+        apart: Option<&[u32]>,
         next: &mut [[f64; 2]],
     ) -> Option<f64> {
         let mut alpha = self.max_injective_step(uv, target);
         for _ in 0..MAX_HALVINGS {
             step(uv, target, alpha, next);
             let e = self.energy(next);
-            if e <= energy {
-                return Some(e);
-            }
-            alpha *= 0.5;
-        }
-        None
-    }
-
-    /// As [`Self::descend`], also halving while the `boundary` would cross.
-    fn apart(
-        &self,
-        uv: &[[f64; 2]],
-        target: &[[f64; 2]],
-        energy: f64,
-        boundary: &[u32],
-        next: &mut [[f64; 2]],
-    ) -> Option<f64> {
-        let mut alpha = self.max_injective_step(uv, target);
-        for _ in 0..MAX_HALVINGS {
-            step(uv, target, alpha, next);
-            let e = self.energy(next);
-            if e <= energy && crossing_pairs(next, boundary) == 0 {
+            if e <= energy && apart.is_none_or(|b| crossing_pairs(next, b) == 0) {
                 return Some(e);
             }
             alpha *= 0.5;
@@ -351,7 +332,7 @@ impl<'a> Slim<'a> {
                     *p = [rhs[(v, 0)], rhs[(n + v, 0)]];
                 }
                 run.iterations += 1;
-                let Some(e) = self.descend(uv, &target, run.energy, &mut next) else {
+                let Some(e) = self.line_search(uv, &target, run.energy, None, &mut next) else {
                     break 'descent;
                 };
                 let crossings = crossing_edges(&next, boundary);
@@ -369,10 +350,12 @@ impl<'a> Slim<'a> {
             // last solve that keeps the boundary apart, if there is one.
             let e = match accepted {
                 Some(e) => e,
-                None => match self.apart(uv, &target, run.energy, boundary, &mut next) {
-                    Some(e) => e,
-                    None => break,
-                },
+                None => {
+                    match self.line_search(uv, &target, run.energy, Some(boundary), &mut next) {
+                        Some(e) => e,
+                        None => break,
+                    }
+                }
             };
             uv.copy_from_slice(&next);
             let change = (run.energy - e) / run.energy;
