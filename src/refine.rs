@@ -14,7 +14,8 @@
 //!    point of the region that misses the target), which adds no piece;
 //!    then separating cuts: the paper's method on that piece alone (its own
 //!    features and thresholds, largest cluster first), else a cut through
-//!    the region where its pattern misses the target. A change is kept only
+//!    the region where its pattern misses the target, else a split across
+//!    its pattern halfway along the pattern's long axis. A change is kept only
 //!    when it makes the piece better by [`Badness::improves_on`] (a split
 //!    only when it also beats the dart); a piece nothing improves is left as
 //!    it is and the report says why. This repeats until every piece meets
@@ -323,9 +324,12 @@ impl<'a> State<'a> {
             Vec::new()
         };
         self.cut_ms += ms(clock);
-        for (kind, id, seeds) in candidates {
+        for (kind, id, through) in candidates {
             let clock = Instant::now();
-            let proposal = self.segmenter.propose(w, &seeds, id);
+            let proposal = match through {
+                Through::Seeds(seeds) => self.segmenter.propose(w, &seeds, id),
+                Through::Level(phi, level) => self.segmenter.propose_split(w, &phi, level, id),
+            };
             self.cut_ms += ms(clock);
             let proposal = match proposal {
                 Ok(p) => p,
@@ -474,22 +478,31 @@ impl<'a> State<'a> {
     }
 }
 
+/// Where a candidate cut runs: through seed vertices of the piece (the
+/// paper's construction), or along a level set of a value per vertex.
+enum Through {
+    Seeds(Vec<u32>),
+    Level(Vec<f64>, f64),
+}
+
 /// The separating cuts to try on a piece that misses the target, in order:
 /// the paper's method on the piece alone (its feature clusters, largest
 /// first, at most `tries`), then through the region where its pattern
-/// misses the target (`worst`, from [`worst_triangles`]). Seeds are
-/// vertices of the piece.
+/// misses the target (`worst`, from [`worst_triangles`]), then across the
+/// pattern halfway along its long axis (the pattern lies along x, see
+/// [`crate::flatten::flatten`]): a piece too curved to lie flat in one
+/// piece, such as a horn, is halved where it is longest.
 fn candidates(
     piece: &Piece,
     flat: &Flat,
     worst: &[u32],
     params: &JobParams,
-) -> Vec<(CutKind, usize, Vec<u32>)> {
+) -> Vec<(CutKind, usize, Through)> {
     let cp = &params.cut;
     let topo = Topology::build(&piece.mesh);
     let geo = Geometry::compute(&piece.mesh, &topo);
     let feats = features::compute(&piece.mesh, &topo, &geo, &params.features);
-    let mut out: Vec<(CutKind, usize, Vec<u32>)> = clusters(
+    let mut out: Vec<(CutKind, usize, Through)> = clusters(
         &topo,
         &feats.feature,
         cp.cluster_hops,
@@ -498,7 +511,7 @@ fn candidates(
     .into_iter()
     .take(cp.tries.max(1))
     .enumerate()
-    .map(|(id, c)| (CutKind::Refinement, id, c))
+    .map(|(id, c)| (CutKind::Refinement, id, Through::Seeds(c)))
     .collect();
     let mut seeds: Vec<u32> = worst
         .iter()
@@ -509,7 +522,23 @@ fn candidates(
     seeds.sort_unstable();
     seeds.dedup();
     if !seeds.is_empty() {
-        out.push((CutKind::WorstRegion, 0, seeds));
+        out.push((CutKind::WorstRegion, 0, Through::Seeds(seeds)));
+    }
+    // x of each piece vertex in the pattern (a vertex a dart duplicated
+    // takes one of its copies: the two lie side by side)
+    let mut x = vec![f64::NAN; piece.mesh.vertex_count()];
+    for (v, &o) in flat.disk.origin.iter().enumerate() {
+        if o != NONE && x[o as usize].is_nan() {
+            x[o as usize] = flat.pattern.uv[v][0];
+        }
+    }
+    if x.iter().all(|v| v.is_finite()) {
+        let (lo, hi) = x
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
+                (a.min(v), b.max(v))
+            });
+        out.push((CutKind::PatternSplit, 0, Through::Level(x, 0.5 * (lo + hi))));
     }
     out
 }

@@ -164,3 +164,34 @@ fn badness_orders_flaws_before_distortion() {
     // ...but not once it is within it
     assert!(!b(0, 0.2, 0.0089).improves_on(b(0, 0.1, 0.01), &p));
 }
+
+#[test]
+fn a_pattern_split_halves_a_flat_disk_along_its_level() {
+    // a flat unit disk, split along x = 0: two mirror halves of equal area,
+    // the cut a diameter (length 2)
+    let m = polar(8, 32, |s, a| [s * a.cos(), s * a.sin(), 0.0]);
+    let topo = Topology::build(&m);
+    let params = JobParams::default();
+    let mut seg = flatcut::cut::Segmenter::new(&m, &topo, &params.cut);
+    let x: Vec<f64> = m.positions.iter().map(|p| p[0]).collect();
+    let proposal = seg.propose_split(0, &x, 0.0, 0).unwrap();
+    let parts = proposal.parts();
+    assert_eq!(parts.len(), 2);
+    let whole = flatcut::cut::area(&m);
+    let halves: Vec<f64> = parts.iter().map(|p| flatcut::cut::area(&p.mesh)).collect();
+    assert!((halves[0] - halves[1]).abs() < 1e-12 * whole, "{halves:?}");
+    assert!((halves[0] + halves[1] - whole).abs() < 1e-12 * whole);
+    for p in parts {
+        assert!(
+            p.mesh.positions.iter().all(|q| q[0] >= -1e-12)
+                || p.mesh.positions.iter().all(|q| q[0] <= 1e-12)
+        );
+    }
+    let line = seg.apply(proposal);
+    assert!((line.length - 2.0).abs() < 1e-12, "{}", line.length);
+    // a level outside the piece is refused with the reason
+    assert!(
+        seg.propose_split(0, &vec![5.0; seg.pieces()[0].mesh.vertex_count()], 0.0, 1)
+            .is_err()
+    );
+}

@@ -142,6 +142,9 @@ pub enum CutKind {
     /// Refinement: through the region where a segment's pattern misses the
     /// distortion target.
     WorstRegion,
+    /// Refinement: across the segment's pattern, halfway along its long
+    /// axis (when the paper's method and the worst region give no cut).
+    PatternSplit,
 }
 
 impl std::fmt::Display for CutKind {
@@ -150,6 +153,7 @@ impl std::fmt::Display for CutKind {
             CutKind::Feature => "feature cut",
             CutKind::Refinement => "refinement cut",
             CutKind::WorstRegion => "worst-region cut",
+            CutKind::PatternSplit => "pattern split",
         })
     }
 }
@@ -389,11 +393,7 @@ impl<'a> Segmenter<'a> {
         if self.topos[which].is_none() {
             self.topos[which] = Some(Topology::build(&self.pieces[which].mesh));
         }
-        let piece = &self.pieces[which];
-        let mesh = &piece.mesh;
-        let Some(topo) = &self.topos[which] else {
-            return Err("internal: no topology".into());
-        };
+        let mesh = &self.pieces[which].mesh;
         let frame = Frame::fit(mesh, local_seeds).ok_or("the segment has no area")?;
         let local: Vec<[f64; 2]> = mesh
             .positions
@@ -406,12 +406,80 @@ impl<'a> Segmenter<'a> {
         let seed_xy: Vec<[f64; 2]> = local_seeds.iter().map(|&v| local[v as usize]).collect();
         let curve =
             Curve::fit(&seed_xy, p.degree).ok_or("the curve fit failed (non-finite input)")?;
+        self.propose_level(which, &local, &curve, frame, local_seeds, id)
+    }
+
+    /// Works out a cut of piece `which` along the level set `phi = level` of
+    /// a value per vertex (the refinement's split across a pattern: `phi`
+    /// the pattern's coordinate along its long axis). The report gives it
+    /// degree 0, `coeffs = [level]`, and the TLS frame of the vertices next
+    /// to the level; its S is not a surface in space.
+    pub fn propose_split(
+        &mut self,
+        which: usize,
+        phi: &[f64],
+        level: f64,
+        id: usize,
+    ) -> Result<Proposal, String> {
+        if self.topos[which].is_none() {
+            self.topos[which] = Some(Topology::build(&self.pieces[which].mesh));
+        }
+        let mesh = &self.pieces[which].mesh;
+        let Some(topo) = &self.topos[which] else {
+            return Err("internal: no topology".into());
+        };
+        if phi.len() != mesh.vertex_count() || phi.iter().any(|x| !x.is_finite()) {
+            return Err("the split's values are not one finite number per vertex".into());
+        }
+        // the vertices of the edges the level crosses: where the cut runs
+        let mut seeds: Vec<u32> = topo
+            .edges
+            .iter()
+            .filter(|&&[a, b]| (phi[a as usize] >= level) != (phi[b as usize] >= level))
+            .flatten()
+            .copied()
+            .collect();
+        seeds.sort_unstable();
+        seeds.dedup();
+        if seeds.is_empty() {
+            return Err(format!("the level {level} does not cross the segment"));
+        }
+        let frame = Frame::fit(mesh, &seeds).ok_or("the segment has no area")?;
+        // g = f(x') − y' with f ≡ level and y' = phi: zero on the level set
+        let local: Vec<[f64; 2]> = phi.iter().map(|&x| [0.0, x]).collect();
+        let curve = Curve {
+            coeffs: vec![level],
+            x_center: 0.0,
+            x_scale: 1.0,
+        };
+        self.propose_level(which, &local, &curve, frame, &seeds, id)
+    }
+
+    /// Works out one cut of piece `which` through its vertices `seeds`:
+    /// in the level set `f(x') = y'` of `curve` over the vertices' `local`
+    /// coordinates, the strand nearest the seeds (then more strands where
+    /// one does not separate). `frame` is reported with the cut.
+    fn propose_level(
+        &self,
+        which: usize,
+        local: &[[f64; 2]],
+        curve: &Curve,
+        frame: Frame,
+        local_seeds: &[u32],
+        id: usize,
+    ) -> Result<Proposal, String> {
+        let p = self.params;
+        let piece = &self.pieces[which];
+        let mesh = &piece.mesh;
+        let Some(topo) = &self.topos[which] else {
+            return Err("internal: no topology".into());
+        };
         let ell = mean_edge_length(mesh, topo);
         let level = LevelSet::new(
             mesh,
             topo,
-            &local,
-            &curve,
+            local,
+            curve,
             p.snap,
             p.min_angle_deg.to_radians(),
             1e-9 * ell,
