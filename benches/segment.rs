@@ -73,7 +73,7 @@ fn bench(c: &mut Criterion) {
     let devil = shared.join("mannequin-devil.off");
     if devil.is_file() {
         let l = load(&devil, &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
-        let fine = flatcut::load::prepare(refine(&l.mesh), Default::default());
+        let fine = flatcut::load::prepare(refine(&l.mesh), Default::default(), 0.0);
         bench_one(c, "mannequin_devil_x4_103k", &fine);
     } else {
         eprintln!("SKIPPED: {} missing", devil.display());

@@ -37,7 +37,7 @@ fn bench(c: &mut Criterion) {
     g.bench_function("prepare", |b| {
         b.iter_batched(
             || (mesh.clone(), report.clone()),
-            |(m, r)| prepare(m, r),
+            |(m, r)| prepare(m, r, ReadOptions::default().min_component_share),
             criterion::BatchSize::LargeInput,
         )
     });

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::mesh::ReadOptions;
+use crate::mesh::{ReadOptions, Units};
 
 /// Why a configuration file was refused.
 #[derive(Debug, thiserror::Error)]
@@ -210,12 +210,19 @@ impl Default for Log {
 pub struct MeshSection {
     /// Vertices closer than this (input units) are welded into one.
     pub weld_tolerance: f64,
+    /// The unit of input coordinates: "mm", "cm", "m" or "in".
+    pub units: Units,
+    /// Components under this share of the area are debris, left out.
+    pub min_component_share: f64,
 }
 
 impl Default for MeshSection {
     fn default() -> Self {
+        let r = ReadOptions::default();
         Self {
-            weld_tolerance: ReadOptions::default().weld_tolerance,
+            weld_tolerance: r.weld_tolerance,
+            units: r.units,
+            min_component_share: r.min_component_share,
         }
     }
 }
@@ -283,6 +290,9 @@ impl Config {
         if !(self.mesh.weld_tolerance >= 0.0 && self.mesh.weld_tolerance.is_finite()) {
             return Err(invalid("mesh.weld_tolerance", "must be finite and >= 0"));
         }
+        if !(0.0..1.0).contains(&self.mesh.min_component_share) {
+            return Err(invalid("mesh.min_component_share", "must be in [0, 1)"));
+        }
         if self.log.max_file_bytes < 4096 {
             return Err(invalid("log.max_file_bytes", "must be at least 4096"));
         }
@@ -304,6 +314,8 @@ impl Config {
             max_bytes: self.jobs.max_bytes,
             max_triangles: self.jobs.max_triangles,
             weld_tolerance: self.mesh.weld_tolerance,
+            units: self.mesh.units,
+            min_component_share: self.mesh.min_component_share,
         }
     }
 

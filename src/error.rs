@@ -45,6 +45,11 @@ pub enum InputProblem {
     /// A vertex coordinate is NaN or infinite.
     #[error("vertex {vertex} has a non-finite coordinate ({value})")]
     NonFinite { vertex: u64, value: f64 },
+    /// A vertex coordinate so large that areas computed from it overflow.
+    #[error(
+        "vertex {vertex} has a coordinate {value:e} beyond ±{limit:e}: its areas would overflow (wrong units or a corrupt file?)"
+    )]
+    OutOfRange { vertex: u64, value: f64, limit: f64 },
 }
 
 /// The crate's error type.

@@ -44,7 +44,10 @@ pub struct Whole {
     pub euler: i64,
     /// Sum over components of their genus.
     pub genus: i64,
+    /// Surface area of the input, debris included (input units²).
     pub area: f64,
+    /// What was left out as debris; `area` less its area is the segments'.
+    pub debris: Debris,
     pub bbox_min: [f64; 3],
     pub bbox_max: [f64; 3],
     pub non_manifold_edges: usize,
@@ -57,14 +60,24 @@ pub struct Whole {
     pub read: ReadReport,
 }
 
+/// Components left out as scan debris ([`ReadOptions::min_component_share`]).
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Debris {
+    pub components: usize,
+    pub triangles: usize,
+    /// Their area, input units² (the report converts it to mm²).
+    pub area: f64,
+}
+
 /// Reads `path` and prepares it; see the module documentation.
 pub fn load(path: &Path, opts: &ReadOptions) -> Result<Loaded> {
     let (mesh, read) = mesh::read(path, opts)?;
-    Ok(prepare(mesh, read))
+    Ok(prepare(mesh, read, opts.min_component_share))
 }
 
-/// Orients, measures and repairs an already read mesh.
-pub fn prepare(mut mesh: Mesh, read: ReadReport) -> Loaded {
+/// Orients, measures and repairs an already read mesh, then leaves out
+/// the components under `min_component_share` of the area (debris).
+pub fn prepare(mut mesh: Mesh, read: ReadReport, min_component_share: f64) -> Loaded {
     let start = Instant::now();
     let OrientReport {
         flipped_faces,
@@ -80,11 +93,13 @@ pub fn prepare(mut mesh: Mesh, read: ReadReport) -> Loaded {
         mesh = split;
         topo = Topology::build(&mesh);
     }
+    let debris = drop_debris(&mut mesh, &mut topo, min_component_share);
     let geo = Geometry::compute(&mesh, &topo);
     let (bbox_min, bbox_max) = bounding_box(&mesh).unwrap_or_default();
     let read_ms = read.read_ms;
     let whole = Whole {
-        area: geo.area(),
+        area: geo.area() + debris.area,
+        debris,
         bbox_min,
         bbox_max,
         split_vertices,
@@ -117,6 +132,7 @@ fn describe(mesh: &Mesh, topo: &Topology) -> Whole {
         euler: topo.euler(),
         genus: topo.genus(),
         area: 0.0,
+        debris: Debris::default(),
         bbox_min: [0.0; 3],
         bbox_max: [0.0; 3],
         non_manifold_edges: topo.non_manifold_edges.len(),
@@ -126,4 +142,39 @@ fn describe(mesh: &Mesh, topo: &Topology) -> Whole {
         non_orientable_components: 0,
         read: ReadReport::default(),
     }
+}
+
+/// Removes from `mesh` the components whose area is under `share` of the
+/// whole (after the non-manifold split, so a fin or shard hanging off a
+/// non-manifold edge is a component of its own), rebuilding `topo`.
+/// A mesh whose every component is that small keeps its largest: the
+/// input is then one small part, not debris of a larger one.
+fn drop_debris(mesh: &mut Mesh, topo: &mut Topology, share: f64) -> Debris {
+    let n = topo.components.len();
+    if n < 2 || share <= 0.0 {
+        return Debris::default();
+    }
+    let mut area = vec![0.0f64; n];
+    for (f, &c) in topo.face_component.iter().enumerate() {
+        area[c as usize] += mesh.triangle_area(f);
+    }
+    let total: f64 = area.iter().sum();
+    let largest = (0..n)
+        .max_by(|&a, &b| area[a].total_cmp(&area[b]))
+        .unwrap_or(0);
+    let debris: Vec<bool> = (0..n)
+        .map(|c| c != largest && area[c] < share * total)
+        .collect();
+    if !debris.contains(&true) {
+        return Debris::default();
+    }
+    let mut out = Debris::default();
+    for c in (0..n).filter(|&c| debris[c]) {
+        out.components += 1;
+        out.triangles += topo.components[c].triangles;
+        out.area += area[c];
+    }
+    mesh.retain_triangles(|f| !debris[topo.face_component[f] as usize]);
+    *topo = Topology::build(mesh);
+    out
 }

@@ -231,6 +231,41 @@ element face 1\nproperty list uchar int vertex_indices\nend_header\n-infinity 0 
 }
 
 #[test]
+fn coordinates_whose_areas_overflow_are_refused() {
+    // 1e160 is finite, but its square is not: every area would be inf.
+    for (bytes, format) in [
+        (
+            &b"OFF\n3 1 0\n0 0 0\n1e160 0 0\n0 1 0\n3 0 1 2\n"[..],
+            Format::Off,
+        ),
+        (
+            &b"v 0 0 0\nv 1 0 0\nv 0 -1e80 0\nf 1 2 3\n"[..],
+            Format::Obj,
+        ),
+    ] {
+        match problem(bytes, format) {
+            InputProblem::OutOfRange { value, limit, .. } => {
+                assert!(value.abs() > limit, "{format:?}: {value} within {limit}")
+            }
+            p => panic!("{format:?}: {p}"),
+        }
+    }
+    // At the limit the geometry stays finite: accepted.
+    let at = format!("OFF\n3 1 0\n0 0 0\n{0:e} 0 0\n0 {0:e} 0\n3 0 1 2\n", 1e75);
+    let (mesh, _) = read_bytes(
+        at.as_bytes(),
+        Format::Off,
+        Path::new("big.off"),
+        &ReadOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let area =
+        flatcut::geometry::Geometry::compute(&mesh, &flatcut::topology::Topology::build(&mesh))
+            .area();
+    assert!(area.is_finite() && area > 0.0, "area {area}");
+}
+
+#[test]
 fn no_triangles() {
     let cases: [(&[u8], Format); 6] = [
         (b"OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n", Format::Off),

@@ -779,9 +779,6 @@ fn mean_edge_length(mesh: &Mesh, topo: &Topology) -> f64 {
 /// Total area of a mesh.
 pub fn area(mesh: &Mesh) -> f64 {
     (0..mesh.triangles.len())
-        .map(|f| {
-            let [a, b, c] = mesh.corners(f).map(Vector3::from);
-            0.5 * (b - a).cross(&(c - a)).norm()
-        })
+        .map(|f| mesh.triangle_area(f))
         .sum()
 }

@@ -275,7 +275,23 @@ fn open_sphere(mesh: &Mesh, topo: &Topology) -> Vec<u32> {
     let mut target = vec![false; mesh.vertex_count()];
     source[a] = true;
     target[b] = true;
-    shortest_path(mesh, topo, &source, &target).unwrap_or_default()
+    let mut path = shortest_path(mesh, topo, &source, &target).unwrap_or_default();
+    // One edge does not open anything: neither end is split, and the two
+    // sides of the edge pair up again. Two edges split the middle vertex.
+    if let [e] = path[..] {
+        let b = topo.edges[e as usize]
+            .into_iter()
+            .find(|&v| v as usize == b);
+        let next = b.and_then(|b| {
+            topo.vertex_neighbors
+                .row(b as usize)
+                .iter()
+                .find(|&&w| w as usize != a)
+                .and_then(|&w| edge_id(topo, b, w))
+        });
+        path.extend(next);
+    }
+    path
 }
 
 /// Genus > 0: tree-cotree cut graph, pruned.

@@ -242,25 +242,39 @@ fn flatten_disk(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenE
     let mut pattern = finish(uv, run, Start::Lscm);
     if pattern.flaws() > 0 && mesh.triangle_count() <= params.fallback_max_triangles {
         let clock = std::time::Instant::now();
-        let mut uv = tutte::tutte(&mesh.positions, boundary, &topo.vertex_neighbors, area_3d)?;
-        let mut slim = slim::Slim::new(&topo.vertex_neighbors, &mesh.triangles, &frames, min_area);
-        let run = slim.run(
-            &mut uv,
-            boundary,
-            params.arap_max_iterations,
-            params.fallback_tolerance,
-        )?;
-        let injective = finish(uv, run, Start::Tutte);
-        tracing::debug!(
-            triangles = mesh.triangle_count(),
-            lscm_flaws = pattern.flaws(),
-            tutte_flaws = injective.flaws(),
-            iterations = run.iterations,
-            ms = clock.elapsed().as_secs_f64() * 1e3,
-            "pattern folded from the LSCM start; flattened again from Tutte's embedding"
-        );
-        if injective.flaws() < pattern.flaws() {
-            pattern = injective;
+        let injective = tutte::tutte(&mesh.positions, boundary, &topo.vertex_neighbors, area_3d)
+            .and_then(|mut uv| {
+                let mut slim =
+                    slim::Slim::new(&topo.vertex_neighbors, &mesh.triangles, &frames, min_area);
+                let run = slim.run(
+                    &mut uv,
+                    boundary,
+                    params.arap_max_iterations,
+                    params.fallback_tolerance,
+                )?;
+                Ok(finish(uv, run, Start::Tutte))
+            });
+        // The fallback only ever replaces a pattern that folds: when it
+        // cannot run, the folded pattern is kept, and measured as it is.
+        match injective {
+            Ok(injective) => {
+                tracing::debug!(
+                    triangles = mesh.triangle_count(),
+                    lscm_flaws = pattern.flaws(),
+                    tutte_flaws = injective.flaws(),
+                    iterations = injective.arap_iterations,
+                    ms = clock.elapsed().as_secs_f64() * 1e3,
+                    "pattern folded from the LSCM start; flattened again from Tutte's embedding"
+                );
+                if injective.flaws() < pattern.flaws() {
+                    pattern = injective;
+                }
+            }
+            Err(e) => tracing::warn!(
+                triangles = mesh.triangle_count(),
+                error = %e,
+                "the injective fallback failed; the folded pattern is kept"
+            ),
         }
     }
     tracing::debug!(

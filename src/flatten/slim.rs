@@ -101,13 +101,27 @@ fn symmetric_dirichlet(area: f64, j: [f64; 4]) -> f64 {
     area * (s1 * s1 + s2 * s2 + 1.0 / (s1 * s1) + 1.0 / (s2 * s2))
 }
 
+/// Singular values below this are raised to it in the proxy's weights
+/// (never in the energy or the line search, which stay exact). A weight
+/// grows as σ⁻³: Tutte's embedding of a closed surface opened along one
+/// short seam squashes triangles by 1e-30 and more, whose weights (1e90)
+/// beside those of healthy triangles (about 4) leave the 2n × 2n system
+/// without a positive pivot in double precision (man.off, cheese.off and
+/// the dragons failed so). At 1e-3 the weights stay under 1e9; the step is
+/// then a little short of Newton's on those triangles, which only makes
+/// the proxy more cautious there: the line search still decides.
+const WEIGHT_MIN_SIGMA: f64 = 1e-3;
+
 /// The local step of one triangle: `WᵀW` (symmetric, as `[m00, m01, m11]`)
 /// and the closest rotation `R` (as `(cos, sin)`).
 #[inline]
 fn local(j: [f64; 4]) -> ([f64; 3], [f64; 2]) {
     let [a, b, c, d] = j;
     let (s1, s2) = singular_values_2x2(a, b, c, d);
-    let weight_sq = |s: f64| (s + 1.0) * (s * s + 1.0) / (s * s * s);
+    let weight_sq = |s: f64| {
+        let s = s.max(WEIGHT_MIN_SIGMA);
+        (s + 1.0) * (s * s + 1.0) / (s * s * s)
+    };
     let (q1, q2) = (weight_sq(s1), weight_sq(s2));
     // u1: the left singular vector of σ1, the leading eigenvector of J Jᵀ
     let phi = 0.5 * (2.0 * (a * c + b * d)).atan2(a * a + b * b - c * c - d * d);

@@ -17,9 +17,34 @@ pub(super) struct CleanCounts {
     pub unreferenced: usize,
 }
 
-/// Welds (exactly, or within `weld_tolerance` when it is positive), then
-/// removes degenerate triangles, duplicate triangles and unreferenced
-/// vertices, in that order. Fails when no triangle is left.
+/// Coordinates larger than this are refused: the geometry squares edge
+/// vectors' cross products (areas, normals, cotangents), whose entries are
+/// products of two coordinate differences, so |x| ≤ 1e75 keeps every such
+/// fourth power finite (2e75⁴ ≈ 1.6e301 < f64::MAX). No scanner measures
+/// anything near it in any unit.
+pub const MAX_COORDINATE: f64 = 1e75;
+
+/// Refuses a vertex with a coordinate beyond [`MAX_COORDINATE`] (the
+/// parsers have already refused NaN and infinities).
+fn check_range(positions: &[[f64; 3]]) -> Result<(), InputProblem> {
+    match positions
+        .iter()
+        .enumerate()
+        .find_map(|(v, p)| p.iter().find(|c| c.abs() > MAX_COORDINATE).map(|&c| (v, c)))
+    {
+        Some((vertex, value)) => Err(InputProblem::OutOfRange {
+            vertex: vertex as u64,
+            value,
+            limit: MAX_COORDINATE,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Refuses coordinates out of range ([`check_range`]), welds (exactly, or
+/// within `weld_tolerance` when it is positive), then removes degenerate
+/// triangles, duplicate triangles and unreferenced vertices, in that order.
+/// Fails when no triangle is left.
 pub(super) fn clean(
     parsed: Parsed,
     weld_tolerance: f64,
@@ -30,6 +55,7 @@ pub(super) fn clean(
         raw_vertices,
         exactly_welded,
     } = parsed;
+    check_range(&positions)?;
     if weld_tolerance > 0.0 || !exactly_welded {
         let (welded, remap) = if weld_tolerance > 0.0 {
             weld_within(&positions, weld_tolerance)?
@@ -133,7 +159,10 @@ fn drop_duplicates(vertex_count: usize, triangles: &mut Vec<[u32; 3]>) -> usize 
 
 /// Removes vertices no triangle uses, keeping the order of the others;
 /// returns how many went.
-fn drop_unreferenced(positions: &mut Vec<[f64; 3]>, triangles: &mut [[u32; 3]]) -> usize {
+pub(super) fn drop_unreferenced(
+    positions: &mut Vec<[f64; 3]>,
+    triangles: &mut [[u32; 3]],
+) -> usize {
     const UNUSED: u32 = u32::MAX;
     let mut remap = vec![UNUSED; positions.len()];
     for t in triangles.iter() {

@@ -24,15 +24,19 @@ mod off;
 mod ply;
 mod stl;
 mod text;
+mod units;
 mod weld;
 mod write;
+
+pub use units::{PLAUSIBLE_MM, Units};
 
 pub use write::{
     PlyColors, PlyEncoding, write_obj, write_obj_to, write_off, write_off_to, write_ply,
     write_ply_to, write_stl, write_stl_to,
 };
 
-/// An indexed triangle mesh in input units (millimetres unless configured).
+/// An indexed triangle mesh in input units (`[mesh] units`, millimetres by
+/// default).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
     /// Vertex positions.
@@ -58,6 +62,29 @@ impl Mesh {
         self.triangles.len()
     }
 
+    /// Area of triangle `f`.
+    pub fn triangle_area(&self, f: usize) -> f64 {
+        let [a, b, c] = self.corners(f);
+        let (u, v) = (sub(b, a), sub(c, a));
+        let n = [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ];
+        0.5 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt()
+    }
+
+    /// Keeps the triangles for which `keep(f)` holds, and the vertices
+    /// they use (in their order).
+    pub fn retain_triangles(&mut self, mut keep: impl FnMut(usize) -> bool) {
+        let mut f = 0;
+        self.triangles.retain(|_| {
+            f += 1;
+            keep(f - 1)
+        });
+        clean::drop_unreferenced(&mut self.positions, &mut self.triangles);
+    }
+
     /// The three corner positions of triangle `f`.
     #[inline]
     pub fn corners(&self, f: usize) -> [[f64; 3]; 3] {
@@ -68,6 +95,10 @@ impl Mesh {
             self.positions[c as usize],
         ]
     }
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
 /// Limits and welding applied while reading. Every count read from a file is
@@ -82,6 +113,12 @@ pub struct ReadOptions {
     /// Vertices closer than this (input units) are welded into one; 0 welds
     /// only exactly coincident positions.
     pub weld_tolerance: f64,
+    /// The unit of the file's coordinates.
+    pub units: Units,
+    /// Connected components with less than this share of the whole area
+    /// are scan debris (loose shards, specks, fins split off at
+    /// non-manifold edges): reported and left out of the segments.
+    pub min_component_share: f64,
 }
 
 impl Default for ReadOptions {
@@ -90,6 +127,8 @@ impl Default for ReadOptions {
             max_bytes: 1 << 30,
             max_triangles: 10_000_000,
             weld_tolerance: 0.0,
+            units: Units::Mm,
+            min_component_share: 0.005,
         }
     }
 }
