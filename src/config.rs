@@ -10,6 +10,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::mesh::{ReadOptions, Units};
+use crate::report::Accept;
 
 /// Why a configuration file was refused.
 #[derive(Debug, thiserror::Error)]
@@ -143,6 +144,10 @@ pub struct Jobs {
     pub duplicates: Duplicates,
     /// On SIGTERM, how long running jobs may take to finish.
     pub shutdown_grace_s: u64,
+    /// The lowest verdict that is published ("target", "cuttable", "any");
+    /// a job below it goes to `failed/` with its report beside the error
+    /// file (and `flatcut segment` exits 1).
+    pub accept: Accept,
 }
 
 impl Default for Jobs {
@@ -158,6 +163,7 @@ impl Default for Jobs {
             on_success: OnSuccess::Archive,
             duplicates: Duplicates::Reprocess,
             shutdown_grace_s: 30,
+            accept: Accept::Cuttable,
         }
     }
 }

@@ -69,6 +69,23 @@ pub struct Debris {
     pub area: f64,
 }
 
+impl Whole {
+    /// The same with lengths in mm (`k` mm per input unit): area, bounding
+    /// box and debris area; counts unchanged.
+    pub fn in_mm(&self, k: f64) -> Self {
+        Self {
+            area: self.area * k * k,
+            debris: Debris {
+                area: self.debris.area * k * k,
+                ..self.debris.clone()
+            },
+            bbox_min: self.bbox_min.map(|c| c * k),
+            bbox_max: self.bbox_max.map(|c| c * k),
+            ..self.clone()
+        }
+    }
+}
+
 /// Reads `path` and prepares it; see the module documentation.
 pub fn load(path: &Path, opts: &ReadOptions) -> Result<Loaded> {
     let (mesh, read) = mesh::read(path, opts)?;

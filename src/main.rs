@@ -330,14 +330,30 @@ fn segment(
             .map_or_else(|| "job".into(), |s| s.to_string_lossy().into_owned());
         let dest = out.join(&stem);
         match run_one(input, &params, &dest) {
-            Ok(summary) => tracing::info!(
-                file = %input.display(),
-                outcome = "done",
-                segments = summary.segments,
-                ms = summary.timings_ms.values().sum::<f64>(),
-                "wrote {}",
-                dest.display()
-            ),
+            Ok(job) => {
+                let s = &job.summary;
+                let accepted = config.jobs.accept.admits(s.verdict);
+                if s.verdict == flatcut::report::Verdict::Target {
+                    tracing::info!(file = %input.display(), outcome = "done", verdict = %s.verdict,
+                        pieces = s.pieces, worst_edge_max = s.worst_edge_max, ms = job.wall_ms,
+                        "wrote {}", dest.display());
+                } else {
+                    tracing::warn!(file = %input.display(), outcome = if accepted { "done" } else { "below_accept" },
+                        verdict = %s.verdict, pieces = s.pieces, pieces_in_target = s.pieces_in_target,
+                        worst_edge_max = s.worst_edge_max, worst_piece = s.worst_piece, ms = job.wall_ms,
+                        "wrote {}", dest.display());
+                }
+                if !accepted {
+                    failed += 1;
+                    eprintln!(
+                        "flatcut: {}: verdict {} is below jobs.accept = {:?} (report in {})",
+                        input.display(),
+                        s.verdict,
+                        config.jobs.accept,
+                        dest.display()
+                    );
+                }
+            }
             Err(e) => {
                 failed += 1;
                 eprintln!("flatcut: {e}");

@@ -16,12 +16,13 @@ use crate::cut::{CutParams, Segment};
 use crate::export;
 use crate::features::{self, FeatureParams};
 use crate::flatten::{Disk, FlattenParams, Pattern};
-use crate::geometry::Geometry;
 use crate::load::load;
 use crate::mesh::ReadOptions;
 use crate::refine::{self, Flat};
-use crate::report::{FeatureReport, InputInfo, Report, SegmentReport, WholeReport};
-use crate::topology::Topology;
+use crate::report::{
+    FeatureReport, InputInfo, PieceCounts, PieceFigures, Report, SegmentReport, Summary,
+    WholeReport,
+};
 use tracing::info;
 
 /// Everything a job needs besides its input.
@@ -56,38 +57,54 @@ impl fmt::Display for Stage {
     }
 }
 
-/// A job that failed, and in which stage.
+/// A job that failed, in which stage, on which input.
 #[derive(Debug)]
 pub struct JobError {
     pub stage: Stage,
     pub error: Error,
+    pub file: std::path::PathBuf,
 }
 
 impl fmt::Display for JobError {
+    /// One line naming the file (input errors name it themselves).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", self.stage, self.error)
+        match &self.error {
+            Error::Input { .. } => write!(f, "{}: {}", self.stage, self.error),
+            _ => write!(f, "{}: {}: {}", self.file.display(), self.stage, self.error),
+        }
     }
 }
 
 impl std::error::Error for JobError {}
 
 /// What a successful job produced.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug)]
 pub struct JobSummary {
     pub triangles: usize,
     pub segments: usize,
     pub timings_ms: BTreeMap<String, f64>,
+    /// Wall time of the whole job (ms).
+    pub wall_ms: f64,
+    /// The report's `summary`: verdict, worst piece, ...
+    pub summary: Summary,
 }
 
 /// Runs the whole pipeline on `input`, writing the job folder's files into `job_dir`
 /// (an existing, empty, temporary directory). Pure apart from reading `input` and
 /// writing inside `job_dir`: the caller publishes `job_dir` atomically.
 pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummary, JobError> {
-    let stage = |stage| move |error| JobError { stage, error };
+    let stage = |stage| {
+        move |error| JobError {
+            stage,
+            error,
+            file: input.to_owned(),
+        }
+    };
     let mut timings = Timings::new(input);
 
     let sha256 = crate::fsutil::sha256_file(input).map_err(|e| JobError {
         stage: Stage::Load,
+        file: input.to_owned(),
         error: Error::Input {
             file: input.to_owned(),
             problem: InputProblem::Io(e),
@@ -103,12 +120,20 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
     // (uncut if that meets the target, else the paper's cuts, refined).
     let plan = refine::plan(&loaded.mesh, &loaded.topo, &feats.feature, params)
         .map_err(stage(Stage::Flatten))?;
-    timings.add(Stage::Cut, plan.cut_ms);
-    timings.add(Stage::Flatten, plan.flatten_ms);
-    timings.restart();
-    plan.refused
-        .iter()
-        .for_each(|r| info!(file = %input.display(), stage = "cut", "{r}"));
+    // Cutting and flattening interleave on several threads: their wall
+    // time is shared between the two in proportion to their CPU time, so
+    // the stages add up to the job's wall time; the CPU times are reported
+    // beside.
+    timings.split_lap(
+        [(Stage::Cut, plan.cut_ms), (Stage::Flatten, plan.flatten_ms)],
+    );
+    if !plan.refused.is_empty() {
+        info!(file = %input.display(), stage = "cut", refusals = plan.refused.len(),
+            "cuts refused or pieces left over target (listed in report.json refused_cuts)");
+        plan.refused
+            .iter()
+            .for_each(|r| tracing::debug!(file = %input.display(), stage = "cut", "{r}"));
+    }
     let patterns: Vec<SegmentPattern> = plan
         .segments
         .iter()
@@ -116,9 +141,34 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         .enumerate()
         .map(|(id, (s, flat))| SegmentPattern::of(id, s, flat))
         .collect();
+    let units = params.read.units;
+    let k = units.mm_per_unit();
+    let figures: Vec<PieceFigures> = patterns
+        .iter()
+        .map(|p| PieceFigures {
+            id: p.id,
+            distortion: Some(p.pattern.distortion),
+            meets_target: p.pattern.meets_target(&params.flatten),
+            edges: p.edges,
+            area_3d: p.pattern.area_3d,
+        })
+        .collect();
+    let summary = Summary::of(&figures, &loaded.whole, units, params.flatten.edge_max_target);
+    for w in &summary.warnings {
+        tracing::warn!(file = %input.display(), "{w}");
+    }
 
-    let segments = export::write_segments(job_dir, &plan.segments, &patterns, 1.0)
+    let segments = export::write_segments(job_dir, &plan.segments, &patterns, k)
         .map_err(stage(Stage::Write))?;
+    timings.lap(Stage::Write);
+    let whole = loaded.whole.in_mm(k);
+    let cuts: Vec<_> = plan.cuts.iter().map(|c| c.in_mm(k)).collect();
+    let wall_ms = timings.total();
+    let mut timings_ms = timings.ms.clone();
+    timings_ms.insert("total".into(), wall_ms);
+    for (stage, ms) in [(Stage::Cut, plan.cut_ms), (Stage::Flatten, plan.flatten_ms)] {
+        timings_ms.insert(format!("{stage}_cpu"), ms);
+    }
     let report = Report {
         flatcut_version: env!("CARGO_PKG_VERSION"),
         input: InputInfo {
@@ -128,8 +178,9 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             sha256,
             bytes: loaded.whole.read.bytes,
         },
+        summary: &summary,
         whole: WholeReport {
-            whole: &loaded.whole,
+            whole: &whole,
             sum_omega: feats.sum_omega,
             flv: feats.flv,
             angle_defect_sum: feats.angle_defect_sum,
@@ -139,58 +190,74 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             rule: &feats.rule,
             counts: feats.counts,
         },
-        cuts: &plan.cuts,
+        cuts: &cuts,
         refused_cuts: &plan.refused,
         segments: segments
             .into_iter()
             .zip(&patterns)
-            .map(|(files, p)| p.report(files, &params.flatten))
+            .map(|(files, p)| p.report(files, &params.flatten, k))
             .collect(),
         components: &loaded.components,
-        timings_ms: &timings.ms,
+        timings_ms: &timings_ms,
         params,
     };
     export::write_report(job_dir, &report).map_err(stage(Stage::Write))?;
-    timings.lap(Stage::Write);
     Ok(JobSummary {
         triangles: loaded.mesh.triangle_count(),
         segments: plan.segments.len(),
-        timings_ms: timings.ms,
+        timings_ms,
+        wall_ms,
+        summary,
     })
 }
 
-/// Stage timings, each logged as it ends (a repeated stage adds up).
+/// Stage timings in wall-clock milliseconds, each logged as it ends; the
+/// laps add up to the job's wall time.
 struct Timings<'a> {
     input: &'a Path,
+    start: Instant,
     clock: Instant,
     ms: BTreeMap<String, f64>,
 }
 
 impl<'a> Timings<'a> {
     fn new(input: &'a Path) -> Self {
+        let now = Instant::now();
         Self {
             input,
-            clock: Instant::now(),
+            start: now,
+            clock: now,
             ms: BTreeMap::new(),
         }
     }
 
+    /// Ends the lap of `stage`.
     fn lap(&mut self, stage: Stage) {
         let ms = self.clock.elapsed().as_secs_f64() * 1e3;
         self.clock = Instant::now();
-        info!(file = %self.input.display(), stage = %stage, ms, "stage done");
-        *self.ms.entry(stage.to_string()).or_default() += ms;
+        self.record(stage, ms);
     }
 
-    /// Adds `ms` measured elsewhere to `stage`, logged.
-    fn add(&mut self, stage: Stage, ms: f64) {
-        info!(file = %self.input.display(), stage = %stage, ms, "stage done");
-        *self.ms.entry(stage.to_string()).or_default() += ms;
-    }
-
-    /// Starts the next lap now (the time since was counted by `add`).
-    fn restart(&mut self) {
+    /// Ends a lap shared by stages that ran interleaved, splitting it in
+    /// proportion to their `cpu` times.
+    fn split_lap(&mut self, cpu: [(Stage, f64); 2]) {
+        let ms = self.clock.elapsed().as_secs_f64() * 1e3;
         self.clock = Instant::now();
+        let sum: f64 = cpu.iter().map(|c| c.1).sum();
+        for (stage, c) in cpu {
+            let share = if sum > 0.0 { c / sum } else { 0.5 };
+            self.record(stage, ms * share);
+        }
+    }
+
+    fn record(&mut self, stage: Stage, ms: f64) {
+        info!(file = %self.input.display(), stage = %stage, ms, "stage done");
+        *self.ms.entry(stage.to_string()).or_default() += ms;
+    }
+
+    /// Wall time since the job started.
+    fn total(&self) -> f64 {
+        self.start.elapsed().as_secs_f64() * 1e3
     }
 }
 
@@ -199,10 +266,13 @@ pub struct SegmentPattern {
     pub id: usize,
     pub disk: Disk,
     pub pattern: Pattern,
+    /// Counts and Σϖ of the disk, the mesh of the segment's OBJ.
     pub vertices: usize,
     pub edges: usize,
     pub triangles: usize,
     pub sum_omega: f64,
+    /// The same of the segment as cut, before disk seams and darts.
+    pub piece: PieceCounts,
     pub neighbours: Vec<u32>,
     /// The cut seams on the pattern's outline, as edges of `disk.mesh`
     /// with the id of the segment across.
@@ -211,9 +281,13 @@ pub struct SegmentPattern {
 
 impl SegmentPattern {
     fn of(id: usize, s: &Segment, flat: Flat) -> Self {
-        let topo = Topology::build(&s.mesh);
-        let geo = Geometry::compute(&s.mesh, &topo);
+        let piece = PieceCounts::of(&s.mesh);
         let Flat { disk, pattern } = flat;
+        let counts = if disk.seams.is_empty() {
+            piece.clone()
+        } else {
+            PieceCounts::of(&disk.mesh)
+        };
         let across: std::collections::HashMap<(u32, u32), u32> =
             s.seam_edges.iter().map(|&(a, b, o)| ((a, b), o)).collect();
         let outline = &pattern.outline;
@@ -229,10 +303,11 @@ impl SegmentPattern {
         neighbours.dedup();
         Self {
             id,
-            vertices: s.mesh.vertex_count(),
-            edges: topo.edges.len(),
-            triangles: s.mesh.triangle_count(),
-            sum_omega: features::sum_omega(&s.mesh, &topo, &geo),
+            vertices: counts.vertices,
+            edges: counts.edges,
+            triangles: counts.triangles,
+            sum_omega: counts.sum_omega,
+            piece,
             neighbours,
             seams,
             disk,
@@ -240,10 +315,12 @@ impl SegmentPattern {
         }
     }
 
+    /// The segment's entry of the report, lengths in mm (`k` mm per unit).
     fn report(
         &self,
         files: BTreeMap<&'static str, String>,
         params: &FlattenParams,
+        k: f64,
     ) -> SegmentReport {
         SegmentReport {
             id: self.id,
@@ -252,13 +329,14 @@ impl SegmentPattern {
             triangles: self.triangles,
             sum_omega: self.sum_omega,
             flv: features::flv(self.sum_omega),
-            area_3d: self.pattern.area_3d,
-            area_2d: self.pattern.area_2d,
+            piece: self.piece.clone(),
+            area_3d: self.pattern.area_3d * k * k,
+            area_2d: self.pattern.area_2d * k * k,
             distortion: self.pattern.distortion,
             meets_target: self.pattern.meets_target(params),
             edge_max_excess: (self.pattern.distortion.edge_max - params.edge_max_target).max(0.0),
             neighbours: self.neighbours.clone(),
-            disk_seams: self.disk.seams.iter().map(|s| s.length).collect(),
+            disk_seams: self.disk.seams.iter().map(|s| s.length * k).collect(),
             darts: self.disk.seams.iter().filter(|s| s.dart).count(),
             arap_iterations: self.pattern.arap_iterations,
             start: self.pattern.start,

@@ -5,20 +5,176 @@
 //! flatcut's result beside them.
 use std::collections::BTreeMap;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::cut::CutLine;
 use crate::features::{FeatureCounts, Flag};
 use crate::flatten::Distortion;
 use crate::load::Whole;
+use crate::mesh::Units;
 use crate::pipeline::JobParams;
 use crate::topology::Component;
+
+/// How good a job's patterns are, worst first (the order `accept` uses).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Verdict {
+    /// A piece is flipped, overlaps itself or could not be flattened: it
+    /// cannot be cut from one sheet as it is.
+    Defective,
+    /// Every piece can be cut (no flips, no overlaps), some miss
+    /// `edge_max_target`.
+    Cuttable,
+    /// Every piece meets `edge_max_target`, with no flips and no overlaps.
+    Target,
+}
+
+impl std::fmt::Display for Verdict {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Verdict::Defective => "defective",
+            Verdict::Cuttable => "cuttable",
+            Verdict::Target => "target",
+        })
+    }
+}
+
+/// The lowest verdict a job may have to be published (`[jobs] accept`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Accept {
+    Target,
+    #[default]
+    Cuttable,
+    Any,
+}
+
+impl Accept {
+    pub fn admits(self, verdict: Verdict) -> bool {
+        match self {
+            Accept::Target => verdict == Verdict::Target,
+            Accept::Cuttable => verdict >= Verdict::Cuttable,
+            Accept::Any => true,
+        }
+    }
+}
+
+/// A piece's figures as the summary needs them.
+pub struct PieceFigures {
+    pub id: usize,
+    /// `None` for a piece that could not be flattened.
+    pub distortion: Option<Distortion>,
+    pub meets_target: bool,
+    pub edges: usize,
+    pub area_3d: f64,
+}
+
+/// The job at a glance (report.json `summary`, and the log line of the
+/// finished job). Lengths in millimetres.
+#[derive(Clone, Debug, Serialize)]
+pub struct Summary {
+    pub verdict: Verdict,
+    pub pieces: usize,
+    /// Pieces that meet the target.
+    pub pieces_in_target: usize,
+    /// Share of the segments' area in pieces that meet the target.
+    pub area_in_target: f64,
+    /// The largest `edge_max` of any piece, and which.
+    pub worst_edge_max: f64,
+    pub worst_piece: Option<usize>,
+    /// RMS of the relative edge errors of all pieces' edges together.
+    pub edge_rms: f64,
+    pub flipped: usize,
+    pub overlaps: usize,
+    /// Pieces that could not be flattened.
+    pub unflattened: usize,
+    pub edge_max_target: f64,
+    pub units: Units,
+    pub mm_per_unit: f64,
+    pub bbox_mm: [[f64; 3]; 2],
+    pub size_mm: [f64; 3],
+    pub debris: DebrisReport,
+    /// Things a person should look at (units that look wrong, ...).
+    pub warnings: Vec<String>,
+}
+
+/// Debris left out of the segments, in mm².
+#[derive(Clone, Debug, Serialize)]
+pub struct DebrisReport {
+    pub components: usize,
+    pub triangles: usize,
+    pub area_mm2: f64,
+}
+
+impl Summary {
+    /// The verdict and figures of `pieces`; `whole` gives the bounding box
+    /// and the debris, `units` the conversion to mm.
+    pub fn of(pieces: &[PieceFigures], whole: &Whole, units: Units, edge_max_target: f64) -> Self {
+        let k = units.mm_per_unit();
+        let (mut worst_edge_max, mut worst_piece) = (0.0f64, None);
+        let (mut sum_sq, mut edges, mut flipped, mut overlaps, mut unflattened) = (0.0, 0, 0, 0, 0);
+        let (mut in_target, mut area_in, mut area) = (0, 0.0, 0.0);
+        for p in pieces {
+            area += p.area_3d;
+            if p.meets_target {
+                in_target += 1;
+                area_in += p.area_3d;
+            }
+            let Some(d) = p.distortion else {
+                unflattened += 1;
+                continue;
+            };
+            if worst_piece.is_none() || d.edge_max > worst_edge_max || d.edge_max.is_nan() {
+                worst_edge_max = d.edge_max;
+                worst_piece = Some(p.id);
+            }
+            sum_sq += d.edge_rms * d.edge_rms * p.edges as f64;
+            edges += p.edges;
+            flipped += d.flipped;
+            overlaps += d.overlaps;
+        }
+        let verdict = if unflattened > 0 || flipped > 0 || overlaps > 0 || pieces.is_empty() {
+            Verdict::Defective
+        } else if in_target == pieces.len() {
+            Verdict::Target
+        } else {
+            Verdict::Cuttable
+        };
+        let (lo, hi) = (whole.bbox_min.map(|c| c * k), whole.bbox_max.map(|c| c * k));
+        let size = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
+        let largest = size.iter().copied().fold(0.0, f64::max) / k;
+        Self {
+            verdict,
+            pieces: pieces.len(),
+            pieces_in_target: in_target,
+            area_in_target: if area > 0.0 { area_in / area } else { 0.0 },
+            worst_edge_max,
+            worst_piece,
+            edge_rms: (sum_sq / edges.max(1) as f64).sqrt(),
+            flipped,
+            overlaps,
+            unflattened,
+            edge_max_target,
+            units,
+            mm_per_unit: k,
+            bbox_mm: [lo, hi],
+            size_mm: size,
+            debris: DebrisReport {
+                components: whole.debris.components,
+                triangles: whole.debris.triangles,
+                area_mm2: whole.debris.area * k * k,
+            },
+            warnings: units.implausible(largest).into_iter().collect(),
+        }
+    }
+}
 
 /// The whole report.
 #[derive(Debug, Serialize)]
 pub struct Report<'a> {
     pub flatcut_version: &'static str,
     pub input: InputInfo,
+    pub summary: &'a Summary,
     pub whole: WholeReport<'a>,
     pub features: FeatureReport<'a>,
     pub cuts: &'a [CutLine],
@@ -57,7 +213,33 @@ pub struct FeatureReport<'a> {
     pub counts: FeatureCounts,
 }
 
-/// One segment: the paper's table columns, then its pattern.
+/// The paper's table columns of a mesh: counts and Σϖ (eq. 13).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PieceCounts {
+    pub vertices: usize,
+    pub edges: usize,
+    pub triangles: usize,
+    pub sum_omega: f64,
+    pub flv: f64,
+}
+
+impl PieceCounts {
+    pub fn of(mesh: &crate::mesh::Mesh) -> Self {
+        let topo = crate::topology::Topology::build(mesh);
+        let geo = crate::geometry::Geometry::compute(mesh, &topo);
+        let sum_omega = crate::features::sum_omega(mesh, &topo, &geo);
+        Self {
+            vertices: mesh.vertex_count(),
+            edges: topo.edges.len(),
+            triangles: mesh.triangle_count(),
+            sum_omega,
+            flv: crate::features::flv(sum_omega),
+        }
+    }
+}
+
+/// One segment: the paper's table columns (of the mesh in its OBJ, opened
+/// into a disk), then its pattern. Areas in mm².
 #[derive(Debug, Serialize)]
 pub struct SegmentReport {
     pub id: usize,
@@ -66,6 +248,9 @@ pub struct SegmentReport {
     pub triangles: usize,
     pub sum_omega: f64,
     pub flv: f64,
+    /// The same columns for the segment as cut, before the seams that open
+    /// it into a disk and the darts (equal to the above when there are none).
+    pub piece: PieceCounts,
     pub area_3d: f64,
     pub area_2d: f64,
     pub distortion: Distortion,
@@ -75,7 +260,7 @@ pub struct SegmentReport {
     pub edge_max_excess: f64,
     /// Segments across this one's cut seams.
     pub neighbours: Vec<u32>,
-    /// Extra seams cut to open the segment into a disk, with their lengths.
+    /// Extra seams cut to open the segment into a disk, with their lengths (mm).
     pub disk_seams: Vec<f64>,
     /// How many of the disk seams are darts (slits to a cone point, made by
     /// the refinement).

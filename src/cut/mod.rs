@@ -163,6 +163,17 @@ fn count<S: serde::Serializer>(p: &[[f64; 3]], s: S) -> Result<S::Ok, S::Error> 
 }
 
 impl CutLine {
+    /// The same with its length and points in mm (`k` mm per input unit)
+    /// for the report; the curve and its frame stay in input units, where
+    /// eq. (20) was fitted.
+    pub fn in_mm(&self, k: f64) -> Self {
+        Self {
+            length: self.length * k,
+            points: self.points.iter().map(|p| p.map(|c| c * k)).collect(),
+            ..self.clone()
+        }
+    }
+
     /// g = f(x') − y' at `p` (eqs. 22, 23): zero on the cutting surface S.
     pub fn g(&self, p: [f64; 3]) -> f64 {
         let l = self.frame.to_local(p);
