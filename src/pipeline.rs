@@ -20,8 +20,8 @@ use crate::load::load;
 use crate::mesh::ReadOptions;
 use crate::refine::{self, Flat};
 use crate::report::{
-    FeatureReport, InputInfo, PieceCounts, PieceFigures, Report, SegmentReport, Summary,
-    WholeReport,
+    FeatureReport, InputInfo, PieceCounts, PieceFigures, RefusalRecord, Report, SegmentReport,
+    Summary, WholeReport,
 };
 use tracing::info;
 
@@ -124,9 +124,7 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
     // time is shared between the two in proportion to their CPU time, so
     // the stages add up to the job's wall time; the CPU times are reported
     // beside.
-    timings.split_lap(
-        [(Stage::Cut, plan.cut_ms), (Stage::Flatten, plan.flatten_ms)],
-    );
+    timings.split_lap([(Stage::Cut, plan.cut_ms), (Stage::Flatten, plan.flatten_ms)]);
     if !plan.refused.is_empty() {
         info!(file = %input.display(), stage = "cut", refusals = plan.refused.len(),
             "cuts refused or pieces left over target (listed in report.json refused_cuts)");
@@ -153,7 +151,12 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             area_3d: p.pattern.area_3d,
         })
         .collect();
-    let summary = Summary::of(&figures, &loaded.whole, units, params.flatten.edge_max_target);
+    let summary = Summary::of(
+        &figures,
+        &loaded.whole,
+        units,
+        params.flatten.edge_max_target,
+    );
     for w in &summary.warnings {
         tracing::warn!(file = %input.display(), "{w}");
     }
@@ -191,7 +194,7 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             counts: feats.counts,
         },
         cuts: &cuts,
-        refused_cuts: &plan.refused,
+        refused_cuts: plan.refused.iter().map(RefusalRecord::of).collect(),
         segments: segments
             .into_iter()
             .zip(&patterns)

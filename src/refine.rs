@@ -32,7 +32,11 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use crate::cut::{CutKind, CutLine, Piece, Segment, Segmenter, clusters};
+use serde::Serialize;
+
+use crate::cut::{
+    ClusterRefusal, CutKind, CutLine, CutProblem, Piece, Segment, Segmenter, clusters,
+};
 use crate::error::Result;
 use crate::features;
 use crate::flatten::{Disk, FlattenParams, Pattern, dart, flatten, make_disk};
@@ -61,7 +65,7 @@ impl Flat {
 /// `edge_max`, then `edge_rms` pooled over all their edges. The order
 /// compares in that sequence (which piece is worst); [`Self::improves_on`]
 /// says when a change is worth a seam.
-#[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd, Serialize)]
 pub struct Badness {
     pub flaws: usize,
     pub edge_max: f64,
@@ -140,9 +144,8 @@ pub struct Plan {
     pub segments: Vec<Segment>,
     pub flats: Vec<Flat>,
     pub cuts: Vec<CutLine>,
-    /// Cuts tried and not made, and segments left missing the target, with
-    /// the reason; one line each.
-    pub refused: Vec<String>,
+    /// Cuts tried and not made, and segments left missing the target.
+    pub refused: Vec<Refusal>,
     /// Time spent cutting and flattening (ms).
     pub cut_ms: f64,
     pub flatten_ms: f64,
@@ -168,7 +171,7 @@ pub fn plan(mesh: &Mesh, topo: &Topology, feature: &[bool], params: &JobParams) 
             let (lines, refused) = cut.segmenter.cut_features(topo, feature);
             cut.cut_ms += ms(clock);
             cut.cuts = lines;
-            cut.refused = refused;
+            cut.refused = refused.into_iter().map(Refusal::Cluster).collect();
             cut.flatten_new()?;
             cut.refine()?;
             Ok(cut)
@@ -181,9 +184,9 @@ pub fn plan(mesh: &Mesh, topo: &Topology, feature: &[bool], params: &JobParams) 
         .values()
         .all(|f| f.pattern.meets_target(&params.flatten))
     {
-        uncut.refused.push(format!(
-            "not cut: every component flattens within the target (edge_max <= {target}, no flips, no overlaps)"
-        ));
+        uncut.refused.push(Refusal::Uncut {
+            edge_max_target: target,
+        });
         return Ok(uncut.finish());
     }
     let cut = cut?;
@@ -195,14 +198,17 @@ pub fn plan(mesh: &Mesh, topo: &Topology, feature: &[bool], params: &JobParams) 
         cut.flatten_ms += uncut.flatten_ms;
         cut
     } else {
-        uncut.refused.push(format!(
-            "not cut: the {} cut(s) found leave {after} against {before} uncut, less than the gain of {} % a seam must buy",
-            cut.cuts.len(),
-            100.0 * params.flatten.refine_min_gain
-        ));
+        uncut.refused.push(Refusal::CutsNotKept {
+            cuts: cut.cuts.len(),
+            after,
+            before,
+            min_gain: params.flatten.refine_min_gain,
+        });
         uncut
             .refused
-            .extend(cut.refused.iter().map(|r| format!("(not kept) {r}")));
+            .extend(cut.refused.drain(..).map(|r| Refusal::NotKept {
+                refusal: Box::new(r),
+            }));
         uncut.cut_ms += cut.cut_ms;
         uncut.flatten_ms += cut.flatten_ms;
         uncut
@@ -217,9 +223,9 @@ struct State<'a> {
     params: &'a JobParams,
     flats: HashMap<u64, Flat>,
     cuts: Vec<CutLine>,
-    refused: Vec<String>,
-    /// Pieces that no re-cut improved, with the reasons.
-    stuck: HashMap<u64, String>,
+    refused: Vec<Refusal>,
+    /// Pieces that no re-cut improved, with what was tried.
+    stuck: HashMap<u64, Vec<Attempt>>,
     cut_ms: f64,
     flatten_ms: f64,
 }
@@ -283,15 +289,14 @@ impl<'a> State<'a> {
                         .then(b.cmp(&a))
                 });
             let Some(w) = worst else { break };
-            if let Err(why) = self.recut(w, n < max)? {
-                self.stuck.insert(self.segmenter.uid(w), why);
+            if let Some(tried) = self.recut(w, n < max)? {
+                self.stuck.insert(self.segmenter.uid(w), tried);
             }
         }
         let n = self.segmenter.pieces().len();
         if n >= max && (0..n).any(|i| !self.flat(i).pattern.meets_target(fp)) {
-            self.refused.push(format!(
-                "refinement: max_segments = {max} reached, so segments missing the target could only be given darts"
-            ));
+            self.refused
+                .push(Refusal::RefinementBudget { max_segments: max });
         }
         Ok(())
     }
@@ -300,8 +305,8 @@ impl<'a> State<'a> {
     /// it meets the target; else the separating cuts in turn (only when
     /// `split`), the first that improves the piece taken unless the dart
     /// is as good; else the dart if it improves the piece.
-    /// `Ok(Err(reasons))` when nothing does.
-    fn recut(&mut self, w: usize, split: bool) -> Result<std::result::Result<(), String>> {
+    /// `Ok(Some(attempts))`, what was tried, when nothing does.
+    fn recut(&mut self, w: usize, split: bool) -> Result<Option<Vec<Attempt>>> {
         let fp = &self.params.flatten;
         let before = Badness::of(&self.flat(w).pattern);
         let mut reasons = Vec::new();
@@ -310,7 +315,7 @@ impl<'a> State<'a> {
         if let Some(f) = darted.as_ref().filter(|f| f.pattern.meets_target(fp)) {
             tracing::info!(%before, after = %Badness::of(&f.pattern), "dart cut");
             self.replace(w, darted);
-            return Ok(Ok(()));
+            return Ok(None);
         }
         let clock = Instant::now();
         let candidates = if split {
@@ -333,8 +338,12 @@ impl<'a> State<'a> {
             self.cut_ms += ms(clock);
             let proposal = match proposal {
                 Ok(p) => p,
-                Err(why) => {
-                    reasons.push(format!("{kind} {id}: {why}"));
+                Err(problem) => {
+                    reasons.push(Attempt::CutRefused {
+                        cut: kind,
+                        id,
+                        problem,
+                    });
                     continue;
                 }
             };
@@ -348,23 +357,33 @@ impl<'a> State<'a> {
             let parts = match parts {
                 Ok(p) => p,
                 Err(e) => {
-                    reasons.push(format!("{kind} {id}: a part does not flatten: {e}"));
+                    reasons.push(Attempt::PartFails {
+                        cut: kind,
+                        id,
+                        error: e.to_string(),
+                    });
                     continue;
                 }
             };
             let after = Badness::worst(parts.iter().map(|f| &f.pattern));
             if !after.improves_on(before, fp) {
-                reasons.push(format!(
-                    "{kind} {id}: its parts have {after} against {before}"
-                ));
+                reasons.push(Attempt::PartsWorse {
+                    cut: kind,
+                    id,
+                    after,
+                    before,
+                });
                 continue;
             }
             if let Some(d) = &darted {
                 let dart_badness = Badness::of(&d.pattern);
                 if !after.improves_on(dart_badness, fp) {
-                    reasons.push(format!(
-                        "{kind} {id}: its parts ({after}) are no better than a dart ({dart_badness})"
-                    ));
+                    reasons.push(Attempt::NoBetterThanDart {
+                        cut: kind,
+                        id,
+                        after,
+                        dart: dart_badness,
+                    });
                     break;
                 }
             }
@@ -378,14 +397,14 @@ impl<'a> State<'a> {
             }
             tracing::info!(%kind, %before, %after, "segment re-cut");
             self.cuts.push(line);
-            return Ok(Ok(()));
+            return Ok(None);
         }
         if let Some(f) = &darted {
             tracing::info!(%before, after = %Badness::of(&f.pattern), "dart cut");
             self.replace(w, darted);
-            return Ok(Ok(()));
+            return Ok(None);
         }
-        Ok(Err(reasons.join("; ")))
+        Ok(Some(reasons))
     }
 
     /// Piece `w`'s flattening replaced by `flat` (when there is one).
@@ -403,29 +422,28 @@ impl<'a> State<'a> {
         w: usize,
         worst: &[u32],
         before: Badness,
-        reasons: &mut Vec<String>,
+        reasons: &mut Vec<Attempt>,
     ) -> Option<Flat> {
         let fp = &self.params.flatten;
         let flat = self.flat(w);
         let darts = flat.disk.seams.iter().filter(|s| s.dart).count();
         if darts >= fp.max_darts {
-            reasons.push(format!(
-                "no dart: it has max_darts = {} already",
-                fp.max_darts
-            ));
+            reasons.push(Attempt::DartLimit {
+                max_darts: fp.max_darts,
+            });
             return None;
         }
         let clock = Instant::now();
+        let failed = |e: &dyn std::fmt::Display| Attempt::DartFailed {
+            error: e.to_string(),
+        };
         let darted = dart_apex(flat, worst)
-            .ok_or_else(|| {
-                "the region missing the target has no interior vertex of positive curvature"
-                    .to_string()
-            })
-            .and_then(|apex| dart(&flat.disk, apex).map_err(|e| e.to_string()))
+            .ok_or(Attempt::NoDartApex)
+            .and_then(|apex| dart(&flat.disk, apex).map_err(|e| failed(&e)))
             .and_then(|disk| {
                 flatten(&disk.mesh, fp)
                     .map(|pattern| Flat { disk, pattern })
-                    .map_err(|e| e.to_string())
+                    .map_err(|e| failed(&e))
             });
         self.flatten_ms += ms(clock);
         match darted {
@@ -434,9 +452,9 @@ impl<'a> State<'a> {
                 if after.improves_on(before, fp) {
                     return Some(f);
                 }
-                reasons.push(format!("dart: gives {after} against {before}"));
+                reasons.push(Attempt::DartWorse { after, before });
             }
-            Err(why) => reasons.push(format!("no dart: {why}")),
+            Err(why) => reasons.push(why),
         }
         None
     }
@@ -454,16 +472,14 @@ impl<'a> State<'a> {
             };
             if !f.pattern.meets_target(fp) {
                 let d = &f.pattern.distortion;
-                self.refused.push(format!(
-                    "segment {i} misses the target: edge_max {:.4} (target {}), {} flipped, {} overlaps{}",
-                    d.edge_max,
-                    fp.edge_max_target,
-                    d.flipped,
-                    d.overlaps,
-                    self.stuck
-                        .get(&uid)
-                        .map_or_else(String::new, |why| format!("; no re-cut improved it: {why}"))
-                ));
+                self.refused.push(Refusal::MissesTarget {
+                    segment: i,
+                    edge_max: d.edge_max,
+                    edge_max_target: fp.edge_max_target,
+                    flipped: d.flipped,
+                    overlaps: d.overlaps,
+                    tried: self.stuck.remove(&uid).unwrap_or_default(),
+                });
             }
             flats.push(f);
         }
@@ -474,6 +490,165 @@ impl<'a> State<'a> {
             refused: self.refused,
             cut_ms: self.cut_ms,
             flatten_ms: self.flatten_ms,
+        }
+    }
+}
+
+/// Something the segmentation did not do, or a segment it left missing
+/// the target, as data (report.json `refused_cuts`, each with its sentence
+/// as `message`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Refusal {
+    /// A feature cluster of the paper's loop that was not cut.
+    Cluster(ClusterRefusal),
+    /// Nothing was cut: every component flattens within the target.
+    Uncut { edge_max_target: f64 },
+    /// The segmentation found was not kept: it does not buy the gain a
+    /// seam must buy over the uncut surface.
+    CutsNotKept {
+        cuts: usize,
+        after: Badness,
+        before: Badness,
+        min_gain: f64,
+    },
+    /// A refusal of the segmentation that was not kept.
+    NotKept { refusal: Box<Refusal> },
+    /// Refinement stopped at the piece budget with pieces over target.
+    RefinementBudget { max_segments: usize },
+    /// A segment left missing the target, and what was tried on it.
+    MissesTarget {
+        segment: usize,
+        edge_max: f64,
+        edge_max_target: f64,
+        flipped: usize,
+        overlaps: usize,
+        tried: Vec<Attempt>,
+    },
+}
+
+/// One refinement step tried on a piece and not kept.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "attempt", rename_all = "snake_case")]
+pub enum Attempt {
+    /// The piece has `max_darts` darts already.
+    DartLimit { max_darts: usize },
+    /// No interior vertex of positive curvature where the piece misses.
+    NoDartApex,
+    /// The dart could not be cut or flattened.
+    DartFailed { error: String },
+    /// The dart's pattern is not better enough.
+    DartWorse { after: Badness, before: Badness },
+    /// A separating cut could not be made.
+    CutRefused {
+        cut: CutKind,
+        id: usize,
+        problem: CutProblem,
+    },
+    /// A part of the cut does not flatten.
+    PartFails {
+        cut: CutKind,
+        id: usize,
+        error: String,
+    },
+    /// The cut's parts are not better enough than the piece.
+    PartsWorse {
+        cut: CutKind,
+        id: usize,
+        after: Badness,
+        before: Badness,
+    },
+    /// The cut's parts are no better than the dart.
+    NoBetterThanDart {
+        cut: CutKind,
+        id: usize,
+        after: Badness,
+        dart: Badness,
+    },
+}
+
+impl std::fmt::Display for Attempt {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Attempt::DartLimit { max_darts } => {
+                write!(f, "no dart: it has max_darts = {max_darts} already")
+            }
+            Attempt::NoDartApex => write!(
+                f,
+                "no dart: the region missing the target has no interior vertex of positive curvature"
+            ),
+            Attempt::DartFailed { error } => write!(f, "no dart: {error}"),
+            Attempt::DartWorse { after, before } => {
+                write!(f, "dart: gives {after} against {before}")
+            }
+            Attempt::CutRefused { cut, id, problem } => write!(f, "{cut} {id}: {problem}"),
+            Attempt::PartFails { cut, id, error } => {
+                write!(f, "{cut} {id}: a part does not flatten: {error}")
+            }
+            Attempt::PartsWorse {
+                cut,
+                id,
+                after,
+                before,
+            } => write!(f, "{cut} {id}: its parts have {after} against {before}"),
+            Attempt::NoBetterThanDart {
+                cut,
+                id,
+                after,
+                dart,
+            } => write!(
+                f,
+                "{cut} {id}: its parts ({after}) are no better than a dart ({dart})"
+            ),
+        }
+    }
+}
+
+impl std::fmt::Display for Refusal {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Refusal::Cluster(c) => write!(f, "{c}"),
+            Refusal::Uncut { edge_max_target } => write!(
+                f,
+                "not cut: every component flattens within the target (edge_max <= {edge_max_target}, no flips, no overlaps)"
+            ),
+            Refusal::CutsNotKept {
+                cuts,
+                after,
+                before,
+                min_gain,
+            } => write!(
+                f,
+                "not cut: the {cuts} cut(s) found leave {after} against {before} uncut, less than the gain of {} % a seam must buy",
+                100.0 * min_gain
+            ),
+            Refusal::NotKept { refusal } => write!(f, "(not kept) {refusal}"),
+            Refusal::RefinementBudget { max_segments } => write!(
+                f,
+                "refinement: max_segments = {max_segments} reached, so segments missing the target could only be given darts"
+            ),
+            Refusal::MissesTarget {
+                segment,
+                edge_max,
+                edge_max_target,
+                flipped,
+                overlaps,
+                tried,
+            } => {
+                write!(
+                    f,
+                    "segment {segment} misses the target: edge_max {edge_max:.4} (target {edge_max_target}), {flipped} flipped, {overlaps} overlaps"
+                )?;
+                for (i, t) in tried.iter().enumerate() {
+                    f.write_str(if i == 0 {
+                        "; no re-cut improved it: "
+                    } else {
+                        "; "
+                    })?;
+                    write!(f, "{t}")?;
+                }
+                Ok(())
+            }
         }
     }
 }

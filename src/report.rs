@@ -13,6 +13,7 @@ use crate::flatten::Distortion;
 use crate::load::Whole;
 use crate::mesh::Units;
 use crate::pipeline::JobParams;
+use crate::refine::Refusal;
 use crate::topology::Component;
 
 /// How good a job's patterns are, worst first (the order `accept` uses).
@@ -178,12 +179,30 @@ pub struct Report<'a> {
     pub whole: WholeReport<'a>,
     pub features: FeatureReport<'a>,
     pub cuts: &'a [CutLine],
-    /// Clusters that were not cut, each with the reason.
-    pub refused_cuts: &'a [String],
+    /// Cuts not made and segments left missing the target: each a typed
+    /// [`Refusal`] (`kind` and its fields) with its sentence as `message`.
+    pub refused_cuts: Vec<RefusalRecord<'a>>,
     pub segments: Vec<SegmentReport>,
     pub components: &'a [Component],
     pub timings_ms: &'a BTreeMap<String, f64>,
     pub params: &'a JobParams,
+}
+
+/// A refusal as the report writes it: its fields, and the sentence.
+#[derive(Debug, Serialize)]
+pub struct RefusalRecord<'a> {
+    #[serde(flatten)]
+    pub refusal: &'a Refusal,
+    pub message: String,
+}
+
+impl<'a> RefusalRecord<'a> {
+    pub fn of(refusal: &'a Refusal) -> Self {
+        Self {
+            refusal,
+            message: refusal.to_string(),
+        }
+    }
 }
 
 /// The input file.

@@ -4,7 +4,7 @@ mod cut_check;
 use std::f64::consts::{PI, TAU};
 
 use cut_check::{area, check, sum_omega, vertices_on_cuts};
-use flatcut::cut::{CutParams, cut_once, segment};
+use flatcut::cut::{CutParams, CutProblem, cut_once, segment};
 use flatcut::mesh::Mesh;
 use flatcut::topology::Topology;
 
@@ -270,7 +270,10 @@ fn torus_needs_two_loops_and_one_loop_is_refused() {
     assert_eq!(s.segments.len(), 1);
     assert!(s.cuts.is_empty());
     assert!(
-        s.refused[0].contains("does not separate"),
+        matches!(
+            s.refused[0].problem,
+            CutProblem::DoesNotSeparate { strands: 1 }
+        ),
         "{:?}",
         s.refused
     );
@@ -289,7 +292,11 @@ fn cut_leaving_a_tiny_segment_is_refused() {
     };
     let s = run(&m, &f, &params);
     assert_eq!(s.segments.len(), 1);
-    assert!(s.refused[0].contains("% of the area"), "{:?}", s.refused);
+    assert!(
+        matches!(s.refused[0].problem, CutProblem::SmallPart { share, min_share } if share < min_share),
+        "{:?}",
+        s.refused
+    );
 }
 
 #[test]
@@ -325,7 +332,11 @@ fn several_clusters_make_several_cuts_up_to_max_segments() {
     };
     let s = run(&m, &f, &capped);
     assert_eq!(s.segments.len(), 3);
-    assert!(s.refused.iter().any(|r| r.contains("max_segments")));
+    assert!(
+        s.refused
+            .iter()
+            .any(|r| r.problem == CutProblem::MaxSegments { max_segments: 3 })
+    );
 }
 
 #[test]

@@ -8,7 +8,7 @@ use std::f64::consts::PI;
 use flatcut::flatten::{FlattenParams, dart, flatten, make_disk};
 use flatcut::mesh::Mesh;
 use flatcut::pipeline::JobParams;
-use flatcut::refine::{Badness, plan};
+use flatcut::refine::{Badness, Refusal, plan};
 use flatcut::topology::Topology;
 
 mod common;
@@ -108,13 +108,11 @@ fn refinement_lowers_a_sphere_caps_distortion_and_keeps_its_area() {
     // every segment still missing the target is named, with its edge_max
     for (i, f) in p.flats.iter().enumerate() {
         if !f.pattern.meets_target(&params.flatten) {
-            let line = format!(
-                "segment {i} misses the target: edge_max {:.4}",
-                f.pattern.distortion.edge_max
-            );
             assert!(
-                p.refused.iter().any(|r| r.starts_with(&line)),
-                "{line} not in {:?}",
+                p.refused.iter().any(|r| matches!(r,
+                    Refusal::MissesTarget { segment, edge_max, .. }
+                        if *segment == i && *edge_max == f.pattern.distortion.edge_max)),
+                "segment {i} not in {:?}",
                 p.refused
             );
         }
@@ -135,7 +133,7 @@ fn a_plane_is_not_refined() {
     assert_eq!(p.segments.len(), 1);
     assert!(p.cuts.is_empty());
     assert!(p.flats[0].disk.seams.is_empty());
-    assert!(p.refused.iter().any(|r| r.starts_with("not cut")));
+    assert!(p.refused.iter().any(|r| matches!(r, Refusal::Uncut { .. })));
 }
 
 #[test]
@@ -190,8 +188,8 @@ fn a_pattern_split_halves_a_flat_disk_along_its_level() {
     let line = seg.apply(proposal);
     assert!((line.length - 2.0).abs() < 1e-12, "{}", line.length);
     // a level outside the piece is refused with the reason
-    assert!(
-        seg.propose_split(0, &vec![5.0; seg.pieces()[0].mesh.vertex_count()], 0.0, 1)
-            .is_err()
-    );
+    assert!(matches!(
+        seg.propose_split(0, &vec![5.0; seg.pieces()[0].mesh.vertex_count()], 0.0, 1),
+        Err(flatcut::cut::CutProblem::LevelMisses { .. })
+    ));
 }

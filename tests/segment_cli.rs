@@ -175,12 +175,7 @@ fn face_scans_give_cuttable_patterns_and_name_the_misses() {
         let target = r["params"]["flatten"]["edge_max_target"]
             .as_f64()
             .expect("target");
-        let refused: Vec<&str> = r["refused_cuts"]
-            .as_array()
-            .expect("refused_cuts")
-            .iter()
-            .filter_map(|v| v.as_str())
-            .collect();
+        let refused = r["refused_cuts"].as_array().expect("refused_cuts");
         let segments = r["segments"].as_array().expect("segments array");
         assert!(segments.len() >= 2, "{name}: {refused:?}");
         for s in segments {
@@ -193,13 +188,15 @@ fn face_scans_give_cuttable_patterns_and_name_the_misses() {
             let excess = s["edge_max_excess"].as_f64().expect("edge_max_excess");
             assert!((excess - (edge_max - target).max(0.0)).abs() < 1e-12);
             if !meets {
-                let line = format!(
-                    "segment {} misses the target: edge_max {edge_max:.4}",
-                    s["id"]
-                );
                 assert!(
-                    refused.iter().any(|r| r.starts_with(&line)),
-                    "{name}: {line} not in {refused:?}"
+                    refused.iter().any(|r| r["kind"] == "misses_target"
+                        && r["segment"] == s["id"]
+                        && r["edge_max"].as_f64() == Some(edge_max)
+                        && r["message"]
+                            .as_str()
+                            .is_some_and(|m| m.contains("misses the target"))),
+                    "{name}: segment {} not in {refused:?}",
+                    s["id"]
                 );
             }
         }

@@ -21,12 +21,14 @@
 mod cluster;
 mod curve;
 mod frame;
+mod problem;
 mod split;
 mod trace;
 
 pub use cluster::clusters;
 pub use curve::Curve;
 pub use frame::Frame;
+pub use problem::{ClusterRefusal, CutProblem};
 pub use trace::{CutPoint, LevelSet, Strand, level_values, min_angle, pieces};
 
 use nalgebra::Vector3;
@@ -194,8 +196,8 @@ impl CutLine {
 pub struct Segmentation {
     pub segments: Vec<Segment>,
     pub cuts: Vec<CutLine>,
-    /// Why each refused cut was refused, one line each.
-    pub refused: Vec<String>,
+    /// The clusters not cut, and why.
+    pub refused: Vec<ClusterRefusal>,
 }
 
 /// Cuts `mesh` along the cutting lines of the clusters of its `feature`
@@ -221,7 +223,7 @@ pub fn cut_once(
     topo: &Topology,
     seeds: &[u32],
     params: &CutParams,
-) -> Result<(Vec<Segment>, CutLine), String> {
+) -> Result<(Vec<Segment>, CutLine), CutProblem> {
     let mut segmenter = Segmenter::new(mesh, topo, params);
     let (which, local) = segmenter.locate(seeds)?;
     let proposal = segmenter.propose(which, &local, 0)?;
@@ -312,7 +314,7 @@ impl<'a> Segmenter<'a> {
         &mut self,
         topo: &Topology,
         feature: &[bool],
-    ) -> (Vec<CutLine>, Vec<String>) {
+    ) -> (Vec<CutLine>, Vec<ClusterRefusal>) {
         let params = self.params;
         let mut cuts = Vec::new();
         let mut refused = Vec::new();
@@ -323,12 +325,15 @@ impl<'a> Segmenter<'a> {
             params.min_cluster_size.max(1),
         );
         for (id, c) in clusters.iter().enumerate() {
+            let refuse = |problem| ClusterRefusal {
+                cluster: id,
+                size: c.len(),
+                problem,
+            };
             if self.pieces.len() >= params.max_segments {
-                refused.push(format!(
-                    "cluster {id} ({} vertices): not cut, max_segments = {} reached",
-                    c.len(),
-                    params.max_segments
-                ));
+                refused.push(refuse(CutProblem::MaxSegments {
+                    max_segments: params.max_segments,
+                }));
                 continue;
             }
             match self
@@ -337,8 +342,8 @@ impl<'a> Segmenter<'a> {
             {
                 Ok(p) => cuts.push(self.apply(p)),
                 Err(why) => {
-                    tracing::info!(cluster = id, size = c.len(), reason = %why, "cut refused");
-                    refused.push(format!("cluster {id} ({} vertices): {why}", c.len()));
+                    tracing::debug!(cluster = id, size = c.len(), reason = %why, "cut refused");
+                    refused.push(refuse(why));
                 }
             }
         }
@@ -347,15 +352,10 @@ impl<'a> Segmenter<'a> {
 
     /// The piece holding most of `seeds` (input vertices) and the seeds'
     /// vertices in it.
-    pub fn locate(&self, seeds: &[u32]) -> Result<(usize, Vec<u32>), String> {
-        let (which, local) = self
-            .locate_any(seeds)
-            .ok_or("none of its vertices is in a segment")?;
+    pub fn locate(&self, seeds: &[u32]) -> Result<(usize, Vec<u32>), CutProblem> {
+        let (which, local) = self.locate_any(seeds).ok_or(CutProblem::NotInASegment)?;
         if local.len() < self.params.min_cluster_size.min(seeds.len()).max(1) {
-            return Err(format!(
-                "only {} of its vertices are left in one segment",
-                local.len()
-            ));
+            return Err(CutProblem::Scattered { left: local.len() });
         }
         Ok((which, local))
     }
@@ -396,16 +396,16 @@ impl<'a> Segmenter<'a> {
         which: usize,
         local_seeds: &[u32],
         id: usize,
-    ) -> Result<Proposal, String> {
+    ) -> Result<Proposal, CutProblem> {
         let p = self.params;
         if local_seeds.is_empty() {
-            return Err("no seed vertices".into());
+            return Err(CutProblem::NoSeeds);
         }
         if self.topos[which].is_none() {
             self.topos[which] = Some(Topology::build(&self.pieces[which].mesh));
         }
         let mesh = &self.pieces[which].mesh;
-        let frame = Frame::fit(mesh, local_seeds).ok_or("the segment has no area")?;
+        let frame = Frame::fit(mesh, local_seeds).ok_or(CutProblem::NoArea)?;
         let local: Vec<[f64; 2]> = mesh
             .positions
             .iter()
@@ -415,8 +415,7 @@ impl<'a> Segmenter<'a> {
             })
             .collect();
         let seed_xy: Vec<[f64; 2]> = local_seeds.iter().map(|&v| local[v as usize]).collect();
-        let curve =
-            Curve::fit(&seed_xy, p.degree).ok_or("the curve fit failed (non-finite input)")?;
+        let curve = Curve::fit(&seed_xy, p.degree).ok_or(CutProblem::CurveFit)?;
         self.propose_level(which, &local, &curve, frame, local_seeds, id)
     }
 
@@ -431,16 +430,16 @@ impl<'a> Segmenter<'a> {
         phi: &[f64],
         level: f64,
         id: usize,
-    ) -> Result<Proposal, String> {
+    ) -> Result<Proposal, CutProblem> {
         if self.topos[which].is_none() {
             self.topos[which] = Some(Topology::build(&self.pieces[which].mesh));
         }
         let mesh = &self.pieces[which].mesh;
         let Some(topo) = &self.topos[which] else {
-            return Err("internal: no topology".into());
+            unreachable!("the topology was built above");
         };
         if phi.len() != mesh.vertex_count() || phi.iter().any(|x| !x.is_finite()) {
-            return Err("the split's values are not one finite number per vertex".into());
+            return Err(CutProblem::BadLevelValues);
         }
         // the vertices of the edges the level crosses: where the cut runs
         let mut seeds: Vec<u32> = topo
@@ -453,9 +452,9 @@ impl<'a> Segmenter<'a> {
         seeds.sort_unstable();
         seeds.dedup();
         if seeds.is_empty() {
-            return Err(format!("the level {level} does not cross the segment"));
+            return Err(CutProblem::LevelMisses { level });
         }
-        let frame = Frame::fit(mesh, &seeds).ok_or("the segment has no area")?;
+        let frame = Frame::fit(mesh, &seeds).ok_or(CutProblem::NoArea)?;
         // g = f(x') − y' with f ≡ level and y' = phi: zero on the level set
         let local: Vec<[f64; 2]> = phi.iter().map(|&x| [0.0, x]).collect();
         let curve = Curve {
@@ -478,12 +477,12 @@ impl<'a> Segmenter<'a> {
         frame: Frame,
         local_seeds: &[u32],
         id: usize,
-    ) -> Result<Proposal, String> {
+    ) -> Result<Proposal, CutProblem> {
         let p = self.params;
         let piece = &self.pieces[which];
         let mesh = &piece.mesh;
         let Some(topo) = &self.topos[which] else {
-            return Err("internal: no topology".into());
+            unreachable!("propose and propose_split build the topology first");
         };
         let ell = mean_edge_length(mesh, topo);
         let level = LevelSet::new(
@@ -514,13 +513,11 @@ impl<'a> Segmenter<'a> {
         let starts = candidates.iter().filter(|c| c.1 <= limit).count();
         if starts == 0 {
             return Err(if nearest.is_finite() {
-                format!(
-                    "the nearest strand of S ∩ M passes {nearest:.3} from the cluster (median), over the limit {limit:.3}"
-                )
+                CutProblem::StrandTooFar { nearest, limit }
             } else if open_surface {
-                "S ∩ M has no strand on the segment".into()
+                CutProblem::NoStrand
             } else {
-                "the segment is closed and S ∩ M has no closed loop on it".into()
+                CutProblem::NoClosedLoop
             });
         }
         let mut reasons = Vec::new();
@@ -545,7 +542,10 @@ impl<'a> Segmenter<'a> {
             }
         }
         let Some((parts, added, chosen)) = accepted else {
-            return Err(reasons.join("; "));
+            return Err(match <[CutProblem; 1]>::try_from(reasons) {
+                Ok([one]) => one,
+                Err(tries) => CutProblem::Tries { tries },
+            });
         };
 
         let mut points = Vec::new();
@@ -622,7 +622,7 @@ impl<'a> Segmenter<'a> {
         topo: &Topology,
         first: &'s Strand,
         pool: &mut Vec<(f64, &'s Strand)>,
-    ) -> Result<(Vec<Piece>, u32, Vec<&'s Strand>), String> {
+    ) -> Result<(Vec<Piece>, u32, Vec<&'s Strand>), CutProblem> {
         let p = self.params;
         let mut chosen = vec![first];
         let (parts, added) = loop {
@@ -633,10 +633,9 @@ impl<'a> Segmenter<'a> {
             match continuation(topo, &chosen, pool) {
                 Some(s) if chosen.len() < p.max_strands => chosen.push(s),
                 _ => {
-                    return Err(format!(
-                        "cutting along {} strand(s) of S ∩ M does not separate the segment",
-                        chosen.len()
-                    ));
+                    return Err(CutProblem::DoesNotSeparate {
+                        strands: chosen.len(),
+                    });
                 }
             }
         };
@@ -645,11 +644,10 @@ impl<'a> Segmenter<'a> {
             .map(|q| area(&q.mesh) / self.whole_area)
             .fold(f64::INFINITY, f64::min);
         if small < p.min_area_share {
-            return Err(format!(
-                "it would leave a segment with {:.2} % of the area (minimum {:.2} %)",
-                100.0 * small,
-                100.0 * p.min_area_share
-            ));
+            return Err(CutProblem::SmallPart {
+                share: small,
+                min_share: p.min_area_share,
+            });
         }
         Ok((parts, added, chosen))
     }

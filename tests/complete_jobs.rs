@@ -1,0 +1,391 @@
+//! Every scan gives a complete job with an honest verdict: closed, handle-rich
+//! and messy scans (man, cheese, elephant, pig, the dragons), units, debris,
+//! and a report that describes the files written beside it.
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use flatcut::mesh::{Mesh, ReadOptions, read, write_off};
+
+fn segment(inputs: &[&Path], out: &Path, config: Option<&Path>) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_flatcut"));
+    cmd.arg("segment").args(inputs).arg("--out").arg(out);
+    if let Some(c) = config {
+        cmd.arg("--config").arg(c);
+    }
+    cmd.output().expect("the flatcut binary runs")
+}
+
+fn report(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read(dir.join("report.json")).expect("report.json exists");
+    serde_json::from_slice(&text).expect("report.json is JSON")
+}
+
+fn f(v: &serde_json::Value) -> f64 {
+    v.as_f64().unwrap_or_else(|| panic!("not a number: {v}"))
+}
+
+fn u(v: &serde_json::Value) -> u64 {
+    v.as_u64().unwrap_or_else(|| panic!("not a count: {v}"))
+}
+
+/// The large meshes of `fetch-large.sh`: `$FLATCUT_LARGE_MESHES`, else
+/// `large-meshes/` in the repository (where `.ci/run` fetches them).
+fn large_mesh(name: &str) -> Option<PathBuf> {
+    let dir = std::env::var_os("FLATCUT_LARGE_MESHES")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("large-meshes"));
+    let path = dir.join(name);
+    if path.is_file() {
+        Some(path)
+    } else {
+        eprintln!(
+            "SKIPPED: {} missing (run ../shared/data/fetch-large.sh large-meshes)",
+            path.display()
+        );
+        None
+    }
+}
+
+/// The job in `dir` is complete and cuttable: exit 0, the verdict is
+/// `target` or `cuttable`, no piece flips or overlaps, the summary agrees
+/// with the segments, and no piece is debris-sized.
+fn assert_complete(run: &Output, dir: &Path) {
+    assert!(
+        run.status.success(),
+        "{}: {}",
+        dir.display(),
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let r = report(dir);
+    let s = &r["summary"];
+    let verdict = s["verdict"].as_str().expect("verdict");
+    assert!(
+        matches!(verdict, "target" | "cuttable"),
+        "{}: {s}",
+        dir.display()
+    );
+    let segments = r["segments"].as_array().expect("segments");
+    assert_eq!(u(&s["pieces"]) as usize, segments.len());
+    let (mut worst, mut area) = (0.0f64, 0.0);
+    for seg in segments {
+        let d = &seg["distortion"];
+        assert_eq!((u(&d["flipped"]), u(&d["overlaps"])), (0, 0), "{seg}");
+        worst = worst.max(f(&d["edge_max"]));
+        area += f(&seg["area_3d"]);
+        for file in seg["files"].as_object().expect("files").values() {
+            assert!(dir.join(file.as_str().expect("path")).is_file(), "{file}");
+        }
+    }
+    assert_eq!(f(&s["worst_edge_max"]), worst);
+    assert_eq!(
+        verdict == "target",
+        segments.iter().all(|s| s["meets_target"] == true)
+    );
+    // Segments and debris make up the whole area.
+    let whole = f(&r["whole"]["area"]);
+    let debris = f(&s["debris"]["area_mm2"]);
+    assert!(
+        ((area + debris) - whole).abs() <= 1e-9 * whole,
+        "{}: segments {area} + debris {debris} != whole {whole}",
+        dir.display()
+    );
+    // A piece under 0.5 % of the area is debris-sized; none is made by
+    // cutting, so only an input component that small could give one.
+    let components = r["components"].as_array().expect("components");
+    for seg in segments {
+        let share = f(&seg["area_3d"]) / area;
+        assert!(
+            share >= 0.005 || components.len() > 1,
+            "{}: segment {} holds {share} of the area",
+            dir.display(),
+            seg["id"]
+        );
+    }
+}
+
+#[test]
+fn closed_handle_rich_and_messy_scans_give_complete_jobs() {
+    let inputs = [
+        shared_mesh!("man.off"),
+        shared_mesh!("cheese.off"),
+        shared_mesh!("elephant.off"),
+        shared_mesh!("fandisk.off"),
+        shared_mesh!("pig.stl"),
+    ];
+    let out = tempfile::tempdir().expect("temp dir");
+    for input in &inputs {
+        let run = segment(&[input], out.path(), None);
+        let stem = input.file_stem().expect("stem");
+        assert_complete(&run, &out.path().join(stem));
+    }
+}
+
+#[test]
+fn the_smaller_dragons_give_complete_jobs_with_their_debris_left_out() {
+    let Some(dragon) = large_mesh("dragon_vrip_res4.ply") else {
+        return;
+    };
+    let out = tempfile::tempdir().expect("temp dir");
+    let run = segment(&[&dragon], out.path(), None);
+    let dir = out.path().join("dragon_vrip_res4");
+    assert_complete(&run, &dir);
+    let r = report(&dir);
+    // The scan has hundreds of specks beside the dragon: all of them debris.
+    let debris = &r["summary"]["debris"];
+    assert!(u(&debris["components"]) > 100, "{debris}");
+    assert_eq!(
+        u(&debris["components"]) + 1,
+        u(&r["whole"]["components"]),
+        "everything but the dragon is debris"
+    );
+}
+
+/// The 203k and 871k dragons: minutes in a debug-optimised test build, so
+/// run on demand (`cargo test -- --ignored`); `cargo bench --bench segment`
+/// times them.
+#[test]
+#[ignore]
+fn the_large_dragons_give_complete_jobs() {
+    for name in [
+        "dragon_vrip_res3.ply",
+        "dragon_vrip_res2.ply",
+        "dragon_vrip.ply",
+    ] {
+        let Some(dragon) = large_mesh(name) else {
+            continue;
+        };
+        let out = tempfile::tempdir().expect("temp dir");
+        let run = segment(&[&dragon], out.path(), None);
+        assert_complete(&run, &out.path().join(name.trim_end_matches(".ply")));
+    }
+}
+
+/// Positions and triangles of an OBJ written by flatcut, read by hand.
+fn parse_obj(text: &str) -> Mesh {
+    let (mut v, mut t) = (Vec::new(), Vec::new());
+    for line in text.lines() {
+        let mut it = line.split_whitespace();
+        match it.next() {
+            Some("v") => {
+                let c: Vec<f64> = it.map(|x| x.parse().expect("coordinate")).collect();
+                v.push([c[0], c[1], c[2]]);
+            }
+            Some("f") => {
+                let c: Vec<u32> = it
+                    .map(|x| {
+                        x.split('/')
+                            .next()
+                            .expect("index")
+                            .parse::<u32>()
+                            .expect("index")
+                            - 1
+                    })
+                    .collect();
+                t.push([c[0], c[1], c[2]]);
+            }
+            _ => {}
+        }
+    }
+    Mesh::new(v, t)
+}
+
+/// The report describes the files beside it: every segment's counts, Σϖ
+/// and area are those of its OBJ, and the stage timings add up to the
+/// job's wall time.
+#[test]
+fn report_counts_are_those_of_the_written_files() {
+    let inputs = [
+        shared_mesh!("mannequin-devil.off"),
+        shared_mesh!("elephant.off"),
+    ];
+    let out = tempfile::tempdir().expect("temp dir");
+    let refs: Vec<&Path> = inputs.iter().map(|p| p.as_path()).collect();
+    let run = segment(&refs, out.path(), None);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let mut darted = 0;
+    for name in ["mannequin-devil", "elephant"] {
+        let dir = out.path().join(name);
+        let r = report(&dir);
+        for seg in r["segments"].as_array().expect("segments") {
+            let obj = dir.join(seg["files"]["obj"].as_str().expect("obj"));
+            let mesh = parse_obj(&std::fs::read_to_string(&obj).expect("obj readable"));
+            let mut edges: Vec<[u32; 2]> = mesh
+                .triangles
+                .iter()
+                .flat_map(|t| [[t[0], t[1]], [t[1], t[2]], [t[2], t[0]]])
+                .map(|[a, b]| [a.min(b), a.max(b)])
+                .collect();
+            edges.sort_unstable();
+            edges.dedup();
+            let counts = (
+                mesh.vertex_count() as u64,
+                edges.len() as u64,
+                mesh.triangle_count() as u64,
+            );
+            assert_eq!(
+                counts,
+                (u(&seg["vertices"]), u(&seg["edges"]), u(&seg["triangles"])),
+                "{name} segment {}",
+                seg["id"]
+            );
+            let topo = flatcut::topology::Topology::build(&mesh);
+            let geo = flatcut::geometry::Geometry::compute(&mesh, &topo);
+            let sum_omega = flatcut::features::sum_omega(&mesh, &topo, &geo);
+            assert!((sum_omega - f(&seg["sum_omega"])).abs() <= 1e-9 * sum_omega.max(1.0));
+            let area: f64 = (0..mesh.triangle_count())
+                .map(|t| mesh.triangle_area(t))
+                .sum();
+            assert!(
+                (area - f(&seg["area_3d"])).abs() <= 1e-6 * area,
+                "{area} vs {}",
+                seg["area_3d"]
+            );
+            if u(&seg["darts"]) > 0 || !seg["disk_seams"].as_array().expect("seams").is_empty() {
+                darted += 1;
+                assert_ne!(u(&seg["vertices"]), u(&seg["piece"]["vertices"]), "{seg}");
+            }
+        }
+        let t = r["timings_ms"].as_object().expect("timings");
+        let stages: f64 = ["load", "features", "cut", "flatten", "write"]
+            .iter()
+            .map(|k| f(&t[*k]))
+            .sum();
+        let total = f(&t["total"]);
+        assert!(
+            (stages - total).abs() <= 0.05 * total,
+            "{name}: stages {stages} ms against the job's {total} ms"
+        );
+    }
+    assert!(
+        darted > 0,
+        "no segment with darts or seams: the counts check nothing new"
+    );
+}
+
+/// A scan in metres with `units = "m"` gives the patterns, in mm, of the
+/// same scan scaled ×1000 in mm; without the key the size is flagged.
+#[test]
+fn units_convert_to_millimetres_and_implausible_sizes_are_flagged() {
+    let input = shared_mesh!("head.off");
+    let (mesh, _) = read(&input, &ReadOptions::default()).expect("head reads");
+    let dir = tempfile::tempdir().expect("temp dir");
+    // head.off is 17.4 units across. Scaled by 1/1024 (exact) it is a
+    // 17 mm part written in metres; ×1000 (one rounding per coordinate)
+    // the same part in mm. Read as mm, the metre file is 0.017 mm across.
+    let metres = Mesh::new(
+        mesh.positions
+            .iter()
+            .map(|p| p.map(|c| c / 1024.0))
+            .collect(),
+        mesh.triangles.clone(),
+    );
+    let mm = Mesh::new(
+        metres
+            .positions
+            .iter()
+            .map(|p| p.map(|c| c * 1000.0))
+            .collect(),
+        mesh.triangles.clone(),
+    );
+    let (m_file, mm_file) = (
+        dir.path().join("head_m.off"),
+        dir.path().join("head_mm.off"),
+    );
+    write_off(&m_file, &metres).expect("write");
+    write_off(&mm_file, &mm).expect("write");
+    let config = dir.path().join("m.toml");
+    std::fs::write(&config, "[mesh]\nunits = \"m\"\n").expect("write");
+    let out = dir.path().join("out");
+    let run_m = segment(&[&m_file], &out, Some(&config));
+    let run_mm = segment(&[&mm_file], &out, None);
+    assert!(run_m.status.success() && run_mm.status.success());
+    let (rm, rmm) = (report(&out.join("head_m")), report(&out.join("head_mm")));
+    assert_eq!(rm["summary"]["units"], "m");
+    assert_eq!(
+        rm["summary"]["warnings"].as_array().map(Vec::len),
+        Some(0),
+        "{}",
+        rm["summary"]
+    );
+    let close = |a: f64, b: f64| (a - b).abs() <= 1e-6 * a.abs().max(b.abs()).max(1e-12);
+    let (sm, smm) = (
+        rm["segments"].as_array().expect("segments"),
+        rmm["segments"].as_array().expect("segments"),
+    );
+    assert_eq!(sm.len(), smm.len());
+    for (a, b) in sm.iter().zip(smm) {
+        assert!(
+            close(f(&a["area_3d"]), f(&b["area_3d"])),
+            "{} vs {}",
+            a["area_3d"],
+            b["area_3d"]
+        );
+        assert!(close(
+            f(&a["distortion"]["edge_max"]),
+            f(&b["distortion"]["edge_max"])
+        ));
+        // the DXF outlines, in mm, are the same
+        let dxf = |r: &Path, s: &serde_json::Value| {
+            std::fs::read_to_string(r.join(s["files"]["dxf"].as_str().expect("dxf"))).expect("dxf")
+        };
+        let (da, db) = (dxf(&out.join("head_m"), a), dxf(&out.join("head_mm"), b));
+        let nums =
+            |t: &str| -> Vec<f64> { t.lines().filter_map(|l| l.trim().parse().ok()).collect() };
+        let (na, nb) = (nums(&da), nums(&db));
+        assert_eq!(na.len(), nb.len());
+        assert!(
+            na.iter()
+                .zip(&nb)
+                .all(|(x, y)| (x - y).abs() <= 1e-6 * x.abs().max(1.0))
+        );
+    }
+    // The metre file read as mm (no key): 2 mm across, flagged in the
+    // report and the log, naming metres.
+    let run = segment(&[&m_file], &dir.path().join("out2"), None);
+    let r = report(&dir.path().join("out2/head_m"));
+    let warnings = r["summary"]["warnings"].as_array().expect("warnings");
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.as_str().is_some_and(|w| w.contains("units = \"m\""))),
+        "{warnings:?}"
+    );
+    let log = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        log.contains("WARN") && log.contains("implausibly small"),
+        "{log}"
+    );
+}
+
+/// A job whose pieces miss the target is `cuttable`, logged at WARN, and
+/// with `accept = "target"` the one-shot command exits 1 (the folder is
+/// still written, for a person to look at).
+#[test]
+fn a_job_missing_the_target_is_cuttable_and_refused_by_accept_target() {
+    let input = shared_mesh!("mannequin-devil.off");
+    let dir = tempfile::tempdir().expect("temp dir");
+    let run = segment(&[&input], &dir.path().join("a"), None);
+    assert!(run.status.success());
+    let r = report(&dir.path().join("a/mannequin-devil"));
+    assert_eq!(r["summary"]["verdict"], "cuttable");
+    assert!(f(&r["summary"]["worst_edge_max"]) > f(&r["summary"]["edge_max_target"]));
+    let log = String::from_utf8_lossy(&run.stderr);
+    assert!(
+        log.lines()
+            .any(|l| l.contains("WARN") && l.contains("cuttable")),
+        "{log}"
+    );
+    let config = dir.path().join("strict.toml");
+    std::fs::write(&config, "[jobs]\naccept = \"target\"\n").expect("write");
+    let run = segment(&[&input], &dir.path().join("b"), Some(&config));
+    assert_eq!(run.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("below jobs.accept"), "{err}");
+    assert!(dir.path().join("b/mannequin-devil/report.json").is_file());
+}
