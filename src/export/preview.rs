@@ -94,6 +94,14 @@ pub fn render(views: &[PatternView], mm_per_unit: f64) -> std::result::Result<Ve
                 stretch_rgb(v.pattern.stretch.get(t).copied().unwrap_or(f64::INFINITY));
             paint.set_color_rgba8(r, g, bl, 255);
             let c = tri.map(|i| px(v.pattern.uv[i as usize]));
+            // A triangle thinner than a pixel's worth of area covers nothing
+            // (tiny-skia would refuse the path with a warning per triangle:
+            // 1535 lines on the 871k dragon).
+            let twice_area = (c[1][0] - c[0][0]) * (c[2][1] - c[0][1])
+                - (c[1][1] - c[0][1]) * (c[2][0] - c[0][0]);
+            if twice_area.abs() < 1e-6 {
+                continue;
+            }
             let mut pb = PathBuilder::new();
             pb.move_to(c[0][0], c[0][1]);
             pb.line_to(c[1][0], c[1][1]);
