@@ -308,8 +308,8 @@ impl Config {
     }
 
     /// The pipeline's parameters for one job.
-    pub fn job_params(&self) -> crate::pipeline::JobParams {
-        crate::pipeline::JobParams {
+    pub fn job_params(&self) -> crate::params::JobParams {
+        crate::params::JobParams {
             read: self.read_options(),
             features: self.features.clone(),
             cut: self.cut.clone(),

@@ -56,9 +56,10 @@ pub enum Error {
         file: PathBuf,
         problem: InputProblem,
     },
-    /// A segment could not be flattened.
+    /// A segment could not be flattened (a `flatten::FlattenError`, which
+    /// converts into this).
     #[error(transparent)]
-    Flatten(#[from] crate::flatten::FlattenError),
+    Flatten(Box<dyn std::error::Error + Send + Sync>),
     /// Writing an output failed.
     #[error("{}: cannot write: {source}", file.display())]
     Output {

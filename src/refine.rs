@@ -38,7 +38,7 @@ use crate::features;
 use crate::flatten::{Disk, FlattenParams, Pattern, dart, flatten, make_disk};
 use crate::geometry::Geometry;
 use crate::mesh::Mesh;
-use crate::pipeline::JobParams;
+use crate::params::JobParams;
 use crate::topology::{NONE, Topology};
 
 /// One piece opened into a disk and flattened.

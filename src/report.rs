@@ -11,7 +11,7 @@ use crate::cut::CutLine;
 use crate::features::{FeatureCounts, Flag};
 use crate::flatten::Distortion;
 use crate::load::Whole;
-use crate::pipeline::JobParams;
+use crate::params::JobParams;
 use crate::topology::Component;
 
 /// The whole report.

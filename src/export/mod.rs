@@ -10,6 +10,7 @@
 pub mod colour;
 pub mod dxf;
 pub mod preview;
+mod segment;
 pub mod svg;
 
 use std::collections::BTreeMap;
@@ -20,8 +21,8 @@ use rayon::prelude::*;
 use crate::cut::Segment;
 use crate::error::{Error, Result};
 use crate::mesh::{Mesh, PlyColors, PlyEncoding, write_obj, write_ply};
-use crate::pipeline::SegmentPattern;
 use crate::report::Report;
+pub use segment::SegmentPattern;
 
 /// The file of segment `id` in folder `dir` with extension `ext`, as a path
 /// relative to the job folder.

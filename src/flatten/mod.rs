@@ -95,6 +95,14 @@ pub enum FlattenError {
     Solver(String),
 }
 
+/// The caller's conversion into the crate's error (the `?` in `refine`): the
+/// error module stays below every stage and does not know this type.
+impl From<FlattenError> for crate::error::Error {
+    fn from(e: FlattenError) -> Self {
+        Self::Flatten(Box::new(e))
+    }
+}
+
 /// Where ARAP started from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -153,11 +161,7 @@ impl Pattern {
 }
 
 /// Flatten one segment, which must be a topological disk.
-pub fn flatten(mesh: &Mesh, params: &FlattenParams) -> crate::error::Result<Pattern> {
-    Ok(flatten_disk(mesh, params)?)
-}
-
-fn flatten_disk(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenError> {
+pub fn flatten(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenError> {
     let n = mesh.vertex_count();
     if mesh.triangles.is_empty() {
         return Err(FlattenError::Empty);
@@ -305,6 +309,6 @@ fn place(uv: &mut [[f64; 2]]) {
 pub fn flatten_all(
     segments: &[Mesh],
     params: &FlattenParams,
-) -> Vec<crate::error::Result<Pattern>> {
+) -> Vec<Result<Pattern, FlattenError>> {
     segments.par_iter().map(|m| flatten(m, params)).collect()
 }
