@@ -12,27 +12,15 @@ use serde::Serialize;
 
 use crate::error::{Error, InputProblem};
 
-use crate::cut::{CutParams, Segment};
-use crate::export;
-use crate::features::{self, FeatureParams};
-use crate::flatten::{Disk, FlattenParams, Pattern};
+use crate::export::{self, SegmentPattern};
+use crate::features;
 use crate::load::load;
-use crate::mesh::ReadOptions;
-use crate::refine::{self, Flat};
+pub use crate::params::JobParams;
+use crate::refine;
 use crate::report::{
-    FeatureReport, InputInfo, PieceCounts, PieceFigures, RefusalRecord, Report, SegmentReport,
-    Summary, WholeReport,
+    FeatureReport, InputInfo, PieceFigures, RefusalRecord, Report, Summary, WholeReport,
 };
 use tracing::info;
-
-/// Everything a job needs besides its input.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct JobParams {
-    pub read: ReadOptions,
-    pub features: FeatureParams,
-    pub cut: CutParams,
-    pub flatten: FlattenParams,
-}
 
 /// The pipeline's stages, as named in logs and error files.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -261,89 +249,5 @@ impl<'a> Timings<'a> {
     /// Wall time since the job started.
     fn total(&self) -> f64 {
         self.start.elapsed().as_secs_f64() * 1e3
-    }
-}
-
-/// One segment opened into a disk and flattened, with its own Σϖ and FLV.
-pub struct SegmentPattern {
-    pub id: usize,
-    pub disk: Disk,
-    pub pattern: Pattern,
-    /// Counts and Σϖ of the disk, the mesh of the segment's OBJ.
-    pub vertices: usize,
-    pub edges: usize,
-    pub triangles: usize,
-    pub sum_omega: f64,
-    /// The same of the segment as cut, before disk seams and darts.
-    pub piece: PieceCounts,
-    pub neighbours: Vec<u32>,
-    /// The cut seams on the pattern's outline, as edges of `disk.mesh`
-    /// with the id of the segment across.
-    pub seams: Vec<(u32, u32, u32)>,
-}
-
-impl SegmentPattern {
-    fn of(id: usize, s: &Segment, flat: Flat) -> Self {
-        let piece = PieceCounts::of(&s.mesh);
-        let Flat { disk, pattern } = flat;
-        let counts = if disk.seams.is_empty() {
-            piece.clone()
-        } else {
-            PieceCounts::of(&disk.mesh)
-        };
-        let across: std::collections::HashMap<(u32, u32), u32> =
-            s.seam_edges.iter().map(|&(a, b, o)| ((a, b), o)).collect();
-        let outline = &pattern.outline;
-        let seams = (0..outline.len())
-            .filter_map(|i| {
-                let (u, v) = (outline[i], outline[(i + 1) % outline.len()]);
-                let key = (disk.origin[u as usize], disk.origin[v as usize]);
-                across.get(&key).map(|&o| (u, v, o))
-            })
-            .collect();
-        let mut neighbours: Vec<u32> = s.seam_edges.iter().map(|e| e.2).collect();
-        neighbours.sort_unstable();
-        neighbours.dedup();
-        Self {
-            id,
-            vertices: counts.vertices,
-            edges: counts.edges,
-            triangles: counts.triangles,
-            sum_omega: counts.sum_omega,
-            piece,
-            neighbours,
-            seams,
-            disk,
-            pattern,
-        }
-    }
-
-    /// The segment's entry of the report, lengths in mm (`k` mm per unit).
-    fn report(
-        &self,
-        files: BTreeMap<&'static str, String>,
-        params: &FlattenParams,
-        k: f64,
-    ) -> SegmentReport {
-        SegmentReport {
-            id: self.id,
-            vertices: self.vertices,
-            edges: self.edges,
-            triangles: self.triangles,
-            sum_omega: self.sum_omega,
-            flv: features::flv(self.sum_omega),
-            piece: self.piece.clone(),
-            area_3d: self.pattern.area_3d * k * k,
-            area_2d: self.pattern.area_2d * k * k,
-            distortion: self.pattern.distortion,
-            meets_target: self.pattern.meets_target(params),
-            edge_max_excess: (self.pattern.distortion.edge_max - params.edge_max_target).max(0.0),
-            neighbours: self.neighbours.clone(),
-            disk_seams: self.disk.seams.iter().map(|s| s.length * k).collect(),
-            darts: self.disk.seams.iter().filter(|s| s.dart).count(),
-            arap_iterations: self.pattern.arap_iterations,
-            start: self.pattern.start,
-            files,
-        }
     }
 }

@@ -12,7 +12,7 @@ use crate::features::{FeatureCounts, Flag};
 use crate::flatten::Distortion;
 use crate::load::Whole;
 use crate::mesh::Units;
-use crate::pipeline::JobParams;
+use crate::params::JobParams;
 use crate::refine::Refusal;
 use crate::topology::Component;
 
