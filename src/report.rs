@@ -83,6 +83,8 @@ pub struct Summary {
     /// The largest `edge_max` of any piece, and which.
     pub worst_edge_max: f64,
     pub worst_piece: Option<usize>,
+    /// The largest `edge_p99` of any piece.
+    pub worst_edge_p99: f64,
     /// RMS of the relative edge errors of all pieces' edges together.
     pub edge_rms: f64,
     pub flipped: usize,
@@ -112,7 +114,7 @@ impl Summary {
     /// and the debris, `units` the conversion to mm.
     pub fn of(pieces: &[PieceFigures], whole: &Whole, units: Units, edge_max_target: f64) -> Self {
         let k = units.mm_per_unit();
-        let (mut worst_edge_max, mut worst_piece) = (0.0f64, None);
+        let (mut worst_edge_max, mut worst_piece, mut worst_edge_p99) = (0.0f64, None, 0.0f64);
         let (mut sum_sq, mut edges, mut flipped, mut overlaps, mut unflattened) = (0.0, 0, 0, 0, 0);
         let (mut in_target, mut area_in, mut area) = (0, 0.0, 0.0);
         for p in pieces {
@@ -129,6 +131,7 @@ impl Summary {
                 worst_edge_max = d.edge_max;
                 worst_piece = Some(p.id);
             }
+            worst_edge_p99 = worst_edge_p99.max(d.edge_p99);
             sum_sq += d.edge_rms * d.edge_rms * p.edges as f64;
             edges += p.edges;
             flipped += d.flipped;
@@ -151,6 +154,7 @@ impl Summary {
             area_in_target: if area > 0.0 { area_in / area } else { 0.0 },
             worst_edge_max,
             worst_piece,
+            worst_edge_p99,
             edge_rms: (sum_sq / edges.max(1) as f64).sqrt(),
             flipped,
             overlaps,

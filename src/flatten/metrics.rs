@@ -16,6 +16,11 @@ pub struct Distortion {
     pub edge_rms: f64,
     /// Max over the edges of `|l2d − l3d| / l3d`.
     pub edge_max: f64,
+    /// The smallest `e` such that the edges with `|l2d − l3d| / l3d ≤ e`
+    /// hold 99 % of the 3D edge length: the worst error of the pattern
+    /// with one sliver triangle of a scan (whose edges can dominate
+    /// `edge_max`) left out. The target stays `edge_max`.
+    pub edge_p99: f64,
     /// Total 2D area / total 3D area.
     pub area_ratio: f64,
     /// Max over the triangles of `max(σ1, 1/σ2)`, `σ1 ≥ σ2` the singular
@@ -78,6 +83,7 @@ pub fn measure(
     uv: &[[f64; 2]],
 ) -> (Distortion, Vec<f64>) {
     let (mut sum_sq, mut edge_max) = (0.0, 0.0f64);
+    let mut errors = Vec::with_capacity(edges.len());
     for &[i, j] in edges {
         let (i, j) = (i as usize, j as usize);
         let l3 = dist3(positions[i], positions[j]);
@@ -86,6 +92,7 @@ pub fn measure(
         let rel = (l2 - l3) / l3;
         sum_sq += rel * rel;
         edge_max = edge_max.max(rel.abs());
+        errors.push((rel.abs(), l3));
     }
     let mut stretch = Vec::with_capacity(triangles.len());
     let (mut area2, mut area3, mut flipped) = (0.0, 0.0, 0);
@@ -102,6 +109,7 @@ pub fn measure(
     let distortion = Distortion {
         edge_rms: (sum_sq / edges.len().max(1) as f64).sqrt(),
         edge_max,
+        edge_p99: weighted_quantile(&mut errors, 0.99),
         area_ratio: area2 / area3,
         stretch_max,
         flipped,
@@ -110,9 +118,38 @@ pub fn measure(
     (distortion, stretch)
 }
 
+/// The smallest value `e` of `(value, weight)` pairs such that the pairs
+/// with value ≤ `e` hold at least the share `q` of the total weight (0 for
+/// no pairs). Sorts `pairs`.
+pub fn weighted_quantile(pairs: &mut [(f64, f64)], q: f64) -> f64 {
+    pairs.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+    let total: f64 = pairs.iter().map(|p| p.1).sum();
+    let mut held = 0.0;
+    for &(value, weight) in pairs.iter() {
+        held += weight;
+        if held >= q * total {
+            return value;
+        }
+    }
+    pairs.last().map_or(0.0, |p| p.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn weighted_quantile_by_hand() {
+        // one short edge with a huge error holds 0.5 % of the length: the
+        // 99th percentile does not see it, the 99.6th does
+        let mut e = vec![(0.01, 50.0), (5.0, 0.5), (0.02, 49.5)];
+        assert_eq!(weighted_quantile(&mut e, 0.99), 0.02);
+        assert_eq!(weighted_quantile(&mut e, 0.996), 5.0);
+        // equal weights: the plain quantile
+        let mut e: Vec<(f64, f64)> = (1..=100).map(|i| (i as f64, 1.0)).collect();
+        assert_eq!(weighted_quantile(&mut e, 0.99), 99.0);
+        assert_eq!(weighted_quantile(&mut [], 0.99), 0.0);
+    }
 
     #[test]
     fn singular_values_of_known_maps() {
