@@ -10,7 +10,7 @@
 //! the file size and the limits before it allocates; then [`clean`] welds
 //! coincident vertices and drops degenerate, duplicate and unreferenced
 //! elements, counting each. The parsers are small and hand-written (fuzzed by
-//! `tests/fuzz_readers.rs`) because they must refuse bad counts before
+//! `tests/it/fuzz_readers.rs`) because they must refuse bad counts before
 //! allocating and report the file and line of every problem.
 use std::io::Read;
 use std::path::Path;

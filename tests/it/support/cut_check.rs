@@ -1,5 +1,4 @@
 //! Checks every segmentation must pass, shared by the cut tests.
-#![allow(dead_code)]
 use std::collections::HashMap;
 
 use flatcut::cut::{CutLine, Segmentation, min_angle};

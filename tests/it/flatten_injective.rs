@@ -14,8 +14,7 @@ use flatcut::flatten::{FlattenParams, Start, flatten};
 use flatcut::mesh::Mesh;
 use flatcut::topology::Topology;
 
-mod common;
-use common::polar;
+use crate::support::polar;
 
 fn frames(m: &Mesh) -> Vec<Frame> {
     m.triangles

@@ -5,24 +5,7 @@
 use flatcut::flatten::{FlattenParams, flatten, flatten_all};
 use flatcut::mesh::Mesh;
 
-/// A `nu × nv` quad grid over [0,1]², each quad split in two, mapped by `f`.
-fn grid(nu: usize, nv: usize, f: impl Fn(f64, f64) -> [f64; 3]) -> Mesh {
-    let mut positions = Vec::new();
-    for j in 0..=nv {
-        for i in 0..=nu {
-            positions.push(f(i as f64 / nu as f64, j as f64 / nv as f64));
-        }
-    }
-    let id = |i: usize, j: usize| (j * (nu + 1) + i) as u32;
-    let mut triangles = Vec::new();
-    for j in 0..nv {
-        for i in 0..nu {
-            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    Mesh::new(positions, triangles)
-}
+use crate::support::grid;
 
 fn params() -> FlattenParams {
     FlattenParams::default()

@@ -1,7 +1,6 @@
 //! A shared mesh written in every format flatcut writes reads back to the
 //! same counts and area (and, for the formats that store `f64`, to the very
 //! same mesh).
-mod common;
 
 use std::path::Path;
 

@@ -1,7 +1,6 @@
 //! A harness for the daemon's integration tests: temporary folders, a test
 //! configuration with short settle and rescan times, the real binary started
 //! and stopped, and looks at the folders it manages.
-#![allow(dead_code)]
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};

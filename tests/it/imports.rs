@@ -3,7 +3,7 @@
 //! as layers (each module above everything it imports) and checks that
 //! ARCHITECTURE.md shows the same graph.
 //!
-//! `cargo test --test imports -- --nocapture` prints it.
+//! `cargo test --test it imports -- --nocapture` prints it.
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 

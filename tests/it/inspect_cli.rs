@@ -1,7 +1,7 @@
 //! `flatcut inspect` as a user runs it: the counts of every shared mesh, and
 //! bad input reported as exit code 1 with one line naming the file.
-mod common;
 
+use crate::support;
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -46,7 +46,7 @@ const TABLE: &[(&str, u64, u64, u64, u64)] = &[
 
 #[test]
 fn inspect_json_gives_the_readme_counts_for_every_shared_mesh() {
-    let Some(dir) = common::meshes_dir() else {
+    let Some(dir) = support::meshes_dir() else {
         return;
     };
     for &(name, v, f, loops, comps) in TABLE {
@@ -70,7 +70,7 @@ fn inspect_json_gives_the_readme_counts_for_every_shared_mesh() {
 
 #[test]
 fn genus_of_the_closed_shared_meshes() {
-    let Some(dir) = common::meshes_dir() else {
+    let Some(dir) = support::meshes_dir() else {
         return;
     };
     for (name, genus) in [("elephant.off", 3), ("cheese.off", 133), ("fandisk.off", 0)] {

@@ -1,7 +1,6 @@
 //! Flattening the shared real meshes, and the honesty check: the figures a
 //! pattern reports are recomputed from the OBJ flatcut writes (v + vt), read
 //! back by an independent parser in this file.
-mod common;
 
 use flatcut::flatten::{FlattenParams, flatten};
 use flatcut::mesh::{Mesh, ReadOptions, read, write_obj};

@@ -6,24 +6,14 @@ use flatcut::export::svg::{PatternView, render, write_svg};
 use flatcut::flatten::{FlattenParams, Pattern, flatten};
 use flatcut::mesh::Mesh;
 
+use crate::support::quad_grid;
+
 /// A `w × h` rectangle (input units) as an `nu × nv` grid, bent by `z`.
 fn sheet(w: f64, h: f64, nu: usize, nv: usize, z: impl Fn(f64, f64) -> f64) -> Mesh {
-    let mut positions = Vec::new();
-    for j in 0..=nv {
-        for i in 0..=nu {
-            let (x, y) = (w * i as f64 / nu as f64, h * j as f64 / nv as f64);
-            positions.push([x, y, z(x, y)]);
-        }
-    }
-    let id = |i: usize, j: usize| (j * (nu + 1) + i) as u32;
-    let mut triangles = Vec::new();
-    for j in 0..nv {
-        for i in 0..nu {
-            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    Mesh::new(positions, triangles)
+    quad_grid(nu, nv, false, false, |i, j| {
+        let (x, y) = (w * i as f64 / nu as f64, h * j as f64 / nv as f64);
+        [x, y, z(x, y)]
+    })
 }
 
 fn flat(mesh: &Mesh) -> Pattern {

@@ -1,32 +1,21 @@
 //! Cutting lines and segments on surfaces whose answer is known by hand.
-mod cut_check;
 
 use std::f64::consts::{PI, TAU};
 
-use cut_check::{area, check, sum_omega, vertices_on_cuts};
+use crate::support::cut_check::{area, check, sum_omega, vertices_on_cuts};
 use flatcut::cut::{CutParams, cut_once, segment};
 use flatcut::mesh::Mesh;
 use flatcut::topology::Topology;
 
+use crate::support::quad_grid;
+
 /// A grid of `n × m` cells over [0, n·h] × [0, m·h], lifted by `z(x, y)`,
 /// two triangles per cell, counter-clockwise from +z.
 fn sheet(n: usize, m: usize, h: f64, z: impl Fn(f64, f64) -> f64) -> Mesh {
-    let mut p = Vec::new();
-    for j in 0..=m {
-        for i in 0..=n {
-            let (x, y) = (i as f64 * h, j as f64 * h);
-            p.push([x, y, z(x, y)]);
-        }
-    }
-    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
-    let mut t = Vec::new();
-    for j in 0..m {
-        for i in 0..n {
-            t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    Mesh::new(p, t)
+    quad_grid(n, m, false, false, |i, j| {
+        let (x, y) = (i as f64 * h, j as f64 * h);
+        [x, y, z(x, y)]
+    })
 }
 
 /// Vertices of `m` with `pred(position)`, as feature flags.
@@ -67,22 +56,10 @@ fn v_groove_is_cut_exactly_along_its_groove() {
 /// Half a cylinder of radius 1 around the x axis, length `len`, `nx × nt`
 /// cells, normals outward.
 fn half_cylinder(len: f64, nx: usize, nt: usize) -> Mesh {
-    let mut p = Vec::new();
-    for j in 0..=nt {
+    quad_grid(nx, nt, false, false, |i, j| {
         let th = PI * j as f64 / nt as f64;
-        for i in 0..=nx {
-            p.push([len * i as f64 / nx as f64, th.cos(), th.sin()]);
-        }
-    }
-    let id = |i: usize, j: usize| (j * (nx + 1) + i) as u32;
-    let mut t = Vec::new();
-    for j in 0..nt {
-        for i in 0..nx {
-            t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    Mesh::new(p, t)
+        [len * i as f64 / nx as f64, th.cos(), th.sin()]
+    })
 }
 
 #[test]
@@ -224,24 +201,12 @@ fn closed_surface_is_cut_along_a_closed_loop() {
 
 /// A torus around the z axis (R = 3, r = 1), `n × m` cells.
 fn torus(n: usize, m: usize) -> Mesh {
-    let mut p = Vec::new();
-    for j in 0..m {
-        for i in 0..n {
-            let u = TAU * i as f64 / n as f64;
-            let v = TAU * j as f64 / m as f64;
-            let r = 3.0 + v.cos();
-            p.push([r * u.cos(), r * u.sin(), v.sin()]);
-        }
-    }
-    let id = |i: usize, j: usize| ((j % m) * n + (i % n)) as u32;
-    let mut t = Vec::new();
-    for j in 0..m {
-        for i in 0..n {
-            t.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            t.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    Mesh::new(p, t)
+    quad_grid(n, m, true, true, |i, j| {
+        let u = TAU * i as f64 / n as f64;
+        let v = TAU * j as f64 / m as f64;
+        let r = 3.0 + v.cos();
+        [r * u.cos(), r * u.sin(), v.sin()]
+    })
 }
 
 #[test]

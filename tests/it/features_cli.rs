@@ -1,7 +1,6 @@
 //! `flatcut inspect` reports the features as the library computes them, with
 //! the thresholds of `--config`, and `--features-ply` colours exactly the
 //! feature vertices.
-mod common;
 
 use std::process::Command;
 

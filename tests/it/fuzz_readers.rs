@@ -1,8 +1,8 @@
 //! Thousands of random and mutated byte strings through every reader: none
 //! may panic (errors are expected and fine). Seeded, so a failure repeats;
 //! the failing input is written to `target/fuzz-failure-<format>.bin`.
-mod common;
 
+use crate::support;
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::Path;
 
@@ -155,7 +155,7 @@ fn mutated_valid_files_never_panic() {
         );
     }
     // And the start of a real file (cut off, so itself an error).
-    if let Some(dir) = common::meshes_dir()
+    if let Some(dir) = support::meshes_dir()
         && let Ok(head) = std::fs::read(dir.join("head.off"))
     {
         seeds.push(head[..head.len().min(6000)].to_vec());

@@ -11,8 +11,7 @@ use flatcut::pipeline::JobParams;
 use flatcut::refine::{Badness, plan};
 use flatcut::topology::Topology;
 
-mod common;
-use common::polar;
+use crate::support::polar;
 
 /// A cone of half-angle `alpha` with its apex as vertex 0, slant length 1.
 /// Every quad between two rulings is planar (two rulings through the apex

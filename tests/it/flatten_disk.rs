@@ -6,34 +6,7 @@ use flatcut::flatten::{FlattenParams, flatten, make_disk};
 use flatcut::mesh::Mesh;
 use flatcut::topology::Topology;
 
-/// A grid over (u, v) ∈ [0,1]², optionally periodic in u and/or v, mapped by `f`.
-fn periodic_grid(
-    nu: usize,
-    nv: usize,
-    wrap_u: bool,
-    wrap_v: bool,
-    f: impl Fn(f64, f64) -> [f64; 3],
-) -> Mesh {
-    let (cu, cv) = (
-        if wrap_u { nu } else { nu + 1 },
-        if wrap_v { nv } else { nv + 1 },
-    );
-    let mut positions = Vec::new();
-    for j in 0..cv {
-        for i in 0..cu {
-            positions.push(f(i as f64 / nu as f64, j as f64 / nv as f64));
-        }
-    }
-    let id = |i: usize, j: usize| ((j % cv) * cu + (i % cu)) as u32;
-    let mut triangles = Vec::new();
-    for j in 0..nv {
-        for i in 0..nu {
-            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
-            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
-        }
-    }
-    Mesh::new(positions, triangles)
-}
+use crate::support::periodic_grid;
 
 /// A closed UV sphere: latitude rings plus two pole vertices.
 fn sphere(nu: usize, nv: usize) -> Mesh {

@@ -1,10 +1,8 @@
 //! Cutting the shared real meshes: the face scans must come apart into
 //! segments that are each more flattenable than the whole; closed meshes are
 //! cut along loops or refused with a reason; never a broken segment.
-mod common;
-mod cut_check;
 
-use cut_check::{check, sum_omega};
+use crate::support::cut_check::{check, sum_omega};
 use flatcut::cut::{CutParams, Segmentation, segment};
 use flatcut::features::{self, FeatureParams};
 use flatcut::load::load;

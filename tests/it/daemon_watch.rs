@@ -1,15 +1,14 @@
 //! `flatcut watch` end to end: the real binary on temporary folders, with
 //! short settle/rescan times. Slow and panicking jobs come from the
 //! documented test-only `FLATCUT_FAULT_INJECT` (see `src/daemon/fault.rs`).
-mod common;
-mod daemon_common;
 
 use std::collections::BTreeSet;
 use std::fs;
 use std::io::Write;
 use std::time::{Duration, Instant};
 
-use daemon_common::{Site, wait_for};
+use crate::support;
+use crate::support::daemon::{self, Site, wait_for};
 
 /// Triangle limit of the tests: head.off (2918 triangles) is over it,
 /// patch-01.off (1396) and ALSTOM_TEST4.off (2033) are under.
@@ -122,7 +121,7 @@ fn two_hundred_mixed_files_dropped_at_once_each_end_in_one_place() {
         "inbox emptied"
     );
     assert_eq!(
-        daemon_common::visible(&site.archive()).len(),
+        daemon::visible(&site.archive()).len(),
         valid.len(),
         "inputs archived"
     );
@@ -188,6 +187,7 @@ fn two_hundred_mixed_files_dropped_at_once_each_end_in_one_place() {
 
 #[test]
 fn a_slowly_written_file_is_processed_once_and_complete() {
+    let _timed = support::timed();
     let patch = shared_mesh!("patch-01.off");
     let tmp = tempfile::tempdir().unwrap();
     let site = Site::new(tmp.path(), "a");
@@ -210,7 +210,7 @@ fn a_slowly_written_file_is_processed_once_and_complete() {
     );
     std::thread::sleep(Duration::from_millis(1500)); // a second job would show by now
     assert_settled(&site, &["slow.off".into()], &[]);
-    let report = daemon_common::read_json(&site.outbox().join("slow/report.json")).unwrap();
+    let report = daemon::read_json(&site.outbox().join("slow/report.json")).unwrap();
     assert_eq!(report["input"]["bytes"], bytes.len());
     assert_eq!(report["whole"]["triangles"], 1396);
 }
@@ -298,13 +298,13 @@ fn two_instances_on_one_inbox_process_each_file_exactly_once() {
         a.jobs().iter().all(|j| !j.ends_with("-2")),
         "no input published twice"
     );
-    let archived: BTreeSet<String> = daemon_common::visible(&a.archive())
+    let archived: BTreeSet<String> = daemon::visible(&a.archive())
         .into_iter()
-        .chain(daemon_common::visible(&b.archive()))
+        .chain(daemon::visible(&b.archive()))
         .collect();
     let (na, nb) = (
-        daemon_common::visible(&a.archive()).len(),
-        daemon_common::visible(&b.archive()).len(),
+        daemon::visible(&a.archive()).len(),
+        daemon::visible(&b.archive()).len(),
     );
     assert_eq!(
         na + nb,
@@ -337,6 +337,7 @@ fn a_second_instance_on_the_same_state_folder_is_refused_with_exit_2() {
 
 #[test]
 fn sigterm_lets_running_jobs_finish_within_the_grace_period() {
+    let _timed = support::timed();
     let patch = shared_mesh!("patch-01.off");
     let tmp = tempfile::tempdir().unwrap();
     let site = Site::new(tmp.path(), "a");
@@ -374,6 +375,7 @@ fn sigterm_lets_running_jobs_finish_within_the_grace_period() {
 
 #[test]
 fn sigterm_past_the_grace_period_exits_and_leaves_jobs_for_the_next_start() {
+    let _timed = support::timed();
     let patch = shared_mesh!("patch-01.off");
     let tmp = tempfile::tempdir().unwrap();
     let site = Site::new(tmp.path(), "a");
@@ -462,6 +464,7 @@ fn a_panicking_job_and_an_over_limit_input_fail_with_reason_and_service_keeps_se
 
 #[test]
 fn an_overrunning_job_is_retried_then_failed_and_its_late_result_discarded() {
+    let _timed = support::timed();
     let patch = shared_mesh!("patch-01.off");
     let tmp = tempfile::tempdir().unwrap();
     let site = Site::new(tmp.path(), "a");
@@ -499,6 +502,7 @@ fn an_overrunning_job_is_retried_then_failed_and_its_late_result_discarded() {
 
 #[test]
 fn when_every_worker_is_held_by_an_overrun_the_service_exits_1_for_a_restart() {
+    let _timed = support::timed();
     let patch = shared_mesh!("patch-01.off");
     let tmp = tempfile::tempdir().unwrap();
     let site = Site::new(tmp.path(), "a");
@@ -590,7 +594,7 @@ fn hidden_temporary_unknown_and_special_files_are_not_processed() {
         let reason = site.error_json(n)["reason"].as_str().unwrap().to_owned();
         assert!(reason.contains("not a regular file"), "{n}: {reason}");
     }
-    let left = daemon_common::names(&site.inbox());
+    let left = daemon::names(&site.inbox());
     for n in ignored {
         assert!(left.iter().any(|l| l == n), "{n} left alone");
     }
@@ -613,10 +617,7 @@ fn same_content_under_another_name_is_skipped_when_configured_and_logged() {
         site.stderr()
     );
     assert_eq!(site.jobs(), ["first"]);
-    assert_eq!(
-        daemon_common::visible(&site.archive()),
-        ["again.off", "first.off"]
-    );
+    assert_eq!(daemon::visible(&site.archive()), ["again.off", "first.off"]);
     let log = fs::read_to_string(site.log_file()).unwrap();
     assert!(
         log.lines()
@@ -667,6 +668,7 @@ fn watcher_events_alone_bring_a_file_in_with_inotify_and_with_polling() {
 
 #[test]
 fn systemd_hears_ready_watchdog_pings_and_stopping() {
+    let _timed = support::timed();
     use std::os::unix::net::UnixDatagram;
     let tmp = tempfile::tempdir().unwrap();
     let socket_path = tmp.path().join("notify.sock");

@@ -1,7 +1,6 @@
 //! `flatcut segment` as a user runs it: one complete job folder per input,
 //! deterministic reports, and exit code 1 when an input fails while the
 //! others are still written.
-mod common;
 
 use std::path::Path;
 use std::process::{Command, Output};

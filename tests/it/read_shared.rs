@@ -1,6 +1,5 @@
 //! Every shared real mesh reads to the vertex and triangle counts of
 //! `../shared/data/README.md` (vertices after welding).
-mod common;
 
 use flatcut::mesh::{ReadOptions, read};
 

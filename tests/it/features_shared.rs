@@ -1,8 +1,8 @@
 //! The features on the shared real meshes: Gauss-Bonnet on every one of them
 //! (an identity of the angle sums that no hand-picked figure can fake), and
 //! Σϖ / FLV unchanged when the same mesh is written in every format.
-mod common;
 
+use crate::support;
 use std::f64::consts::{PI, TAU};
 use std::path::Path;
 
@@ -22,7 +22,7 @@ fn features_of(l: &Loaded) -> Features {
 
 #[test]
 fn gauss_bonnet_holds_on_every_shared_mesh() {
-    let dir = match common::meshes_dir() {
+    let dir = match support::meshes_dir() {
         Some(d) => d,
         None => return,
     };

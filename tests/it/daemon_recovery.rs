@@ -1,14 +1,12 @@
 //! A crash between any two steps of a job is finished (or the job redone) on
 //! the next start: `state/processing/` is laid out as a killed service leaves
 //! it, one job per journal step, and one start must settle every job exactly once.
-mod common;
-mod daemon_common;
 
 use std::fs;
 use std::path::Path;
 use std::time::Duration;
 
-use daemon_common::{Site, read_json, wait_for};
+use crate::support::daemon::{self, Site, read_json, wait_for};
 use serde_json::json;
 
 fn job(site: &Site, id: &str, input: &Path, name: &str, journal: Option<serde_json::Value>) {
@@ -149,7 +147,7 @@ fn every_journal_step_left_by_a_crash_is_finished_once_on_start() {
         "{stuck}"
     );
     assert_eq!(
-        daemon_common::visible(&site.archive()),
+        daemon::visible(&site.archive()),
         ["again.off", "crash.off", "done.off", "pub.off"]
     );
     assert!(wait_for(Duration::from_secs(3), || {

@@ -1,0 +1,26 @@
+//! The integration tests, in one binary: each file a module, the helpers
+//! they share in `support`. (One binary per file linked the whole crate
+//! 21 times: most of `cargo test`'s time and of `target`'s size.)
+#[macro_use]
+mod support;
+
+mod bad_input;
+mod cut_meshes;
+mod cut_synthetic;
+mod daemon_config;
+mod daemon_recovery;
+mod daemon_watch;
+mod export_patterns;
+mod features_cli;
+mod features_shared;
+mod flatten_disk;
+mod flatten_injective;
+mod flatten_shared;
+mod flatten_synthetic;
+mod fuzz_readers;
+mod imports;
+mod inspect_cli;
+mod read_shared;
+mod refine;
+mod roundtrip;
+mod segment_cli;

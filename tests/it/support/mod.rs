@@ -1,0 +1,121 @@
+//! Shared helpers of the integration tests: the shared real meshes (and the
+//! skip when they are absent), the synthetic grids most tests build their
+//! surfaces from, the cut checker and the daemon harness.
+pub mod cut_check;
+pub mod daemon;
+
+use std::f64::consts::TAU;
+use std::path::PathBuf;
+use std::sync::{Mutex, MutexGuard};
+
+use flatcut::mesh::Mesh;
+
+/// The shared real meshes: `$FLATCUT_MESHES`, else `../shared/data/meshes`
+/// beside the repository. `None` (and a message on stderr) when absent, so a
+/// test can skip instead of failing on a machine without the data.
+pub fn meshes_dir() -> Option<PathBuf> {
+    let dir = std::env::var_os("FLATCUT_MESHES")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/meshes"));
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        eprintln!(
+            "SKIPPED: shared test meshes not found at {} (set FLATCUT_MESHES)",
+            dir.display()
+        );
+        None
+    }
+}
+
+/// `meshes_dir()/name`, or return from the calling test with a skip message.
+macro_rules! shared_mesh {
+    ($name:expr) => {
+        match $crate::support::meshes_dir() {
+            Some(d) => d.join($name),
+            None => return,
+        }
+    };
+}
+
+/// Held by the tests that assert wall-clock bounds on a running service
+/// (grace periods, time limits): all tests share one process now, and these
+/// run one at a time so two services do not slow each other past a bound.
+pub fn timed() -> MutexGuard<'static, ()> {
+    static TIMED: Mutex<()> = Mutex::new(());
+    // A failed test poisons the lock; the next one may still run.
+    TIMED.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// An `nu × nv` grid of quads, each split in two counter-clockwise, with the
+/// vertex of column `i`, row `j` at `f(i, j)`. Wrapping in u (or v) joins the
+/// last column (row) to the first: `nu` (`nv`) vertices around instead of
+/// `nu + 1`. Vertices are numbered row by row.
+pub fn quad_grid(
+    nu: usize,
+    nv: usize,
+    wrap_u: bool,
+    wrap_v: bool,
+    f: impl Fn(usize, usize) -> [f64; 3],
+) -> Mesh {
+    let (cu, cv) = (
+        if wrap_u { nu } else { nu + 1 },
+        if wrap_v { nv } else { nv + 1 },
+    );
+    let mut positions = Vec::new();
+    for j in 0..cv {
+        for i in 0..cu {
+            positions.push(f(i, j));
+        }
+    }
+    let id = |i: usize, j: usize| ((j % cv) * cu + (i % cu)) as u32;
+    let mut triangles = Vec::new();
+    for j in 0..nv {
+        for i in 0..nu {
+            triangles.push([id(i, j), id(i + 1, j), id(i + 1, j + 1)]);
+            triangles.push([id(i, j), id(i + 1, j + 1), id(i, j + 1)]);
+        }
+    }
+    Mesh::new(positions, triangles)
+}
+
+/// A grid over (u, v) ∈ [0,1]², optionally periodic in u and/or v, mapped by `f`.
+pub fn periodic_grid(
+    nu: usize,
+    nv: usize,
+    wrap_u: bool,
+    wrap_v: bool,
+    f: impl Fn(f64, f64) -> [f64; 3],
+) -> Mesh {
+    quad_grid(nu, nv, wrap_u, wrap_v, |i, j| {
+        f(i as f64 / nu as f64, j as f64 / nv as f64)
+    })
+}
+
+/// A `nu × nv` quad grid over [0,1]², each quad split in two, mapped by `f`.
+pub fn grid(nu: usize, nv: usize, f: impl Fn(f64, f64) -> [f64; 3]) -> Mesh {
+    periodic_grid(nu, nv, false, false, f)
+}
+
+/// A polar grid: the centre vertex 0, then `rings` rings of `around`
+/// vertices at radius parameter r = 1..=rings, mapped by `f(r, angle)`.
+pub fn polar(rings: usize, around: usize, f: impl Fn(f64, f64) -> [f64; 3]) -> Mesh {
+    let mut positions = vec![f(0.0, 0.0)];
+    for r in 1..=rings {
+        for k in 0..around {
+            positions.push(f(r as f64 / rings as f64, TAU * k as f64 / around as f64));
+        }
+    }
+    let id = |r: usize, k: usize| (1 + (r - 1) * around + k % around) as u32;
+    let mut triangles = Vec::new();
+    for k in 0..around {
+        triangles.push([0, id(1, k), id(1, k + 1)]);
+    }
+    for r in 1..rings {
+        for k in 0..around {
+            triangles.push([id(r, k), id(r + 1, k), id(r + 1, k + 1)]);
+            triangles.push([id(r, k), id(r + 1, k + 1), id(r, k + 1)]);
+        }
+    }
+    Mesh::new(positions, triangles)
+}
