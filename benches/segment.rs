@@ -1,4 +1,4 @@
-//! Features + cutting (`features::compute` then `cut::segment`) on a
+//! Features + cutting (`features::compute` then `testing::segment`) on a
 //! ~100k-triangle scan, with and without writing the segments as OBJ (into
 //! memory, so disk speed is not measured). The mesh is mannequin-devil.off
 //! (25 888 triangles, from the shared test meshes) refined 1 → 4 by edge
@@ -9,10 +9,11 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use flatcut::cut::{CutParams, segment};
+use flatcut::cut::CutParams;
 use flatcut::features::{self, FeatureParams};
 use flatcut::load::{Loaded, load};
 use flatcut::mesh::{Mesh, ReadOptions, write_obj_to};
+use flatcut::testing::segment;
 
 /// Each triangle into four through its edge midpoints (shared per edge).
 fn refine(m: &Mesh) -> Mesh {

@@ -16,4 +16,5 @@ pub mod params;
 pub mod pipeline;
 pub mod refine;
 pub mod report;
+pub mod testing;
 pub mod topology;

@@ -14,7 +14,8 @@
 //! `max_strands`. The crossed triangles are split and the cut opened
 //! ([`split`], section 5.2); the segments are the connected components.
 //!
-//! A cut is refused, with the reason kept in [`Segmentation::refused`],
+//! A cut is refused, with the reason kept (one line each, as
+//! [`Segmenter::cut_features`] returns them),
 //! when its strand reaches no boundary and does not close, passes too far
 //! from its cluster, does not separate the segment, or would leave a segment
 //! under `min_area_share` of the whole. Nothing is forced.
@@ -176,46 +177,6 @@ impl CutLine {
             x_scale: self.x_scale,
         }
     }
-}
-
-/// The result of [`segment`].
-#[derive(Clone, Debug, Default)]
-pub struct Segmentation {
-    pub segments: Vec<Segment>,
-    pub cuts: Vec<CutLine>,
-    /// Why each refused cut was refused, one line each.
-    pub refused: Vec<String>,
-}
-
-/// Cuts `mesh` along the cutting lines of the clusters of its `feature`
-/// vertices (one flag per input vertex), largest cluster first, until
-/// `max_segments` segments exist or no cluster is left. The segments start
-/// as the input's connected components.
-pub fn segment(mesh: &Mesh, topo: &Topology, feature: &[bool], params: &CutParams) -> Segmentation {
-    let mut segmenter = Segmenter::new(mesh, topo, params);
-    let (cuts, refused) = segmenter.cut_features(topo, feature);
-    Segmentation {
-        segments: segmenter.segments(),
-        cuts,
-        refused,
-    }
-}
-
-/// One cut through the given `seeds` (input vertices, e.g. a feature cluster
-/// or the worst region of a flattening), on the component holding most of
-/// them. The segments of the whole mesh after the cut, and the line; or the
-/// reason the cut was refused.
-pub fn cut_once(
-    mesh: &Mesh,
-    topo: &Topology,
-    seeds: &[u32],
-    params: &CutParams,
-) -> Result<(Vec<Segment>, CutLine), String> {
-    let mut segmenter = Segmenter::new(mesh, topo, params);
-    let (which, local) = segmenter.locate(seeds)?;
-    let proposal = segmenter.propose(which, &local, 0)?;
-    let line = segmenter.apply(proposal);
-    Ok((segmenter.segments(), line))
 }
 
 /// A connected part of the input during cutting: its mesh, and per vertex

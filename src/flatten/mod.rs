@@ -23,7 +23,6 @@ pub mod slim;
 mod solve;
 pub mod tutte;
 
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::mesh::Mesh;
@@ -303,12 +302,4 @@ fn place(uv: &mut [[f64; 2]]) {
     for p in uv.iter_mut() {
         *p = [p[0] - lo[0], p[1] - lo[1]];
     }
-}
-
-/// Flatten every segment, in parallel.
-pub fn flatten_all(
-    segments: &[Mesh],
-    params: &FlattenParams,
-) -> Vec<Result<Pattern, FlattenError>> {
-    segments.par_iter().map(|m| flatten(m, params)).collect()
 }

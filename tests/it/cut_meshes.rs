@@ -3,10 +3,11 @@
 //! cut along loops or refused with a reason; never a broken segment.
 
 use crate::support::cut_check::{check, sum_omega};
-use flatcut::cut::{CutParams, Segmentation, segment};
+use flatcut::cut::CutParams;
 use flatcut::features::{self, FeatureParams};
 use flatcut::load::load;
 use flatcut::mesh::ReadOptions;
+use flatcut::testing::{Segmentation, segment};
 use flatcut::topology::Topology;
 
 struct Run {

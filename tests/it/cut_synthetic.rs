@@ -3,8 +3,9 @@
 use std::f64::consts::{PI, TAU};
 
 use crate::support::cut_check::{area, check, sum_omega, vertices_on_cuts};
-use flatcut::cut::{CutParams, cut_once, segment};
+use flatcut::cut::CutParams;
 use flatcut::mesh::Mesh;
+use flatcut::testing::{cut_once, segment};
 use flatcut::topology::Topology;
 
 use crate::support::quad_grid;
@@ -23,7 +24,7 @@ fn flags(m: &Mesh, pred: impl Fn([f64; 3]) -> bool) -> Vec<bool> {
     m.positions.iter().map(|&p| pred(p)).collect()
 }
 
-fn run(m: &Mesh, feature: &[bool], params: &CutParams) -> flatcut::cut::Segmentation {
+fn run(m: &Mesh, feature: &[bool], params: &CutParams) -> flatcut::testing::Segmentation {
     let t = Topology::build(m);
     let s = segment(m, &t, feature, params);
     check(m, &s, params.min_angle_deg);

@@ -2,8 +2,9 @@
 //! (zero distortion), a cylinder strip and a cone strip (developable: zero
 //! distortion up to discretisation), a sphere cap (not developable: clearly
 //! nonzero distortion, area kept near 1).
-use flatcut::flatten::{FlattenParams, flatten, flatten_all};
+use flatcut::flatten::{FlattenParams, flatten};
 use flatcut::mesh::Mesh;
+use flatcut::testing::flatten_all;
 
 use crate::support::grid;
 

@@ -1,9 +1,10 @@
 //! Checks every segmentation must pass, shared by the cut tests.
 use std::collections::HashMap;
 
-use flatcut::cut::{CutLine, Segmentation, min_angle};
+use flatcut::cut::{CutLine, min_angle};
 use flatcut::geometry::Geometry;
 use flatcut::mesh::Mesh;
+use flatcut::testing::Segmentation;
 use flatcut::topology::{NONE, Topology};
 use nalgebra::Vector3;
 

@@ -1,0 +1,58 @@
+//! Test support: entry points that the integration tests and the benchmarks
+//! call and the pipeline does not (it decides segments and flattenings in
+//! `refine::plan`). Public only because the tests and benches are separate
+//! crates; not part of the API a caller should build on.
+use rayon::prelude::*;
+
+use crate::cut::{CutLine, CutParams, Segment, Segmenter};
+use crate::flatten::{FlattenError, FlattenParams, Pattern, flatten};
+use crate::mesh::Mesh;
+use crate::topology::Topology;
+
+/// The result of [`segment`].
+#[derive(Clone, Debug, Default)]
+pub struct Segmentation {
+    pub segments: Vec<Segment>,
+    pub cuts: Vec<CutLine>,
+    /// Why each refused cut was refused, one line each.
+    pub refused: Vec<String>,
+}
+
+/// Cuts `mesh` along the cutting lines of the clusters of its `feature`
+/// vertices (one flag per input vertex), largest cluster first, until
+/// `max_segments` segments exist or no cluster is left. The segments start
+/// as the input's connected components.
+pub fn segment(mesh: &Mesh, topo: &Topology, feature: &[bool], params: &CutParams) -> Segmentation {
+    let mut segmenter = Segmenter::new(mesh, topo, params);
+    let (cuts, refused) = segmenter.cut_features(topo, feature);
+    Segmentation {
+        segments: segmenter.segments(),
+        cuts,
+        refused,
+    }
+}
+
+/// One cut through the given `seeds` (input vertices, e.g. a feature cluster
+/// or the worst region of a flattening), on the component holding most of
+/// them. The segments of the whole mesh after the cut, and the line; or the
+/// reason the cut was refused.
+pub fn cut_once(
+    mesh: &Mesh,
+    topo: &Topology,
+    seeds: &[u32],
+    params: &CutParams,
+) -> Result<(Vec<Segment>, CutLine), String> {
+    let mut segmenter = Segmenter::new(mesh, topo, params);
+    let (which, local) = segmenter.locate(seeds)?;
+    let proposal = segmenter.propose(which, &local, 0)?;
+    let line = segmenter.apply(proposal);
+    Ok((segmenter.segments(), line))
+}
+
+/// Flatten every segment, in parallel.
+pub fn flatten_all(
+    segments: &[Mesh],
+    params: &FlattenParams,
+) -> Vec<Result<Pattern, FlattenError>> {
+    segments.par_iter().map(|m| flatten(m, params)).collect()
+}
