@@ -1,8 +1,6 @@
 //! Every scan gives a complete job with an honest verdict: closed, handle-rich
 //! and messy scans (man, cheese, elephant, pig, the dragons), units, debris,
 //! and a report that describes the files written beside it.
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -162,35 +160,6 @@ fn the_large_dragons_give_complete_jobs() {
     }
 }
 
-/// Positions and triangles of an OBJ written by flatcut, read by hand.
-fn parse_obj(text: &str) -> Mesh {
-    let (mut v, mut t) = (Vec::new(), Vec::new());
-    for line in text.lines() {
-        let mut it = line.split_whitespace();
-        match it.next() {
-            Some("v") => {
-                let c: Vec<f64> = it.map(|x| x.parse().expect("coordinate")).collect();
-                v.push([c[0], c[1], c[2]]);
-            }
-            Some("f") => {
-                let c: Vec<u32> = it
-                    .map(|x| {
-                        x.split('/')
-                            .next()
-                            .expect("index")
-                            .parse::<u32>()
-                            .expect("index")
-                            - 1
-                    })
-                    .collect();
-                t.push([c[0], c[1], c[2]]);
-            }
-            _ => {}
-        }
-    }
-    Mesh::new(v, t)
-}
-
 /// The report describes the files beside it: every segment's counts, Σϖ
 /// and area are those of its OBJ, and the stage timings add up to the
 /// job's wall time.
@@ -214,7 +183,9 @@ fn report_counts_are_those_of_the_written_files() {
         let r = report(&dir);
         for seg in r["segments"].as_array().expect("segments") {
             let obj = dir.join(seg["files"]["obj"].as_str().expect("obj"));
-            let mesh = parse_obj(&std::fs::read_to_string(&obj).expect("obj readable"));
+            let (v, _, tris) =
+                crate::support::parse_obj(&std::fs::read_to_string(&obj).expect("obj readable"));
+            let mesh = Mesh::new(v, tris.iter().map(|t| t.map(|i| i as u32)).collect());
             let mut edges: Vec<[u32; 2]> = mesh
                 .triangles
                 .iter()

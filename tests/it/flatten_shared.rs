@@ -1,7 +1,6 @@
 //! Flattening the shared real meshes, and the honesty check: the figures a
 //! pattern reports are recomputed from the OBJ flatcut writes (v + vt), read
 //! back by an independent parser in this file.
-mod common;
 
 use flatcut::flatten::{FlattenParams, flatten};
 use flatcut::mesh::{Mesh, ReadOptions, read, write_obj};
@@ -22,34 +21,6 @@ fn developable_cylinder_flattens_as_one_piece() {
     assert!(d.edge_rms <= 0.002, "{d:?}");
     assert_eq!((d.flipped, d.overlaps), (0, 0), "{d:?}");
     assert!((d.area_ratio - 1.0).abs() < 1e-3, "{d:?}");
-}
-
-/// Positions, UVs and triangles as read back from an OBJ.
-type Obj = (Vec<[f64; 3]>, Vec<[f64; 2]>, Vec<[usize; 3]>);
-
-/// A minimal OBJ reader for `v x y z`, `vt u v` and `f a/a b/b c/c` lines.
-fn parse_obj(text: &str) -> Obj {
-    let (mut v, mut vt, mut f) = (Vec::new(), Vec::new(), Vec::new());
-    for line in text.lines() {
-        let mut it = line.split_whitespace();
-        let num = |s: Option<&str>| s.unwrap().parse::<f64>().unwrap();
-        match it.next() {
-            Some("v") => v.push([num(it.next()), num(it.next()), num(it.next())]),
-            Some("vt") => vt.push([num(it.next()), num(it.next())]),
-            Some("f") => {
-                let idx: Vec<usize> = it
-                    .map(|c| {
-                        let (a, b) = c.split_once('/').unwrap();
-                        assert_eq!(a, b, "one vt per vertex");
-                        a.parse::<usize>().unwrap() - 1
-                    })
-                    .collect();
-                f.push([idx[0], idx[1], idx[2]]);
-            }
-            _ => {}
-        }
-    }
-    (v, vt, f)
 }
 
 /// The contract's figures, written out independently of `flatten::metrics`:
@@ -123,7 +94,7 @@ fn reported_figures_match_the_written_obj() {
     let dir = tempfile::tempdir().unwrap();
     let obj = dir.path().join("segment_00.obj");
     write_obj(&obj, &m, Some(&p.uv)).unwrap();
-    let (v, vt, f) = parse_obj(&std::fs::read_to_string(&obj).unwrap());
+    let (v, vt, f) = crate::support::parse_obj(&std::fs::read_to_string(&obj).unwrap());
     assert_eq!(
         (v.len(), vt.len(), f.len()),
         (m.vertex_count(), m.vertex_count(), m.triangle_count())

@@ -1,14 +1,13 @@
 //! Cutting the shared real meshes: the face scans must come apart into
 //! segments that are each more flattenable than the whole; closed meshes are
 //! cut along loops or refused with a reason; never a broken segment.
-mod common;
-mod cut_check;
 
-use cut_check::{check, sum_omega};
-use flatcut::cut::{CutParams, Segmentation, segment};
+use crate::support::cut_check::{check, sum_omega};
+use flatcut::cut::CutParams;
 use flatcut::features::{self, FeatureParams};
 use flatcut::load::load;
 use flatcut::mesh::ReadOptions;
+use flatcut::testing::{Segmentation, segment};
 use flatcut::topology::Topology;
 
 struct Run {
