@@ -3,9 +3,12 @@
 //! really does so.
 //!
 //! `FLATCUT_FAULT_INJECT` is read once at start: a comma-separated list of
-//! `panic:SUBSTR` (a job whose input name contains SUBSTR panics) and
-//! `delay:MS:SUBSTR` (such a job sleeps MS milliseconds before the pipeline).
-//! Unset in production; an unparsable entry is ignored with a warning.
+//! `panic:SUBSTR` (a job whose input name contains SUBSTR panics),
+//! `delay:MS:SUBSTR` (such a job sleeps MS milliseconds before the pipeline)
+//! and `no-rename-noreplace` (files move as on a file system without
+//! `RENAME_NOREPLACE`: link, or copy). An unparsable entry is ignored with a
+//! warning. The knob exists only in builds with the `fault-inject` feature,
+//! which the tests enable; a release build ignores the variable.
 
 #[derive(Clone, Debug, Default)]
 pub struct Faults {
@@ -14,15 +17,28 @@ pub struct Faults {
 }
 
 impl Faults {
+    #[cfg(feature = "fault-inject")]
     pub fn from_env() -> Self {
         std::env::var("FLATCUT_FAULT_INJECT")
             .map(|s| Self::parse(&s))
             .unwrap_or_default()
     }
 
+    #[cfg(not(feature = "fault-inject"))]
+    pub fn from_env() -> Self {
+        Self::default()
+    }
+
+    #[cfg(any(test, feature = "fault-inject"))]
     fn parse(spec: &str) -> Self {
         let mut f = Self::default();
         for entry in spec.split(',').filter(|e| !e.is_empty()) {
+            if entry == "no-rename-noreplace" {
+                #[cfg(feature = "fault-inject")]
+                crate::fsutil::pretend_no_rename_noreplace();
+                tracing::warn!("fault injection: moves as without RENAME_NOREPLACE");
+                continue;
+            }
             match entry.split_once(':') {
                 Some(("panic", s)) if !s.is_empty() => f.panic.push(s.to_owned()),
                 Some(("delay", rest)) => match rest.split_once(':') {

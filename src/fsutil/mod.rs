@@ -5,25 +5,74 @@
 //! The recipe is always the same: write under a temporary name in the
 //! destination's own folder (so the rename cannot cross file systems), fsync
 //! the data, rename into place, fsync the parent folder so the rename itself
-//! is durable.
+//! is durable. Temporary files are created relative to a handle on that
+//! folder with `O_CREAT | O_EXCL | O_NOFOLLOW`: a link planted at the
+//! temporary name (by whoever else can write the folder) makes the write
+//! fail instead of being followed.
+mod moves;
+
 use std::fs::{self, File};
 use std::io::{self, Write};
+use std::os::fd::{AsFd, BorrowedFd, OwnedFd};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
+
+use rustix::fs::{AtFlags, Mode, OFlags};
+
+#[cfg(feature = "fault-inject")]
+pub use moves::pretend_no_rename_noreplace;
+pub use moves::{Moved, finish_move, move_noreplace};
+
+/// A hidden temporary name for `name`, unique within this process.
+fn temp_name(name: &Path) -> PathBuf {
+    static SEQ: AtomicU64 = AtomicU64::new(0);
+    format!(
+        ".{}.tmp-{}-{}",
+        name.to_string_lossy(),
+        std::process::id(),
+        SEQ.fetch_add(1, Ordering::Relaxed)
+    )
+    .into()
+}
 
 /// A name for a temporary sibling of `dest`, unique within this process and
 /// hidden (leading dot) so that folder readers skip it.
 pub fn temp_sibling(dest: &Path) -> PathBuf {
-    static SEQ: AtomicU64 = AtomicU64::new(0);
-    let name = dest
-        .file_name()
-        .map_or_else(|| "tmp".into(), |n| n.to_string_lossy().into_owned());
-    let tmp = format!(
-        ".{name}.tmp-{}-{}",
-        std::process::id(),
-        SEQ.fetch_add(1, Ordering::Relaxed)
-    );
-    dest.with_file_name(tmp)
+    let name = dest.file_name().map_or_else(|| "tmp".into(), PathBuf::from);
+    dest.with_file_name(temp_name(&name))
+}
+
+/// A handle on the folder `path` (its own path may go through links: the
+/// operator's configuration chose it).
+pub fn open_dir(path: &Path) -> io::Result<OwnedFd> {
+    Ok(rustix::fs::open(
+        path,
+        OFlags::RDONLY | OFlags::DIRECTORY | OFlags::CLOEXEC,
+        Mode::empty(),
+    )?)
+}
+
+/// Creates the file `name` in the folder `dir` for writing: never an
+/// existing name, never through a link (`O_EXCL | O_NOFOLLOW`).
+pub fn create_new_in(dir: BorrowedFd<'_>, name: &Path) -> io::Result<File> {
+    let fd = rustix::fs::openat(
+        dir,
+        name,
+        OFlags::WRONLY | OFlags::CREATE | OFlags::EXCL | OFlags::NOFOLLOW | OFlags::CLOEXEC,
+        Mode::from_bits_truncate(0o666),
+    )?;
+    Ok(File::from(fd))
+}
+
+/// `path` as (its folder, its file name); an error for a path without a name.
+fn split(path: &Path) -> io::Result<(&Path, &Path)> {
+    let name = path.file_name().ok_or_else(|| {
+        io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("{}: not a file name", path.display()),
+        )
+    })?;
+    Ok((parent_of(path), Path::new(name)))
 }
 
 /// Flushes a folder's entries (creations, renames, removals) to disk.
@@ -41,16 +90,24 @@ fn parent_of(path: &Path) -> &Path {
 
 /// Writes `bytes` to `dest` atomically and durably.
 pub fn write_atomic(dest: &Path, bytes: &[u8]) -> io::Result<()> {
-    let tmp = temp_sibling(dest);
+    let (dir, name) = split(dest)?;
+    let dir = open_dir(dir)?;
+    write_atomic_in(dir.as_fd(), name, bytes)
+}
+
+/// Writes `bytes` to `dir/name` atomically and durably, relative to the
+/// folder handle `dir`.
+pub fn write_atomic_in(dir: BorrowedFd<'_>, name: &Path, bytes: &[u8]) -> io::Result<()> {
+    let tmp = temp_name(name);
+    let mut f = create_new_in(dir, &tmp)?;
     let result = (|| {
-        let mut f = File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
-        fs::rename(&tmp, dest)?;
-        fsync_dir(parent_of(dest))
+        rustix::fs::renameat(dir, &tmp, dir, name)?;
+        Ok(rustix::fs::fsync(dir)?)
     })();
     if result.is_err() {
-        let _ = fs::remove_file(&tmp);
+        let _ = rustix::fs::unlinkat(dir, &tmp, AtFlags::empty());
     }
     result
 }
@@ -93,16 +150,6 @@ pub fn is_taken(e: &io::Error) -> bool {
     )
 }
 
-/// Moves the file `src` to `dest` without ever replacing an existing `dest`:
-/// hard link then unlink (works on local and network file systems alike).
-/// Fails with `AlreadyExists` when `dest` exists. Both folders are fsynced.
-pub fn move_noreplace(src: &Path, dest: &Path) -> io::Result<()> {
-    fs::hard_link(src, dest)?;
-    fsync_dir(parent_of(dest))?;
-    fs::remove_file(src)?;
-    fsync_dir(parent_of(src))
-}
-
 /// Candidate names for `name` in a folder: `name`, then `stem-2.ext`,
 /// `stem-3.ext`, ... (for a folder name, `name-2`, ...).
 pub fn numbered_names(name: &str) -> impl Iterator<Item = String> + '_ {
@@ -111,23 +158,6 @@ pub fn numbered_names(name: &str) -> impl Iterator<Item = String> + '_ {
         _ => (name, ""),
     };
     std::iter::once(name.to_owned()).chain((2u32..).map(move |n| format!("{stem}-{n}{ext}")))
-}
-
-/// Moves `src` into `dir` under the first free name of [`numbered_names`],
-/// returning where it went.
-pub fn move_into_unique(src: &Path, dir: &Path, name: &str) -> io::Result<PathBuf> {
-    for candidate in numbered_names(name).take(10_000) {
-        let dest = dir.join(&candidate);
-        match move_noreplace(src, &dest) {
-            Ok(()) => return Ok(dest),
-            Err(e) if is_taken(&e) => continue,
-            Err(e) => return Err(e),
-        }
-    }
-    Err(io::Error::new(
-        io::ErrorKind::AlreadyExists,
-        format!("no free name for {name} in {}", dir.display()),
-    ))
 }
 
 /// The sha256 of a file's content, as lowercase hex. Reads in 64 KiB blocks.
@@ -190,23 +220,14 @@ mod tests {
     }
 
     #[test]
-    fn move_into_unique_numbers_collisions() {
+    fn a_planted_link_at_a_new_name_is_not_followed() {
         let d = tempfile::tempdir().unwrap();
-        let out = d.path().join("failed");
-        fs::create_dir(&out).unwrap();
-        let mut got = Vec::new();
-        for i in 0..3 {
-            let src = d.path().join("x.stl");
-            fs::write(&src, format!("{i}")).unwrap();
-            got.push(move_into_unique(&src, &out, "x.stl").unwrap());
-            assert!(!src.exists());
-        }
-        let names: Vec<_> = got
-            .iter()
-            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
-            .collect();
-        assert_eq!(names, ["x.stl", "x-2.stl", "x-3.stl"]);
-        assert_eq!(fs::read_to_string(&got[2]).unwrap(), "2");
+        let target = d.path().join("target");
+        std::os::unix::fs::symlink(&target, d.path().join("new")).unwrap();
+        let dir = open_dir(d.path()).unwrap();
+        let e = create_new_in(dir.as_fd(), Path::new("new")).unwrap_err();
+        assert_eq!(e.kind(), io::ErrorKind::AlreadyExists);
+        assert!(!target.exists(), "nothing written through the link");
     }
 
     #[test]
