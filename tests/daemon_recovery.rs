@@ -25,14 +25,17 @@ fn job(site: &Site, id: &str, input: &Path, name: &str, journal: Option<serde_js
     }
 }
 
-fn fake_job_folder(dir: &Path, file: &str) {
+/// A job folder built before the crash; with `manifest`, complete (its
+/// `.manifest.json`, written last, names the job and every file's size).
+fn fake_job_folder(dir: &Path, file: &str, manifest: Option<&str>) {
     fs::create_dir_all(dir).unwrap();
     let report = json!({"input": {"file": file}, "marker": "built before the crash"});
-    fs::write(
-        dir.join("report.json"),
-        serde_json::to_vec(&report).unwrap(),
-    )
-    .unwrap();
+    let bytes = serde_json::to_vec(&report).unwrap();
+    fs::write(dir.join("report.json"), &bytes).unwrap();
+    if let Some(job) = manifest {
+        let m = json!({"job": job, "files": {"report.json": bytes.len()}});
+        fs::write(dir.join(".manifest.json"), serde_json::to_vec(&m).unwrap()).unwrap();
+    }
 }
 
 #[test]
@@ -53,7 +56,7 @@ fn every_journal_step_left_by_a_crash_is_finished_once_on_start() {
 
     // Built completely, crashed before the rename.
     let built = outbox.join(".flatcut-J1-a1");
-    fake_job_folder(&built, "pub.off");
+    fake_job_folder(&built, "pub.off", Some("J1"));
     job(
         &site,
         "J1",
@@ -64,7 +67,7 @@ fn every_journal_step_left_by_a_crash_is_finished_once_on_start() {
         ),
     );
     // Renamed, crashed before the input was archived.
-    fake_job_folder(&outbox.join("done"), "done.off");
+    fake_job_folder(&outbox.join("done"), "done.off", Some("J2"));
     job(
         &site,
         "J2",
@@ -107,15 +110,43 @@ fn every_journal_step_left_by_a_crash_is_finished_once_on_start() {
     );
     // An empty job folder (crash between mkdir and the claim's rename).
     fs::create_dir_all(site.processing().join("J7")).unwrap();
+    // Publishing, but the build folder was emptied (a publish that failed
+    // on a read-only outbox, then the service stopped): built again.
+    let emptied = outbox.join(".flatcut-J8-a1");
+    fs::create_dir_all(&emptied).unwrap();
+    job(
+        &site,
+        "J8",
+        &patch,
+        "emptied.off",
+        Some(
+            json!({"attempts": 1, "state": "publishing", "built": emptied, "dest": outbox.join("emptied")}),
+        ),
+    );
+    // Publishing, built but without its manifest (crashed before it): built again.
+    let unfinished = outbox.join(".flatcut-J9-a1");
+    fake_job_folder(&unfinished, "unfinished.off", None);
+    job(
+        &site,
+        "J9",
+        &patch,
+        "unfinished.off",
+        Some(
+            json!({"attempts": 1, "state": "publishing", "built": unfinished, "dest": outbox.join("unfinished")}),
+        ),
+    );
 
     let mut service = site.start(None);
     assert!(
         wait_for(Duration::from_secs(10), || site.processing_count() == 0
-            && site.jobs().len() == 4),
+            && site.jobs().len() == 6),
         "{}",
         site.stderr()
     );
-    assert_eq!(site.jobs(), ["again", "crash", "done", "pub"]);
+    assert_eq!(
+        site.jobs(),
+        ["again", "crash", "done", "emptied", "pub", "unfinished"]
+    );
     assert!(
         site.hidden_in_outbox().is_empty(),
         "{:?}",
@@ -126,6 +157,8 @@ fn every_journal_step_left_by_a_crash_is_finished_once_on_start() {
         ("done", true),
         ("crash", false),
         ("again", false),
+        ("emptied", false),
+        ("unfinished", false),
     ] {
         let r = read_json(&outbox.join(folder).join("report.json")).unwrap();
         assert_eq!(
@@ -150,11 +183,22 @@ fn every_journal_step_left_by_a_crash_is_finished_once_on_start() {
     );
     assert_eq!(
         daemon_common::visible(&site.archive()),
-        ["again.off", "crash.off", "done.off", "pub.off"]
+        [
+            "again.off",
+            "crash.off",
+            "done.off",
+            "emptied.off",
+            "pub.off",
+            "unfinished.off"
+        ]
     );
+    for folder in ["emptied", "unfinished"] {
+        let r = read_json(&outbox.join(folder).join("report.json")).unwrap();
+        assert_eq!(r["whole"]["triangles"], 1396, "{folder}: a real job folder");
+    }
     assert!(wait_for(Duration::from_secs(3), || {
         let s = site.status();
-        s["done_total"] == 4 && s["failed_total"] == 2
+        s["done_total"] == 6 && s["failed_total"] == 2
     }));
     assert_eq!(service.stop().code(), Some(0));
 }

@@ -1,6 +1,10 @@
 //! One attempt of one job, run on a worker thread of the rayon pool:
 //! journal the attempt and the input's sha256, apply the duplicate policy,
-//! run the pipeline into a hidden build folder, then publish or fail.
+//! run the pipeline into a hidden build folder, write its manifest, then
+//! publish or fail. A job whose journal is already past the pipeline
+//! (publishing, published, failing: an earlier attempt or run stopped
+//! there) is resumed at that step instead, so nothing is built or
+//! published twice.
 //!
 //! The attempt shares a [`Gate`] with the task that waits for it. When the
 //! time limit passes first, the waiter closes the gate: the attempt's result
@@ -10,16 +14,18 @@
 use std::fs;
 use std::io;
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
 use std::time::Instant;
 
+use super::build::Build;
 use super::fault::Faults;
 use super::journal::{FailureRecord, JobDir, Journal, Step, now_rfc3339};
+use super::manifest;
 use super::outputs::{self, Folders};
 use crate::config::{Config, Duplicates};
-use crate::pipeline;
+use crate::pipeline::{self, Stage};
 
 /// Everything an attempt needs, shared by all attempts until a reload.
 pub struct JobContext {
@@ -43,11 +49,11 @@ impl JobContext {
 /// How an attempt ended.
 #[derive(Debug)]
 pub enum Outcome {
-    /// Published to this job folder.
+    /// Published to this job folder (`summary` when this attempt ran the
+    /// pipeline, `None` when it finished publishing an earlier run's).
     Done {
         dest: PathBuf,
-        triangles: usize,
-        segments: usize,
+        summary: Option<pipeline::JobSummary>,
     },
     /// Moved to `failed/` with its error file.
     Failed {
@@ -56,42 +62,99 @@ pub enum Outcome {
     },
     /// Same content as an earlier input; not processed (duplicate policy `skip`).
     Skipped { duplicate_of: String },
-    /// Could not finish for a reason outside the input (e.g. a full disk):
-    /// the job stays in processing, to be retried while attempts remain.
-    Retry { reason: String },
+    /// Could not finish for a reason outside the input (a full disk, an
+    /// outbox that cannot be written): not counted as an attempt; the job
+    /// stays in processing, its journal at the step reached, and is retried
+    /// later from there.
+    Retry { reason: String, trouble: Trouble },
     /// The waiter gave up on this attempt (time limit); nothing was moved.
     Abandoned,
+}
+
+/// What kind of service problem stopped a job, for `status.json`'s `degraded`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Trouble {
+    /// ENOSPC, EDQUOT.
+    DiskFull,
+    /// EROFS, EACCES, EPERM, or a folder gone (ENOENT).
+    NotWritable,
+    Other,
+}
+
+impl Trouble {
+    pub fn of(e: &io::Error) -> Self {
+        use rustix::io::Errno;
+        match Errno::from_io_error(e) {
+            Some(Errno::NOSPC | Errno::DQUOT) => Trouble::DiskFull,
+            Some(Errno::ROFS | Errno::ACCESS | Errno::PERM | Errno::NOENT) => Trouble::NotWritable,
+            _ => Trouble::Other,
+        }
+    }
+
+    pub fn describe(self) -> &'static str {
+        match self {
+            Trouble::DiskFull => "disk full",
+            Trouble::NotWritable => "a folder cannot be written",
+            Trouble::Other => "cannot move files",
+        }
+    }
+}
+
+/// A service problem as an [`Outcome`].
+fn retry(what: &str, e: &io::Error) -> Outcome {
+    Outcome::Retry {
+        reason: format!("{what}: {e}"),
+        trouble: Trouble::of(e),
+    }
 }
 
 const RUNNING: u8 = 0;
 const FINISHING: u8 = 1;
 const ABANDONED: u8 = 2;
 
-/// Decides, once, whether an attempt's result is used (the attempt got to
-/// finish) or discarded (the waiter abandoned it).
+/// What an attempt is doing, for `status.json` (indices into `STAGES`).
+const STAGES: [&str; 4] = ["starting", "pipeline", "publishing", "failing"];
+const PIPELINE: u8 = 1;
+const PUBLISHING: u8 = 2;
+const FAILING: u8 = 3;
+
+/// What an attempt shares with the task that waits for it: who decides,
+/// once, whether its result is used (the attempt got to finish) or
+/// discarded (the waiter abandoned it); and the attempt's stage.
 #[derive(Default)]
-pub struct Gate(AtomicU8);
+pub struct Gate {
+    state: AtomicU8,
+    stage: AtomicU8,
+}
 
 impl Gate {
     /// The attempt claims the right to publish; false when abandoned.
     fn finish(&self) -> bool {
-        self.0
+        self.state
             .compare_exchange(RUNNING, FINISHING, Ordering::AcqRel, Ordering::Acquire)
             .is_ok()
     }
 
     /// The waiter abandons the attempt; false when it is already finishing.
     pub fn abandon(&self) -> bool {
-        self.0
+        self.state
             .compare_exchange(RUNNING, ABANDONED, Ordering::AcqRel, Ordering::Acquire)
             .is_ok()
+    }
+
+    fn set_stage(&self, stage: u8) {
+        self.stage.store(stage, Ordering::Relaxed);
+    }
+
+    /// The attempt's stage: one of `starting`, `pipeline`, `publishing`, `failing`.
+    pub fn stage(&self) -> &'static str {
+        STAGES[usize::from(self.stage.load(Ordering::Relaxed)).min(STAGES.len() - 1)]
     }
 }
 
 /// Marks the start of an attempt in the journal (attempts + 1, sha256 on the
-/// first one). Returns the journal, or why the input cannot be worked on.
-fn begin(job: &JobDir) -> io::Result<Result<Journal, String>> {
-    let mut journal = job.load()?;
+/// first one). `Ok(Err(why))` when the input itself cannot be worked on.
+fn begin(job: &JobDir, mut journal: Journal) -> io::Result<Result<Journal, String>> {
     let meta = fs::symlink_metadata(job.input())?;
     let kind = meta.file_type();
     if !kind.is_file() {
@@ -105,13 +168,24 @@ fn begin(job: &JobDir) -> io::Result<Result<Journal, String>> {
         return Ok(Err(format!("not a regular file: {what}; refused")));
     }
     if journal.sha256.is_none() {
-        journal.sha256 = Some(crate::fsutil::sha256_file(&job.input())?);
+        match crate::fsutil::sha256_file(&job.input()) {
+            Ok(sha) => journal.sha256 = Some(sha),
+            Err(e) => return Ok(Err(format!("{}: cannot read: {e}", job.name))),
+        }
         journal.bytes = Some(meta.len());
     }
     journal.attempts += 1;
     journal.step = Step::Running;
     job.save(&journal)?;
     Ok(Ok(journal))
+}
+
+/// An attempt stopped by a service problem does not count: the journal's
+/// attempts go back down (best effort: a crash before counts it, as any).
+fn uncounted(job: &JobDir, journal: &mut Journal, what: &str, e: &io::Error) -> Outcome {
+    journal.attempts = journal.attempts.saturating_sub(1);
+    let _ = job.save(journal);
+    retry(what, e)
 }
 
 /// A failure record for `journal`'s job.
@@ -144,24 +218,101 @@ pub fn fail(
     let rec = record(job, journal, reason.clone(), stage.clone());
     match outputs::fail(&ctx.folders, job, journal, rec) {
         Ok(_) => Outcome::Failed { reason, stage },
-        Err(e) => Outcome::Retry {
-            reason: format!("cannot move the input to failed/: {e}"),
-        },
+        Err(e) => retry("cannot move the input to failed/", &e),
     }
 }
 
-/// Runs one attempt. Never panics on a pipeline panic (caught and failed).
+/// Runs one attempt: resumes a job whose journal is past the pipeline
+/// (publishing, published, failing), else runs the pipeline. Never panics
+/// on a pipeline panic (caught and failed).
 pub fn attempt(ctx: &JobContext, job: &JobDir, gate: &Gate) -> Outcome {
-    let mut journal = match begin(job) {
+    let mut journal = match job.load() {
+        Ok(j) => j,
+        Err(e) => return retry("cannot read the journal", &e),
+    };
+    let folders = &ctx.folders;
+    let published = |dest: PathBuf| Outcome::Done {
+        dest,
+        summary: None,
+    };
+    match journal.step.clone() {
+        Step::Publishing { built, dest } => match publishing(ctx, job, &built, &dest) {
+            None => run(ctx, job, gate, journal),
+            Some(_) if !gate.finish() => Outcome::Abandoned,
+            Some(Resume::Published) => {
+                match outputs::finish_success(folders, &ctx.config, job, &mut journal, &dest) {
+                    Ok(()) => published(dest),
+                    Err(e) => retry("cannot archive the input", &e),
+                }
+            }
+            Some(Resume::Built(build)) => {
+                match outputs::publish(folders, &ctx.config, job, &mut journal, &build) {
+                    Ok(dest) => published(dest),
+                    Err(e) => retry("cannot publish the job folder", &e),
+                }
+            }
+        },
+        Step::Published { .. } | Step::Failing { .. } if !gate.finish() => Outcome::Abandoned,
+        Step::Published { dest, .. } => {
+            match outputs::finish_success(folders, &ctx.config, job, &mut journal, &dest) {
+                Ok(()) => published(dest),
+                Err(e) => retry("cannot archive the input", &e),
+            }
+        }
+        Step::Failing { record, .. } => {
+            match outputs::fail(folders, job, &mut journal, record.clone()) {
+                Ok(_) => Outcome::Failed {
+                    reason: record.reason,
+                    stage: record.stage,
+                },
+                Err(e) => retry("cannot move the input to failed/", &e),
+            }
+        }
+        _ => run(ctx, job, gate, journal),
+    }
+}
+
+/// Where a job journalled as publishing stands.
+enum Resume {
+    /// Its folder is at the journal's `dest` (the rename happened).
+    Published,
+    /// Its build folder is complete: to be published.
+    Built(Build),
+}
+
+/// Looks at a publish an earlier attempt began: the job folder already at
+/// `dest` (its manifest names this job), or the complete build folder
+/// `built`. `None` when neither is complete: the job is built again (an
+/// incomplete folder is never published) and its build folder removed.
+fn publishing(ctx: &JobContext, job: &JobDir, built: &Path, dest: &Path) -> Option<Resume> {
+    if manifest::check(dest, &job.id).is_ok() {
+        return Some(Resume::Published);
+    }
+    let build = built
+        .file_name()
+        .and_then(|n| Build::open(&ctx.folders.outbox, &n.to_string_lossy()).ok());
+    let why = match build.as_ref().map(|b| manifest::check(b.dir(), &job.id)) {
+        Some(Ok(())) => return build.map(Resume::Built),
+        Some(Err(why)) => why,
+        None => "no build folder".to_owned(),
+    };
+    tracing::warn!(job = %job.id, file = %job.name, stage = "publish", built = %built.display(),
+        why, "the build folder is not complete: the job is built again");
+    if let Some(b) = build {
+        b.remove();
+    }
+    None
+}
+
+/// Runs the pipeline into a new build folder and publishes it (or fails
+/// the input).
+fn run(ctx: &JobContext, job: &JobDir, gate: &Gate, journal: Journal) -> Outcome {
+    let mut journal = match begin(job, journal) {
         Ok(Ok(j)) => j,
         Ok(Err(refused)) => {
             let mut j = match job.load() {
                 Ok(j) => j,
-                Err(e) => {
-                    return Outcome::Retry {
-                        reason: format!("journal: {e}"),
-                    };
-                }
+                Err(e) => return retry("cannot read the journal", &e),
             };
             return if gate.finish() {
                 fail(ctx, job, &mut j, refused, None)
@@ -169,11 +320,7 @@ pub fn attempt(ctx: &JobContext, job: &JobDir, gate: &Gate) -> Outcome {
                 Outcome::Abandoned
             };
         }
-        Err(e) => {
-            return Outcome::Retry {
-                reason: format!("cannot start the job: {e}"),
-            };
-        }
+        Err(e) => return retry("cannot start the job", &e),
     };
     let sha = journal.sha256.clone().unwrap_or_default();
     if let Some(earlier) = outputs::seen(&ctx.folders, &sha) {
@@ -190,11 +337,9 @@ pub fn attempt(ctx: &JobContext, job: &JobDir, gate: &Gate) -> Outcome {
                 if !gate.finish() {
                     return Outcome::Abandoned;
                 }
-                return match outputs::finish_input(&ctx.folders, &ctx.config, job) {
+                return match outputs::finish_input(&ctx.folders, &ctx.config, job, &mut journal) {
                     Ok(()) => Outcome::Skipped { duplicate_of: of },
-                    Err(e) => Outcome::Retry {
-                        reason: format!("cannot archive the input: {e}"),
-                    },
+                    Err(e) => retry("cannot archive the input", &e),
                 };
             }
             Duplicates::Reprocess => {
@@ -204,44 +349,60 @@ pub fn attempt(ctx: &JobContext, job: &JobDir, gate: &Gate) -> Outcome {
         }
     }
 
-    let built = ctx.folders.build_dir(&job.id, journal.attempts);
-    let _ = fs::remove_dir_all(&built);
-    if let Err(e) = fs::create_dir(&built) {
-        return Outcome::Retry {
-            reason: format!("cannot create {}: {e}", built.display()),
-        };
-    }
+    let name = Folders::build_name(&job.id, journal.attempts);
+    let build = match Build::create(&ctx.folders.outbox, &name) {
+        Ok(b) => b,
+        Err(e) => return uncounted(job, &mut journal, "cannot create the build folder", &e),
+    };
     let start = Instant::now();
     let input = job.input();
+    gate.set_stage(PIPELINE);
     let result = catch_unwind(AssertUnwindSafe(|| {
         ctx.faults.apply(&job.name);
-        pipeline::run(&input, &ctx.params, &built)
+        pipeline::run(&input, &ctx.params, build.dir())
     }));
     let ms = start.elapsed().as_secs_f64() * 1e3;
     if !gate.finish() {
-        let _ = fs::remove_dir_all(&built);
+        build.remove();
         tracing::warn!(job = %job.id, file = %job.name, stage = "work", ms, outcome = "discarded",
             "an attempt that overran its time limit returned; its result is discarded");
         return Outcome::Abandoned;
     }
+    gate.set_stage(if matches!(result, Ok(Ok(_))) {
+        PUBLISHING
+    } else {
+        FAILING
+    });
     match result {
         Ok(Ok(summary)) => {
-            match outputs::publish(&ctx.folders, &ctx.config, job, &mut journal, &built) {
+            if let Err(e) = manifest::write(build.dir(), &job.id) {
+                build.remove();
+                return uncounted(job, &mut journal, "cannot write the manifest", &e);
+            }
+            match outputs::publish(&ctx.folders, &ctx.config, job, &mut journal, &build) {
                 Ok(dest) => Outcome::Done {
                     dest,
-                    triangles: summary.triangles,
-                    segments: summary.segments,
+                    summary: Some(summary),
                 },
+                // Journalled at publishing or published: a retry resumes there.
+                Err(e) if !matches!(journal.step, Step::Running) => {
+                    retry("cannot publish the job folder", &e)
+                }
                 Err(e) => {
-                    let _ = fs::remove_dir_all(&built);
-                    Outcome::Retry {
-                        reason: format!("cannot publish the job folder: {e}"),
-                    }
+                    build.remove();
+                    uncounted(job, &mut journal, "cannot publish the job folder", &e)
                 }
             }
         }
         Ok(Err(job_error)) => {
-            let _ = fs::remove_dir_all(&built);
+            build.remove();
+            if let (Stage::Write, crate::error::Error::Output { source, .. }) =
+                (job_error.stage, &job_error.error)
+            {
+                if Trouble::of(source) != Trouble::Other {
+                    return uncounted(job, &mut journal, "cannot write the job folder", source);
+                }
+            }
             // Name the input as dropped, not its place in processing/.
             let reason = job_error
                 .to_string()
@@ -255,7 +416,7 @@ pub fn attempt(ctx: &JobContext, job: &JobDir, gate: &Gate) -> Outcome {
             )
         }
         Err(panic) => {
-            let _ = fs::remove_dir_all(&built);
+            build.remove();
             let msg = panic
                 .downcast_ref::<String>()
                 .map(String::as_str)

@@ -30,8 +30,13 @@ pub enum Step {
     Running,
     /// The job folder was built completely at `built` and is being renamed to `dest`.
     Publishing { built: PathBuf, dest: PathBuf },
-    /// The job folder is at `dest`; the input is being archived or deleted.
-    Published { dest: PathBuf },
+    /// The job folder is at `dest`; the input is being archived (to
+    /// `archive`, once chosen) or deleted.
+    Published {
+        dest: PathBuf,
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        archive: Option<PathBuf>,
+    },
     /// The input is being moved to `dest` in `failed/`, with this record.
     Failing {
         dest: PathBuf,

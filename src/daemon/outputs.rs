@@ -9,10 +9,11 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
+use super::build::Build;
 use super::journal::{FailureRecord, JobDir, Journal, Step};
 use super::names;
 use crate::config::{Config, OnSuccess};
-use crate::fsutil;
+use crate::fsutil::{self, Moved};
 
 /// The folders a job's files move between, resolved from the configuration.
 #[derive(Clone, Debug)]
@@ -62,10 +63,11 @@ impl Folders {
         Ok(())
     }
 
-    /// Where attempt `attempt` of job `id` builds its folder: hidden, inside
-    /// the outbox so that publishing is a rename on one file system.
-    pub fn build_dir(&self, id: &str, attempt: u32) -> PathBuf {
-        self.outbox.join(format!(".flatcut-{id}-a{attempt}"))
+    /// The name in the outbox where attempt `attempt` of job `id` builds
+    /// its folder: hidden, inside the outbox so that publishing is a rename
+    /// on one file system.
+    pub fn build_name(id: &str, attempt: u32) -> String {
+        format!(".flatcut-{id}-a{attempt}")
     }
 }
 
@@ -85,26 +87,27 @@ pub fn seen(folders: &Folders, sha256: &str) -> Option<Seen> {
 
 /// Publishes the built folder under the first free name for the input's stem
 /// (`stem`, `stem-2`, ...), journalling the step, then finishes the input.
-/// Returns the published folder.
+/// Returns the published folder. On an error the build folder is kept and
+/// the journal says where the job is: a retry resumes there.
 pub fn publish(
     folders: &Folders,
     config: &Config,
     job: &JobDir,
     journal: &mut Journal,
-    built: &Path,
+    build: &Build,
 ) -> io::Result<PathBuf> {
     let stem = names::job_folder_name(&job.name);
     for candidate in fsutil::numbered_names(&stem).take(10_000) {
-        let dest = folders.outbox.join(candidate);
+        let dest = folders.outbox.join(&candidate);
         if fs::symlink_metadata(&dest).is_ok() {
             continue;
         }
         journal.step = Step::Publishing {
-            built: built.to_owned(),
+            built: build.path(),
             dest: dest.clone(),
         };
         job.save(journal)?;
-        match fsutil::publish_dir(built, &dest) {
+        match build.publish(&candidate) {
             Ok(()) => {
                 finish_success(folders, config, job, journal, &dest)?;
                 return Ok(dest);
@@ -128,10 +131,13 @@ pub fn finish_success(
     journal: &mut Journal,
     dest: &Path,
 ) -> io::Result<()> {
-    journal.step = Step::Published {
-        dest: dest.to_owned(),
-    };
-    job.save(journal)?;
+    if !matches!(&journal.step, Step::Published { dest: d, .. } if d == dest) {
+        journal.step = Step::Published {
+            dest: dest.to_owned(),
+            archive: None,
+        };
+        job.save(journal)?;
+    }
     if let Some(sha) = &journal.sha256 {
         let seen = Seen {
             file: job.name.clone(),
@@ -142,59 +148,125 @@ pub fn finish_success(
         let text = serde_json::to_vec(&seen).map_err(io::Error::other)?;
         fsutil::write_atomic(&folders.seen.join(sha), &text)?;
     }
-    finish_input(folders, config, job)
+    finish_input(folders, config, job, journal)
 }
 
-/// The input of a successful (or skipped) job goes to the archive or is deleted.
-pub fn finish_input(folders: &Folders, config: &Config, job: &JobDir) -> io::Result<()> {
-    let input = job.input();
-    if fs::symlink_metadata(&input).is_ok() {
+/// The input of a successful (or skipped) job goes to the archive (its
+/// name there journalled first when the step is `Published`) or is deleted.
+pub fn finish_input(
+    folders: &Folders,
+    config: &Config,
+    job: &JobDir,
+    journal: &mut Journal,
+) -> io::Result<()> {
+    if fs::symlink_metadata(job.input()).is_ok() {
         match config.jobs.on_success {
             OnSuccess::Archive => {
-                fsutil::move_into_unique(&input, &folders.archive, &names::sanitize(&job.name))?;
+                let previous = match &journal.step {
+                    Step::Published { archive, .. } => archive.clone(),
+                    _ => None,
+                };
+                let name = names::sanitize(&job.name);
+                move_input(
+                    job,
+                    &folders.archive,
+                    &name,
+                    previous.as_deref(),
+                    |_| false,
+                    |a| {
+                        if let Step::Published { archive, .. } = &mut journal.step {
+                            *archive = Some(a.to_owned());
+                            job.save(journal)?;
+                        }
+                        Ok(())
+                    },
+                )?;
             }
-            OnSuccess::Delete => fs::remove_file(&input)?,
+            OnSuccess::Delete => fs::remove_file(job.input())?,
         }
     }
     job.remove()
 }
 
-/// Moves the input to `failed/` (first free name) with `NAME.error.json`,
-/// and removes the job's folder. Returns where the input went.
+/// Moves the job's input into `dir` under the first free name for `name`,
+/// exactly once: a destination `previous` journalled by an interrupted try
+/// is finished first, and each new choice is given to `journal` before the
+/// move. `taken` marks further names as not free.
+fn move_input(
+    job: &JobDir,
+    dir: &Path,
+    name: &str,
+    previous: Option<&Path>,
+    taken: impl Fn(&str) -> bool,
+    mut journal: impl FnMut(&Path) -> io::Result<()>,
+) -> io::Result<PathBuf> {
+    let input = job.input();
+    if let Some(p) = previous {
+        if fsutil::finish_move(&input, p)? {
+            return Ok(p.to_owned());
+        }
+    }
+    for candidate in fsutil::numbered_names(name).take(10_000) {
+        let dest = dir.join(&candidate);
+        if fs::symlink_metadata(&dest).is_ok() || taken(&candidate) {
+            continue;
+        }
+        journal(&dest)?;
+        match fsutil::move_noreplace(&input, &dest) {
+            Ok(how) => {
+                if how == Moved::Copied {
+                    tracing::info!(job = %job.id, file = %job.name, to = %dest.display(),
+                        "the input was copied, not linked (a hard link to another user's file is refused)");
+                }
+                return Ok(dest);
+            }
+            Err(e) if fsutil::is_taken(&e) => continue,
+            Err(e) => return Err(e),
+        }
+    }
+    Err(io::Error::new(
+        io::ErrorKind::AlreadyExists,
+        format!("no free name for {name} in {}", dir.display()),
+    ))
+}
+
+/// Moves the input to `failed/` (first free name, or the one an interrupted
+/// try journalled) with `NAME.error.json`, and removes the job's folder.
+/// Returns where the input went.
 pub fn fail(
     folders: &Folders,
     job: &JobDir,
     journal: &mut Journal,
     record: FailureRecord,
 ) -> io::Result<PathBuf> {
+    let previous = match &journal.step {
+        Step::Failing { dest, .. } => Some(dest.clone()),
+        _ => None,
+    };
     let name = names::sanitize(&job.name);
-    for candidate in fsutil::numbered_names(&name).take(10_000) {
-        let dest = folders.failed.join(&candidate);
-        let error_json = folders.failed.join(format!("{candidate}.error.json"));
-        if fs::symlink_metadata(&dest).is_ok() || fs::symlink_metadata(&error_json).is_ok() {
-            continue;
-        }
-        journal.step = Step::Failing {
-            dest: dest.clone(),
-            record: record.clone(),
-        };
-        job.save(journal)?;
-        match fs::hard_link(job.input(), &dest) {
-            Ok(()) => {}
-            Err(e) if fsutil::is_taken(&e) => continue,
-            Err(e) => return Err(e),
-        }
-        finish_failure(folders, job, &dest, &record)?;
-        return Ok(dest);
-    }
-    Err(io::Error::new(
-        io::ErrorKind::AlreadyExists,
-        format!("no free name for {name} in failed/"),
-    ))
+    let error_file = |candidate: &str| {
+        fs::symlink_metadata(folders.failed.join(format!("{candidate}.error.json"))).is_ok()
+    };
+    let dest = move_input(
+        job,
+        &folders.failed,
+        &name,
+        previous.as_deref(),
+        error_file,
+        |dest| {
+            journal.step = Step::Failing {
+                dest: dest.to_owned(),
+                record: record.clone(),
+            };
+            job.save(journal)
+        },
+    )?;
+    finish_failure(folders, job, &dest, &record)?;
+    Ok(dest)
 }
 
-/// After the input is linked at `dest` in `failed/`: write the error file
-/// beside it and remove the job's folder (and with it the input's old link).
+/// After the input is at `dest` in `failed/`: write the error file beside
+/// it and remove the job's folder.
 pub fn finish_failure(
     folders: &Folders,
     job: &JobDir,

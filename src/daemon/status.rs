@@ -1,9 +1,13 @@
 //! `status.json`: what an operator (or a monitoring probe) needs to know
 //! without reading logs, rewritten atomically so a reader never sees half.
-use serde::Serialize;
+//! The totals and the last success and failure carry over from the file a
+//! previous run left.
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
 
 /// The last job that succeeded.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct LastSuccess {
     pub file: String,
     pub job: String,
@@ -11,7 +15,37 @@ pub struct LastSuccess {
     pub time: String,
 }
 
-/// The status file's content. Totals count since this process started.
+/// Why the service cannot do its work right now (jobs wait and are retried).
+#[derive(Clone, Debug, Serialize)]
+pub struct Degraded {
+    /// `disk full`, `a folder cannot be written`, `cannot move files`.
+    pub reason: &'static str,
+    /// The error that showed it.
+    pub detail: String,
+    pub since: String,
+}
+
+/// The last job that failed.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct LastFailure {
+    pub file: String,
+    pub job: String,
+    pub reason: String,
+    pub time: String,
+}
+
+/// A job on a worker now.
+#[derive(Clone, Debug, Serialize)]
+pub struct RunningJob {
+    pub file: String,
+    pub job: String,
+    /// `starting`, `pipeline`, `publishing`, `failing`.
+    pub stage: &'static str,
+    pub started: String,
+    pub elapsed_s: f64,
+}
+
+/// The status file's content. Totals count across runs (see [`Status::carry_over`]).
 #[derive(Clone, Debug, Serialize)]
 pub struct Status {
     pub version: &'static str,
@@ -35,5 +69,41 @@ pub struct Status {
     /// Age in seconds of the input waiting longest (0 when none waits).
     pub oldest_waiting_s: f64,
     pub last_success: Option<LastSuccess>,
+    pub last_failure: Option<LastFailure>,
     pub last_rescan: Option<String>,
+    /// The jobs running now, longest running first.
+    pub running: Vec<RunningJob>,
+    /// Set while a service problem holds jobs back; `null` when all is well.
+    pub degraded: Option<Degraded>,
+    /// Jobs waiting for a retry after a service problem (also in `queue_depth`).
+    pub retrying: usize,
+}
+
+/// What carries over from an earlier run's status file.
+#[derive(Deserialize)]
+struct Earlier {
+    done_total: u64,
+    failed_total: u64,
+    skipped_total: u64,
+    last_success: Option<LastSuccess>,
+    last_failure: Option<LastFailure>,
+}
+
+impl Status {
+    /// Takes the totals and the last success and failure from the status
+    /// file `path` an earlier run left (nothing when there is none, or it
+    /// cannot be read).
+    pub fn carry_over(&mut self, path: &Path) {
+        let Some(e) = std::fs::read(path)
+            .ok()
+            .and_then(|t| serde_json::from_slice::<Earlier>(&t).ok())
+        else {
+            return;
+        };
+        self.done_total = e.done_total;
+        self.failed_total = e.failed_total;
+        self.skipped_total = e.skipped_total;
+        self.last_success = e.last_success;
+        self.last_failure = e.last_failure;
+    }
 }

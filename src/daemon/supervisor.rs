@@ -18,17 +18,21 @@ use tokio::time::sleep_until;
 use super::Error;
 use super::fault::Faults;
 use super::inbox::Tracker;
-use super::job::{self, Gate, JobContext, Outcome};
+use super::job::{self, Gate, JobContext, Outcome, Trouble};
 use super::journal::{self, JobDir, JobIds, Step, now_rfc3339};
 use super::logging::FilterHandle;
 use super::outputs;
-use super::status::{LastSuccess, Status};
+use super::status::{Degraded, LastFailure, LastSuccess, RunningJob, Status};
 use super::systemd::{self, Watchdog};
 use super::watcher::{self, Hint};
 use crate::config::Config;
 
 /// Minimum time between two rewrites of status.json.
 const STATUS_EVERY: Duration = Duration::from_millis(200);
+/// The first backoff of a job the service could not finish (full disk,
+/// outbox not writable); it doubles with each retry in a row up to `RETRY_MAX`.
+const RETRY_FIRST: Duration = Duration::from_millis(250);
+const RETRY_MAX: Duration = Duration::from_secs(10);
 
 /// How a job's waiter saw it end.
 enum Completion {
@@ -46,7 +50,18 @@ struct Finished {
 
 struct Running {
     started: Instant,
+    started_at: String,
+    file: String,
     gate: Arc<Gate>,
+}
+
+/// Whether a job lost its input before anything was moved on (its journal
+/// not yet past the pipeline).
+fn vanished(job: &JobDir) -> bool {
+    std::fs::symlink_metadata(job.input()).is_err()
+        && job
+            .load()
+            .is_ok_and(|j| matches!(j.step, Step::Claimed | Step::Running | Step::Interrupted))
 }
 
 pub struct Supervisor {
@@ -61,8 +76,10 @@ pub struct Supervisor {
     tracker: Tracker,
     ready: VecDeque<(JobDir, Instant)>,
     running: HashMap<String, Running>,
-    /// Attempts per job that ended in `Outcome::Retry` or a timeout, in this process.
+    /// Service retries in a row per job (for the backoff).
     retries: HashMap<String, u32>,
+    /// Jobs waiting for their backoff to pass, with the moment it does.
+    delayed: Vec<(Instant, JobDir)>,
     /// Abandoned attempts still holding a worker.
     overrunning: Arc<AtomicUsize>,
     done_tx: mpsc::UnboundedSender<Finished>,
@@ -93,7 +110,8 @@ impl Supervisor {
             .map_err(|e| Error::Runtime(std::io::Error::other(e)))?;
         let (done_tx, done_rx) = mpsc::unbounded_channel();
         let now = now_rfc3339();
-        Ok(Self {
+        let status_file = config.paths.status.clone();
+        let mut supervisor = Self {
             ctx: Arc::new(JobContext::new(config.clone(), faults.clone())),
             status: Status {
                 version: env!("CARGO_PKG_VERSION"),
@@ -111,7 +129,11 @@ impl Supervisor {
                 skipped_total: 0,
                 oldest_waiting_s: 0.0,
                 last_success: None,
+                last_failure: None,
                 last_rescan: None,
+                running: Vec::new(),
+                degraded: None,
+                retrying: 0,
             },
             next_rescan: Instant::now(),
             config,
@@ -125,6 +147,7 @@ impl Supervisor {
             ready: VecDeque::new(),
             running: HashMap::new(),
             retries: HashMap::new(),
+            delayed: Vec::new(),
             overrunning: Arc::new(AtomicUsize::new(0)),
             done_tx,
             done_rx,
@@ -135,7 +158,9 @@ impl Supervisor {
             next_settle: None,
             stopping: None,
             watchdog: Watchdog::from_env(),
-        })
+        };
+        supervisor.status.carry_over(&status_file);
+        Ok(supervisor)
     }
 
     fn folders(&self) -> &outputs::Folders {
@@ -171,20 +196,19 @@ impl Supervisor {
         Ok(())
     }
 
+    /// A job left in processing: requeued (its attempt resumes from the
+    /// journal's step), failed when its attempts were used up by crashes,
+    /// or dropped when its input is gone before anything was published.
     fn recover_job(&mut self, job: JobDir, journal: &mut journal::Journal) {
-        let ctx = self.ctx.clone();
-        let (folders, config) = (&ctx.folders, &ctx.config);
-        let max = config.jobs.max_attempts;
+        let max = self.config.jobs.max_attempts;
         let input_present = std::fs::symlink_metadata(job.input()).is_ok();
-        let result = match journal.step.clone() {
+        match journal.step {
             Step::Claimed | Step::Interrupted | Step::Running if !input_present => {
                 tracing::warn!(job = %job.id, file = %job.name, stage = "recover", outcome = "gone",
                     "a job in processing has lost its input; its folder is removed");
-                job.remove()
-            }
-            Step::Claimed | Step::Interrupted => {
-                self.requeue(job, "requeued: claimed by a previous run, not finished");
-                Ok(())
+                if let Err(e) = job.remove() {
+                    tracing::error!(job = %job.id, error = %e, stage = "recover", "cannot remove the job's folder");
+                }
             }
             Step::Running if journal.attempts >= max => {
                 let reason = format!(
@@ -192,7 +216,6 @@ impl Supervisor {
                     journal.attempts
                 );
                 self.fail_now(&job, journal, reason, "recover");
-                Ok(())
             }
             Step::Running => {
                 let note = format!(
@@ -200,45 +223,16 @@ impl Supervisor {
                     journal.attempts
                 );
                 self.requeue(job, &note);
-                Ok(())
             }
-            Step::Publishing { built, dest } => {
-                if built.is_dir() {
-                    outputs::publish(folders, config, &job, journal, &built)
-                        .map(|d| self.recovered_done(&job, &d))
-                } else if dest.is_dir() {
-                    outputs::finish_success(folders, config, &job, journal, &dest)
-                        .map(|()| self.recovered_done(&job, &dest))
-                } else {
-                    self.requeue(job, "requeued: its job folder was lost while publishing");
-                    Ok(())
-                }
+            Step::Claimed | Step::Interrupted => {
+                self.requeue(job, "requeued: claimed by a previous run, not finished")
             }
-            Step::Published { dest } => {
-                outputs::finish_success(folders, config, &job, journal, &dest)
-                    .map(|()| self.recovered_done(&job, &dest))
-            }
-            Step::Failing { dest, record } => {
-                let r = if std::fs::symlink_metadata(&dest).is_ok() {
-                    outputs::finish_failure(folders, &job, &dest, &record)
-                } else {
-                    outputs::fail(folders, &job, journal, record.clone()).map(|_| ())
-                };
-                if r.is_ok() {
-                    self.status.failed_total += 1;
-                }
-                r
-            }
-        };
-        if let Err(e) = result {
-            tracing::error!(error = %e, stage = "recover", "cannot recover a job in processing; left there");
+            Step::Publishing { .. } | Step::Published { .. } | Step::Failing { .. } => self
+                .requeue(
+                    job,
+                    "requeued: its move to the outbox, archive or failed/ is to be finished",
+                ),
         }
-    }
-
-    fn recovered_done(&mut self, job: &JobDir, dest: &std::path::Path) {
-        tracing::info!(job = %job.id, file = %job.name, stage = "recover", outcome = "done",
-            outbox = %dest.display(), "finished publishing a job interrupted by the previous run");
-        self.status.done_total += 1;
     }
 
     fn requeue(&mut self, job: JobDir, why: &str) {
@@ -257,7 +251,11 @@ impl Supervisor {
         match job::fail(&self.ctx, job, journal, reason.clone(), None) {
             Outcome::Failed { .. } => {
                 tracing::warn!(job = %job.id, file = %job.name, stage, outcome = "failed", reason, "moved to failed/");
-                self.status.failed_total += 1;
+                self.count_failure(job, reason);
+            }
+            Outcome::Retry { reason, trouble } => {
+                self.degrade(trouble, &reason);
+                self.retry_later(job.clone(), &reason);
             }
             other => tracing::error!(job = %job.id, file = %job.name, stage, ?other,
                 "cannot move a failed job to failed/; left in processing for the next start"),
@@ -283,7 +281,7 @@ impl Supervisor {
         self.status.last_rescan = Some(now_rfc3339());
         self.next_rescan = Instant::now() + Duration::from_secs(watch.rescan_s);
         let room = (self.effective_workers() + self.config.jobs.queue)
-            .saturating_sub(self.running.len() + self.ready.len());
+            .saturating_sub(self.running.len() + self.ready.len() + self.delayed.len());
         let mut claimed = 0;
         if self.stopping.is_none() {
             for name in listing.settled.iter().take(room) {
@@ -314,8 +312,14 @@ impl Supervisor {
         self.status_dirty = true;
     }
 
-    /// Starts ready jobs on free workers.
+    /// Starts ready jobs on free workers (delayed ones whose backoff passed first).
     fn start_ready(&mut self) {
+        let now = Instant::now();
+        let (due, wait): (Vec<_>, Vec<_>) = self.delayed.drain(..).partition(|(t, _)| *t <= now);
+        self.delayed = wait;
+        for (_, job) in due {
+            self.ready.push_front((job, now));
+        }
         while self.stopping.is_none() && self.running.len() < self.effective_workers() {
             let Some((job, _)) = self.ready.pop_front() else {
                 break;
@@ -332,6 +336,8 @@ impl Supervisor {
                 job.id.clone(),
                 Running {
                     started: Instant::now(),
+                    started_at: now_rfc3339(),
+                    file: job.name.clone(),
                     gate: gate.clone(),
                 },
             );
@@ -367,20 +373,22 @@ impl Supervisor {
             .remove(&job.id)
             .map_or(0.0, |r| r.started.elapsed().as_secs_f64() * 1e3);
         self.status_dirty = true;
-        if !matches!(
-            completion,
-            Completion::Outcome(Outcome::Retry { .. }) | Completion::Lost | Completion::TimedOut
-        ) {
+        if !matches!(completion, Completion::Outcome(Outcome::Retry { .. })) {
             self.retries.remove(&job.id);
         }
-        let retry_reason = match completion {
-            Completion::Outcome(Outcome::Done {
-                dest,
-                triangles,
-                segments,
-            }) => {
-                tracing::info!(job = %job.id, file = %job.name, stage = "publish", ms, outcome = "done",
-                    triangles, segments, outbox = %dest.display(), "published");
+        let reason = match completion {
+            Completion::Outcome(Outcome::Done { dest, summary }) => {
+                match summary {
+                    Some(s) => {
+                        tracing::info!(job = %job.id, file = %job.name, stage = "publish", ms, outcome = "done",
+                        triangles = s.triangles, segments = s.segments, outbox = %dest.display(), "published")
+                    }
+                    None => {
+                        tracing::info!(job = %job.id, file = %job.name, stage = "publish", ms, outcome = "done",
+                        outbox = %dest.display(), "published (finished what an earlier attempt built)")
+                    }
+                }
+                self.recovered();
                 self.status.done_total += 1;
                 self.status.last_success = Some(LastSuccess {
                     file: job.name.clone(),
@@ -393,7 +401,7 @@ impl Supervisor {
             Completion::Outcome(Outcome::Failed { reason, stage }) => {
                 let stage = stage.unwrap_or_else(|| "work".to_owned());
                 tracing::warn!(job = %job.id, file = %job.name, stage, ms, outcome = "failed", reason, "moved to failed/");
-                self.status.failed_total += 1;
+                self.count_failure(&job, reason);
                 return;
             }
             Completion::Outcome(Outcome::Skipped { duplicate_of }) => {
@@ -403,7 +411,18 @@ impl Supervisor {
                 return;
             }
             Completion::Outcome(Outcome::Abandoned) => return,
-            Completion::Outcome(Outcome::Retry { reason }) => reason,
+            Completion::Outcome(Outcome::Retry { reason, trouble }) => {
+                if vanished(&job) {
+                    tracing::error!(job = %job.id, file = %job.name, stage = "work", outcome = "gone",
+                        reason, "the input vanished from processing; its job is dropped");
+                    let _ = job.remove();
+                    return;
+                }
+                // The service's problem, not the input's: never counted.
+                self.degrade(trouble, &reason);
+                self.retry_later(job, &reason);
+                return;
+            }
             Completion::Lost => "the worker lost the job's result".to_owned(),
             Completion::TimedOut => {
                 tracing::error!(job = %job.id, file = %job.name, stage = "work", ms, outcome = "timeout",
@@ -418,31 +437,80 @@ impl Supervisor {
                 return;
             }
         };
-        if std::fs::symlink_metadata(job.input()).is_err() {
+        if vanished(&job) {
             tracing::error!(job = %job.id, file = %job.name, stage = "work", outcome = "gone",
-                reason = retry_reason, "the input vanished from processing; its job is dropped");
+                reason, "the input vanished from processing; its job is dropped");
             let _ = job.remove();
             return;
         }
-        // An attempt that could not even start (e.g. the disk is full) does
-        // not raise the journal's count: count retries here too.
-        let retries = self.retries.entry(job.id.clone()).or_insert(0);
-        *retries += 1;
-        let tries = journal.attempts.max(*retries);
-        if tries >= self.config.jobs.max_attempts {
-            self.retries.remove(&job.id);
-            let reason = format!("gave up after {tries} attempts: {retry_reason}");
+        // The attempt counted itself in the journal when it began.
+        if journal.attempts >= self.config.jobs.max_attempts {
+            let reason = format!("gave up after {} attempts: {reason}", journal.attempts);
             self.fail_now(&job, &mut journal, reason, "work");
         } else {
             tracing::warn!(job = %job.id, file = %job.name, stage = "work", ms, outcome = "retry",
-                attempts = journal.attempts, reason = retry_reason, "attempt failed; will retry");
+                attempts = journal.attempts, reason, "attempt failed; will retry");
             self.ready.push_back((job, Instant::now()));
+        }
+    }
+
+    /// Queues `job` again after a backoff that doubles with each retry in a
+    /// row (from `RETRY_FIRST` up to `RETRY_MAX`).
+    fn retry_later(&mut self, job: JobDir, reason: &str) {
+        let n = self.retries.entry(job.id.clone()).or_insert(0);
+        *n += 1;
+        let delay = RETRY_FIRST
+            .saturating_mul(1 << (*n - 1).min(16))
+            .min(RETRY_MAX);
+        tracing::info!(job = %job.id, file = %job.name, stage = "work", outcome = "retry", retries = *n,
+            delay_ms = delay.as_millis() as u64, reason, "the service cannot finish the job now; retrying later (not counted as an attempt)");
+        self.delayed.push((Instant::now() + delay, job));
+    }
+
+    /// Marks the service degraded (WARN once per kind of trouble).
+    fn degrade(&mut self, trouble: Trouble, detail: &str) {
+        let reason = trouble.describe();
+        if self
+            .status
+            .degraded
+            .as_ref()
+            .is_none_or(|d| d.reason != reason)
+        {
+            tracing::warn!(
+                reason,
+                detail,
+                "degraded: jobs wait and are retried until this is fixed"
+            );
+            self.status.degraded = Some(Degraded {
+                reason,
+                detail: detail.to_owned(),
+                since: now_rfc3339(),
+            });
+        }
+    }
+
+    fn count_failure(&mut self, job: &JobDir, reason: String) {
+        self.status.failed_total += 1;
+        self.status.last_failure = Some(LastFailure {
+            file: job.name.clone(),
+            job: job.id.clone(),
+            reason,
+            time: now_rfc3339(),
+        });
+    }
+
+    /// A job got through: the service is no longer degraded.
+    fn recovered(&mut self) {
+        if let Some(d) = self.status.degraded.take() {
+            tracing::info!(reason = d.reason, since = d.since, "no longer degraded");
         }
     }
 
     fn reload(&mut self) {
         systemd::reloading();
-        match Config::load(&self.config_path) {
+        let checked = Config::load(&self.config_path)
+            .and_then(|c| super::preflight::check(&c, &self.config_path, false).map(|()| c));
+        match checked {
             Err(e) => {
                 tracing::error!(error = %e, "SIGHUP: the new configuration is refused; keeping the running one")
             }
@@ -484,6 +552,19 @@ impl Supervisor {
         }
         let now = Instant::now();
         let ready_oldest = self.ready.iter().map(|(_, t)| now - *t).max();
+        self.status.retrying = self.delayed.len();
+        let mut running: Vec<_> = self.running.iter().collect();
+        running.sort_by_key(|(_, r)| r.started);
+        self.status.running = running
+            .into_iter()
+            .map(|(id, r)| RunningJob {
+                file: r.file.clone(),
+                job: id.clone(),
+                stage: r.gate.stage(),
+                started: r.started_at.clone(),
+                elapsed_s: (now - r.started).as_secs_f64(),
+            })
+            .collect();
         self.status.oldest_waiting_s = ready_oldest
             .max(self.inbox_oldest)
             .map_or(0.0, |d| d.as_secs_f64());
@@ -491,7 +572,7 @@ impl Supervisor {
         self.status.overrunning = self.overrunning.load(Ordering::Acquire);
         self.status.updated_at = now_rfc3339();
         let depth = self.status.queue_depth;
-        self.status.queue_depth = depth + self.ready.len();
+        self.status.queue_depth = depth + self.ready.len() + self.delayed.len();
         let text = serde_json::to_vec_pretty(&self.status).unwrap_or_default();
         self.status.queue_depth = depth;
         if let Err(e) = crate::fsutil::write_atomic(&self.folders().status, &text) {
@@ -504,7 +585,8 @@ impl Supervisor {
     /// The next moment something is due without an event.
     fn next_wake(&self) -> Instant {
         let mut wake = self.next_rescan;
-        for t in [self.next_settle, self.watchdog.due()]
+        let backoff = self.delayed.iter().map(|(t, _)| *t).min();
+        for t in [self.next_settle, self.watchdog.due(), backoff]
             .into_iter()
             .flatten()
         {
@@ -513,7 +595,11 @@ impl Supervisor {
         if self.status_dirty {
             wake = wake.min(self.status_written + STATUS_EVERY);
         }
-        if !self.running.is_empty() || !self.ready.is_empty() || self.status.queue_depth > 0 {
+        if !self.running.is_empty()
+            || !self.ready.is_empty()
+            || !self.delayed.is_empty()
+            || self.status.queue_depth > 0
+        {
             // Keep the waiting age in status.json fresh.
             wake = wake.min(self.status_written + Duration::from_secs(1));
         }

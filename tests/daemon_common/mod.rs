@@ -85,8 +85,50 @@ impl Site {
 
     /// [`Site::start`] with extra environment variables.
     pub fn start_env(&self, fault: Option<&str>, env: &[(&str, &str)]) -> Service {
+        self.start_cmd(Command::new(env!("CARGO_BIN_EXE_flatcut")), fault, env)
+    }
+
+    /// [`Site::start`] as the unprivileged `user` (see [`service_user`]):
+    /// the site's folders are handed to it first.
+    pub fn start_as(&self, user: User, fault: Option<&str>) -> Service {
+        self.hand_over(user);
+        let mut cmd = Command::new("setpriv");
+        cmd.arg(format!("--reuid={}", user.uid))
+            .arg(format!("--regid={}", user.gid))
+            .arg("--clear-groups")
+            .arg("--")
+            .arg(env!("CARGO_BIN_EXE_flatcut"));
+        self.start_cmd(cmd, fault, &[])
+    }
+
+    /// Makes the site's folders the property of `user` (root stays able to
+    /// drop files into the inbox, as a scanner station would).
+    pub fn hand_over(&self, user: User) {
+        use std::os::unix::fs::PermissionsExt;
+        fs::set_permissions(&self.root, fs::Permissions::from_mode(0o755)).unwrap();
+        for d in [
+            self.inbox(),
+            self.outbox(),
+            self.failed(),
+            self.state(),
+            self.root.join(&self.name).join("logs"),
+        ] {
+            fs::create_dir_all(&d).unwrap();
+        }
+        let status = Command::new("chown")
+            .arg("-R")
+            .arg(format!("{}:{}", user.uid, user.gid))
+            .arg(self.inbox())
+            .arg(self.outbox())
+            .arg(self.failed())
+            .arg(self.root.join(&self.name))
+            .status()
+            .unwrap();
+        assert!(status.success(), "chown failed");
+    }
+
+    fn start_cmd(&self, mut cmd: Command, fault: Option<&str>, env: &[(&str, &str)]) -> Service {
         let stderr = fs::File::create(self.root.join(&self.name).join("stderr.txt")).unwrap();
-        let mut cmd = Command::new(env!("CARGO_BIN_EXE_flatcut"));
         cmd.arg("watch")
             .arg("--config")
             .arg(self.config_file())
@@ -180,6 +222,16 @@ impl Site {
         fs::rename(tmp, self.inbox().join(as_name)).unwrap();
     }
 
+    /// [`Site::drop_file`] with the file's permission bits set to `mode`
+    /// before it appears under its name.
+    pub fn drop_file_mode(&self, from: &Path, as_name: &str, mode: u32) {
+        use std::os::unix::fs::PermissionsExt;
+        let tmp = self.inbox().join(format!(".{as_name}.upload"));
+        fs::copy(from, &tmp).unwrap();
+        fs::set_permissions(&tmp, fs::Permissions::from_mode(mode)).unwrap();
+        fs::rename(tmp, self.inbox().join(as_name)).unwrap();
+    }
+
     pub fn drop_bytes(&self, bytes: &[u8], as_name: &str) {
         let tmp = self.inbox().join(format!(".{as_name}.upload"));
         fs::write(&tmp, bytes).unwrap();
@@ -190,6 +242,59 @@ impl Site {
     pub fn create_inbox(&self) {
         fs::create_dir_all(self.inbox()).unwrap();
     }
+}
+
+/// An unprivileged account to run the service as.
+#[derive(Clone, Copy, Debug)]
+pub struct User {
+    pub uid: u32,
+    pub gid: u32,
+}
+
+/// The system user `flatcut-test`, created when missing. `None`, with a
+/// message naming what is missing, when the tests do not run as root or
+/// `useradd`/`setpriv` are not there.
+pub fn service_user() -> Option<User> {
+    static USER: std::sync::OnceLock<Option<User>> = std::sync::OnceLock::new();
+    *USER.get_or_init(find_or_create_user)
+}
+
+fn find_or_create_user() -> Option<User> {
+    const NAME: &str = "flatcut-test";
+    let skip = |what: &str| {
+        eprintln!("SKIPPED: running the service as another user needs {what}");
+        None
+    };
+    let id = |flag: &str| -> Option<u32> {
+        let out = Command::new("id").arg(flag).arg(NAME).output().ok()?;
+        String::from_utf8_lossy(&out.stdout).trim().parse().ok()
+    };
+    let me = Command::new("id").arg("-u").output().ok()?;
+    if String::from_utf8_lossy(&me.stdout).trim() != "0" {
+        return skip("root (to create the user and hand it the folders)");
+    }
+    if Command::new("setpriv").arg("--version").output().is_err() {
+        return skip("setpriv (util-linux)");
+    }
+    if id("-u").is_none() {
+        let made = Command::new("useradd")
+            .args([
+                "--system",
+                "--no-create-home",
+                "--shell",
+                "/usr/sbin/nologin",
+                NAME,
+            ])
+            .status();
+        // Another test binary may have created it at the same time.
+        if made.is_err() && id("-u").is_none() {
+            return skip("useradd (shadow-utils), to create the user flatcut-test");
+        }
+    }
+    Some(User {
+        uid: id("-u")?,
+        gid: id("-g")?,
+    })
 }
 
 /// A running service; killed when dropped.

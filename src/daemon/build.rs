@@ -1,0 +1,125 @@
+//! A job's hidden build folder in the outbox, held by a directory handle.
+//!
+//! Whoever can write the outbox (downstream readers, operators) could swap
+//! the folder's name for a link while the job runs. So the folder is made
+//! with `mkdirat` (never over an existing name) and opened `O_NOFOLLOW`,
+//! and everything is written through the handle (`/proc/self/fd/N`, which
+//! names the folder opened, not whatever the name points to now). The
+//! rename that publishes it checks first that the name is still that
+//! folder, and after it that the published name is.
+use std::fs;
+use std::io;
+use std::os::fd::OwnedFd;
+use std::path::{Path, PathBuf};
+
+use rustix::fs::{AtFlags, Mode, OFlags};
+
+use crate::fsutil;
+
+pub struct Build {
+    /// The folder's name in the outbox.
+    name: String,
+    outbox: PathBuf,
+    fd: OwnedFd,
+    /// Where to write: through the handle when `/proc` is there.
+    dir: PathBuf,
+}
+
+impl Build {
+    /// Creates `outbox/name` (removing a folder or link left at that name
+    /// by an earlier attempt). A missing outbox is created again.
+    pub fn create(outbox: &Path, name: &str) -> io::Result<Self> {
+        let out = match fsutil::open_dir(outbox) {
+            Err(e) if e.kind() == io::ErrorKind::NotFound => {
+                tracing::warn!(outbox = %outbox.display(), "the outbox is missing: created again");
+                fs::create_dir_all(outbox)?;
+                fsutil::open_dir(outbox)?
+            }
+            r => r?,
+        };
+        let stale = outbox.join(name);
+        match fs::symlink_metadata(&stale) {
+            Ok(m) if m.is_dir() => fs::remove_dir_all(&stale)?,
+            Ok(_) => fs::remove_file(&stale)?,
+            Err(_) => {}
+        }
+        rustix::fs::mkdirat(&out, name, Mode::from_bits_truncate(0o777))?;
+        Self::open(outbox, name)
+    }
+
+    /// Opens the existing build folder `outbox/name`; an error when the
+    /// name is not a folder (a link is not followed).
+    pub fn open(outbox: &Path, name: &str) -> io::Result<Self> {
+        let out = fsutil::open_dir(outbox)?;
+        let fd = rustix::fs::openat(
+            &out,
+            name,
+            OFlags::RDONLY | OFlags::DIRECTORY | OFlags::NOFOLLOW | OFlags::CLOEXEC,
+            Mode::empty(),
+        )?;
+        let via_fd = PathBuf::from(format!(
+            "/proc/self/fd/{}",
+            std::os::fd::AsRawFd::as_raw_fd(&fd)
+        ));
+        let dir = if via_fd.is_dir() {
+            via_fd
+        } else {
+            outbox.join(name)
+        };
+        Ok(Self {
+            name: name.to_owned(),
+            outbox: outbox.to_owned(),
+            fd,
+            dir,
+        })
+    }
+
+    /// The folder to write into.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// The folder's path in the outbox (for the journal).
+    pub fn path(&self) -> PathBuf {
+        self.outbox.join(&self.name)
+    }
+
+    /// Whether `outbox/name` is this folder (not a link or another folder).
+    fn is_at(&self, name: &str) -> io::Result<bool> {
+        let out = fsutil::open_dir(&self.outbox)?;
+        let at = rustix::fs::statat(&out, name, AtFlags::SYMLINK_NOFOLLOW)?;
+        let me = rustix::fs::fstat(&self.fd)?;
+        Ok((at.st_dev, at.st_ino) == (me.st_dev, me.st_ino))
+    }
+
+    /// Publishes the folder (fsynced with its manifest) as `outbox/dest`:
+    /// `is_taken` errors when the name is taken (a rename never replaces a
+    /// non-empty folder); an error naming the folder when its name was
+    /// replaced.
+    pub fn publish(&self, dest: &str) -> io::Result<()> {
+        let replaced = || {
+            io::Error::other(format!(
+                "{}: the build folder was replaced (a link or another folder planted in the outbox); not published",
+                self.path().display()
+            ))
+        };
+        if !self.is_at(&self.name)? {
+            return Err(replaced());
+        }
+        let out = fsutil::open_dir(&self.outbox)?;
+        rustix::fs::renameat(&out, self.name.as_str(), &out, dest)?;
+        rustix::fs::fsync(&out)?;
+        if !self.is_at(dest)? {
+            return Err(replaced());
+        }
+        Ok(())
+    }
+
+    /// Removes the folder, when its name is still it (a planted link is
+    /// left alone, and so is the folder it replaced).
+    pub fn remove(self) {
+        if self.is_at(&self.name).unwrap_or(false) {
+            let _ = fs::remove_dir_all(self.path());
+        }
+    }
+}
