@@ -31,6 +31,37 @@ pub enum ConfigError {
     },
 }
 
+/// `jobs.workers` above this many per core is refused: each worker holds a
+/// whole job's meshes and systems in memory, and beyond the cores they only
+/// wait for each other.
+const MAX_WORKERS_PER_CORE: usize = 4;
+
+/// A `log.level` filter: comma-separated directives, each a level or
+/// `target=level` (tracing's `EnvFilter` would take an unknown word as a
+/// target and then log nothing).
+fn check_log_filter(filter: &str) -> Result<(), String> {
+    const LEVELS: [&str; 6] = ["off", "error", "warn", "info", "debug", "trace"];
+    let directives: Vec<&str> = filter
+        .split(',')
+        .map(str::trim)
+        .filter(|d| !d.is_empty())
+        .collect();
+    if directives.is_empty() {
+        return Err("empty: name a level (off, error, warn, info, debug, trace)".to_owned());
+    }
+    for d in directives {
+        let level = d.rsplit_once('=').map_or(d, |(_, l)| l);
+        if !LEVELS.iter().any(|l| l.eq_ignore_ascii_case(level)) {
+            return Err(format!(
+                "{d:?} is neither a level (off, error, warn, info, debug, trace) nor target=level"
+            ));
+        }
+    }
+    tracing_subscriber::EnvFilter::try_new(filter)
+        .map(drop)
+        .map_err(|e| e.to_string())
+}
+
 /// The effective configuration.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -248,7 +279,9 @@ impl Config {
         Ok(config)
     }
 
-    fn validate(&self, file: &Path) -> Result<(), ConfigError> {
+    /// Checks values the types allow but the service cannot use; `file`
+    /// names the source in the error (the key is named too).
+    pub fn validate(&self, file: &Path) -> Result<(), ConfigError> {
         let invalid = |key, problem: &str| ConfigError::Invalid {
             file: file.to_owned(),
             key,
@@ -286,8 +319,32 @@ impl Config {
         if self.log.max_file_bytes < 4096 {
             return Err(invalid("log.max_file_bytes", "must be at least 4096"));
         }
-        if let Err(e) = tracing_subscriber::EnvFilter::try_new(&self.log.level) {
-            return Err(invalid("log.level", &e.to_string()));
+        check_log_filter(&self.log.level).map_err(|p| invalid("log.level", &p))?;
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        if self.jobs.workers > MAX_WORKERS_PER_CORE * cores {
+            return Err(invalid(
+                "jobs.workers",
+                &format!(
+                    "{} is more than {MAX_WORKERS_PER_CORE} per core of this machine ({cores} cores: at most {}); 0 means one per core",
+                    self.jobs.workers,
+                    MAX_WORKERS_PER_CORE * cores
+                ),
+            ));
+        }
+        let target = self.flatten.edge_max_target;
+        if !(target > 0.0 && target.is_finite()) {
+            return Err(invalid(
+                "flatten.edge_max_target",
+                &format!("{target} must be finite and > 0"),
+            ));
+        }
+        for (key, n) in [
+            ("cut.max_segments", self.cut.max_segments),
+            ("cut.degree", self.cut.degree),
+        ] {
+            if n == 0 {
+                return Err(invalid(key, "must be at least 1"));
+            }
         }
         Ok(())
     }
@@ -359,6 +416,21 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("watch.extensions"), "{e}");
+    }
+
+    #[test]
+    fn log_filters_are_levels_or_target_levels() {
+        for ok in [
+            "info",
+            "WARN",
+            "flatcut=debug,info",
+            "flatcut::daemon=trace, warn",
+        ] {
+            assert_eq!(check_log_filter(ok), Ok(()), "{ok}");
+        }
+        for bad in ["loud", "", " , ", "flatcut=loud", "info,chatty"] {
+            assert!(check_log_filter(bad).is_err(), "{bad:?}");
+        }
     }
 
     #[test]

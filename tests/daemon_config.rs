@@ -54,3 +54,94 @@ fn check_config_on_a_missing_file_exits_2() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
 }
+
+/// A configuration whose folders are all under `root`, plus `extra` TOML.
+fn config_under(root: &std::path::Path, paths: &str, extra: &str) -> String {
+    let p = |name: &str| format!("{name} = {:?}\n", root.join(name).display().to_string());
+    let mut text = String::from("[paths]\n");
+    for name in ["inbox", "outbox", "state", "failed", "logs"] {
+        if !paths.lines().any(|l| l.starts_with(name)) {
+            text.push_str(&p(name));
+        }
+    }
+    text.push_str(&format!(
+        "status = {:?}\n{paths}\n{extra}",
+        root.join("status.json").display().to_string()
+    ));
+    text
+}
+
+#[test]
+fn check_config_refuses_what_would_break_the_service_naming_the_key() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = tmp.path();
+    std::fs::write(root.join("plain-file"), "").unwrap();
+    let file_as_outbox = format!(
+        "outbox = {:?}",
+        root.join("plain-file").display().to_string()
+    );
+    let mut cases = vec![
+        ("", "[log]\nlevel = \"loud\"\n", "log.level"),
+        ("", "[jobs]\nworkers = 100000\n", "jobs.workers"),
+        (
+            "",
+            "[flatten]\nedge_max_target = -0.5\n",
+            "flatten.edge_max_target",
+        ),
+        (
+            "",
+            "[flatten]\nedge_max_target = 0.0\n",
+            "flatten.edge_max_target",
+        ),
+        ("", "[cut]\nmax_segments = 0\n", "cut.max_segments"),
+        ("inbox = \"/proc/flatcut/inbox\"", "", "paths.inbox"),
+        (file_as_outbox.as_str(), "", "paths.outbox"),
+    ];
+    // Another file system for failed/: /dev/shm is a tmpfs on Linux.
+    let shm = std::path::Path::new("/dev/shm");
+    let other_fs = format!(
+        "failed = {:?}",
+        shm.join("flatcut-check").display().to_string()
+    );
+    if shm.is_dir() {
+        cases.push((other_fs.as_str(), "", "paths.failed"));
+    } else {
+        eprintln!("SKIPPED (one case): no /dev/shm for a folder on another file system");
+    }
+    for (paths, extra, key) in cases {
+        let (code, stdout, stderr) = check_config(&config_under(root, paths, extra));
+        assert_eq!(code, 2, "{key}: {stderr}");
+        assert!(stdout.is_empty(), "{key}");
+        assert!(stderr.contains(key), "{key} named: {stderr}");
+    }
+    // The same folders, all on one file system and writable, pass.
+    let (code, _, stderr) = check_config(&config_under(root, "", ""));
+    assert_eq!(code, 0, "{stderr}");
+    assert!(
+        !root.join("inbox").exists(),
+        "check-config creates no folder"
+    );
+}
+
+#[test]
+fn watch_refuses_the_same_configuration_at_start() {
+    let tmp = tempfile::tempdir().unwrap();
+    let file = tmp.path().join("flatcut.toml");
+    std::fs::write(
+        &file,
+        config_under(tmp.path(), "inbox = \"/proc/flatcut/inbox\"", ""),
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_flatcut"))
+        .arg("watch")
+        .arg("--config")
+        .arg(&file)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("paths.inbox") && stderr.contains("/proc/flatcut/inbox"),
+        "{stderr}"
+    );
+}

@@ -15,20 +15,22 @@
 //! `jobs.max_attempts`, then failed. The abandoned attempt keeps its worker;
 //! when every worker is held so, the process exits with status 1 for systemd
 //! to restart it (the jobs stay journalled in processing).
+mod build;
 pub mod fault;
 mod inbox;
 mod job;
 pub mod journal;
 mod logging;
+mod manifest;
 mod names;
 mod outputs;
+pub mod preflight;
 mod status;
 mod supervisor;
 mod systemd;
 mod watcher;
 
 use std::fs::{File, OpenOptions};
-use std::os::unix::fs::MetadataExt;
 use std::path::{Path, PathBuf};
 
 use crate::config::{Config, ConfigError};
@@ -43,8 +45,6 @@ pub enum Error {
         path: PathBuf,
         source: std::io::Error,
     },
-    #[error("{} and {} are on different file systems: inbox, state and failed must share one (files move between them by rename)", a.display(), b.display())]
-    FileSystems { a: PathBuf, b: PathBuf },
     #[error("{}: another flatcut instance uses this state folder (give each instance its own paths.state)", path.display())]
     StateInUse { path: PathBuf },
     #[error("{0}")]
@@ -59,10 +59,7 @@ impl Error {
     pub fn is_usage(&self) -> bool {
         matches!(
             self,
-            Error::Config(_)
-                | Error::Folder { .. }
-                | Error::FileSystems { .. }
-                | Error::StateInUse { .. }
+            Error::Config(_) | Error::Folder { .. } | Error::StateInUse { .. }
         )
     }
 }
@@ -93,18 +90,9 @@ fn lock_state(state: &Path) -> Result<File, Error> {
 /// Runs the service until SIGTERM/SIGINT (Ok) or a fatal error.
 pub fn run(config_path: &Path) -> Result<(), Error> {
     let config = Config::load(config_path)?;
+    preflight::check(&config, config_path, true)?;
     let folders = outputs::Folders::new(&config);
     folders.create().map_err(folder_err(&config.paths.state))?;
-    let dev = |p: &Path| std::fs::metadata(p).map(|m| m.dev()).map_err(folder_err(p));
-    let state_dev = dev(&folders.processing)?;
-    for other in [&folders.inbox, &folders.failed] {
-        if dev(other)? != state_dev {
-            return Err(Error::FileSystems {
-                a: other.clone(),
-                b: folders.processing.clone(),
-            });
-        }
-    }
     let _lock = lock_state(&config.paths.state)?;
     let filter = logging::init(&folders.logs, &config.log).map_err(folder_err(&folders.logs))?;
     std::panic::set_hook(Box::new(|info| {
