@@ -1,4 +1,5 @@
 //! The `flatcut` command line: `segment`, `inspect`, `watch`, `check-config`.
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -135,11 +136,11 @@ enum Command {
 /// `check-config FILE`: the effective configuration as TOML on stdout, or
 /// the reason it is refused on stderr (exit 2).
 fn check_config(file: &std::path::Path) -> ExitCode {
-    match flatcut::config::Config::load(file) {
-        Ok(config) => {
-            print!("{}", config.to_toml());
-            ExitCode::SUCCESS
-        }
+    let checked = flatcut::config::Config::load(file).and_then(|config| {
+        flatcut::daemon::preflight::check(&config, file, false).map(|()| config)
+    });
+    match checked {
+        Ok(config) => stdout_result(write!(std::io::stdout(), "{}", config.to_toml())),
         Err(e) => {
             eprintln!("flatcut check-config: {e}");
             ExitCode::from(2)
@@ -194,6 +195,10 @@ fn inspect(
             return ExitCode::from(2);
         }
     };
+    if let Err(e) = regular_file(input) {
+        eprintln!("flatcut: {e}");
+        return ExitCode::from(1);
+    }
     let loaded = match load(input, &params.read) {
         Ok(l) => l,
         Err(e) => {
@@ -233,49 +238,90 @@ fn inspect(
             },
         });
         match serde_json::to_string_pretty(&value) {
-            Ok(s) => println!("{s}"),
+            Ok(s) => stdout_result(writeln!(std::io::stdout(), "{s}")),
             Err(e) => {
                 eprintln!("flatcut: {}: {e}", input.display());
-                return ExitCode::from(1);
+                ExitCode::from(1)
             }
         }
     } else {
-        print_inspection(input, &loaded);
-        print_features(&feats, features_ms);
+        let mut out = std::io::stdout().lock();
+        stdout_result(
+            print_inspection(&mut out, input, &loaded)
+                .and_then(|()| print_features(&mut out, &feats, features_ms)),
+        )
     }
-    ExitCode::SUCCESS
 }
 
-fn print_features(f: &Features, ms: f64) {
-    println!(
+/// Refuses what is not a regular file (a FIFO would block the read, a
+/// device would be read without end); a link to a regular file is fine.
+fn regular_file(input: &std::path::Path) -> Result<(), String> {
+    let meta = std::fs::metadata(input).map_err(|e| format!("{}: {e}", input.display()))?;
+    if meta.is_file() {
+        Ok(())
+    } else {
+        let what = if meta.is_dir() {
+            "a folder"
+        } else {
+            "a special file (FIFO, socket or device)"
+        };
+        Err(format!("{}: not a regular file: {what}", input.display()))
+    }
+}
+
+/// The exit status for what was written to stdout: a reader that closed
+/// the pipe early (`| head`) is not an error.
+fn stdout_result(r: std::io::Result<()>) -> ExitCode {
+    match r.and_then(|()| std::io::stdout().flush()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("flatcut: stdout: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn print_features(out: &mut impl Write, f: &Features, ms: f64) -> std::io::Result<()> {
+    writeln!(
+        out,
         "  sum_omega {:.6}  FLV {:.6e}  angle defect sum(2pi - theta) {:.6}",
         f.sum_omega, f.flv, f.angle_defect_sum
-    );
+    )?;
     let c = &f.counts;
-    println!(
+    writeln!(
+        out,
         "  eps {:.6e} {:.6e} {:.6e} {:.6e}  counts w1 {}  w2 {}  w3 {}  w4 {}  feature {}",
         f.eps[0], f.eps[1], f.eps[2], f.eps[3], c.w1, c.w2, c.w3, c.w4, c.feature
-    );
+    )?;
     let rule: Vec<&str> = f.rule.iter().map(|r| r.name()).collect();
-    println!("  rule {}  (features {ms:.1} ms)", rule.join(" & "));
+    writeln!(out, "  rule {}  (features {ms:.1} ms)", rule.join(" & "))
 }
 
-fn print_inspection(input: &std::path::Path, l: &Loaded) {
+fn print_inspection(
+    out: &mut impl Write,
+    input: &std::path::Path,
+    l: &Loaded,
+) -> std::io::Result<()> {
     let w = &l.whole;
-    println!("{}", input.display());
-    println!(
+    writeln!(out, "{}", input.display())?;
+    writeln!(
+        out,
         "  vertices {}  edges {}  triangles {}",
         w.vertices, w.edges, w.triangles
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "  boundary loops {} ({} cycles, {} edges)  components {}  euler {}  genus {}",
         w.boundary_loops, w.boundary_cycles, w.boundary_edges, w.components, w.euler, w.genus
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "  non-manifold edges {}  vertices {} (split into {} copies)",
         w.non_manifold_edges, w.non_manifold_vertices, w.split_vertices
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "  read: {} bytes, {} raw vertices welded to {}, removed {} degenerate, {} duplicate triangles, {} unreferenced vertices; {} faces flipped to orient",
         w.read.bytes,
         w.read.raw_vertices,
@@ -284,8 +330,9 @@ fn print_inspection(input: &std::path::Path, l: &Loaded) {
         w.read.duplicate_removed,
         w.read.unreferenced_removed,
         w.flipped_faces
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "  area {:.6}  bbox [{:.4}, {:.4}, {:.4}] .. [{:.4}, {:.4}, {:.4}]",
         w.area,
         w.bbox_min[0],
@@ -294,16 +341,20 @@ fn print_inspection(input: &std::path::Path, l: &Loaded) {
         w.bbox_max[0],
         w.bbox_max[1],
         w.bbox_max[2]
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "  time: read {:.1} ms, topology {:.1} ms",
         l.read_ms, l.topology_ms
-    );
+    )
 }
 
-/// `flatcut segment`: one job folder `OUT/<stem>/` per input, each built under
-/// a temporary name and renamed into place (replacing an earlier run's
-/// folder of the same name). Exit 0 only if every input succeeded.
+/// `flatcut segment`: one job folder per input under `out`, named by the
+/// input's stem (`scan`, then `scan-2`, ... for inputs of the same stem in
+/// one run), each built under a temporary name and renamed into place
+/// (replacing an earlier run's folder of the same name). One summary line
+/// per input on stdout, the log on stderr. Exit 0 only if every input
+/// succeeded.
 fn segment(
     inputs: &[PathBuf],
     out: &std::path::Path,
@@ -318,29 +369,53 @@ fn segment(
             return ExitCode::from(2);
         }
     };
+    if let Err(e) = config.validate(std::path::Path::new("the command line")) {
+        eprintln!("flatcut segment: {e}");
+        return ExitCode::from(2);
+    }
     if let Err(e) = std::fs::create_dir_all(out) {
         eprintln!("flatcut segment: {}: cannot create: {e}", out.display());
         return ExitCode::from(2);
     }
     let params = config.job_params();
     let mut failed = 0usize;
+    let mut taken = std::collections::HashSet::new();
+    let mut stdout = std::io::stdout().lock();
     for input in inputs {
         let stem = input
             .file_stem()
             .map_or_else(|| "job".into(), |s| s.to_string_lossy().into_owned());
-        let dest = out.join(&stem);
-        match run_one(input, &params, &dest) {
-            Ok(summary) => tracing::info!(
-                file = %input.display(),
-                outcome = "done",
-                segments = summary.segments,
-                ms = summary.timings_ms.values().sum::<f64>(),
-                "wrote {}",
-                dest.display()
-            ),
+        let name = flatcut::fsutil::numbered_names(&stem)
+            .find(|n| !taken.contains(n))
+            .unwrap_or_else(|| stem.clone());
+        let dest = out.join(&name);
+        taken.insert(name);
+        let line = match regular_file(input)
+            .map_err(anyhow::Error::msg)
+            .and_then(|()| run_one(input, &params, &dest))
+        {
+            Ok(summary) => {
+                let ms = summary.timings_ms.values().sum::<f64>();
+                tracing::info!(file = %input.display(), outcome = "done", segments = summary.segments,
+                    ms, "wrote {}", dest.display());
+                let edge_max = worst_edge_max(&dest).map_or("?".to_owned(), |e| format!("{e:.6}"));
+                format!(
+                    "input={}\toutcome=done\tout={}\tpieces={}\tedge_max={edge_max}\ttime_s={:.3}",
+                    input.display(),
+                    dest.display(),
+                    summary.segments,
+                    ms / 1e3
+                )
+            }
             Err(e) => {
                 failed += 1;
                 eprintln!("flatcut: {e}");
+                format!("input={}\toutcome=failed", input.display())
+            }
+        };
+        if let Err(e) = writeln!(stdout, "{line}") {
+            if e.kind() != std::io::ErrorKind::BrokenPipe {
+                eprintln!("flatcut: stdout: {e}");
             }
         }
     }
@@ -349,6 +424,17 @@ fn segment(
     } else {
         ExitCode::from(1)
     }
+}
+
+/// The largest `edge_max` over the pieces in a job folder's report.json.
+fn worst_edge_max(job: &std::path::Path) -> Option<f64> {
+    let text = std::fs::read(job.join("report.json")).ok()?;
+    let report: serde_json::Value = serde_json::from_slice(&text).ok()?;
+    report["segments"]
+        .as_array()?
+        .iter()
+        .filter_map(|s| s["distortion"]["edge_max"].as_f64())
+        .reduce(f64::max)
 }
 
 /// Runs one job into a temporary sibling of `dest` and publishes it.
@@ -379,12 +465,17 @@ fn run_one(
 }
 
 /// Human-readable progress on stderr for the one-shot commands; `RUST_LOG`
-/// overrides the level (default `info`).
+/// overrides the level (default `info`). Colours only on a terminal and
+/// without `NO_COLOR`.
 fn init_cli_logging() {
+    use std::io::IsTerminal;
     let filter = tracing_subscriber::EnvFilter::try_from_default_env()
         .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    let colour = std::io::stderr().is_terminal()
+        && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty());
     let _ = tracing_subscriber::fmt()
         .with_env_filter(filter)
+        .with_ansi(colour)
         .with_writer(std::io::stderr)
         .with_target(false)
         .try_init();
