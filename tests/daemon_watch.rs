@@ -722,3 +722,20 @@ fn systemd_hears_ready_watchdog_pings_and_stopping() {
         Some(0)
     );
 }
+
+#[test]
+fn a_name_that_is_not_utf8_is_warned_about_once_not_at_every_scan() {
+    use std::os::unix::ffi::OsStrExt;
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    let mut service = site.start(None);
+    let raw = std::ffi::OsStr::from_bytes(b"scan-\xff.stl");
+    fs::write(site.inbox().join(raw), TINY_STL).unwrap();
+    // rescan_s = 1: three rescans at least.
+    std::thread::sleep(Duration::from_millis(3500));
+    assert_eq!(service.stop().code(), Some(0));
+    let log = fs::read_to_string(site.log_file()).unwrap();
+    let warnings = log.lines().filter(|l| l.contains("not UTF-8")).count();
+    assert_eq!(warnings, 1, "{log}");
+}

@@ -4,6 +4,7 @@
 //! `NAME.done` marker exists. A copy still in progress changes size or mtime
 //! between two looks, so it is never taken half-written.
 use std::collections::{HashMap, HashSet};
+use std::ffi::OsString;
 use std::fs;
 use std::io;
 use std::path::Path;
@@ -39,6 +40,8 @@ pub struct Tracker {
     seen: HashMap<String, Observed>,
     /// Names already reported as unusable, so each is logged once.
     reported: HashSet<String>,
+    /// Names that are not UTF-8, already reported.
+    reported_raw: HashSet<OsString>,
 }
 
 impl Tracker {
@@ -48,14 +51,16 @@ impl Tracker {
         let now = Instant::now();
         let wall = SystemTime::now();
         let mut names_present = HashSet::new();
+        let mut raw_present = HashSet::new();
         let mut inputs = Vec::new();
         for entry in fs::read_dir(inbox)? {
             let Ok(entry) = entry else { continue };
             let Ok(name) = entry.file_name().into_string() else {
                 let raw = entry.file_name();
-                if self.reported.insert(raw.to_string_lossy().into_owned()) {
-                    tracing::warn!(file = ?raw, "inbox file name is not UTF-8: ignored");
+                if self.reported_raw.insert(raw.clone()) {
+                    tracing::warn!(file = ?raw, "inbox file name is not UTF-8: ignored (rename it to process it)");
                 }
+                raw_present.insert(raw);
                 continue;
             };
             names_present.insert(name.clone());
@@ -76,6 +81,7 @@ impl Tracker {
         }
         self.seen.retain(|n, _| names_present.contains(n));
         self.reported.retain(|n| names_present.contains(n));
+        self.reported_raw.retain(|n| raw_present.contains(n));
 
         let mut listing = Listing::default();
         let mut settled = Vec::new();
@@ -142,6 +148,22 @@ mod tests {
         assert!(t.scan(d.path(), &watch(150)).unwrap().settled.is_empty());
         std::thread::sleep(Duration::from_millis(200));
         assert_eq!(t.scan(d.path(), &watch(150)).unwrap().settled, ["a.stl"]);
+    }
+
+    #[test]
+    fn a_name_that_is_not_utf8_is_reported_once_while_it_stays() {
+        use std::os::unix::ffi::OsStrExt;
+        let d = tempfile::tempdir().unwrap();
+        let raw = std::ffi::OsStr::from_bytes(b"scan-\xff.stl");
+        fs::write(d.path().join(raw), "x").unwrap();
+        let mut t = Tracker::default();
+        for _ in 0..3 {
+            assert!(t.scan(d.path(), &watch(0)).unwrap().settled.is_empty());
+        }
+        assert_eq!(t.reported_raw.len(), 1, "remembered, so warned once");
+        fs::remove_file(d.path().join(raw)).unwrap();
+        t.scan(d.path(), &watch(0)).unwrap();
+        assert!(t.reported_raw.is_empty(), "forgotten once gone");
     }
 
     #[test]
