@@ -739,3 +739,45 @@ fn a_name_that_is_not_utf8_is_warned_about_once_not_at_every_scan() {
     let warnings = log.lines().filter(|l| l.contains("not UTF-8")).count();
     assert_eq!(warnings, 1, "{log}");
 }
+
+#[test]
+fn status_lists_running_jobs_and_keeps_its_totals_across_a_restart() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    let mut service = site.start(Some("delay:1500:slow"));
+    site.drop_file(&patch, "slow.off");
+    assert!(
+        wait_for(Duration::from_secs(10), || {
+            let s = site.status();
+            s["running"][0]["file"] == "slow.off"
+                && s["running"][0]["stage"] == "pipeline"
+                && s["running"][0]["elapsed_s"]
+                    .as_f64()
+                    .is_some_and(|e| e > 0.2)
+        }),
+        "{}",
+        site.status()
+    );
+    let running = site.status()["running"][0].clone();
+    assert!(
+        running["job"].is_string() && running["started"].is_string(),
+        "{running}"
+    );
+    site.drop_bytes(b"", "empty.off");
+    assert!(wait_for(Duration::from_secs(10), || {
+        let s = site.status();
+        s["done_total"] == 1 && s["failed_total"] == 1 && s["running"] == serde_json::json!([])
+    }));
+    assert_eq!(site.status()["last_failure"]["file"], "empty.off");
+    assert_eq!(service.stop().code(), Some(0));
+    let _service = site.start(None);
+    let s = site.status();
+    assert_eq!(
+        (s["done_total"].as_u64(), s["failed_total"].as_u64()),
+        (Some(1), Some(1))
+    );
+    assert_eq!(s["last_success"]["file"], "slow.off");
+    assert_eq!(s["last_failure"]["file"], "empty.off");
+}
