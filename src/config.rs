@@ -88,6 +88,10 @@ pub struct Paths {
     pub failed: PathBuf,
     pub logs: PathBuf,
     pub status: PathBuf,
+    /// A Prometheus text-format file (for node_exporter's textfile
+    /// collector), rewritten atomically with the status; none when unset.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub metrics: Option<PathBuf>,
 }
 
 impl Default for Paths {
@@ -99,6 +103,7 @@ impl Default for Paths {
             failed: "var/failed".into(),
             logs: "var/logs".into(),
             status: "var/status.json".into(),
+            metrics: None,
         }
     }
 }

@@ -781,3 +781,153 @@ fn status_lists_running_jobs_and_keeps_its_totals_across_a_restart() {
     assert_eq!(s["last_success"]["file"], "slow.off");
     assert_eq!(s["last_failure"]["file"], "empty.off");
 }
+
+/// One sample: metric name, labels, value.
+type Sample = (String, Vec<(String, String)>, f64);
+
+/// The samples of a Prometheus text-format exposition, checked against the
+/// format's grammar: `# HELP name text`, `# TYPE name kind` before the
+/// metric's samples, samples `name{label="value",...} value`.
+fn parse_prometheus(text: &str) -> Vec<Sample> {
+    let is_name = |n: &str| {
+        let mut c = n.chars();
+        c.next()
+            .is_some_and(|f| f.is_ascii_alphabetic() || f == '_' || f == ':')
+            && c.all(|x| x.is_ascii_alphanumeric() || x == '_' || x == ':')
+    };
+    let mut types: std::collections::HashMap<String, String> = Default::default();
+    let mut samples = Vec::new();
+    for line in text.lines().filter(|l| !l.is_empty()) {
+        if let Some(rest) = line.strip_prefix("# ") {
+            let mut parts = rest.splitn(3, ' ');
+            let (kw, name, arg) = (parts.next(), parts.next().unwrap(), parts.next().unwrap());
+            assert!(is_name(name), "{line}");
+            match kw {
+                Some("HELP") => {}
+                Some("TYPE") => {
+                    assert!(["counter", "gauge", "histogram", "summary", "untyped"].contains(&arg));
+                    assert!(
+                        types.insert(name.to_owned(), arg.to_owned()).is_none(),
+                        "one TYPE: {line}"
+                    );
+                }
+                _ => panic!("bad comment line {line}"),
+            }
+            continue;
+        }
+        let (series, value) = line.rsplit_once(' ').expect("name value");
+        let value: f64 = match value {
+            "+Inf" => f64::INFINITY,
+            v => v.parse().unwrap_or_else(|_| panic!("value in {line}")),
+        };
+        let (name, labels) = match series.split_once('{') {
+            Some((n, l)) => {
+                let l = l.strip_suffix('}').expect("labels end with }");
+                let labels = l
+                    .split(',')
+                    .map(|kv| {
+                        let (k, v) = kv.split_once('=').expect("label=value");
+                        assert!(is_name(k), "{line}");
+                        let v = v
+                            .strip_prefix('"')
+                            .and_then(|v| v.strip_suffix('"'))
+                            .expect("quoted");
+                        (k.to_owned(), v.to_owned())
+                    })
+                    .collect();
+                (n, labels)
+            }
+            None => (series, Vec::new()),
+        };
+        assert!(is_name(name), "{line}");
+        let family = ["_bucket", "_sum", "_count"]
+            .iter()
+            .find_map(|s| {
+                name.strip_suffix(s)
+                    .filter(|b| types.get(*b).is_some_and(|t| t == "histogram"))
+            })
+            .unwrap_or(name);
+        assert!(types.contains_key(family), "a TYPE before {line}");
+        samples.push((name.to_owned(), labels, value));
+    }
+    samples
+}
+
+#[test]
+fn the_metrics_file_parses_and_its_counters_equal_the_folders() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    let mut service = site.start(None);
+    for i in 0..3 {
+        site.drop_file(&patch, &format!("good-{i}.off"));
+    }
+    site.drop_bytes(b"", "bad-0.off");
+    site.drop_bytes(b"", "bad-1.off");
+    assert!(wait_for(Duration::from_secs(20), || site.jobs().len() == 3
+        && site.failed_inputs().len() == 2
+        && site.processing_count() == 0));
+    let value = |samples: &[Sample], name: &str, label: Option<(&str, &str)>| {
+        samples
+            .iter()
+            .find(|(n, l, _)| {
+                n == name && label.is_none_or(|(k, v)| l.iter().any(|(lk, lv)| lk == k && lv == v))
+            })
+            .map(|s| s.2)
+    };
+    assert!(
+        wait_for(Duration::from_secs(3), || {
+            let text = fs::read_to_string(site.metrics_file()).unwrap_or_default();
+            let s = parse_prometheus(&text);
+            value(&s, "flatcut_jobs_total", Some(("outcome", "done"))) == Some(3.0)
+                && value(&s, "flatcut_in_flight", None) == Some(0.0)
+        }),
+        "{}",
+        fs::read_to_string(site.metrics_file()).unwrap_or_default()
+    );
+    let text = fs::read_to_string(site.metrics_file()).unwrap();
+    let s = parse_prometheus(&text);
+    let done = site.jobs().len() as f64;
+    assert_eq!(
+        value(&s, "flatcut_jobs_total", Some(("outcome", "done"))),
+        Some(done)
+    );
+    assert_eq!(
+        value(&s, "flatcut_jobs_total", Some(("outcome", "failed"))),
+        Some(site.failed_inputs().len() as f64)
+    );
+    assert_eq!(value(&s, "flatcut_queue_depth", None), Some(0.0));
+    assert_eq!(
+        value(&s, "flatcut_triangles_total", None),
+        Some(3.0 * 1396.0)
+    );
+    let bytes = fs::metadata(&patch).unwrap().len() as f64;
+    assert_eq!(
+        value(&s, "flatcut_input_bytes_total", None),
+        Some(3.0 * bytes)
+    );
+    assert_eq!(
+        value(&s, "flatcut_job_duration_seconds_count", None),
+        Some(done)
+    );
+    assert_eq!(
+        value(
+            &s,
+            "flatcut_job_duration_seconds_bucket",
+            Some(("le", "+Inf"))
+        ),
+        Some(done)
+    );
+    let buckets: Vec<f64> = s
+        .iter()
+        .filter(|(n, _, _)| n == "flatcut_job_duration_seconds_bucket")
+        .map(|b| b.2)
+        .collect();
+    assert!(
+        buckets.windows(2).all(|w| w[0] <= w[1]),
+        "cumulative buckets"
+    );
+    assert!(value(&s, "flatcut_last_success_timestamp_seconds", None).is_some_and(|t| t > 1.7e9));
+    assert_eq!(service.stop().code(), Some(0));
+}

@@ -50,10 +50,12 @@ impl JobContext {
 #[derive(Debug)]
 pub enum Outcome {
     /// Published to this job folder (`summary` when this attempt ran the
-    /// pipeline, `None` when it finished publishing an earlier run's).
+    /// pipeline, `None` when it finished publishing an earlier run's);
+    /// `bytes`: the input's size.
     Done {
         dest: PathBuf,
         summary: Option<pipeline::JobSummary>,
+        bytes: u64,
     },
     /// Moved to `failed/` with its error file.
     Failed {
@@ -231,9 +233,11 @@ pub fn attempt(ctx: &JobContext, job: &JobDir, gate: &Gate) -> Outcome {
         Err(e) => return retry("cannot read the journal", &e),
     };
     let folders = &ctx.folders;
+    let bytes = journal.bytes.unwrap_or(0);
     let published = |dest: PathBuf| Outcome::Done {
         dest,
         summary: None,
+        bytes,
     };
     match journal.step.clone() {
         Step::Publishing { built, dest } => match publishing(ctx, job, &built, &dest) {
@@ -383,6 +387,7 @@ fn run(ctx: &JobContext, job: &JobDir, gate: &Gate, journal: Journal) -> Outcome
                 Ok(dest) => Outcome::Done {
                     dest,
                     summary: Some(summary),
+                    bytes: journal.bytes.unwrap_or(0),
                 },
                 // Journalled at publishing or published: a retry resumes there.
                 Err(e) if !matches!(journal.step, Step::Running) => {

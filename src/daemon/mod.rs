@@ -22,6 +22,7 @@ mod job;
 pub mod journal;
 mod logging;
 mod manifest;
+mod metrics;
 mod names;
 mod outputs;
 pub mod preflight;

@@ -12,21 +12,29 @@ use std::path::{Path, PathBuf};
 use crate::config::{Config, ConfigError};
 use crate::fsutil;
 
-/// The folders of `config` with their keys; `paths.status` stands for its folder.
+/// The folders of `config` with their keys; `paths.status` and
+/// `paths.metrics` stand for their folders.
 fn folders(config: &Config) -> Vec<(&'static str, PathBuf)> {
     let p = &config.paths;
-    let status_dir = match p.status.parent() {
+    let folder_of = |f: &Path| match f.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_owned(),
         _ => PathBuf::from("."),
     };
-    vec![
+    let status_dir = folder_of(&p.status);
+    let metrics = p
+        .metrics
+        .as_deref()
+        .map(|m| ("paths.metrics", folder_of(m)));
+    let mut v = vec![
         ("paths.inbox", p.inbox.clone()),
         ("paths.outbox", p.outbox.clone()),
         ("paths.state", p.state.clone()),
         ("paths.failed", p.failed.clone()),
         ("paths.logs", p.logs.clone()),
         ("paths.status", status_dir),
-    ]
+    ];
+    v.extend(metrics);
+    v
 }
 
 /// `path`, or when it does not exist the nearest ancestor that does.

@@ -21,6 +21,7 @@ use super::inbox::Tracker;
 use super::job::{self, Gate, JobContext, Outcome, Trouble};
 use super::journal::{self, JobDir, JobIds, Step, now_rfc3339};
 use super::logging::FilterHandle;
+use super::metrics::Metrics;
 use super::outputs;
 use super::status::{Degraded, LastFailure, LastSuccess, RunningJob, Status};
 use super::systemd::{self, Watchdog};
@@ -85,6 +86,7 @@ pub struct Supervisor {
     done_tx: mpsc::UnboundedSender<Finished>,
     done_rx: mpsc::UnboundedReceiver<Finished>,
     status: Status,
+    metrics: Metrics,
     status_dirty: bool,
     status_written: Instant,
     settled_left: usize,
@@ -151,6 +153,7 @@ impl Supervisor {
             overrunning: Arc::new(AtomicUsize::new(0)),
             done_tx,
             done_rx,
+            metrics: Metrics::default(),
             status_dirty: true,
             status_written: Instant::now(),
             settled_left: 0,
@@ -377,7 +380,13 @@ impl Supervisor {
             self.retries.remove(&job.id);
         }
         let reason = match completion {
-            Completion::Outcome(Outcome::Done { dest, summary }) => {
+            Completion::Outcome(Outcome::Done {
+                dest,
+                summary,
+                bytes,
+            }) => {
+                let triangles = summary.as_ref().map_or(0, |s| s.triangles as u64);
+                self.metrics.published(ms / 1e3, bytes, triangles);
                 match summary {
                     Some(s) => {
                         tracing::info!(job = %job.id, file = %job.name, stage = "publish", ms, outcome = "done",
@@ -574,9 +583,21 @@ impl Supervisor {
         let depth = self.status.queue_depth;
         self.status.queue_depth = depth + self.ready.len() + self.delayed.len();
         let text = serde_json::to_vec_pretty(&self.status).unwrap_or_default();
+        let metrics = self.config.paths.metrics.as_ref().map(|path| {
+            let last_success = self.status.last_success.as_ref().and_then(|l| {
+                let t = humantime::parse_rfc3339(&l.time).ok()?;
+                Some(t.duration_since(std::time::UNIX_EPOCH).ok()?.as_secs_f64())
+            });
+            (path, self.metrics.render(&self.status, last_success))
+        });
         self.status.queue_depth = depth;
         if let Err(e) = crate::fsutil::write_atomic(&self.folders().status, &text) {
             tracing::warn!(error = %e, "cannot write status.json");
+        }
+        if let Some((path, text)) = metrics {
+            if let Err(e) = crate::fsutil::write_atomic(path, text.as_bytes()) {
+                tracing::warn!(error = %e, metrics = %path.display(), "cannot write the metrics file");
+            }
         }
         self.status_dirty = false;
         self.status_written = Instant::now();

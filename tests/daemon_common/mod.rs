@@ -46,6 +46,9 @@ impl Site {
     pub fn log_file(&self) -> PathBuf {
         self.root.join(&self.name).join("logs/flatcut.jsonl")
     }
+    pub fn metrics_file(&self) -> PathBuf {
+        self.root.join(&self.name).join("metrics/flatcut.prom")
+    }
     pub fn config_file(&self) -> PathBuf {
         self.root.join(&self.name).join("flatcut.toml")
     }
@@ -64,7 +67,7 @@ impl Site {
         }
         let p = |p: PathBuf| p.display().to_string();
         let text = format!(
-            "[paths]\ninbox = {:?}\noutbox = {:?}\nstate = {:?}\nfailed = {:?}\nlogs = {:?}\nstatus = {:?}\n\
+            "[paths]\ninbox = {:?}\noutbox = {:?}\nstate = {:?}\nfailed = {:?}\nlogs = {:?}\nstatus = {:?}\nmetrics = {:?}\n\
              [watch]\n{watch}\n\
              [jobs]\n{jobs}\n\
              [log]\nlevel = \"info\"\n",
@@ -74,6 +77,7 @@ impl Site {
             p(self.failed()),
             p(self.root.join(&self.name).join("logs")),
             p(self.status_file()),
+            p(self.metrics_file()),
         );
         fs::write(self.config_file(), text).unwrap();
     }
