@@ -332,3 +332,44 @@ fn a_link_planted_for_the_build_folder_mid_job_redirects_nothing() {
     assert_eq!(site.published_inputs(), ["slow.off"]);
     assert!(site.failed_all().is_empty());
 }
+
+#[test]
+fn links_planted_at_the_error_files_temporary_names_are_not_followed() {
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    let _service = site.start(None);
+    let pid = site.status()["pid"].as_u64().unwrap();
+    // Whoever can write failed/ guesses the temporaries' names: links at
+    // the first 3000 sequence numbers of this process, to a file outside.
+    let target = tmp.path().join("target");
+    let planted: Vec<PathBuf> = (0..3000)
+        .map(|n| {
+            site.failed()
+                .join(format!(".bad.off.error.json.tmp-{pid}-{n}"))
+        })
+        .collect();
+    for link in &planted {
+        std::os::unix::fs::symlink(&target, link).unwrap();
+    }
+    site.drop_bytes(b"", "bad.off");
+    assert!(wait_for(Duration::from_secs(10), || site
+        .failed_all()
+        .contains(&"bad.off".to_owned())));
+    std::thread::sleep(Duration::from_secs(2));
+    assert!(!target.exists(), "nothing written through a planted link");
+    assert!(site.failed_inputs().is_empty(), "no error file yet");
+    for link in &planted {
+        fs::remove_file(link).unwrap();
+    }
+    assert!(
+        wait_for(Duration::from_secs(15), || site.failed_inputs()
+            == ["bad.off"]
+            && site.processing_count() == 0),
+        "{}",
+        site.stderr()
+    );
+    assert!(!target.exists());
+    let e = site.error_json("bad.off");
+    assert!(e["reason"].as_str().unwrap().contains("empty"), "{e}");
+}
