@@ -547,6 +547,28 @@ fn sighup_reloads_the_config_and_an_invalid_one_is_refused() {
         site.stderr().contains("wrokers"),
         "the refusal names the key"
     );
+    // A reload runs check-config's checks: a filter that would silence the log.
+    site.write_config(JOBS, "extensions = [\"off\", \"stl\"]");
+    let good = fs::read_to_string(site.config_file()).unwrap();
+    fs::write(
+        site.config_file(),
+        good.replace("level = \"info\"", "level = \"loud\""),
+    )
+    .unwrap();
+    service.signal("HUP");
+    assert!(
+        wait_for(Duration::from_secs(5), || site
+            .stderr()
+            .contains("log.level")),
+        "{}",
+        site.stderr()
+    );
+    site.drop_bytes(TINY_STL, "three.stl");
+    assert!(
+        wait_for(Duration::from_secs(5), || site.jobs().len() == 3),
+        "still running on the old configuration, still logging: {}",
+        site.stderr()
+    );
 }
 
 #[test]
