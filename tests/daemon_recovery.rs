@@ -135,17 +135,44 @@ fn every_journal_step_left_by_a_crash_is_finished_once_on_start() {
             json!({"attempts": 1, "state": "publishing", "built": unfinished, "dest": outbox.join("unfinished")}),
         ),
     );
+    // Published, killed between the archive's hard link and the unlink:
+    // the input is in processing and, the same file, in the archive.
+    fake_job_folder(&outbox.join("linked"), "linked.off", Some("J10"));
+    job(
+        &site,
+        "J10",
+        &patch,
+        "linked.off",
+        Some(
+            json!({"attempts": 1, "state": "published", "dest": outbox.join("linked"),
+                    "archive": site.archive().join("linked.off")}),
+        ),
+    );
+    fs::create_dir_all(site.archive()).unwrap();
+    fs::hard_link(
+        site.processing().join("J10/linked.off"),
+        site.archive().join("linked.off"),
+    )
+    .unwrap();
 
     let mut service = site.start(None);
     assert!(
         wait_for(Duration::from_secs(10), || site.processing_count() == 0
-            && site.jobs().len() == 6),
+            && site.jobs().len() == 7),
         "{}",
         site.stderr()
     );
     assert_eq!(
         site.jobs(),
-        ["again", "crash", "done", "emptied", "pub", "unfinished"]
+        [
+            "again",
+            "crash",
+            "done",
+            "emptied",
+            "linked",
+            "pub",
+            "unfinished"
+        ]
     );
     assert!(
         site.hidden_in_outbox().is_empty(),
@@ -188,6 +215,7 @@ fn every_journal_step_left_by_a_crash_is_finished_once_on_start() {
             "crash.off",
             "done.off",
             "emptied.off",
+            "linked.off",
             "pub.off",
             "unfinished.off"
         ]
@@ -198,7 +226,7 @@ fn every_journal_step_left_by_a_crash_is_finished_once_on_start() {
     }
     assert!(wait_for(Duration::from_secs(3), || {
         let s = site.status();
-        s["done_total"] == 6 && s["failed_total"] == 2
+        s["done_total"] == 7 && s["failed_total"] == 2
     }));
     assert_eq!(service.stop().code(), Some(0));
 }
