@@ -354,6 +354,32 @@ impl Config {
         Ok(())
     }
 
+    /// The keys (`section.key`) whose values differ between `self` and `other`.
+    pub fn changed_keys(&self, other: &Config) -> Vec<String> {
+        let table = |c: &Config| match toml::Value::try_from(c) {
+            Ok(toml::Value::Table(t)) => t,
+            _ => toml::Table::new(),
+        };
+        let (a, b) = (table(self), table(other));
+        let empty = toml::Table::new();
+        let mut changed = Vec::new();
+        let sections: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+        for section in sections {
+            let section_of = |t: &toml::Table| match t.get(section) {
+                Some(toml::Value::Table(s)) => s.clone(),
+                _ => empty.clone(),
+            };
+            let (x, y) = (section_of(&a), section_of(&b));
+            let keys: std::collections::BTreeSet<&String> = x.keys().chain(y.keys()).collect();
+            changed.extend(
+                keys.into_iter()
+                    .filter(|k| x.get(*k) != y.get(*k))
+                    .map(|k| format!("{section}.{k}")),
+            );
+        }
+        changed
+    }
+
     /// The effective configuration as TOML, defaults filled in.
     pub fn to_toml(&self) -> String {
         // Serialising plain structs of strings, numbers and lists cannot fail.
@@ -453,6 +479,14 @@ mod tests {
     fn printed_config_parses_back_to_itself() {
         let c = parse("[jobs]\nworkers = 3\n[watch]\npoll = true\n").unwrap();
         assert_eq!(parse(&c.to_toml()).unwrap(), c);
+    }
+
+    #[test]
+    fn changed_keys_name_section_and_key() {
+        let a = parse("[jobs]\nworkers = 2\n").unwrap();
+        let b = parse("[jobs]\nworkers = 3\n[watch]\nextensions = [\"off\"]\n").unwrap();
+        assert_eq!(a.changed_keys(&b), ["jobs.workers", "watch.extensions"]);
+        assert!(a.changed_keys(&a).is_empty());
     }
 
     #[test]

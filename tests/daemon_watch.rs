@@ -534,6 +534,13 @@ fn sighup_reloads_the_config_and_an_invalid_one_is_refused() {
         site.stderr()
     );
 
+    let log = fs::read_to_string(site.log_file()).unwrap();
+    assert!(
+        log.lines()
+            .any(|l| l.contains("configuration reloaded") && l.contains("watch.extensions")),
+        "the reload says what changed"
+    );
+
     fs::write(site.config_file(), "[jobs]\nwrokers = 2\n").unwrap();
     service.signal("HUP");
     site.drop_bytes(TINY_STL, "two.stl");

@@ -547,9 +547,10 @@ impl Supervisor {
                 if let Ok(f) = tracing_subscriber::EnvFilter::try_new(&new.log.level) {
                     let _ = self.filter.reload(f);
                 }
+                let changed = self.config.changed_keys(&new).join(", ");
                 self.ctx = Arc::new(JobContext::new(new.clone(), self.faults.clone()));
                 self.config = new;
-                tracing::info!("SIGHUP: configuration reloaded");
+                tracing::info!(changed, "SIGHUP: configuration reloaded");
             }
         }
         systemd::reloaded("running");
