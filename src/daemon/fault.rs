@@ -12,7 +12,9 @@
 
 #[derive(Clone, Debug, Default)]
 pub struct Faults {
+    #[cfg(feature = "fault-inject")]
     panic: Vec<String>,
+    #[cfg(feature = "fault-inject")]
     delay: Vec<(u64, String)>,
 }
 
@@ -29,12 +31,11 @@ impl Faults {
         Self::default()
     }
 
-    #[cfg(any(test, feature = "fault-inject"))]
+    #[cfg(feature = "fault-inject")]
     fn parse(spec: &str) -> Self {
         let mut f = Self::default();
         for entry in spec.split(',').filter(|e| !e.is_empty()) {
             if entry == "no-rename-noreplace" {
-                #[cfg(feature = "fault-inject")]
                 crate::fsutil::pretend_no_rename_noreplace();
                 tracing::warn!("fault injection: moves as without RENAME_NOREPLACE");
                 continue;
@@ -57,6 +58,7 @@ impl Faults {
     }
 
     /// Applies the faults configured for input `name` (call inside the job).
+    #[cfg(feature = "fault-inject")]
     pub fn apply(&self, name: &str) {
         for (ms, s) in &self.delay {
             if name.contains(s.as_str()) {
@@ -69,7 +71,13 @@ impl Faults {
     }
 }
 
-#[cfg(test)]
+#[cfg(not(feature = "fault-inject"))]
+impl Faults {
+    /// Without the feature there is nothing to inject.
+    pub fn apply(&self, _name: &str) {}
+}
+
+#[cfg(all(test, feature = "fault-inject"))]
 mod tests {
     use super::*;
 
