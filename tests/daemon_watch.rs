@@ -960,3 +960,34 @@ fn the_metrics_file_parses_and_its_counters_equal_the_folders() {
     assert!(value(&s, "flatcut_last_success_timestamp_seconds", None).is_some_and(|t| t > 1.7e9));
     assert_eq!(service.stop().code(), Some(0));
 }
+
+#[test]
+fn a_file_with_an_mtime_in_the_future_is_processed_and_the_skew_reported_once() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    let mut service = site.start(None);
+    let tmp_name = site.inbox().join(".ahead.off.upload");
+    fs::copy(&patch, &tmp_name).unwrap();
+    let ahead = std::time::SystemTime::now() + Duration::from_secs(3600);
+    fs::File::options()
+        .write(true)
+        .open(&tmp_name)
+        .unwrap()
+        .set_modified(ahead)
+        .unwrap();
+    fs::rename(&tmp_name, site.inbox().join("ahead.off")).unwrap();
+    assert!(
+        wait_for(Duration::from_secs(10), || site.jobs() == ["ahead"]),
+        "{}",
+        site.stderr()
+    );
+    assert_eq!(service.stop().code(), Some(0));
+    let log = fs::read_to_string(site.log_file()).unwrap();
+    let warnings = log
+        .lines()
+        .filter(|l| l.contains("mtime is in the future"))
+        .count();
+    assert_eq!(warnings, 1, "{log}");
+}

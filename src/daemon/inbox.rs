@@ -2,7 +2,9 @@
 //! and mtime have not changed for `settle_ms` (by our clock) and its mtime is
 //! at least that old (by the file system's clock), and, when configured, its
 //! `NAME.done` marker exists. A copy still in progress changes size or mtime
-//! between two looks, so it is never taken half-written.
+//! between two looks, so it is never taken half-written. (An mtime in the
+//! future, from a writer with a skewed clock, is reported once and the
+//! file settles by this host's clock alone.)
 use std::collections::{HashMap, HashSet};
 use std::ffi::OsString;
 use std::fs;
@@ -12,6 +14,10 @@ use std::time::{Duration, Instant, SystemTime};
 
 use super::names;
 use crate::config::Watch;
+
+/// An mtime ahead of this host's clock by more than this is a skewed clock,
+/// not a file written a moment ago.
+const FUTURE_MTIME: Duration = Duration::from_secs(2);
 
 struct Observed {
     size: u64,
@@ -99,7 +105,20 @@ impl Tracker {
             let waited = now - o.first_seen;
             listing.oldest_wait = listing.oldest_wait.max(Some(waited));
             let quiet = now - o.unchanged_since;
-            let age = wall.duration_since(mtime).unwrap_or(Duration::ZERO);
+            // An mtime ahead of our clock (the writer's clock is off, e.g.
+            // on a network share) says nothing about the file's age: then
+            // our own clock alone decides, and the skew is reported once.
+            let age = match wall.duration_since(mtime) {
+                Ok(age) => age,
+                Err(ahead) if ahead.duration() > FUTURE_MTIME => {
+                    if self.reported.insert(name.clone()) {
+                        tracing::warn!(file = %name, ahead_s = ahead.duration().as_secs_f64(),
+                            "inbox file's mtime is in the future (clock skew?): settled by this host's clock alone");
+                    }
+                    settle
+                }
+                Err(_) => Duration::ZERO,
+            };
             if quiet >= settle && age >= settle {
                 if watch.require_done_marker && !names_present.contains(&format!("{name}.done")) {
                     continue;
