@@ -991,3 +991,23 @@ fn a_file_with_an_mtime_in_the_future_is_processed_and_the_skew_reported_once() 
         .count();
     assert_eq!(warnings, 1, "{log}");
 }
+
+#[test]
+fn a_deleted_and_recreated_inbox_is_watched_again() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    // No rescan during the test: only the watcher can bring the file in.
+    site.write_config(JOBS, "rescan_s = 600");
+    let _service = site.start(None);
+    fs::remove_dir(site.inbox()).unwrap();
+    fs::create_dir(site.inbox()).unwrap();
+    std::thread::sleep(Duration::from_millis(2500)); // the folder is checked every 2 s
+    site.drop_file(&patch, "after.off");
+    assert!(
+        wait_for(Duration::from_secs(5), || site.jobs() == ["after"]),
+        "{}",
+        site.stderr()
+    );
+    assert!(site.stderr().contains("watching the new one"));
+}

@@ -25,7 +25,7 @@ use super::metrics::Metrics;
 use super::outputs;
 use super::status::{Degraded, LastFailure, LastSuccess, RunningJob, Status};
 use super::systemd::{self, Watchdog};
-use super::watcher::{self, Hint};
+use super::watcher::{Hint, InboxWatcher};
 use crate::config::Config;
 
 /// Minimum time between two rewrites of status.json.
@@ -659,9 +659,10 @@ impl Supervisor {
 
         self.recover()?;
         let (hint_tx, mut hints) = mpsc::unbounded_channel();
-        let (_watcher, mode) =
-            watcher::start(&self.folders().inbox.clone(), &self.config.watch, hint_tx)
+        let mut watcher =
+            InboxWatcher::start(&self.folders().inbox.clone(), &self.config.watch, hint_tx)
                 .map_err(|e| Error::Runtime(std::io::Error::other(e)))?;
+        let mode = watcher.mode.clone();
         self.status.watcher = mode.clone();
         self.scan();
         self.status.state = "running";
@@ -672,6 +673,10 @@ impl Supervisor {
 
         let mut want_scan = false;
         let result = loop {
+            if watcher.check() {
+                self.status.watcher = watcher.mode.clone();
+                want_scan = true;
+            }
             if want_scan {
                 self.scan();
                 want_scan = false;
@@ -690,7 +695,7 @@ impl Supervisor {
                 );
                 break Err(Error::WorkersStuck(overrunning));
             }
-            let wake = self.next_wake();
+            let wake = self.next_wake().min(watcher.due());
             let grace_end = self
                 .stopping
                 .unwrap_or_else(|| Instant::now() + Duration::from_secs(3600));
