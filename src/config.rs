@@ -32,6 +32,37 @@ pub enum ConfigError {
     },
 }
 
+/// `jobs.workers` above this many per core is refused: each worker holds a
+/// whole job's meshes and systems in memory, and beyond the cores they only
+/// wait for each other.
+const MAX_WORKERS_PER_CORE: usize = 4;
+
+/// A `log.level` filter: comma-separated directives, each a level or
+/// `target=level` (tracing's `EnvFilter` would take an unknown word as a
+/// target and then log nothing).
+fn check_log_filter(filter: &str) -> Result<(), String> {
+    const LEVELS: [&str; 6] = ["off", "error", "warn", "info", "debug", "trace"];
+    let directives: Vec<&str> = filter
+        .split(',')
+        .map(str::trim)
+        .filter(|d| !d.is_empty())
+        .collect();
+    if directives.is_empty() {
+        return Err("empty: name a level (off, error, warn, info, debug, trace)".to_owned());
+    }
+    for d in directives {
+        let level = d.rsplit_once('=').map_or(d, |(_, l)| l);
+        if !LEVELS.iter().any(|l| l.eq_ignore_ascii_case(level)) {
+            return Err(format!(
+                "{d:?} is neither a level (off, error, warn, info, debug, trace) nor target=level"
+            ));
+        }
+    }
+    tracing_subscriber::EnvFilter::try_new(filter)
+        .map(drop)
+        .map_err(|e| e.to_string())
+}
+
 /// The effective configuration.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -58,6 +89,10 @@ pub struct Paths {
     pub failed: PathBuf,
     pub logs: PathBuf,
     pub status: PathBuf,
+    /// A Prometheus text-format file (for node_exporter's textfile
+    /// collector), rewritten atomically with the status; none when unset.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub metrics: Option<PathBuf>,
 }
 
 impl Default for Paths {
@@ -69,6 +104,7 @@ impl Default for Paths {
             failed: "var/failed".into(),
             logs: "var/logs".into(),
             status: "var/status.json".into(),
+            metrics: None,
         }
     }
 }
@@ -261,7 +297,9 @@ impl Config {
         Ok(config)
     }
 
-    fn validate(&self, file: &Path) -> Result<(), ConfigError> {
+    /// Checks values the types allow but the service cannot use; `file`
+    /// names the source in the error (the key is named too).
+    pub fn validate(&self, file: &Path) -> Result<(), ConfigError> {
         let invalid = |key, problem: &str| ConfigError::Invalid {
             file: file.to_owned(),
             key,
@@ -302,10 +340,60 @@ impl Config {
         if self.log.max_file_bytes < 4096 {
             return Err(invalid("log.max_file_bytes", "must be at least 4096"));
         }
-        if let Err(e) = tracing_subscriber::EnvFilter::try_new(&self.log.level) {
-            return Err(invalid("log.level", &e.to_string()));
+        check_log_filter(&self.log.level).map_err(|p| invalid("log.level", &p))?;
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        if self.jobs.workers > MAX_WORKERS_PER_CORE * cores {
+            return Err(invalid(
+                "jobs.workers",
+                &format!(
+                    "{} is more than {MAX_WORKERS_PER_CORE} per core of this machine ({cores} cores: at most {}); 0 means one per core",
+                    self.jobs.workers,
+                    MAX_WORKERS_PER_CORE * cores
+                ),
+            ));
+        }
+        let target = self.flatten.edge_max_target;
+        if !(target > 0.0 && target.is_finite()) {
+            return Err(invalid(
+                "flatten.edge_max_target",
+                &format!("{target} must be finite and > 0"),
+            ));
+        }
+        for (key, n) in [
+            ("cut.max_segments", self.cut.max_segments),
+            ("cut.degree", self.cut.degree),
+        ] {
+            if n == 0 {
+                return Err(invalid(key, "must be at least 1"));
+            }
         }
         Ok(())
+    }
+
+    /// The keys (`section.key`) whose values differ between `self` and `other`.
+    pub fn changed_keys(&self, other: &Config) -> Vec<String> {
+        let table = |c: &Config| match toml::Value::try_from(c) {
+            Ok(toml::Value::Table(t)) => t,
+            _ => toml::Table::new(),
+        };
+        let (a, b) = (table(self), table(other));
+        let empty = toml::Table::new();
+        let mut changed = Vec::new();
+        let sections: std::collections::BTreeSet<&String> = a.keys().chain(b.keys()).collect();
+        for section in sections {
+            let section_of = |t: &toml::Table| match t.get(section) {
+                Some(toml::Value::Table(s)) => s.clone(),
+                _ => empty.clone(),
+            };
+            let (x, y) = (section_of(&a), section_of(&b));
+            let keys: std::collections::BTreeSet<&String> = x.keys().chain(y.keys()).collect();
+            changed.extend(
+                keys.into_iter()
+                    .filter(|k| x.get(*k) != y.get(*k))
+                    .map(|k| format!("{section}.{k}")),
+            );
+        }
+        changed
     }
 
     /// The effective configuration as TOML, defaults filled in.
@@ -380,6 +468,21 @@ mod tests {
     }
 
     #[test]
+    fn log_filters_are_levels_or_target_levels() {
+        for ok in [
+            "info",
+            "WARN",
+            "flatcut=debug,info",
+            "flatcut::daemon=trace, warn",
+        ] {
+            assert_eq!(check_log_filter(ok), Ok(()), "{ok}");
+        }
+        for bad in ["loud", "", " , ", "flatcut=loud", "info,chatty"] {
+            assert!(check_log_filter(bad).is_err(), "{bad:?}");
+        }
+    }
+
+    #[test]
     fn limits_reach_the_read_options() {
         let c = parse("[jobs]\nmax_bytes = 10\nmax_triangles = 20\n[mesh]\nweld_tolerance = 0.5\n")
             .unwrap();
@@ -394,6 +497,14 @@ mod tests {
     fn printed_config_parses_back_to_itself() {
         let c = parse("[jobs]\nworkers = 3\n[watch]\npoll = true\n").unwrap();
         assert_eq!(parse(&c.to_toml()).unwrap(), c);
+    }
+
+    #[test]
+    fn changed_keys_name_section_and_key() {
+        let a = parse("[jobs]\nworkers = 2\n").unwrap();
+        let b = parse("[jobs]\nworkers = 3\n[watch]\nextensions = [\"off\"]\n").unwrap();
+        assert_eq!(a.changed_keys(&b), ["jobs.workers", "watch.extensions"]);
+        assert!(a.changed_keys(&a).is_empty());
     }
 
     #[test]

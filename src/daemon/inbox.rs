@@ -2,8 +2,11 @@
 //! and mtime have not changed for `settle_ms` (by our clock) and its mtime is
 //! at least that old (by the file system's clock), and, when configured, its
 //! `NAME.done` marker exists. A copy still in progress changes size or mtime
-//! between two looks, so it is never taken half-written.
+//! between two looks, so it is never taken half-written. (An mtime in the
+//! future, from a writer with a skewed clock, is reported once and the
+//! file settles by this host's clock alone.)
 use std::collections::{HashMap, HashSet};
+use std::ffi::OsString;
 use std::fs;
 use std::io;
 use std::path::Path;
@@ -11,6 +14,10 @@ use std::time::{Duration, Instant, SystemTime};
 
 use super::names;
 use crate::config::Watch;
+
+/// An mtime ahead of this host's clock by more than this is a skewed clock,
+/// not a file written a moment ago.
+const FUTURE_MTIME: Duration = Duration::from_secs(2);
 
 struct Observed {
     size: u64,
@@ -39,6 +46,8 @@ pub struct Tracker {
     seen: HashMap<String, Observed>,
     /// Names already reported as unusable, so each is logged once.
     reported: HashSet<String>,
+    /// Names that are not UTF-8, already reported.
+    reported_raw: HashSet<OsString>,
 }
 
 impl Tracker {
@@ -48,14 +57,16 @@ impl Tracker {
         let now = Instant::now();
         let wall = SystemTime::now();
         let mut names_present = HashSet::new();
+        let mut raw_present = HashSet::new();
         let mut inputs = Vec::new();
         for entry in fs::read_dir(inbox)? {
             let Ok(entry) = entry else { continue };
             let Ok(name) = entry.file_name().into_string() else {
                 let raw = entry.file_name();
-                if self.reported.insert(raw.to_string_lossy().into_owned()) {
-                    tracing::warn!(file = ?raw, "inbox file name is not UTF-8: ignored");
+                if self.reported_raw.insert(raw.clone()) {
+                    tracing::warn!(file = ?raw, "inbox file name is not UTF-8: ignored (rename it to process it)");
                 }
+                raw_present.insert(raw);
                 continue;
             };
             names_present.insert(name.clone());
@@ -76,6 +87,7 @@ impl Tracker {
         }
         self.seen.retain(|n, _| names_present.contains(n));
         self.reported.retain(|n| names_present.contains(n));
+        self.reported_raw.retain(|n| raw_present.contains(n));
 
         let mut listing = Listing::default();
         let mut settled = Vec::new();
@@ -93,7 +105,20 @@ impl Tracker {
             let waited = now - o.first_seen;
             listing.oldest_wait = listing.oldest_wait.max(Some(waited));
             let quiet = now - o.unchanged_since;
-            let age = wall.duration_since(mtime).unwrap_or(Duration::ZERO);
+            // An mtime ahead of our clock (the writer's clock is off, e.g.
+            // on a network share) says nothing about the file's age: then
+            // our own clock alone decides, and the skew is reported once.
+            let age = match wall.duration_since(mtime) {
+                Ok(age) => age,
+                Err(ahead) if ahead.duration() > FUTURE_MTIME => {
+                    if self.reported.insert(name.clone()) {
+                        tracing::warn!(file = %name, ahead_s = ahead.duration().as_secs_f64(),
+                            "inbox file's mtime is in the future (clock skew?): settled by this host's clock alone");
+                    }
+                    settle
+                }
+                Err(_) => Duration::ZERO,
+            };
             if quiet >= settle && age >= settle {
                 if watch.require_done_marker && !names_present.contains(&format!("{name}.done")) {
                     continue;
@@ -142,6 +167,22 @@ mod tests {
         assert!(t.scan(d.path(), &watch(150)).unwrap().settled.is_empty());
         std::thread::sleep(Duration::from_millis(200));
         assert_eq!(t.scan(d.path(), &watch(150)).unwrap().settled, ["a.stl"]);
+    }
+
+    #[test]
+    fn a_name_that_is_not_utf8_is_reported_once_while_it_stays() {
+        use std::os::unix::ffi::OsStrExt;
+        let d = tempfile::tempdir().unwrap();
+        let raw = std::ffi::OsStr::from_bytes(b"scan-\xff.stl");
+        fs::write(d.path().join(raw), "x").unwrap();
+        let mut t = Tracker::default();
+        for _ in 0..3 {
+            assert!(t.scan(d.path(), &watch(0)).unwrap().settled.is_empty());
+        }
+        assert_eq!(t.reported_raw.len(), 1, "remembered, so warned once");
+        fs::remove_file(d.path().join(raw)).unwrap();
+        t.scan(d.path(), &watch(0)).unwrap();
+        assert!(t.reported_raw.is_empty(), "forgotten once gone");
     }
 
     #[test]

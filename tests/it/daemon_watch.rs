@@ -538,6 +538,13 @@ fn sighup_reloads_the_config_and_an_invalid_one_is_refused() {
         site.stderr()
     );
 
+    let log = fs::read_to_string(site.log_file()).unwrap();
+    assert!(
+        log.lines()
+            .any(|l| l.contains("configuration reloaded") && l.contains("watch.extensions")),
+        "the reload says what changed"
+    );
+
     fs::write(site.config_file(), "[jobs]\nwrokers = 2\n").unwrap();
     service.signal("HUP");
     site.drop_bytes(TINY_STL, "two.stl");
@@ -550,6 +557,28 @@ fn sighup_reloads_the_config_and_an_invalid_one_is_refused() {
     assert!(
         site.stderr().contains("wrokers"),
         "the refusal names the key"
+    );
+    // A reload runs check-config's checks: a filter that would silence the log.
+    site.write_config(JOBS, "extensions = [\"off\", \"stl\"]");
+    let good = fs::read_to_string(site.config_file()).unwrap();
+    fs::write(
+        site.config_file(),
+        good.replace("level = \"info\"", "level = \"loud\""),
+    )
+    .unwrap();
+    service.signal("HUP");
+    assert!(
+        wait_for(Duration::from_secs(5), || site
+            .stderr()
+            .contains("log.level")),
+        "{}",
+        site.stderr()
+    );
+    site.drop_bytes(TINY_STL, "three.stl");
+    assert!(
+        wait_for(Duration::from_secs(5), || site.jobs().len() == 3),
+        "still running on the old configuration, still logging: {}",
+        site.stderr()
     );
 }
 
@@ -723,4 +752,264 @@ fn systemd_hears_ready_watchdog_pings_and_stopping() {
             .and_then(|s| s.code()),
         Some(0)
     );
+}
+
+#[test]
+fn a_name_that_is_not_utf8_is_warned_about_once_not_at_every_scan() {
+    use std::os::unix::ffi::OsStrExt;
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    let mut service = site.start(None);
+    let raw = std::ffi::OsStr::from_bytes(b"scan-\xff.stl");
+    fs::write(site.inbox().join(raw), TINY_STL).unwrap();
+    // rescan_s = 1: three rescans at least.
+    std::thread::sleep(Duration::from_millis(3500));
+    assert_eq!(service.stop().code(), Some(0));
+    let log = fs::read_to_string(site.log_file()).unwrap();
+    let warnings = log.lines().filter(|l| l.contains("not UTF-8")).count();
+    assert_eq!(warnings, 1, "{log}");
+}
+
+#[test]
+fn status_lists_running_jobs_and_keeps_its_totals_across_a_restart() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    let mut service = site.start(Some("delay:1500:slow"));
+    site.drop_file(&patch, "slow.off");
+    assert!(
+        wait_for(Duration::from_secs(10), || {
+            let s = site.status();
+            s["running"][0]["file"] == "slow.off"
+                && s["running"][0]["stage"] == "pipeline"
+                && s["running"][0]["elapsed_s"]
+                    .as_f64()
+                    .is_some_and(|e| e > 0.2)
+        }),
+        "{}",
+        site.status()
+    );
+    let running = site.status()["running"][0].clone();
+    assert!(
+        running["job"].is_string() && running["started"].is_string(),
+        "{running}"
+    );
+    site.drop_bytes(b"", "empty.off");
+    assert!(wait_for(Duration::from_secs(10), || {
+        let s = site.status();
+        s["done_total"] == 1 && s["failed_total"] == 1 && s["running"] == serde_json::json!([])
+    }));
+    assert_eq!(site.status()["last_failure"]["file"], "empty.off");
+    assert_eq!(service.stop().code(), Some(0));
+    let _service = site.start(None);
+    let s = site.status();
+    assert_eq!(
+        (s["done_total"].as_u64(), s["failed_total"].as_u64()),
+        (Some(1), Some(1))
+    );
+    assert_eq!(s["last_success"]["file"], "slow.off");
+    assert_eq!(s["last_failure"]["file"], "empty.off");
+}
+
+/// One sample: metric name, labels, value.
+type Sample = (String, Vec<(String, String)>, f64);
+
+/// The samples of a Prometheus text-format exposition, checked against the
+/// format's grammar: `# HELP name text`, `# TYPE name kind` before the
+/// metric's samples, samples `name{label="value",...} value`.
+fn parse_prometheus(text: &str) -> Vec<Sample> {
+    let is_name = |n: &str| {
+        let mut c = n.chars();
+        c.next()
+            .is_some_and(|f| f.is_ascii_alphabetic() || f == '_' || f == ':')
+            && c.all(|x| x.is_ascii_alphanumeric() || x == '_' || x == ':')
+    };
+    let mut types: std::collections::HashMap<String, String> = Default::default();
+    let mut samples = Vec::new();
+    for line in text.lines().filter(|l| !l.is_empty()) {
+        if let Some(rest) = line.strip_prefix("# ") {
+            let mut parts = rest.splitn(3, ' ');
+            let (kw, name, arg) = (parts.next(), parts.next().unwrap(), parts.next().unwrap());
+            assert!(is_name(name), "{line}");
+            match kw {
+                Some("HELP") => {}
+                Some("TYPE") => {
+                    assert!(["counter", "gauge", "histogram", "summary", "untyped"].contains(&arg));
+                    assert!(
+                        types.insert(name.to_owned(), arg.to_owned()).is_none(),
+                        "one TYPE: {line}"
+                    );
+                }
+                _ => panic!("bad comment line {line}"),
+            }
+            continue;
+        }
+        let (series, value) = line.rsplit_once(' ').expect("name value");
+        let value: f64 = match value {
+            "+Inf" => f64::INFINITY,
+            v => v.parse().unwrap_or_else(|_| panic!("value in {line}")),
+        };
+        let (name, labels) = match series.split_once('{') {
+            Some((n, l)) => {
+                let l = l.strip_suffix('}').expect("labels end with }");
+                let labels = l
+                    .split(',')
+                    .map(|kv| {
+                        let (k, v) = kv.split_once('=').expect("label=value");
+                        assert!(is_name(k), "{line}");
+                        let v = v
+                            .strip_prefix('"')
+                            .and_then(|v| v.strip_suffix('"'))
+                            .expect("quoted");
+                        (k.to_owned(), v.to_owned())
+                    })
+                    .collect();
+                (n, labels)
+            }
+            None => (series, Vec::new()),
+        };
+        assert!(is_name(name), "{line}");
+        let family = ["_bucket", "_sum", "_count"]
+            .iter()
+            .find_map(|s| {
+                name.strip_suffix(s)
+                    .filter(|b| types.get(*b).is_some_and(|t| t == "histogram"))
+            })
+            .unwrap_or(name);
+        assert!(types.contains_key(family), "a TYPE before {line}");
+        samples.push((name.to_owned(), labels, value));
+    }
+    samples
+}
+
+#[test]
+fn the_metrics_file_parses_and_its_counters_equal_the_folders() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    let mut service = site.start(None);
+    for i in 0..3 {
+        site.drop_file(&patch, &format!("good-{i}.off"));
+    }
+    site.drop_bytes(b"", "bad-0.off");
+    site.drop_bytes(b"", "bad-1.off");
+    assert!(wait_for(Duration::from_secs(20), || site.jobs().len() == 3
+        && site.failed_inputs().len() == 2
+        && site.processing_count() == 0));
+    let value = |samples: &[Sample], name: &str, label: Option<(&str, &str)>| {
+        samples
+            .iter()
+            .find(|(n, l, _)| {
+                n == name && label.is_none_or(|(k, v)| l.iter().any(|(lk, lv)| lk == k && lv == v))
+            })
+            .map(|s| s.2)
+    };
+    assert!(
+        wait_for(Duration::from_secs(3), || {
+            let text = fs::read_to_string(site.metrics_file()).unwrap_or_default();
+            let s = parse_prometheus(&text);
+            value(&s, "flatcut_jobs_total", Some(("outcome", "done"))) == Some(3.0)
+                && value(&s, "flatcut_in_flight", None) == Some(0.0)
+        }),
+        "{}",
+        fs::read_to_string(site.metrics_file()).unwrap_or_default()
+    );
+    let text = fs::read_to_string(site.metrics_file()).unwrap();
+    let s = parse_prometheus(&text);
+    let done = site.jobs().len() as f64;
+    assert_eq!(
+        value(&s, "flatcut_jobs_total", Some(("outcome", "done"))),
+        Some(done)
+    );
+    assert_eq!(
+        value(&s, "flatcut_jobs_total", Some(("outcome", "failed"))),
+        Some(site.failed_inputs().len() as f64)
+    );
+    assert_eq!(value(&s, "flatcut_queue_depth", None), Some(0.0));
+    assert_eq!(
+        value(&s, "flatcut_triangles_total", None),
+        Some(3.0 * 1396.0)
+    );
+    let bytes = fs::metadata(&patch).unwrap().len() as f64;
+    assert_eq!(
+        value(&s, "flatcut_input_bytes_total", None),
+        Some(3.0 * bytes)
+    );
+    assert_eq!(
+        value(&s, "flatcut_job_duration_seconds_count", None),
+        Some(done)
+    );
+    assert_eq!(
+        value(
+            &s,
+            "flatcut_job_duration_seconds_bucket",
+            Some(("le", "+Inf"))
+        ),
+        Some(done)
+    );
+    let buckets: Vec<f64> = s
+        .iter()
+        .filter(|(n, _, _)| n == "flatcut_job_duration_seconds_bucket")
+        .map(|b| b.2)
+        .collect();
+    assert!(
+        buckets.windows(2).all(|w| w[0] <= w[1]),
+        "cumulative buckets"
+    );
+    assert!(value(&s, "flatcut_last_success_timestamp_seconds", None).is_some_and(|t| t > 1.7e9));
+    assert_eq!(service.stop().code(), Some(0));
+}
+
+#[test]
+fn a_file_with_an_mtime_in_the_future_is_processed_and_the_skew_reported_once() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    let mut service = site.start(None);
+    let tmp_name = site.inbox().join(".ahead.off.upload");
+    fs::copy(&patch, &tmp_name).unwrap();
+    let ahead = std::time::SystemTime::now() + Duration::from_secs(3600);
+    fs::File::options()
+        .write(true)
+        .open(&tmp_name)
+        .unwrap()
+        .set_modified(ahead)
+        .unwrap();
+    fs::rename(&tmp_name, site.inbox().join("ahead.off")).unwrap();
+    assert!(
+        wait_for(Duration::from_secs(10), || site.jobs() == ["ahead"]),
+        "{}",
+        site.stderr()
+    );
+    assert_eq!(service.stop().code(), Some(0));
+    let log = fs::read_to_string(site.log_file()).unwrap();
+    let warnings = log
+        .lines()
+        .filter(|l| l.contains("mtime is in the future"))
+        .count();
+    assert_eq!(warnings, 1, "{log}");
+}
+
+#[test]
+fn a_deleted_and_recreated_inbox_is_watched_again() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    // No rescan during the test: only the watcher can bring the file in.
+    site.write_config(JOBS, "rescan_s = 600");
+    let _service = site.start(None);
+    fs::remove_dir(site.inbox()).unwrap();
+    fs::create_dir(site.inbox()).unwrap();
+    std::thread::sleep(Duration::from_millis(2500)); // the folder is checked every 2 s
+    site.drop_file(&patch, "after.off");
+    assert!(
+        wait_for(Duration::from_secs(5), || site.jobs() == ["after"]),
+        "{}",
+        site.stderr()
+    );
+    assert!(site.stderr().contains("watching the new one"));
 }

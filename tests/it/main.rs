@@ -5,10 +5,12 @@
 mod support;
 
 mod bad_input;
+mod cli_oneshot;
 mod complete_jobs;
 mod cut_meshes;
 mod cut_synthetic;
 mod daemon_config;
+mod daemon_deploy;
 mod daemon_recovery;
 mod daemon_watch;
 mod export_patterns;
