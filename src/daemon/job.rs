@@ -26,6 +26,7 @@ use super::manifest;
 use super::outputs::{self, Folders};
 use crate::config::{Config, Duplicates};
 use crate::pipeline::{self, Stage};
+use crate::report::Verdict;
 
 /// Everything an attempt needs, shared by all attempts until a reload.
 pub struct JobContext {
@@ -57,10 +58,12 @@ pub enum Outcome {
         summary: Option<pipeline::JobSummary>,
         bytes: u64,
     },
-    /// Moved to `failed/` with its error file.
+    /// Moved to `failed/` with its error file (`verdict` when the pipeline
+    /// ran and its verdict was below `jobs.accept`).
     Failed {
         reason: String,
         stage: Option<String>,
+        verdict: Option<Verdict>,
     },
     /// Same content as an earlier input; not processed (duplicate policy `skip`).
     Skipped { duplicate_of: String },
@@ -219,7 +222,11 @@ pub fn fail(
 ) -> Outcome {
     let rec = record(job, journal, reason.clone(), stage.clone());
     match outputs::fail(&ctx.folders, job, journal, rec) {
-        Ok(_) => Outcome::Failed { reason, stage },
+        Ok(_) => Outcome::Failed {
+            reason,
+            stage,
+            verdict: None,
+        },
         Err(e) => retry("cannot move the input to failed/", &e),
     }
 }
@@ -268,6 +275,7 @@ pub fn attempt(ctx: &JobContext, job: &JobDir, gate: &Gate) -> Outcome {
                 Ok(_) => Outcome::Failed {
                     reason: record.reason,
                     stage: record.stage,
+                    verdict: None,
                 },
                 Err(e) => retry("cannot move the input to failed/", &e),
             }
@@ -378,6 +386,9 @@ fn run(ctx: &JobContext, job: &JobDir, gate: &Gate, journal: Journal) -> Outcome
         FAILING
     });
     match result {
+        Ok(Ok(summary)) if !ctx.config.jobs.accept.admits(summary.summary.verdict) => {
+            below_accept(ctx, job, &mut journal, build, &summary.summary)
+        }
         Ok(Ok(summary)) => {
             if let Err(e) = manifest::write(build.dir(), &job.id) {
                 build.remove();
@@ -435,6 +446,47 @@ fn run(ctx: &JobContext, job: &JobDir, gate: &Gate, journal: Journal) -> Outcome
                 None,
             )
         }
+    }
+}
+
+/// A job whose verdict is below `jobs.accept`: not published; its report
+/// is kept in the job's folder (so a retry after a crash still has it) and
+/// goes to `failed/` beside the input, before the error file.
+fn below_accept(
+    ctx: &JobContext,
+    job: &JobDir,
+    journal: &mut Journal,
+    build: Build,
+    summary: &crate::report::Summary,
+) -> Outcome {
+    let kept = fs::copy(
+        build.dir().join("report.json"),
+        job.dir.join(outputs::KEPT_REPORT),
+    );
+    build.remove();
+    if let Err(e) = kept {
+        return uncounted(job, journal, "cannot keep the report", &e);
+    }
+    let reason = format!(
+        "verdict {} is below jobs.accept = {:?}: worst edge_max {:.4} (piece {}), {} flipped, {} overlaps, {} of {} pieces within the target; the report is beside this file",
+        summary.verdict,
+        ctx.config.jobs.accept,
+        summary.worst_edge_max,
+        summary
+            .worst_piece
+            .map_or("-".to_owned(), |p| p.to_string()),
+        summary.flipped,
+        summary.overlaps,
+        summary.pieces_in_target,
+        summary.pieces,
+    );
+    match fail(ctx, job, journal, reason, Some("verdict".into())) {
+        Outcome::Failed { reason, stage, .. } => Outcome::Failed {
+            reason,
+            stage,
+            verdict: Some(summary.verdict),
+        },
+        other => other,
     }
 }
 

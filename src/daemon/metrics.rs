@@ -58,6 +58,17 @@ impl Metrics {
             .map(|(o, n)| (format!("{{outcome=\"{o}\"}}"), n as f64)),
         );
         metric(
+            "flatcut_jobs_verdict_total",
+            "counter",
+            "Jobs whose pipeline ran, by the verdict of their patterns (target, cuttable, defective).",
+            &[
+                ("target", status.verdicts.target),
+                ("cuttable", status.verdicts.cuttable),
+                ("defective", status.verdicts.defective),
+            ]
+            .map(|(v, n)| (format!("{{verdict=\"{v}\"}}"), n as f64)),
+        );
+        metric(
             "flatcut_queue_depth",
             "gauge",
             "Inputs waiting: in the inbox, claimed, or waiting for a retry.",

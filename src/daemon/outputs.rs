@@ -265,18 +265,32 @@ pub fn fail(
     Ok(dest)
 }
 
-/// After the input is at `dest` in `failed/`: write the error file beside
-/// it and remove the job's folder.
+/// The report of a job below `jobs.accept`, kept in its job folder until
+/// it is written beside the input in `failed/` (hidden: no input has the name).
+pub const KEPT_REPORT: &str = ".report.json";
+
+/// After the input is at `dest` in `failed/`: write the kept report (if
+/// any) as `NAME.report.json`, then the error file beside it, and remove
+/// the job's folder.
 pub fn finish_failure(
     folders: &Folders,
     job: &JobDir,
     dest: &Path,
     record: &FailureRecord,
 ) -> io::Result<()> {
-    let mut error_json = dest.as_os_str().to_owned();
-    error_json.push(".error.json");
+    let beside = |ext: &str| {
+        let mut p = dest.as_os_str().to_owned();
+        p.push(ext);
+        std::path::PathBuf::from(p)
+    };
+    match fs::read(job.dir.join(KEPT_REPORT)) {
+        Ok(report) => fsutil::write_atomic(&beside(".report.json"), &report)?,
+        Err(e) if e.kind() == io::ErrorKind::NotFound => {}
+        Err(e) => return Err(e),
+    }
+    let error_json = beside(".error.json");
     let text = serde_json::to_vec_pretty(record).map_err(io::Error::other)?;
-    fsutil::write_atomic(Path::new(&error_json), &text)?;
+    fsutil::write_atomic(&error_json, &text)?;
     fsutil::fsync_dir(&folders.failed)?;
     job.remove()
 }

@@ -4,6 +4,7 @@
 //! previous run left.
 use std::path::Path;
 
+use crate::report::Verdict;
 use serde::{Deserialize, Serialize};
 
 /// The last job that succeeded.
@@ -66,6 +67,9 @@ pub struct Status {
     pub done_total: u64,
     pub failed_total: u64,
     pub skipped_total: u64,
+    /// Jobs whose pipeline ran, by the verdict of their patterns (those
+    /// below `jobs.accept` are in `failed_total` too).
+    pub verdicts: Verdicts,
     /// Age in seconds of the input waiting longest (0 when none waits).
     pub oldest_waiting_s: f64,
     pub last_success: Option<LastSuccess>,
@@ -79,12 +83,33 @@ pub struct Status {
     pub retrying: usize,
 }
 
+/// Jobs by verdict ([`crate::report::Verdict`]).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Verdicts {
+    pub target: u64,
+    pub cuttable: u64,
+    pub defective: u64,
+}
+
+impl Verdicts {
+    pub fn count(&mut self, verdict: Verdict) {
+        *match verdict {
+            Verdict::Target => &mut self.target,
+            Verdict::Cuttable => &mut self.cuttable,
+            Verdict::Defective => &mut self.defective,
+        } += 1;
+    }
+}
+
 /// What carries over from an earlier run's status file.
 #[derive(Deserialize)]
 struct Earlier {
     done_total: u64,
     failed_total: u64,
     skipped_total: u64,
+    #[serde(default)]
+    verdicts: Verdicts,
     last_success: Option<LastSuccess>,
     last_failure: Option<LastFailure>,
 }
@@ -103,6 +128,7 @@ impl Status {
         self.done_total = e.done_total;
         self.failed_total = e.failed_total;
         self.skipped_total = e.skipped_total;
+        self.verdicts = e.verdicts;
         self.last_success = e.last_success;
         self.last_failure = e.last_failure;
     }

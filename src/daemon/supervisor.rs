@@ -27,6 +27,7 @@ use super::status::{Degraded, LastFailure, LastSuccess, RunningJob, Status};
 use super::systemd::{self, Watchdog};
 use super::watcher::{Hint, InboxWatcher};
 use crate::config::Config;
+use crate::report::Verdict;
 
 /// Minimum time between two rewrites of status.json.
 const STATUS_EVERY: Duration = Duration::from_millis(200);
@@ -129,6 +130,7 @@ impl Supervisor {
                 done_total: 0,
                 failed_total: 0,
                 skipped_total: 0,
+                verdicts: Default::default(),
                 oldest_waiting_s: 0.0,
                 last_success: None,
                 last_failure: None,
@@ -389,8 +391,19 @@ impl Supervisor {
                 self.metrics.published(ms / 1e3, bytes, triangles);
                 match summary {
                     Some(s) => {
-                        tracing::info!(job = %job.id, file = %job.name, stage = "publish", ms, outcome = "done",
-                        triangles = s.triangles, segments = s.segments, outbox = %dest.display(), "published")
+                        let v = &s.summary;
+                        self.status.verdicts.count(v.verdict);
+                        if v.verdict == Verdict::Target {
+                            tracing::info!(job = %job.id, file = %job.name, stage = "publish", ms, outcome = "done",
+                                verdict = %v.verdict, triangles = s.triangles, pieces = v.pieces,
+                                worst_edge_max = v.worst_edge_max, outbox = %dest.display(), "published")
+                        } else {
+                            tracing::warn!(job = %job.id, file = %job.name, stage = "publish", ms, outcome = "done",
+                                verdict = %v.verdict, triangles = s.triangles, pieces = v.pieces,
+                                pieces_in_target = v.pieces_in_target, worst_edge_max = v.worst_edge_max,
+                                worst_piece = v.worst_piece, outbox = %dest.display(),
+                                "published, with pieces over the target")
+                        }
                     }
                     None => {
                         tracing::info!(job = %job.id, file = %job.name, stage = "publish", ms, outcome = "done",
@@ -407,7 +420,14 @@ impl Supervisor {
                 });
                 return;
             }
-            Completion::Outcome(Outcome::Failed { reason, stage }) => {
+            Completion::Outcome(Outcome::Failed {
+                reason,
+                stage,
+                verdict,
+            }) => {
+                if let Some(v) = verdict {
+                    self.status.verdicts.count(v);
+                }
                 let stage = stage.unwrap_or_else(|| "work".to_owned());
                 tracing::warn!(job = %job.id, file = %job.name, stage, ms, outcome = "failed", reason, "moved to failed/");
                 self.count_failure(&job, reason);
