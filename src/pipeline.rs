@@ -139,8 +139,10 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             area_3d: p.pattern.area_3d,
         })
         .collect();
+    let seams = export::seams::measure(&patterns, k);
     let summary = Summary::of(
         &figures,
+        &seams,
         &loaded.whole,
         units,
         params.flatten.edge_max_target,
@@ -182,6 +184,7 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             counts: feats.counts,
         },
         cuts: &cuts,
+        seams: &seams,
         refused_cuts: plan.refused.iter().map(RefusalRecord::of).collect(),
         segments: segments
             .into_iter()

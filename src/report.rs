@@ -83,6 +83,8 @@ pub struct Summary {
     /// The largest `edge_max` of any piece, and which.
     pub worst_edge_max: f64,
     pub worst_piece: Option<usize>,
+    /// The largest seam `mismatch` (0 without seams).
+    pub worst_seam_mismatch: f64,
     /// The largest `edge_p99` of any piece.
     pub worst_edge_p99: f64,
     /// RMS of the relative edge errors of all pieces' edges together.
@@ -101,6 +103,54 @@ pub struct Summary {
     pub warnings: Vec<String>,
 }
 
+/// What a seam is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SeamKind {
+    /// Between two pieces (a cut).
+    Seam,
+    /// A slit from the boundary to a cone point, within one piece.
+    Dart,
+    /// A seam that opens a piece into a disk (joins holes, cuts handles or
+    /// opens a closed piece), within one piece.
+    DiskSeam,
+}
+
+/// One seam and how well its sides match (lengths in mm).
+#[derive(Clone, Debug, Serialize)]
+pub struct SeamReport {
+    pub kind: SeamKind,
+    /// The two pieces it joins, or the one piece of a dart or disk seam.
+    pub pieces: Vec<usize>,
+    pub length_3d: f64,
+    /// The 2D length of each side.
+    pub sides_2d: [f64; 2],
+    /// The largest difference among the two sides and the 3D length,
+    /// relative to the 3D length.
+    pub mismatch: f64,
+}
+
+impl SeamReport {
+    pub fn new(kind: SeamKind, pieces: Vec<usize>, length_3d: f64, sides_2d: [f64; 2]) -> Self {
+        let [a, b] = sides_2d;
+        let spread = (a - b)
+            .abs()
+            .max((a - length_3d).abs())
+            .max((b - length_3d).abs());
+        Self {
+            kind,
+            pieces,
+            length_3d,
+            sides_2d,
+            mismatch: if length_3d > 0.0 {
+                spread / length_3d
+            } else {
+                0.0
+            },
+        }
+    }
+}
+
 /// Debris left out of the segments, in mm².
 #[derive(Clone, Debug, Serialize)]
 pub struct DebrisReport {
@@ -112,7 +162,13 @@ pub struct DebrisReport {
 impl Summary {
     /// The verdict and figures of `pieces`; `whole` gives the bounding box
     /// and the debris, `units` the conversion to mm.
-    pub fn of(pieces: &[PieceFigures], whole: &Whole, units: Units, edge_max_target: f64) -> Self {
+    pub fn of(
+        pieces: &[PieceFigures],
+        seams: &[SeamReport],
+        whole: &Whole,
+        units: Units,
+        edge_max_target: f64,
+    ) -> Self {
         let k = units.mm_per_unit();
         let (mut worst_edge_max, mut worst_piece, mut worst_edge_p99) = (0.0f64, None, 0.0f64);
         let (mut sum_sq, mut edges, mut flipped, mut overlaps, mut unflattened) = (0.0, 0, 0, 0, 0);
@@ -154,6 +210,7 @@ impl Summary {
             area_in_target: if area > 0.0 { area_in / area } else { 0.0 },
             worst_edge_max,
             worst_piece,
+            worst_seam_mismatch: seams.iter().map(|s| s.mismatch).fold(0.0, f64::max),
             worst_edge_p99,
             edge_rms: (sum_sq / edges.max(1) as f64).sqrt(),
             flipped,
@@ -183,6 +240,8 @@ pub struct Report<'a> {
     pub whole: WholeReport<'a>,
     pub features: FeatureReport<'a>,
     pub cuts: &'a [CutLine],
+    /// Every seam, dart and disk seam with the 2D length of its sides.
+    pub seams: &'a [SeamReport],
     /// Cuts not made and segments left missing the target: each a typed
     /// [`Refusal`] (`kind` and its fields) with its sentence as `message`.
     pub refused_cuts: Vec<RefusalRecord<'a>>,

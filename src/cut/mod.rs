@@ -105,8 +105,12 @@ pub struct Segment {
 /// One cutting line as applied.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct CutLine {
-    /// The cluster's rank (0 is the largest cluster).
+    /// The cut's number in the segmentation, in the order cuts were made
+    /// (unique: segments and refusals refer to it).
     pub id: usize,
+    /// The rank of the cluster it cuts (0 is the largest), or of the
+    /// refinement candidate.
+    pub cluster: usize,
     /// Feature vertices of the cluster in the segment that was cut.
     pub cluster_size: usize,
     /// The degree of f actually fitted (lower than asked when the cluster
@@ -217,6 +221,8 @@ pub struct Segmenter<'a> {
     /// a caller keep per-piece results across cuts.
     uids: Vec<u64>,
     next_uid: u64,
+    /// Cuts applied so far: the next cut's id.
+    cuts_made: usize,
     input_vertices: u32,
     next_point: u32,
     whole_area: f64,
@@ -249,6 +255,7 @@ impl<'a> Segmenter<'a> {
             topos: pieces.iter().map(|_| None).collect(),
             uids: (0..pieces.len() as u64).collect(),
             next_uid: pieces.len() as u64,
+            cuts_made: 0,
             pieces,
             input_vertices: nv,
             next_point: nv,
@@ -529,7 +536,8 @@ impl<'a> Segmenter<'a> {
             points.extend(pts);
         }
         let line = CutLine {
-            id,
+            id: 0,
+            cluster: id,
             cluster_size: local_seeds.len(),
             degree: curve.coeffs.len() - 1,
             coeffs: curve.coeffs.clone(),
@@ -563,8 +571,10 @@ impl<'a> Segmenter<'a> {
             which,
             parts,
             added,
-            line,
+            mut line,
         } = proposal;
+        line.id = self.cuts_made;
+        self.cuts_made += 1;
         self.next_point += added;
         let first = self.next_uid;
         self.next_uid += parts.len() as u64;

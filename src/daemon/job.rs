@@ -55,7 +55,7 @@ pub enum Outcome {
     /// `bytes`: the input's size.
     Done {
         dest: PathBuf,
-        summary: Option<pipeline::JobSummary>,
+        summary: Option<Box<pipeline::JobSummary>>,
         bytes: u64,
     },
     /// Moved to `failed/` with its error file (`verdict` when the pipeline
@@ -397,7 +397,7 @@ fn run(ctx: &JobContext, job: &JobDir, gate: &Gate, journal: Journal) -> Outcome
             match outputs::publish(&ctx.folders, &ctx.config, job, &mut journal, &build) {
                 Ok(dest) => Outcome::Done {
                     dest,
-                    summary: Some(summary),
+                    summary: Some(Box::new(summary)),
                     bytes: journal.bytes.unwrap_or(0),
                 },
                 // Journalled at publishing or published: a retry resumes there.

@@ -10,6 +10,7 @@
 pub mod colour;
 pub mod dxf;
 pub mod preview;
+pub mod seams;
 mod segment;
 pub mod svg;
 

@@ -360,3 +360,72 @@ fn a_job_missing_the_target_is_cuttable_and_refused_by_accept_target() {
     assert!(err.contains("below jobs.accept"), "{err}");
     assert!(dir.path().join("b/mannequin-devil/report.json").is_file());
 }
+
+/// The report's seam figures are those of the written OBJs: for two pieces,
+/// the boundary edges of each whose ends lie (bit for bit) on a boundary
+/// edge of the other are the seam; their 2D lengths from the `vt`s are the
+/// sides.
+#[test]
+fn seam_sides_recomputed_from_the_objs_match_the_report() {
+    let input = shared_mesh!("head.off");
+    let out = tempfile::tempdir().expect("temp dir");
+    let run = segment(&[&input], out.path(), None);
+    assert!(run.status.success());
+    let dir = out.path().join("head");
+    let r = report(&dir);
+    type Edge = ([u64; 3], [u64; 3]);
+    let key = |p: [f64; 3]| p.map(f64::to_bits);
+    // per piece: boundary edges (3D ends, as bits) → 2D length
+    let pieces: Vec<std::collections::HashMap<Edge, f64>> = r["segments"]
+        .as_array()
+        .expect("segments")
+        .iter()
+        .map(|s| {
+            let obj = dir.join(s["files"]["obj"].as_str().expect("obj"));
+            let (v, vt, tris) =
+                crate::support::parse_obj(&std::fs::read_to_string(obj).expect("obj"));
+            let mut count: std::collections::HashMap<[usize; 2], usize> = Default::default();
+            for t in &tris {
+                for k in 0..3 {
+                    let (a, b) = (t[k], t[(k + 1) % 3]);
+                    *count.entry([a.min(b), a.max(b)]).or_default() += 1;
+                }
+            }
+            count
+                .into_iter()
+                .filter(|&(_, n)| n == 1)
+                .map(|([a, b], _)| {
+                    let (ka, kb) = (key(v[a]), key(v[b]));
+                    let l2 = ((vt[a][0] - vt[b][0]).powi(2) + (vt[a][1] - vt[b][1]).powi(2)).sqrt();
+                    ((ka.min(kb), ka.max(kb)), l2)
+                })
+                .collect()
+        })
+        .collect();
+    let seams: Vec<&serde_json::Value> = r["seams"]
+        .as_array()
+        .expect("seams")
+        .iter()
+        .filter(|s| s["kind"] == "seam")
+        .collect();
+    assert!(!seams.is_empty(), "head.off is cut: it has seams");
+    for s in seams {
+        let [a, b] = [0, 1].map(|i| u(&s["pieces"][i]) as usize);
+        let side = |x: usize, y: usize| -> f64 {
+            pieces[x]
+                .iter()
+                .filter(|(e, _)| pieces[y].contains_key(e))
+                .map(|(_, l)| l)
+                .sum()
+        };
+        for (i, (x, y)) in [(a, b), (b, a)].into_iter().enumerate() {
+            let (mine, reported) = (side(x, y), f(&s["sides_2d"][i]));
+            assert!(
+                (mine - reported).abs() <= 1e-9 * reported.max(1.0),
+                "seam {a}-{b} side {i}: {mine} from the OBJs, {reported} reported"
+            );
+        }
+        let worst = f(&r["summary"]["worst_seam_mismatch"]);
+        assert!(f(&s["mismatch"]) <= worst);
+    }
+}
