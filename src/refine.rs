@@ -4,7 +4,8 @@
 //! 6); our users cut material, so a seam is worth making only when it
 //! makes the patterns better. [`plan`] decides the segments in three steps:
 //! 1. the input's components, uncut, are flattened; if every one meets the
-//!    target (`edge_max` within `edge_max_target`, no flips, no overlaps)
+//!    target (no flips, no overlaps, `edge_max` within `edge_max_target`, or
+//!    at least `edge_p99`: a few sliver edges are no reason for a seam)
 //!    nothing is cut;
 //! 2. otherwise the paper's segmentation runs (section 5, one cut per
 //!    feature cluster), and every piece is flattened (worked out side by
@@ -179,13 +180,16 @@ pub fn plan(mesh: &Mesh, topo: &Topology, feature: &[bool], params: &JobParams) 
     );
     let mut uncut = uncut?;
     let target = params.flatten.edge_max_target;
-    if uncut
-        .flats
-        .values()
-        .all(|f| f.pattern.meets_target(&params.flatten))
-    {
+    let flat_but_slivers =
+        |f: &Flat| f.pattern.flaws() == 0 && f.pattern.distortion.edge_p99 <= target;
+    if uncut.flats.values().all(flat_but_slivers) {
+        let all_edges = uncut
+            .flats
+            .values()
+            .all(|f| f.pattern.meets_target(&params.flatten));
         uncut.refused.push(Refusal::Uncut {
             edge_max_target: target,
+            slivers_only: !all_edges,
         });
         return Ok(uncut.finish());
     }
@@ -502,8 +506,14 @@ impl<'a> State<'a> {
 pub enum Refusal {
     /// A feature cluster of the paper's loop that was not cut.
     Cluster(ClusterRefusal),
-    /// Nothing was cut: every component flattens within the target.
-    Uncut { edge_max_target: f64 },
+    /// Nothing was cut: every component flattens within the target, or
+    /// (`slivers_only`) within it on 99 % of its edge length (`edge_p99`):
+    /// a developable surface is not cut for the sake of a few sliver
+    /// triangles of the mesh.
+    Uncut {
+        edge_max_target: f64,
+        slivers_only: bool,
+    },
     /// The segmentation found was not kept: it does not buy the gain a
     /// seam must buy over the uncut surface.
     CutsNotKept {
@@ -608,9 +618,18 @@ impl std::fmt::Display for Refusal {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             Refusal::Cluster(c) => write!(f, "{c}"),
-            Refusal::Uncut { edge_max_target } => write!(
+            Refusal::Uncut {
+                edge_max_target,
+                slivers_only: false,
+            } => write!(
                 f,
                 "not cut: every component flattens within the target (edge_max <= {edge_max_target}, no flips, no overlaps)"
+            ),
+            Refusal::Uncut {
+                edge_max_target, ..
+            } => write!(
+                f,
+                "not cut: every component flattens within the target on 99 % of its edge length (edge_p99 <= {edge_max_target}, no flips, no overlaps); the edges over it are slivers no seam is worth"
             ),
             Refusal::CutsNotKept {
                 cuts,

@@ -66,25 +66,9 @@ impl<'a> Arap<'a> {
             .iter()
             .map(|f| f.cotangents(min_area).map(|c| 0.5 * c))
             .collect();
-        let n = neighbours.rows();
-        let mut laplacian = Assembly::on_mesh(neighbours);
-        for (t, w) in triangles.iter().zip(&weights) {
-            for k in 0..3 {
-                let (i, j) = (t[(k + 1) % 3] as usize, t[(k + 2) % 3] as usize);
-                laplacian.add(i, i, w[k]);
-                laplacian.add(j, j, w[k]);
-                laplacian.add(i, j, -w[k]);
-            }
-        }
         let pin = 0;
-        let mut pinned = vec![false; n];
-        pinned[pin] = true;
-        let pin_terms = laplacian
-            .pin(&pinned)
-            .into_iter()
-            .map(|(row, _, c)| (row, c))
-            .collect();
-        let laplacian = Factored::new(&laplacian)?;
+        let (assembly, pin_terms) = assemble(neighbours, triangles, &weights, pin);
+        let laplacian = Factored::new(&assembly)?;
         Ok(Self {
             triangles,
             frames,
@@ -93,6 +77,44 @@ impl<'a> Arap<'a> {
             pin_terms,
             laplacian,
         })
+    }
+
+    /// Iteratively reweighted ARAP, a step towards minimising the worst
+    /// edge error rather than the sum of squares (Lp towards L∞): each
+    /// triangle's weights are multiplied by `(e_t / e_rms)²` clamped to
+    /// [1, 100], `e_t` its largest relative edge error in `uv`, then the
+    /// Laplacian is refactored (same pattern: numeric only). A triangle
+    /// far from isometric pulls harder in the next run, at a small price in
+    /// the others' error.
+    pub fn reweight(&mut self, neighbours: &Csr, uv: &[[f64; 2]]) -> Result<(), FlattenError> {
+        let error: Vec<f64> = self
+            .triangles
+            .iter()
+            .zip(self.frames)
+            .map(|(t, f)| {
+                (0..3)
+                    .map(|k| {
+                        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+                        let d = sub2(uv[t[i] as usize], uv[t[j] as usize]);
+                        let e = sub2(f.corners[i], f.corners[j]);
+                        let (l2, l3) = (d[0].hypot(d[1]), e[0].hypot(e[1]));
+                        ((l2 - l3) / l3).abs()
+                    })
+                    .fold(0.0, f64::max)
+            })
+            .collect();
+        let rms = (error.iter().map(|e| e * e).sum::<f64>() / error.len().max(1) as f64).sqrt();
+        if !(rms > 0.0) {
+            return Ok(());
+        }
+        for (w, e) in self.weights.iter_mut().zip(&error) {
+            let alpha = (e / rms).powi(2).clamp(1.0, 100.0);
+            *w = w.map(|c| c * alpha);
+        }
+        let (assembly, pin_terms) = assemble(neighbours, self.triangles, &self.weights, self.pin);
+        self.laplacian.refactor(&assembly)?;
+        self.pin_terms = pin_terms;
+        Ok(())
     }
 
     /// Local step for every triangle: its best rotation `(cos θ, sin θ)` for
@@ -220,4 +242,32 @@ impl<'a> Arap<'a> {
         }
         run
     }
+}
+
+/// The Laplacian `Σ_t w ⊗ (edge stencil)` on the pattern of `neighbours`,
+/// with vertex `pin`'s row and column made the identity; the couplings the
+/// pinning took out, `(row, coefficient)`.
+fn assemble(
+    neighbours: &Csr,
+    triangles: &[[u32; 3]],
+    weights: &[[f64; 3]],
+    pin: usize,
+) -> (Assembly, Vec<(usize, f64)>) {
+    let mut laplacian = Assembly::on_mesh(neighbours);
+    for (t, w) in triangles.iter().zip(weights) {
+        for k in 0..3 {
+            let (i, j) = (t[(k + 1) % 3] as usize, t[(k + 2) % 3] as usize);
+            laplacian.add(i, i, w[k]);
+            laplacian.add(j, j, w[k]);
+            laplacian.add(i, j, -w[k]);
+        }
+    }
+    let mut pinned = vec![false; neighbours.rows()];
+    pinned[pin] = true;
+    let pin_terms = laplacian
+        .pin(&pinned)
+        .into_iter()
+        .map(|(row, _, c)| (row, c))
+        .collect();
+    (laplacian, pin_terms)
 }

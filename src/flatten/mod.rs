@@ -57,6 +57,10 @@ pub struct FlattenParams {
     /// The fallback stops when its energy (symmetric Dirichlet) changes by
     /// less than this, relatively (or after `arap_max_iterations`).
     pub fallback_tolerance: f64,
+    /// Rounds of reweighted ARAP ([`arap::Arap::reweight`]) after plain
+    /// ARAP, while `edge_max` misses the target and each round lowers it.
+    /// 0 turns them off.
+    pub reweight_rounds: usize,
 }
 
 impl Default for FlattenParams {
@@ -69,6 +73,7 @@ impl Default for FlattenParams {
             max_darts: 4,
             fallback_max_triangles: 200_000,
             fallback_tolerance: 1e-3,
+            reweight_rounds: 3,
         }
     }
 }
@@ -159,6 +164,12 @@ impl Pattern {
     }
 }
 
+/// A reweighted round may raise `edge_rms` to at most this times plain
+/// ARAP's: the worst edge is bought down at a bounded price in the mean
+/// (on the developable cylinder an unbounded round traded edge_max 0.077
+/// → 0.067 for edge_rms 0.0016 → 0.0040).
+const REWEIGHT_RMS_COST: f64 = 1.25;
+
 /// Flatten one segment, which must be a topological disk.
 pub fn flatten(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenError> {
     let n = mesh.vertex_count();
@@ -241,8 +252,38 @@ pub fn flatten(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenEr
             area_2d: area_3d * distortion.area_ratio,
         }
     };
+    let mut arap = arap;
     let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
     let mut pattern = finish(uv, run, Start::Lscm);
+    // Beyond plain ARAP: reweighted rounds while the worst edge misses the
+    // target, within the same iteration budget; a round's pattern is kept
+    // only when it lowers edge_max without adding a flaw and without
+    // raising edge_rms by more than REWEIGHT_RMS_COST over plain ARAP's.
+    let plain_rms = pattern.distortion.edge_rms;
+    for _ in 0..params.reweight_rounds {
+        let left = params
+            .arap_max_iterations
+            .saturating_sub(pattern.arap_iterations);
+        if pattern.distortion.edge_max <= params.edge_max_target || left == 0 {
+            break;
+        }
+        let mut uv = pattern.uv.clone();
+        if arap.reweight(&topo.vertex_neighbors, &uv).is_err() {
+            break;
+        }
+        let run = arap.run(&mut uv, left, params.arap_tolerance);
+        let next = finish(uv, run, Start::Lscm);
+        if next.flaws() > pattern.flaws()
+            || next.distortion.edge_max >= pattern.distortion.edge_max
+            || next.distortion.edge_rms > REWEIGHT_RMS_COST * plain_rms
+        {
+            break;
+        }
+        pattern = Pattern {
+            arap_iterations: pattern.arap_iterations + next.arap_iterations,
+            ..next
+        };
+    }
     if pattern.flaws() > 0 && mesh.triangle_count() <= params.fallback_max_triangles {
         let clock = std::time::Instant::now();
         let injective = tutte::tutte(&mesh.positions, boundary, &topo.vertex_neighbors, area_3d)

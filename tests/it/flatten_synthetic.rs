@@ -187,3 +187,28 @@ fn closed_surface_is_refused() {
     let e = flatten(&m, &params()).unwrap_err().to_string();
     assert!(e.contains("no boundary"), "{e}");
 }
+
+/// Reweighted ARAP on a sphere cap (no isometric flattening exists: the
+/// error must go somewhere): it lowers the worst edge error and pays at
+/// most 25 % in edge_rms, with no flip; with no rounds it is plain ARAP.
+#[test]
+fn reweighted_rounds_lower_the_worst_edge_of_a_sphere_cap_at_a_bounded_rms_cost() {
+    let cap = crate::support::polar(16, 64, |s, a| {
+        let t = s * std::f64::consts::PI / 4.0;
+        [t.sin() * a.cos(), t.sin() * a.sin(), t.cos()]
+    });
+    let plain = flatten(
+        &cap,
+        &FlattenParams {
+            reweight_rounds: 0,
+            ..FlattenParams::default()
+        },
+    )
+    .unwrap();
+    let reweighted = flatten(&cap, &FlattenParams::default()).unwrap();
+    let (p, r) = (plain.distortion, reweighted.distortion);
+    assert!(r.edge_max < 0.9 * p.edge_max, "{r:?} against plain {p:?}");
+    assert!(r.edge_rms <= 1.25 * p.edge_rms, "{r:?} against plain {p:?}");
+    assert_eq!((r.flipped, r.overlaps), (0, 0));
+    assert!(reweighted.arap_iterations <= FlattenParams::default().arap_max_iterations);
+}
