@@ -104,7 +104,7 @@ impl<'a> Arap<'a> {
             })
             .collect();
         let rms = (error.iter().map(|e| e * e).sum::<f64>() / error.len().max(1) as f64).sqrt();
-        if !(rms > 0.0) {
+        if rms.is_nan() || rms <= 0.0 {
             return Ok(());
         }
         for (w, e) in self.weights.iter_mut().zip(&error) {
