@@ -164,8 +164,11 @@ pub enum Duplicates {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Jobs {
-    /// Worker threads; 0 means one per core.
+    /// Job slots: jobs that run at once; 0 means one per core.
     pub workers: usize,
+    /// Compute threads of each job slot's own pool (its flattenings and
+    /// cuts run on them, never another job's); 0 means one per core.
+    pub threads: usize,
     /// Claimed files waiting for a worker, beyond those running.
     pub queue: usize,
     /// Attempts (crashes or timeouts) before a file goes to `failed/`.
@@ -191,6 +194,7 @@ impl Default for Jobs {
         let read = ReadOptions::default();
         Self {
             workers: 0,
+            threads: 0,
             queue: 4,
             max_attempts: 3,
             timeout_s: 600,
@@ -208,10 +212,22 @@ impl Jobs {
     /// The worker count with 0 resolved to the number of cores.
     pub fn worker_count(&self) -> usize {
         match self.workers {
-            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+            0 => cores(),
             n => n,
         }
     }
+
+    /// The compute threads per job slot, 0 resolved to the number of cores.
+    pub fn thread_count(&self) -> usize {
+        match self.threads {
+            0 => cores(),
+            n => n,
+        }
+    }
+}
+
+fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 /// Log file format.
@@ -341,16 +357,20 @@ impl Config {
             return Err(invalid("log.max_file_bytes", "must be at least 4096"));
         }
         check_log_filter(&self.log.level).map_err(|p| invalid("log.level", &p))?;
-        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-        if self.jobs.workers > MAX_WORKERS_PER_CORE * cores {
-            return Err(invalid(
-                "jobs.workers",
-                &format!(
-                    "{} is more than {MAX_WORKERS_PER_CORE} per core of this machine ({cores} cores: at most {}); 0 means one per core",
-                    self.jobs.workers,
-                    MAX_WORKERS_PER_CORE * cores
-                ),
-            ));
+        let cores = cores();
+        for (key, n) in [
+            ("jobs.workers", self.jobs.workers),
+            ("jobs.threads", self.jobs.threads),
+        ] {
+            if n > MAX_WORKERS_PER_CORE * cores {
+                return Err(invalid(
+                    key,
+                    &format!(
+                        "{n} is more than {MAX_WORKERS_PER_CORE} per core of this machine ({cores} cores: at most {}); 0 means one per core",
+                        MAX_WORKERS_PER_CORE * cores
+                    ),
+                ));
+            }
         }
         let target = self.flatten.edge_max_target;
         if !(target > 0.0 && target.is_finite()) {

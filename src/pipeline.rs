@@ -18,7 +18,7 @@ use crate::load::load;
 pub use crate::params::JobParams;
 use crate::refine;
 use crate::report::{
-    FeatureReport, InputInfo, PieceFigures, RefusalRecord, Report, Summary, WholeReport,
+    Compute, FeatureReport, InputInfo, PieceFigures, RefusalRecord, Report, Summary, WholeReport,
 };
 use tracing::info;
 
@@ -193,6 +193,10 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             .collect(),
         components: &loaded.components,
         timings_ms: &timings_ms,
+        compute: Compute {
+            threads: rayon::current_num_threads(),
+            flatten_threads: plan.flatten_threads.count_ones(),
+        },
         params,
     };
     export::write_report(job_dir, &report).map_err(stage(Stage::Write))?;

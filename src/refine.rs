@@ -150,6 +150,9 @@ pub struct Plan {
     /// Time spent cutting and flattening (ms).
     pub cut_ms: f64,
     pub flatten_ms: f64,
+    /// The threads of the job's compute pool that flattened pieces, bit
+    /// `i` for thread `i` (63: any beyond).
+    pub flatten_threads: u64,
 }
 
 /// Decides the segments of `mesh` (see the module documentation).
@@ -197,6 +200,7 @@ pub fn plan(mesh: &Mesh, topo: &Topology, feature: &[bool], params: &JobParams) 
 
     let (before, after) = (uncut.worst(), cut.worst());
     let (mut uncut, mut cut) = (uncut.finish(), cut.finish());
+    let threads = uncut.flatten_threads | cut.flatten_threads;
     let mut kept = if after.improves_on(before, &params.flatten) {
         cut.cut_ms += uncut.cut_ms;
         cut.flatten_ms += uncut.flatten_ms;
@@ -218,6 +222,7 @@ pub fn plan(mesh: &Mesh, topo: &Topology, feature: &[bool], params: &JobParams) 
         uncut
     };
     kept.refused.shrink_to_fit();
+    kept.flatten_threads = threads;
     Ok(kept)
 }
 
@@ -232,6 +237,8 @@ struct State<'a> {
     stuck: HashMap<u64, Vec<Attempt>>,
     cut_ms: f64,
     flatten_ms: f64,
+    /// Bit `i` set when pool thread `i` flattened a piece (63: any beyond).
+    threads: u64,
 }
 
 impl<'a> State<'a> {
@@ -245,6 +252,7 @@ impl<'a> State<'a> {
             stuck: HashMap::new(),
             cut_ms: 0.0,
             flatten_ms: 0.0,
+            threads: 0,
         }
     }
 
@@ -255,10 +263,16 @@ impl<'a> State<'a> {
             .filter(|&i| !self.flats.contains_key(&self.segmenter.uid(i)))
             .collect();
         let pieces = self.segmenter.pieces();
+        let threads = std::sync::atomic::AtomicU64::new(0);
         let flat: Vec<Flat> = todo
             .par_iter()
-            .map(|&i| Flat::of(&pieces[i].mesh, &self.params.flatten))
+            .map(|&i| {
+                let bit = rayon::current_thread_index().map_or(63, |t| t.min(63));
+                threads.fetch_or(1 << bit, std::sync::atomic::Ordering::Relaxed);
+                Flat::of(&pieces[i].mesh, &self.params.flatten)
+            })
             .collect::<Result<_>>()?;
+        self.threads |= threads.into_inner();
         for (i, f) in todo.into_iter().zip(flat) {
             self.flats.insert(self.segmenter.uid(i), f);
         }
@@ -494,6 +508,7 @@ impl<'a> State<'a> {
             refused: self.refused,
             cut_ms: self.cut_ms,
             flatten_ms: self.flatten_ms,
+            flatten_threads: self.threads,
         }
     }
 }

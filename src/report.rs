@@ -248,6 +248,8 @@ pub struct Report<'a> {
     pub segments: Vec<SegmentReport>,
     pub components: &'a [Component],
     pub timings_ms: &'a BTreeMap<String, f64>,
+    /// The job's compute pool: its threads, and how many flattened pieces.
+    pub compute: Compute,
     pub params: &'a JobParams,
 }
 
@@ -266,6 +268,13 @@ impl<'a> RefusalRecord<'a> {
             message: refusal.to_string(),
         }
     }
+}
+
+/// The threads a job ran on.
+#[derive(Debug, Serialize)]
+pub struct Compute {
+    pub threads: usize,
+    pub flatten_threads: u32,
 }
 
 /// The input file.

@@ -490,26 +490,80 @@ fn below_accept(
     }
 }
 
-/// Runs `attempt` on `pool`, answering on a oneshot channel (the tokio side
-/// awaits it without blocking the runtime). `overrunning` is decremented
-/// when an abandoned attempt finally returns.
+/// The job slots: one compute pool (`jobs.threads` threads) per slot, so
+/// a job's parallel work runs on its own slot's threads only. In one pool
+/// shared by all jobs, a thread waiting in a `join` of one job steals any
+/// queued work, a whole other job included, and that job's time then
+/// counts in the first one's limit; and with `jobs.workers = 1` a pool of
+/// one thread left a job no parallelism at all.
+pub struct Slots {
+    pools: Vec<Arc<rayon::ThreadPool>>,
+    free: Arc<std::sync::Mutex<Vec<usize>>>,
+}
+
+impl Slots {
+    pub fn new(slots: usize, threads: usize) -> Result<Self, rayon::ThreadPoolBuildError> {
+        let pools = (0..slots)
+            .map(|s| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .thread_name(move |i| format!("flatcut-{s}-{i}"))
+                    .build()
+                    .map(Arc::new)
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(Self {
+            pools,
+            free: Arc::new(std::sync::Mutex::new((0..slots).rev().collect())),
+        })
+    }
+
+    /// A free slot, taken until the attempt that runs in it returns.
+    fn take(&self) -> Option<usize> {
+        self.free.lock().ok()?.pop()
+    }
+}
+
+/// Runs `attempt` on its own thread in a free job slot, its parallel work
+/// on the slot's pool, answering on a oneshot channel (the tokio side
+/// awaits it without blocking the runtime); `None` when no slot is free.
+/// The slot is freed when the attempt returns; `overrunning` is
+/// decremented when an abandoned attempt finally does.
 pub fn spawn(
-    pool: &rayon::ThreadPool,
+    slots: &Slots,
     ctx: Arc<JobContext>,
     job: JobDir,
     gate: Arc<Gate>,
     overrunning: Arc<AtomicUsize>,
-) -> tokio::sync::oneshot::Receiver<Outcome> {
-    let (tx, rx) = tokio::sync::oneshot::channel();
-    pool.spawn(move || {
-        // The pipeline's own events carry the job and file through this span.
-        let span = tracing::info_span!("job", job = %job.id, file = %job.name);
-        let outcome = span.in_scope(|| attempt(&ctx, &job, &gate));
-        if matches!(outcome, Outcome::Abandoned) {
-            // The waiter counted this attempt as overrunning; its worker is free again.
-            overrunning.fetch_sub(1, Ordering::AcqRel);
+) -> Option<tokio::sync::oneshot::Receiver<Outcome>> {
+    let slot = slots.take()?;
+    let (pool, free) = (slots.pools[slot].clone(), slots.free.clone());
+    let release = move || {
+        if let Ok(mut f) = free.lock() {
+            f.push(slot);
         }
-        let _ = tx.send(outcome);
-    });
-    rx
+    };
+    let (tx, rx) = tokio::sync::oneshot::channel();
+    let thread = std::thread::Builder::new()
+        .name(format!("flatcut-job-{slot}"))
+        .spawn({
+            let release = release.clone();
+            move || {
+                // The pipeline's own events carry the job and file through this span.
+                let span = tracing::info_span!("job", job = %job.id, file = %job.name);
+                let outcome = pool.install(|| span.in_scope(|| attempt(&ctx, &job, &gate)));
+                if matches!(outcome, Outcome::Abandoned) {
+                    // The waiter counted this attempt as overrunning; its slot is free again.
+                    overrunning.fetch_sub(1, Ordering::AcqRel);
+                }
+                release();
+                let _ = tx.send(outcome);
+            }
+        });
+    if let Err(e) = thread {
+        // The closure (and the sender) is dropped: the waiter sees a lost job.
+        tracing::error!(error = %e, "cannot start a job thread");
+        release();
+    }
+    Some(rx)
 }

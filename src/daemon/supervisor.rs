@@ -72,7 +72,7 @@ pub struct Supervisor {
     ctx: Arc<JobContext>,
     faults: Faults,
     filter: FilterHandle,
-    pool: rayon::ThreadPool,
+    slots: job::Slots,
     workers: usize,
     ids: JobIds,
     tracker: Tracker,
@@ -106,10 +106,7 @@ impl Supervisor {
         faults: Faults,
     ) -> Result<Self, Error> {
         let workers = config.jobs.worker_count();
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(workers)
-            .thread_name(|i| format!("flatcut-worker-{i}"))
-            .build()
+        let slots = job::Slots::new(workers, config.jobs.thread_count())
             .map_err(|e| Error::Runtime(std::io::Error::other(e)))?;
         let (done_tx, done_rx) = mpsc::unbounded_channel();
         let now = now_rfc3339();
@@ -144,7 +141,7 @@ impl Supervisor {
             config_path,
             faults,
             filter,
-            pool,
+            slots,
             workers,
             ids: JobIds::default(),
             tracker: Tracker::default(),
@@ -330,13 +327,18 @@ impl Supervisor {
                 break;
             };
             let gate = Arc::new(Gate::default());
-            let rx = job::spawn(
-                &self.pool,
+            let Some(rx) = job::spawn(
+                &self.slots,
                 self.ctx.clone(),
                 job.clone(),
                 gate.clone(),
                 self.overrunning.clone(),
-            );
+            ) else {
+                // every slot is held (by attempts past their limit that have
+                // not returned yet): the job waits for one
+                self.ready.push_front((job, Instant::now()));
+                break;
+            };
             self.running.insert(
                 job.id.clone(),
                 Running {

@@ -12,6 +12,7 @@ mod cut_synthetic;
 mod daemon_config;
 mod daemon_deploy;
 mod daemon_recovery;
+mod daemon_slots;
 mod daemon_verdict;
 mod daemon_watch;
 mod export_patterns;
