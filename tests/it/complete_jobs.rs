@@ -2,22 +2,14 @@
 //! and messy scans (man, cheese, elephant, pig, the dragons), units, debris,
 //! and a report that describes the files written beside it.
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 use flatcut::mesh::{Mesh, ReadOptions, read, write_off};
 
-fn segment(inputs: &[&Path], out: &Path, config: Option<&Path>) -> Output {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_flatcut"));
-    cmd.arg("segment").args(inputs).arg("--out").arg(out);
-    if let Some(c) = config {
-        cmd.arg("--config").arg(c);
-    }
-    cmd.output().expect("the flatcut binary runs")
-}
+use crate::support::{report, segment_with};
 
-fn report(dir: &Path) -> serde_json::Value {
-    let text = std::fs::read(dir.join("report.json")).expect("report.json exists");
-    serde_json::from_slice(&text).expect("report.json is JSON")
+fn segment(inputs: &[&Path], out: &Path, config: Option<&Path>) -> Output {
+    segment_with(inputs, out, config)
 }
 
 fn f(v: &serde_json::Value) -> f64 {

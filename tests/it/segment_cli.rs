@@ -3,23 +3,13 @@
 //! others are still written.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
 use flatcut::mesh::{ReadOptions, read};
 
-fn segment(inputs: &[&Path], out: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_flatcut"))
-        .arg("segment")
-        .args(inputs)
-        .arg("--out")
-        .arg(out)
-        .output()
-        .expect("the flatcut binary runs")
-}
+use crate::support::{report, segment_with};
 
-fn report(dir: &Path) -> serde_json::Value {
-    let text = std::fs::read(dir.join("report.json")).expect("report.json exists");
-    serde_json::from_slice(&text).expect("report.json is JSON")
+fn segment(inputs: &[&Path], out: &Path) -> std::process::Output {
+    segment_with(inputs, out, None)
 }
 
 #[test]

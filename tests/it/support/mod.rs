@@ -148,3 +148,23 @@ pub fn parse_obj(text: &str) -> Obj {
     }
     (v, vt, f)
 }
+
+/// Runs `flatcut segment INPUTS --out OUT [--config CONFIG]`.
+pub fn segment_with(
+    inputs: &[&std::path::Path],
+    out: &std::path::Path,
+    config: Option<&std::path::Path>,
+) -> std::process::Output {
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_flatcut"));
+    cmd.arg("segment").args(inputs).arg("--out").arg(out);
+    if let Some(c) = config {
+        cmd.arg("--config").arg(c);
+    }
+    cmd.output().expect("the flatcut binary runs")
+}
+
+/// A job folder's `report.json`.
+pub fn report(dir: &std::path::Path) -> serde_json::Value {
+    let text = std::fs::read(dir.join("report.json")).expect("report.json exists");
+    serde_json::from_slice(&text).expect("report.json is JSON")
+}
