@@ -75,6 +75,7 @@ pub struct Config {
     pub features: crate::features::FeatureParams,
     pub cut: crate::cut::CutParams,
     pub flatten: crate::flatten::FlattenParams,
+    pub pattern: crate::surface::SurfaceParams,
 }
 
 /// The daemon's folders. Relative paths resolve against the working directory.
@@ -379,6 +380,19 @@ impl Config {
                 &format!("{target} must be finite and > 0"),
             ));
         }
+        let t = self.pattern.thickness_mm;
+        if !(t >= 0.0 && t.is_finite()) {
+            return Err(invalid(
+                "pattern.thickness_mm",
+                &format!("{t} must be finite and >= 0"),
+            ));
+        }
+        if self.pattern.surface == crate::surface::Surface::Mid && t == 0.0 {
+            return Err(invalid(
+                "pattern.surface",
+                "\"mid\" needs pattern.thickness_mm > 0 (the mid-surface of a sheet of no thickness is the scan)",
+            ));
+        }
         for (key, n) in [
             ("cut.max_segments", self.cut.max_segments),
             ("cut.degree", self.cut.degree),
@@ -440,6 +454,7 @@ impl Config {
             features: self.features.clone(),
             cut: self.cut.clone(),
             flatten: self.flatten.clone(),
+            surface: self.pattern.clone(),
         }
     }
 }
@@ -473,6 +488,22 @@ mod tests {
         assert!(e.contains("settle_msec"), "{e}");
         let e = parse("[nonsense]\n").unwrap_err().to_string();
         assert!(e.contains("nonsense"), "{e}");
+    }
+
+    #[test]
+    fn a_mid_surface_needs_a_thickness() {
+        let e = parse("[pattern]\nsurface = \"mid\"\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("pattern.surface"), "{e}");
+        let e = parse("[pattern]\nthickness_mm = -1\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("pattern.thickness_mm"), "{e}");
+        let c =
+            parse("[pattern]\nthickness_mm = 8\nsurface = \"mid\"\nside = \"normals\"\n").unwrap();
+        assert_eq!(c.pattern.surface, crate::surface::Surface::Mid);
+        assert_eq!(c.pattern.side, crate::surface::Side::Normals);
     }
 
     #[test]

@@ -16,5 +16,6 @@ pub mod params;
 pub mod pipeline;
 pub mod refine;
 pub mod report;
+pub mod surface;
 pub mod testing;
 pub mod topology;

@@ -8,6 +8,7 @@ use crate::cut::CutParams;
 use crate::features::FeatureParams;
 use crate::flatten::FlattenParams;
 use crate::mesh::ReadOptions;
+use crate::surface::SurfaceParams;
 
 /// Everything a job needs besides its input.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
@@ -16,4 +17,6 @@ pub struct JobParams {
     pub features: FeatureParams,
     pub cut: CutParams,
     pub flatten: FlattenParams,
+    /// `[pattern]`: the material's thickness and the surface flattened.
+    pub surface: SurfaceParams,
 }

@@ -20,6 +20,7 @@ use crate::refine;
 use crate::report::{
     Compute, FeatureReport, InputInfo, PieceFigures, RefusalRecord, Report, Summary, WholeReport,
 };
+use crate::surface::{SurfaceReport, offset_to_mid};
 use tracing::info;
 
 /// The pipeline's stages, as named in logs and error files.
@@ -98,7 +99,24 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             problem: InputProblem::Io(e),
         },
     })?;
-    let loaded = load(input, &params.read).map_err(stage(Stage::Load))?;
+    let mut loaded = load(input, &params.read).map_err(stage(Stage::Load))?;
+    let k = params.read.units.mm_per_unit();
+    let surface = match params.surface.offset(k) {
+        Some(offset) => {
+            let (geo, report) = offset_to_mid(
+                &mut loaded.mesh,
+                &loaded.topo,
+                &loaded.geo,
+                offset,
+                params.surface.side,
+                k,
+                params.surface.thickness_mm,
+            );
+            loaded.geo = geo;
+            report
+        }
+        None => SurfaceReport::scan(loaded.geo.area() * k * k),
+    };
     timings.lap(Stage::Load);
 
     let feats = features::compute(&loaded.mesh, &loaded.topo, &loaded.geo, &params.features);
@@ -128,7 +146,6 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         .map(|(id, (s, flat))| SegmentPattern::of(id, s, flat))
         .collect();
     let units = params.read.units;
-    let k = units.mm_per_unit();
     let figures: Vec<PieceFigures> = patterns
         .iter()
         .map(|p| PieceFigures {
@@ -140,13 +157,19 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         })
         .collect();
     let seams = export::seams::measure(&patterns, k);
-    let summary = Summary::of(
+    let mut summary = Summary::of(
         &figures,
         &seams,
         &loaded.whole,
         units,
         params.flatten.edge_max_target,
     );
+    if surface.folded_triangles > 0 {
+        summary.warnings.push(format!(
+            "the mid-surface folds over on {} triangles: the sheet ({} mm) is thicker than twice the scan's radius of curvature there",
+            surface.folded_triangles, surface.thickness_mm
+        ));
+    }
     for w in &summary.warnings {
         tracing::warn!(file = %input.display(), "{w}");
     }
@@ -183,6 +206,7 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             rule: &feats.rule,
             counts: feats.counts,
         },
+        surface: &surface,
         cuts: &cuts,
         seams: &seams,
         refused_cuts: plan.refused.iter().map(RefusalRecord::of).collect(),

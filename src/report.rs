@@ -14,6 +14,7 @@ use crate::load::Whole;
 use crate::mesh::Units;
 use crate::params::JobParams;
 use crate::refine::Refusal;
+use crate::surface::SurfaceReport;
 use crate::topology::Component;
 
 /// How good a job's patterns are, worst first (the order `accept` uses).
@@ -239,6 +240,8 @@ pub struct Report<'a> {
     pub summary: &'a Summary,
     pub whole: WholeReport<'a>,
     pub features: FeatureReport<'a>,
+    /// The surface flattened: the scan, or a sheet's mid-surface.
+    pub surface: &'a SurfaceReport,
     pub cuts: &'a [CutLine],
     /// Every seam, dart and disk seam with the 2D length of its sides.
     pub seams: &'a [SeamReport],

@@ -29,3 +29,4 @@ mod read_shared;
 mod refine;
 mod roundtrip;
 mod segment_cli;
+mod surface_mid;
