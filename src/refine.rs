@@ -36,7 +36,8 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::cut::{
-    ClusterRefusal, CutKind, CutLine, CutProblem, Piece, Segment, Segmenter, clusters,
+    ClusterRefusal, CutKind, CutLine, CutProblem, Method, Piece, Segment, Segmenter, blind,
+    clusters,
 };
 use crate::error::Result;
 use crate::features;
@@ -158,6 +159,31 @@ pub struct Plan {
 /// Decides the segments of `mesh` (see the module documentation).
 /// `feature` flags the input's feature vertices for the paper's cuts.
 pub fn plan(mesh: &Mesh, topo: &Topology, feature: &[bool], params: &JobParams) -> Result<Plan> {
+    match params.cut.method {
+        Method::Refined => plan_refined(mesh, topo, feature, params),
+        Method::Paper => {
+            let mut paper = State::new(Segmenter::new(mesh, topo, &params.cut), params);
+            paper.cut_features(topo, feature);
+            paper.flatten_new()?;
+            Ok(paper.finish())
+        }
+        Method::Blind => {
+            let mut blind = State::new(Segmenter::new(mesh, topo, &params.cut), params);
+            blind.split_blind();
+            blind.flatten_new()?;
+            blind.refine()?;
+            Ok(blind.finish())
+        }
+    }
+}
+
+/// [`Method::Refined`]: see the module documentation.
+fn plan_refined(
+    mesh: &Mesh,
+    topo: &Topology,
+    feature: &[bool],
+    params: &JobParams,
+) -> Result<Plan> {
     // The uncut flattening and the segmentation are worked out side by side:
     // most inputs that reach the cutting stage need both (the segmentation
     // is thrown away when the uncut result already meets the target), and
@@ -171,11 +197,7 @@ pub fn plan(mesh: &Mesh, topo: &Topology, feature: &[bool], params: &JobParams) 
         },
         || -> Result<State<'_>> {
             let mut cut = State::new(Segmenter::new(mesh, topo, &params.cut), params);
-            let clock = Instant::now();
-            let (lines, refused) = cut.segmenter.cut_features(topo, feature);
-            cut.cut_ms += ms(clock);
-            cut.cuts = lines;
-            cut.refused = refused.into_iter().map(Refusal::Cluster).collect();
+            cut.cut_features(topo, feature);
             cut.flatten_new()?;
             cut.refine()?;
             Ok(cut)
@@ -254,6 +276,51 @@ impl<'a> State<'a> {
             flatten_ms: 0.0,
             threads: 0,
         }
+    }
+
+    /// The paper's cuts (section 5) of the input's feature clusters.
+    fn cut_features(&mut self, topo: &Topology, feature: &[bool]) {
+        let clock = Instant::now();
+        let (lines, refused) = self.segmenter.cut_features(topo, feature);
+        self.cut_ms += ms(clock);
+        self.cuts = lines;
+        self.refused = refused.into_iter().map(Refusal::Cluster).collect();
+    }
+
+    /// [`Method::Blind`]: the largest piece that can be split is halved by
+    /// [`blind::two_means`] until there are `max_segments` pieces.
+    fn split_blind(&mut self) {
+        let clock = Instant::now();
+        let max = self.params.cut.max_segments;
+        let mut id = 0;
+        'split: while self.segmenter.pieces().len() < max {
+            let mut order: Vec<usize> = (0..self.segmenter.pieces().len()).collect();
+            let area = |i: usize| crate::cut::area(&self.segmenter.pieces()[i].mesh);
+            order.sort_by(|&a, &b| area(b).total_cmp(&area(a)));
+            let mut problems = Vec::new();
+            for w in order {
+                let mesh = &self.segmenter.pieces()[w].mesh;
+                let Some(phi) = blind::two_means(mesh, &Topology::build(mesh)) else {
+                    continue;
+                };
+                match self.segmenter.propose_split(w, &phi, 0.0, id) {
+                    Ok(proposal) => {
+                        let mut line = self.segmenter.apply(proposal);
+                        line.kind = CutKind::Blind;
+                        self.cuts.push(line);
+                        id += 1;
+                        continue 'split;
+                    }
+                    Err(problem) => problems.push(problem),
+                }
+            }
+            self.refused.push(Refusal::BlindStopped {
+                segments: self.segmenter.pieces().len(),
+                problem: CutProblem::Tries { tries: problems },
+            });
+            break;
+        }
+        self.cut_ms += ms(clock);
     }
 
     /// Flattens every piece not flattened yet, in parallel.
@@ -539,6 +606,11 @@ pub enum Refusal {
     },
     /// A refusal of the segmentation that was not kept.
     NotKept { refusal: Box<Refusal> },
+    /// The feature-blind baseline could split no piece further.
+    BlindStopped {
+        segments: usize,
+        problem: CutProblem,
+    },
     /// Refinement stopped at the piece budget with pieces over target.
     RefinementBudget { max_segments: usize },
     /// A segment left missing the target, and what was tried on it.
@@ -657,6 +729,10 @@ impl std::fmt::Display for Refusal {
                 100.0 * min_gain
             ),
             Refusal::NotKept { refusal } => write!(f, "(not kept) {refusal}"),
+            Refusal::BlindStopped { segments, problem } => write!(
+                f,
+                "feature-blind split: stopped at {segments} segments, no piece could be halved: {problem}"
+            ),
             Refusal::RefinementBudget { max_segments } => write!(
                 f,
                 "refinement: max_segments = {max_segments} reached, so segments missing the target could only be given darts"

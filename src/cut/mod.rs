@@ -19,6 +19,7 @@
 //! when its strand reaches no boundary and does not close, passes too far
 //! from its cluster, does not separate the segment, or would leave a segment
 //! under `min_area_share` of the whole. Nothing is forced.
+pub mod blind;
 mod cluster;
 mod curve;
 mod frame;
@@ -43,6 +44,8 @@ use crate::topology::{NONE, Topology, head, runs, sorted_half_edges, tail};
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct CutParams {
+    /// How the segments are made.
+    pub method: Method,
     /// Stop cutting once there are this many segments.
     pub max_segments: usize,
     /// Degree n of the polynomial of eq. (20).
@@ -74,6 +77,7 @@ pub struct CutParams {
 impl Default for CutParams {
     fn default() -> Self {
         Self {
+            method: Method::Refined,
             max_segments: 8,
             degree: 3,
             min_cluster_size: 10,
@@ -137,6 +141,23 @@ pub struct CutLine {
     pub kind: CutKind,
 }
 
+/// How a job's segments are made (`[cut] method`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// The paper's cuts, refined until the patterns meet the target, kept
+    /// only if they beat the uncut surface (`refine::plan`).
+    #[default]
+    Refined,
+    /// The paper's cuts alone (section 5), as the paper makes them: no
+    /// refinement, no uncut alternative.
+    Paper,
+    /// The feature-blind baseline: the largest piece split by 2-means on
+    /// positions and normals until `max_segments` pieces, then refined like
+    /// `refined` (darts). For evaluations, not for production.
+    Blind,
+}
+
 /// Which step of the segmentation made a cut.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -152,6 +173,9 @@ pub enum CutKind {
     /// Refinement: across the segment's pattern, halfway along its long
     /// axis (when the paper's method and the worst region give no cut).
     PatternSplit,
+    /// The feature-blind baseline's 2-means split ([`blind`]), not the
+    /// paper's.
+    Blind,
 }
 
 impl std::fmt::Display for CutKind {
@@ -161,6 +185,7 @@ impl std::fmt::Display for CutKind {
             CutKind::Refinement => "refinement cut",
             CutKind::WorstRegion => "worst-region cut",
             CutKind::PatternSplit => "pattern split",
+            CutKind::Blind => "feature-blind split",
         })
     }
 }

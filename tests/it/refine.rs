@@ -192,3 +192,38 @@ fn a_pattern_split_halves_a_flat_disk_along_its_level() {
         Err(flatcut::cut::CutProblem::LevelMisses { .. })
     ));
 }
+
+/// `[cut] method`: the feature-blind baseline makes exactly `max_segments`
+/// pieces of a sphere cap (its 2-means halves always separate a cap), all
+/// by blind splits; the paper's cuts alone are only feature cuts, and a
+/// plane given to either is cut even though it flattens uncut.
+#[test]
+fn the_blind_and_paper_methods_make_only_their_own_cuts() {
+    use flatcut::cut::{CutKind, Method};
+    let m = sphere_cap();
+    let topo = Topology::build(&m);
+    let mut params = JobParams::default();
+    params.cut.method = Method::Blind;
+    params.cut.max_segments = 5;
+    let p = plan(&m, &topo, &vec![false; m.vertex_count()], &params).unwrap();
+    assert_eq!(p.segments.len(), 5, "{:?}", p.refused);
+    assert_eq!(p.cuts.len(), 4);
+    assert!(p.cuts.iter().all(|c| c.kind == CutKind::Blind));
+    let area: f64 = p.flats.iter().map(|f| f.pattern.area_3d).sum();
+    let whole = flatten(&m, &params.flatten).unwrap().area_3d;
+    assert!((area - whole).abs() < 1e-9 * whole);
+
+    let plane = polar(6, 24, |s, a| [s * a.cos(), s * a.sin(), 0.0]);
+    let topo = Topology::build(&plane);
+    let p = plan(&plane, &topo, &vec![false; plane.vertex_count()], &params).unwrap();
+    assert_eq!(p.segments.len(), 5, "the baseline does not look at the patterns");
+
+    params.cut.method = Method::Paper;
+    let m = sphere_cap();
+    let topo = Topology::build(&m);
+    let feature: Vec<bool> = m.positions.iter().map(|p| p[0].abs() < 0.05).collect();
+    let p = plan(&m, &topo, &feature, &params).unwrap();
+    assert!(!p.cuts.is_empty(), "{:?}", p.refused);
+    assert!(p.cuts.iter().all(|c| c.kind == CutKind::Feature), "{:?}", p.cuts);
+    assert!(!p.refused.iter().any(|r| matches!(r, Refusal::Uncut { .. })));
+}
