@@ -5,6 +5,7 @@ pub mod config;
 pub mod cut;
 pub mod daemon;
 pub mod error;
+pub mod evaluate;
 pub mod export;
 pub mod features;
 pub mod flatten;

@@ -43,12 +43,25 @@ struct Overrides {
     /// Largest relative edge-length error a pattern may have ([flatten] edge_max_target, default 0.02).
     #[arg(long, value_name = "X")]
     edge_max_target: Option<f64>,
+    /// How segments are made ([cut] method): "refined" (default), "paper" (the paper's cuts alone)
+    /// or "blind" (the feature-blind baseline, for evaluations).
+    #[arg(long, value_name = "METHOD", value_parser = parse_method)]
+    method: Option<flatcut::cut::Method>,
+}
+
+/// A `[cut] method` name, as the configuration spells it.
+fn parse_method(s: &str) -> Result<flatcut::cut::Method, String> {
+    serde::Deserialize::deserialize(toml::Value::String(s.into()))
+        .map_err(|_| format!("{s:?}: one of refined, paper, blind"))
 }
 
 impl Overrides {
     fn apply(&self, mut c: flatcut::config::Config) -> flatcut::config::Config {
         if let Some(n) = self.max_segments {
             c.cut.max_segments = n;
+        }
+        if let Some(m) = self.method {
+            c.cut.method = m;
         }
         if let Some(n) = self.degree {
             c.cut.degree = n;
@@ -120,6 +133,43 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         features_ply: Option<PathBuf>,
     },
+    /// Evaluate flatcut on meshes and write one Markdown page: flatcut, the
+    /// paper's cuts alone and a feature-blind baseline at the same piece
+    /// count (all read back from the report.json each run wrote), the peers
+    /// of peer_flatten.py (libigl LSCM, ARAP-20, xatlas) in the same run, and
+    /// the curve of worst edge_max against pieces (an SVG beside the page).
+    Evaluate {
+        /// Meshes to evaluate (default: every mesh in --meshes-dir, then the
+        /// dragon scans in --large when present).
+        meshes: Vec<PathBuf>,
+        #[arg(long, default_value = "../shared/data/meshes")]
+        meshes_dir: PathBuf,
+        /// Folder of the large meshes (../shared/data/fetch-large.sh).
+        #[arg(long, default_value = "large-meshes")]
+        large: PathBuf,
+        /// The page (the plot evaluation_curve.svg is written beside it).
+        #[arg(long, default_value = "docs/EVALUATION.md")]
+        out: PathBuf,
+        /// Where every run's job folder is kept.
+        #[arg(long, default_value = "target/evaluation")]
+        work: PathBuf,
+        /// Configuration for every run (defaults without one).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// A Python with numpy, scipy, trimesh, libigl and xatlas (e.g.
+        /// .peers/bin/python, see the README); without it the peers are skipped.
+        #[arg(long)]
+        python: Option<PathBuf>,
+        /// The folder of peer_flatten.py.
+        #[arg(long, default_value = "../shared/bench")]
+        peer_bench: PathBuf,
+        /// max_segments of the curve's points (empty: no curve).
+        #[arg(long, value_delimiter = ',', default_value = "4,8,16,32,64")]
+        curve: Vec<usize>,
+        /// Meshes over this many triangles get no curve.
+        #[arg(long, default_value_t = 60000)]
+        curve_max_triangles: u64,
+    },
     /// Run the drop-folder daemon.
     Watch {
         /// Configuration file.
@@ -175,6 +225,57 @@ fn main() -> ExitCode {
             config,
             features_ply,
         } => inspect(&input, json, config.as_deref(), features_ply.as_deref()),
+        Command::Evaluate {
+            meshes,
+            meshes_dir,
+            large,
+            out,
+            work,
+            config,
+            python,
+            peer_bench,
+            curve,
+            curve_max_triangles,
+        } => {
+            let meshes = if meshes.is_empty() {
+                let mut all = mesh_files(&meshes_dir);
+                all.extend(mesh_files(&large));
+                all
+            } else {
+                meshes
+            };
+            if meshes.is_empty() {
+                eprintln!(
+                    "flatcut evaluate: no meshes given and none in {} or {}",
+                    meshes_dir.display(),
+                    large.display()
+                );
+                return ExitCode::from(2);
+            }
+            let command = std::env::args().collect::<Vec<_>>().join(" ");
+            let options = flatcut::evaluate::Options {
+                meshes,
+                page: out,
+                work: work.clone(),
+                config,
+                peers: python.map(|python| flatcut::evaluate::Peers {
+                    python,
+                    bench: peer_bench,
+                    work,
+                }),
+                curve,
+                curve_max_triangles,
+                exe: std::env::current_exe().unwrap_or_else(|_| "flatcut".into()),
+                command,
+            };
+            match flatcut::evaluate::evaluate(&options) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("flatcut evaluate: {e:#}");
+                    ExitCode::from(1)
+                }
+            }
+        }
         Command::Watch { config } => watch(&config),
         Command::CheckConfig { file } => check_config(&file),
     }
@@ -419,13 +520,14 @@ fn segment(
                     );
                 }
                 format!(
-                    "input={}\toutcome={outcome}\tout={}\tpieces={}\tverdict={}\tedge_max={:.6}\ttime_s={:.3}",
+                    "input={}\toutcome={outcome}\tout={}\tpieces={}\tverdict={}\tedge_max={:.6}\ttime_s={:.3}\tpeak_rss_mb={:.1}",
                     input.display(),
                     dest.display(),
                     s.pieces,
                     s.verdict,
                     s.worst_edge_max,
-                    job.wall_ms / 1e3
+                    job.wall_ms / 1e3,
+                    peak_rss_mb()
                 )
             }
             Err(e) => {
@@ -445,6 +547,37 @@ fn segment(
     } else {
         ExitCode::from(1)
     }
+}
+
+/// The mesh files (STL, OBJ, PLY, OFF) in `dir`, by name; none when `dir`
+/// cannot be read.
+fn mesh_files(dir: &std::path::Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|p| {
+            p.extension().and_then(|e| e.to_str()).is_some_and(|e| {
+                ["stl", "obj", "ply", "off"].contains(&e.to_ascii_lowercase().as_str())
+            })
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+/// The process's peak resident memory so far (Linux `VmHWM`), MiB; 0 where
+/// the kernel does not say. With one input it is that job's peak.
+fn peak_rss_mb() -> f64 {
+    std::fs::read_to_string("/proc/self/status")
+        .ok()
+        .and_then(|s| {
+            s.lines()
+                .find_map(|l| l.strip_prefix("VmHWM:"))
+                .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
+        })
+        .map_or(0.0, |kb| kb / 1024.0)
 }
 
 /// Runs one job into a temporary sibling of `dest` and publishes it.

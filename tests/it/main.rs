@@ -15,6 +15,7 @@ mod daemon_recovery;
 mod daemon_slots;
 mod daemon_verdict;
 mod daemon_watch;
+mod evaluate;
 mod export_patterns;
 mod features_cli;
 mod features_shared;

@@ -216,7 +216,11 @@ fn the_blind_and_paper_methods_make_only_their_own_cuts() {
     let plane = polar(6, 24, |s, a| [s * a.cos(), s * a.sin(), 0.0]);
     let topo = Topology::build(&plane);
     let p = plan(&plane, &topo, &vec![false; plane.vertex_count()], &params).unwrap();
-    assert_eq!(p.segments.len(), 5, "the baseline does not look at the patterns");
+    assert_eq!(
+        p.segments.len(),
+        5,
+        "the baseline does not look at the patterns"
+    );
 
     params.cut.method = Method::Paper;
     let m = sphere_cap();
@@ -224,6 +228,10 @@ fn the_blind_and_paper_methods_make_only_their_own_cuts() {
     let feature: Vec<bool> = m.positions.iter().map(|p| p[0].abs() < 0.05).collect();
     let p = plan(&m, &topo, &feature, &params).unwrap();
     assert!(!p.cuts.is_empty(), "{:?}", p.refused);
-    assert!(p.cuts.iter().all(|c| c.kind == CutKind::Feature), "{:?}", p.cuts);
+    assert!(
+        p.cuts.iter().all(|c| c.kind == CutKind::Feature),
+        "{:?}",
+        p.cuts
+    );
     assert!(!p.refused.iter().any(|r| matches!(r, Refusal::Uncut { .. })));
 }
