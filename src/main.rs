@@ -252,7 +252,9 @@ fn main() -> ExitCode {
                 );
                 return ExitCode::from(2);
             }
-            let command = std::env::args().collect::<Vec<_>>().join(" ");
+            // as the README runs it, whatever path the binary has
+            let args: Vec<String> = std::env::args().skip(1).collect();
+            let command = format!("cargo run --release -- {}", args.join(" "));
             let options = flatcut::evaluate::Options {
                 meshes,
                 page: out,
