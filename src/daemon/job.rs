@@ -157,9 +157,18 @@ impl Gate {
     }
 }
 
+/// Why an input cannot be worked on at all (it fails at once).
+#[derive(Debug, thiserror::Error)]
+enum Unworkable {
+    #[error("not a regular file: {0}; refused")]
+    NotRegular(&'static str),
+    #[error("{file}: cannot read: {error}")]
+    Unreadable { file: String, error: io::Error },
+}
+
 /// Marks the start of an attempt in the journal (attempts + 1, sha256 on the
 /// first one). `Ok(Err(why))` when the input itself cannot be worked on.
-fn begin(job: &JobDir, mut journal: Journal) -> io::Result<Result<Journal, String>> {
+fn begin(job: &JobDir, mut journal: Journal) -> io::Result<Result<Journal, Unworkable>> {
     let meta = fs::symlink_metadata(job.input())?;
     let kind = meta.file_type();
     if !kind.is_file() {
@@ -170,12 +179,17 @@ fn begin(job: &JobDir, mut journal: Journal) -> io::Result<Result<Journal, Strin
         } else {
             "a special file (FIFO, socket or device)"
         };
-        return Ok(Err(format!("not a regular file: {what}; refused")));
+        return Ok(Err(Unworkable::NotRegular(what)));
     }
     if journal.sha256.is_none() {
         match crate::fsutil::sha256_file(&job.input()) {
             Ok(sha) => journal.sha256 = Some(sha),
-            Err(e) => return Ok(Err(format!("{}: cannot read: {e}", job.name))),
+            Err(error) => {
+                return Ok(Err(Unworkable::Unreadable {
+                    file: job.name.clone(),
+                    error,
+                }));
+            }
         }
         journal.bytes = Some(meta.len());
     }
@@ -305,7 +319,7 @@ fn publishing(ctx: &JobContext, job: &JobDir, built: &Path, dest: &Path) -> Opti
         .and_then(|n| Build::open(&ctx.folders.outbox, &n.to_string_lossy()).ok());
     let why = match build.as_ref().map(|b| manifest::check(b.dir(), &job.id)) {
         Some(Ok(())) => return build.map(Resume::Built),
-        Some(Err(why)) => why,
+        Some(Err(why)) => why.to_string(),
         None => "no build folder".to_owned(),
     };
     tracing::warn!(job = %job.id, file = %job.name, stage = "publish", built = %built.display(),
@@ -327,7 +341,7 @@ fn run(ctx: &JobContext, job: &JobDir, gate: &Gate, journal: Journal) -> Outcome
                 Err(e) => return retry("cannot read the journal", &e),
             };
             return if gate.finish() {
-                fail(ctx, job, &mut j, refused, None)
+                fail(ctx, job, &mut j, refused.to_string(), None)
             } else {
                 Outcome::Abandoned
             };

@@ -51,18 +51,43 @@ pub fn write(dir: &Path, job: &str) -> io::Result<()> {
     crate::fsutil::write_atomic(&dir.join(MANIFEST), &text)
 }
 
+/// Why a folder is not a complete job folder of a job.
+#[derive(Debug, thiserror::Error)]
+pub enum Incomplete {
+    #[error("no manifest: {0}")]
+    NoManifest(io::Error),
+    #[error("unreadable manifest: {0}")]
+    Unreadable(serde_json::Error),
+    #[error("built by job {built}, not {job}")]
+    OtherJob { built: String, job: String },
+    #[error("cannot list: {0}")]
+    CannotList(io::Error),
+    #[error("{file}: expected {expected} bytes, found {found:?}")]
+    Size {
+        file: String,
+        expected: u64,
+        found: Option<u64>,
+    },
+}
+
 /// Whether `dir` is a complete job folder of job `job`; the reason if not.
-pub fn check(dir: &Path, job: &str) -> Result<(), String> {
-    let text = fs::read(dir.join(MANIFEST)).map_err(|e| format!("no manifest: {e}"))?;
-    let m: Manifest =
-        serde_json::from_slice(&text).map_err(|e| format!("unreadable manifest: {e}"))?;
+pub fn check(dir: &Path, job: &str) -> Result<(), Incomplete> {
+    let text = fs::read(dir.join(MANIFEST)).map_err(Incomplete::NoManifest)?;
+    let m: Manifest = serde_json::from_slice(&text).map_err(Incomplete::Unreadable)?;
     if m.job != job {
-        return Err(format!("built by job {}, not {job}", m.job));
+        return Err(Incomplete::OtherJob {
+            built: m.job,
+            job: job.to_owned(),
+        });
     }
     let mut found = BTreeMap::new();
-    files(dir, "", &mut found).map_err(|e| format!("cannot list: {e}"))?;
+    files(dir, "", &mut found).map_err(Incomplete::CannotList)?;
     match m.files.iter().find(|(f, n)| found.get(*f) != Some(n)) {
-        Some((f, n)) => Err(format!("{f}: expected {n} bytes, found {:?}", found.get(f))),
+        Some((f, n)) => Err(Incomplete::Size {
+            file: f.clone(),
+            expected: *n,
+            found: found.get(f).copied(),
+        }),
         None => Ok(()),
     }
 }
@@ -78,13 +103,18 @@ mod tests {
         fs::create_dir(dir.join("segments")).unwrap();
         fs::write(dir.join("report.json"), "{}").unwrap();
         fs::write(dir.join("segments/segment_00.obj"), "v 0 0 0\n").unwrap();
-        assert!(check(dir, "J1").unwrap_err().contains("no manifest"));
+        assert!(matches!(check(dir, "J1"), Err(Incomplete::NoManifest(_))));
         write(dir, "J1").unwrap();
-        assert_eq!(check(dir, "J1"), Ok(()));
-        assert!(check(dir, "J2").unwrap_err().contains("built by job J1"));
+        assert!(check(dir, "J1").is_ok());
+        assert!(
+            matches!(check(dir, "J2"), Err(Incomplete::OtherJob { built, .. }) if built == "J1")
+        );
         fs::write(dir.join("segments/segment_00.obj"), "").unwrap();
         let e = check(dir, "J1").unwrap_err();
-        assert!(e.contains("segments/segment_00.obj"), "{e}");
+        assert!(
+            matches!(&e, Incomplete::Size { file, expected: 8, found: Some(0) } if file == "segments/segment_00.obj"),
+            "{e}"
+        );
         fs::remove_file(dir.join("segments/segment_00.obj")).unwrap();
         assert!(check(dir, "J1").is_err());
     }

@@ -48,16 +48,42 @@ pub struct Options {
 
 pub use peers::Peers;
 
+/// Why a run of the evaluation gave no figures: shown on the page in its row.
+#[derive(Debug, thiserror::Error)]
+pub enum Failure {
+    #[error("{}: cannot run: {source}", program.display())]
+    Spawn {
+        program: PathBuf,
+        source: std::io::Error,
+    },
+    /// The job failed; the last line flatcut printed about it.
+    #[error("{0}")]
+    Job(String),
+    #[error("{}: {source}", file.display())]
+    Read {
+        file: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}: not JSON: {source}", file.display())]
+    Json {
+        file: PathBuf,
+        source: serde_json::Error,
+    },
+    /// A peer script exited with an error; its last line of stderr.
+    #[error("{}: {message}", script.display())]
+    Peer { script: PathBuf, message: String },
+}
+
 /// Everything measured on one mesh.
 #[derive(Debug)]
 pub struct MeshResult {
     pub mesh: PathBuf,
     /// flatcut, the paper's cuts alone, the baseline at flatcut's pieces.
-    pub jobs: Vec<(Variant, Result<Job, String>)>,
+    pub jobs: Vec<(Variant, Result<Job, Failure>)>,
     pub peers: Vec<peers::PeerRow>,
     /// The curve's points.
     pub curve: Vec<plot::Point>,
-    pub peer_error: Option<String>,
+    pub peer_error: Option<Failure>,
 }
 
 /// Runs the evaluation and writes the page and the plot; progress on stderr.

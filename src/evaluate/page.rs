@@ -249,7 +249,7 @@ fn results_table(s: &mut String, results: &[MeshResult]) {
                         s,
                         "| {name} | | {} | failed: {} |||||||||||",
                         v.label(),
-                        e.replace('|', "/")
+                        e.to_string().replace('|', "/")
                     );
                 }
             }
@@ -277,7 +277,11 @@ fn peers_table(s: &mut String, o: &Options, results: &[MeshResult]) {
     for r in results {
         let name = name_of(&r.mesh);
         if let Some(e) = &r.peer_error {
-            let _ = writeln!(s, "| {name} | failed: {} |||||||||", e.replace('|', "/"));
+            let _ = writeln!(
+                s,
+                "| {name} | failed: {} |||||||||",
+                e.to_string().replace('|', "/")
+            );
         }
         let Some(f) = job(r, |v| v == Variant::Flatcut) else {
             continue;

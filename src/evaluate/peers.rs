@@ -7,6 +7,8 @@ use std::process::Command;
 
 use serde::Deserialize;
 
+use super::Failure;
+
 /// xatlas at several chart budgets; reuses `peer_flatten.py`'s metrics.
 const XATLAS_CURVE: &str = include_str!("../../tools/xatlas_curve.py");
 
@@ -40,7 +42,7 @@ struct CurvePoint {
 impl Peers {
     /// libigl LSCM, ARAP-20 and xatlas on `mesh` (libigl only on a disk:
     /// the script skips the others and says so on stderr).
-    pub fn flatten(&self, mesh: &Path) -> Result<Vec<PeerRow>, String> {
+    pub fn flatten(&self, mesh: &Path) -> Result<Vec<PeerRow>, Failure> {
         let script = self.bench.join("peer_flatten.py");
         let mut cmd = Command::new(&self.python);
         cmd.arg(&script)
@@ -54,9 +56,12 @@ impl Peers {
         &self,
         mesh: &Path,
         budgets: &[usize],
-    ) -> Result<Vec<(usize, f64)>, String> {
+    ) -> Result<Vec<(usize, f64)>, Failure> {
         let script = self.work.join("xatlas_curve.py");
-        std::fs::write(&script, XATLAS_CURVE).map_err(|e| format!("{}: {e}", script.display()))?;
+        std::fs::write(&script, XATLAS_CURVE).map_err(|source| Failure::Read {
+            file: script.clone(),
+            source,
+        })?;
         let mut cmd = Command::new(&self.python);
         cmd.arg(&script).arg(&self.bench).arg(mesh);
         cmd.arg("1").args(budgets.iter().map(|b| b.to_string()));
@@ -66,18 +71,19 @@ impl Peers {
 }
 
 /// Runs `cmd` and parses each stdout line that is a JSON object.
-fn lines<T: for<'de> Deserialize<'de>>(mut cmd: Command, script: &Path) -> Result<Vec<T>, String> {
-    let out = cmd
-        .output()
-        .map_err(|e| format!("{}: cannot run: {e}", script.display()))?;
+fn lines<T: for<'de> Deserialize<'de>>(mut cmd: Command, script: &Path) -> Result<Vec<T>, Failure> {
+    let peer = |message: String| Failure::Peer {
+        script: script.to_owned(),
+        message,
+    };
+    let out = cmd.output().map_err(|e| peer(format!("cannot run: {e}")))?;
     if !out.status.success() {
         let err = String::from_utf8_lossy(&out.stderr);
-        let last = err.lines().last().unwrap_or("failed");
-        return Err(format!("{}: {last}", script.display()));
+        return Err(peer(err.lines().last().unwrap_or("failed").to_owned()));
     }
     String::from_utf8_lossy(&out.stdout)
         .lines()
         .filter(|l| l.starts_with('{'))
-        .map(|l| serde_json::from_str(l).map_err(|e| format!("{}: {e}: {l}", script.display())))
+        .map(|l| serde_json::from_str(l).map_err(|e| peer(format!("{e}: {l}"))))
         .collect()
 }

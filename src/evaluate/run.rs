@@ -5,7 +5,7 @@ use std::process::Command;
 
 use serde_json::Value;
 
-use super::Options;
+use super::{Failure, Options};
 
 /// Which segmentation a run makes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -108,7 +108,7 @@ fn sum(list: &Value, key: &str) -> f64 {
 }
 
 /// Runs `variant` on `mesh` into `dir/<variant>/`, or says why it failed.
-pub fn job(o: &Options, mesh: &Path, dir: &Path, variant: Variant) -> Result<Job, String> {
+pub fn job(o: &Options, mesh: &Path, dir: &Path, variant: Variant) -> Result<Job, Failure> {
     let out = dir.join(variant.folder());
     let _ = std::fs::remove_dir_all(&out);
     let mut cmd = Command::new(&o.exe);
@@ -117,9 +117,10 @@ pub fn job(o: &Options, mesh: &Path, dir: &Path, variant: Variant) -> Result<Job
         cmd.arg("--config").arg(c);
     }
     cmd.args(variant.args()).env("RUST_LOG", "warn");
-    let output = cmd
-        .output()
-        .map_err(|e| format!("{}: cannot run: {e}", o.exe.display()))?;
+    let output = cmd.output().map_err(|source| Failure::Spawn {
+        program: o.exe.clone(),
+        source,
+    })?;
     let stdout = String::from_utf8_lossy(&output.stdout);
     let field = |key: &str| {
         stdout
@@ -133,12 +134,15 @@ pub fn job(o: &Options, mesh: &Path, dir: &Path, variant: Variant) -> Result<Job
             .lines()
             .rfind(|l| l.starts_with("flatcut:"))
             .unwrap_or("no output");
-        return Err(last.to_owned());
+        return Err(Failure::Job(last.to_owned()));
     };
     let dir = PathBuf::from(job_dir);
-    let text = std::fs::read(dir.join("report.json"))
-        .map_err(|e| format!("{}: {e}", dir.join("report.json").display()))?;
-    let report = serde_json::from_slice(&text).map_err(|e| format!("report.json: {e}"))?;
+    let file = dir.join("report.json");
+    let text = std::fs::read(&file).map_err(|source| Failure::Read {
+        file: file.clone(),
+        source,
+    })?;
+    let report = serde_json::from_slice(&text).map_err(|source| Failure::Json { file, source })?;
     let peak_rss_mb = field("peak_rss_mb")
         .and_then(|v| v.parse().ok())
         .unwrap_or(f64::NAN);
