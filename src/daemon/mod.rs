@@ -81,10 +81,11 @@ fn lock_state(state: &Path) -> Result<File, Error> {
         .write(true)
         .open(&path)
         .map_err(folder_err(&path))?;
-    match rustix::fs::flock(&file, rustix::fs::FlockOperation::NonBlockingLockExclusive) {
+    // an exclusive flock(2) on Linux, released when the process ends
+    match file.try_lock() {
         Ok(()) => Ok(file),
-        Err(rustix::io::Errno::WOULDBLOCK) => Err(Error::StateInUse { path }),
-        Err(e) => Err(folder_err(&path)(e.into())),
+        Err(std::fs::TryLockError::WouldBlock) => Err(Error::StateInUse { path }),
+        Err(std::fs::TryLockError::Error(e)) => Err(folder_err(&path)(e)),
     }
 }
 
