@@ -374,7 +374,10 @@ impl<'a> State<'a> {
                         .then(b.cmp(&a))
                 });
             let Some(w) = worst else { break };
-            if let Some(tried) = self.recut(w, n < max)? {
+            // a pattern that folds cannot be cut from one sheet: it may be
+            // split beyond the piece budget
+            let split = n < max || self.flat(w).pattern.flaws() > 0;
+            if let Some(tried) = self.recut(w, split)? {
                 self.stuck.insert(self.segmenter.uid(w), tried);
             }
         }
@@ -824,6 +827,15 @@ fn candidates(
                 (a.min(v), b.max(v))
             });
         out.push((CutKind::PatternSplit, 0, Through::Level(x, 0.5 * (lo + hi))));
+    }
+    // a folded pattern's x says little about the surface: halve the piece
+    // by where its vertices are and which way they face instead (tried
+    // only there: on an unfolded piece it made worse choices than the above
+    // on head and elephant)
+    if flat.pattern.flaws() > 0
+        && let Some(phi) = blind::two_means(&piece.mesh, &topo)
+    {
+        out.push((CutKind::MeansSplit, 0, Through::Level(phi, 0.0)));
     }
     out
 }

@@ -173,6 +173,9 @@ pub enum CutKind {
     /// Refinement: across the segment's pattern, halfway along its long
     /// axis (when the paper's method and the worst region give no cut).
     PatternSplit,
+    /// Refinement: a folded segment halved by 2-means on positions and
+    /// normals ([`blind`]).
+    MeansSplit,
     /// The feature-blind baseline's 2-means split ([`blind`]), not the
     /// paper's.
     Blind,
@@ -185,6 +188,7 @@ impl std::fmt::Display for CutKind {
             CutKind::Refinement => "refinement cut",
             CutKind::WorstRegion => "worst-region cut",
             CutKind::PatternSplit => "pattern split",
+            CutKind::MeansSplit => "2-means split",
             CutKind::Blind => "feature-blind split",
         })
     }

@@ -235,3 +235,33 @@ fn the_blind_and_paper_methods_make_only_their_own_cuts() {
     );
     assert!(!p.refused.iter().any(|r| matches!(r, Refusal::Uncut { .. })));
 }
+
+/// A pattern that folds cannot be cut from one sheet, so a folded piece is
+/// split even beyond `max_segments`: a sphere with a small hole (a disk that
+/// LSCM + ARAP cannot lay flat without folding), with the injective
+/// fallback off and a budget of one piece, comes out in several pieces,
+/// better than uncut.
+#[test]
+fn a_folded_piece_is_split_beyond_the_piece_budget() {
+    let m = polar(24, 64, |s, a| {
+        let t = s * 0.93 * PI;
+        [t.sin() * a.cos(), t.sin() * a.sin(), t.cos()]
+    });
+    let topo = Topology::build(&m);
+    let mut params = JobParams::default();
+    params.cut.max_segments = 1;
+    params.flatten.fallback_max_triangles = 0;
+    let uncut = flatten(&m, &params.flatten).unwrap();
+    assert!(
+        uncut.flaws() > 0,
+        "the test needs a folded start: {:?}",
+        uncut.distortion
+    );
+    let p = plan(&m, &topo, &vec![false; m.vertex_count()], &params).unwrap();
+    assert!(p.segments.len() > 1, "{:?}", p.refused);
+    let after = Badness::worst(p.flats.iter().map(|f| &f.pattern));
+    assert!(
+        after.improves_on(Badness::of(&uncut), &params.flatten),
+        "{after}"
+    );
+}
