@@ -182,16 +182,20 @@ fn verdict_on_features(s: &mut String, results: &[MeshResult]) {
          - **seam length** (Σ of seams, darts and disk seams, 3D): flatcut shorter on {fs}, the \
          baseline shorter on {bs}, equal on {ts}.\n"
     );
-    let plain = if be > fe {
+    // a lead of one or two meshes out of many is no finding
+    let margin = (n / 10).max(2);
+    let plain = if be >= fe + margin {
         "On these meshes the paper's features do **not** beat a feature-blind split on worst \
          distortion: at the same number of pieces, halving by position and normal gives flatter \
          pieces more often than cutting along concave regions."
-    } else if fe > be {
+    } else if fe >= be + margin {
         "On these meshes the paper's features help: at the same number of pieces, cutting along \
          concave regions gives flatter pieces more often than a feature-blind split."
     } else {
-        "On these meshes the paper's features and a feature-blind split are even on worst \
-         distortion."
+        "On these meshes neither is clearly better on worst distortion: the paper's features \
+         and a feature-blind split each win on about as many meshes (a lead of fewer than \
+         max(2, a tenth of the meshes) is counted as even), so the features are not shown to \
+         be worth their cost here."
     };
     let _ = writeln!(s, "{plain}\n");
     let _ = writeln!(
@@ -201,8 +205,9 @@ fn verdict_on_features(s: &mut String, results: &[MeshResult]) {
     for (name, f, b) in &pairs {
         let _ = writeln!(
             s,
-            "| {name} | {} | {} | {} | {} | {} |",
+            "| {name} | {} | {} | {} | {} | {} | {} |",
             f.pieces(),
+            b.pieces(),
             g4(f.worst_edge_max()),
             g4(b.worst_edge_max()),
             g4(f.seam_length()),

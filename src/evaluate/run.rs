@@ -26,7 +26,7 @@ impl Variant {
         match self {
             Variant::Flatcut => "flatcut".into(),
             Variant::Paper => "paper's cuts alone".into(),
-            Variant::Blind(n) => format!("feature-blind, {n} pieces"),
+            Variant::Blind(n) => format!("feature-blind, at most {n} pieces"),
             Variant::Curve(n) => format!("flatcut, max_segments {n}"),
         }
     }

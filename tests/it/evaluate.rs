@@ -78,7 +78,7 @@ fn the_page_matches_what_segment_writes() {
             .map(|x| x["length_3d"].as_f64().unwrap())
             .sum();
         close(cells[13], seams, "seam length");
-        let blind = format!("feature-blind, {} pieces", s["pieces"]);
+        let blind = format!("feature-blind, at most {} pieces", s["pieces"]);
         assert_eq!(
             row(&text, mesh, &blind)[4],
             s["pieces"].to_string(),
