@@ -75,6 +75,7 @@ pub struct Config {
     pub features: crate::features::FeatureParams,
     pub cut: crate::cut::CutParams,
     pub flatten: crate::flatten::FlattenParams,
+    pub pattern: crate::params::PatternParams,
 }
 
 /// The daemon's folders. Relative paths resolve against the working directory.
@@ -379,6 +380,20 @@ impl Config {
                 &format!("{target} must be finite and > 0"),
             ));
         }
+        for (key, mm) in [
+            ("pattern.seam_allowance_mm", self.pattern.seam_allowance_mm),
+            ("pattern.notch_spacing_mm", self.pattern.notch_spacing_mm),
+        ] {
+            if !(mm >= 0.0 && mm.is_finite()) {
+                return Err(invalid(key, &format!("{mm} must be finite and >= 0")));
+            }
+        }
+        if self.pattern.notch_spacing_mm == 0.0 {
+            return Err(invalid(
+                "pattern.notch_spacing_mm",
+                "must be > 0 (the notches at a seam's ends are always there)",
+            ));
+        }
         for (key, n) in [
             ("cut.max_segments", self.cut.max_segments),
             ("cut.degree", self.cut.degree),
@@ -440,6 +455,7 @@ impl Config {
             features: self.features.clone(),
             cut: self.cut.clone(),
             flatten: self.flatten.clone(),
+            pattern: self.pattern.clone(),
         }
     }
 }
@@ -481,6 +497,15 @@ mod tests {
         assert!(parse("[jobs]\non_success = \"shred\"\n").is_err());
         let e = parse("[jobs]\nmax_attempts = 0\n").unwrap_err().to_string();
         assert!(e.contains("jobs.max_attempts"), "{e}");
+        let e = parse("[pattern]\nseam_allowance_mm = -1\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("pattern.seam_allowance_mm"), "{e}");
+        let e = parse("[pattern]\nnotch_spacing_mm = 0\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("pattern.notch_spacing_mm"), "{e}");
+        assert!(parse("[pattern]\ngrain = \"w\"\n").is_err());
         let e = parse("[watch]\nextensions = [\".stl\"]\n")
             .unwrap_err()
             .to_string();

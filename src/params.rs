@@ -2,7 +2,11 @@
 //! (defined in its stage), gathered into [`JobParams`]. It sits below the
 //! stages that take the whole set (`refine`, `report`, `pipeline`) and above
 //! the stages that own their part, so the imports point one way.
-use serde::Serialize;
+//!
+//! [`PatternParams`] is defined here rather than in `export`, whose cut
+//! files it describes: `export` sits above `refine`, which takes the whole
+//! set, so the struct must live below both.
+use serde::{Deserialize, Serialize};
 
 use crate::cut::CutParams;
 use crate::features::FeatureParams;
@@ -16,4 +20,61 @@ pub struct JobParams {
     pub features: FeatureParams,
     pub cut: CutParams,
     pub flatten: FlattenParams,
+    pub pattern: PatternParams,
+}
+
+/// Which direction a piece's grain line follows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Grain {
+    /// The pattern's principal axis (its long direction, on x in the
+    /// pattern's frame).
+    #[default]
+    Principal,
+    /// The scan's x, y or z axis, carried onto each piece by its flattening
+    /// (the area-weighted image of the axis' tangential part), so a
+    /// garment's vertical stays vertical on every piece.
+    X,
+    Y,
+    Z,
+}
+
+/// The layout of the DXF cut files.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DxfFlavour {
+    /// Named layers (CUT, SEW, NOTCH, GRAIN, TEXT, DART), entities in model
+    /// space.
+    #[default]
+    Plain,
+    /// The ASTM D6673 / AAMA layout garment systems exchange: the piece as a
+    /// block inserted once, numbered layers (1 cut line, 14 sew line, 4
+    /// notches, 7 grain line, 8 internal lines: darts, 15 text) and the
+    /// piece's name as `Piece Name:` text.
+    Aama,
+}
+
+/// `[pattern]`: what the cut files carry besides the flattened outline.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PatternParams {
+    /// The cut line lies this far outside the sew line (the flattened
+    /// seam), mm; 0 cuts on the seam line.
+    pub seam_allowance_mm: f64,
+    /// Notches along a seam at most this far apart (mm of the 3D seam),
+    /// spread evenly between the notches at its two ends.
+    pub notch_spacing_mm: f64,
+    pub grain: Grain,
+    pub dxf_flavour: DxfFlavour,
+}
+
+impl Default for PatternParams {
+    fn default() -> Self {
+        Self {
+            seam_allowance_mm: 0.0,
+            notch_spacing_mm: 50.0,
+            grain: Grain::Principal,
+            dxf_flavour: DxfFlavour::Plain,
+        }
+    }
 }

@@ -18,7 +18,8 @@ use crate::load::load;
 pub use crate::params::JobParams;
 use crate::refine;
 use crate::report::{
-    Compute, FeatureReport, InputInfo, PieceFigures, RefusalRecord, Report, Summary, WholeReport,
+    Compute, FeatureReport, InputInfo, PatternReport, PieceFigures, RefusalRecord, Report, Summary,
+    WholeReport,
 };
 use tracing::info;
 
@@ -139,7 +140,8 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             area_3d: p.pattern.area_3d,
         })
         .collect();
-    let seams = export::seams::measure(&patterns, k);
+    let seam_sides = export::seams::sides(&patterns);
+    let seams = export::seams::measure(&patterns, &seam_sides, k);
     let summary = Summary::of(
         &figures,
         &seams,
@@ -151,8 +153,19 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         tracing::warn!(file = %input.display(), "{w}");
     }
 
-    let segments = export::write_segments(job_dir, &plan.segments, &patterns, k)
-        .map_err(stage(Stage::Write))?;
+    let job = input
+        .file_stem()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let written = export::write_segments(
+        job_dir,
+        &plan.segments,
+        &patterns,
+        &seam_sides,
+        &params.pattern,
+        &job,
+        k,
+    )
+    .map_err(stage(Stage::Write))?;
     timings.lap(Stage::Write);
     let whole = loaded.whole.in_mm(k);
     let cuts: Vec<_> = plan.cuts.iter().map(|c| c.in_mm(k)).collect();
@@ -186,7 +199,12 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         cuts: &cuts,
         seams: &seams,
         refused_cuts: plan.refused.iter().map(RefusalRecord::of).collect(),
-        segments: segments
+        pattern: PatternReport {
+            params: &params.pattern,
+            notches: written.notches,
+        },
+        segments: written
+            .files
             .into_iter()
             .zip(&patterns)
             .map(|(files, p)| p.report(files, &params.flatten, k))

@@ -245,12 +245,24 @@ pub struct Report<'a> {
     /// Cuts not made and segments left missing the target: each a typed
     /// [`Refusal`] (`kind` and its fields) with its sentence as `message`.
     pub refused_cuts: Vec<RefusalRecord<'a>>,
+    /// What the cut files carry.
+    pub pattern: PatternReport<'a>,
     pub segments: Vec<SegmentReport>,
     pub components: &'a [Component],
     pub timings_ms: &'a BTreeMap<String, f64>,
     /// The job's compute pool: its threads, and how many flattened pieces.
     pub compute: Compute,
     pub params: &'a JobParams,
+}
+
+/// What the cut files (`patterns/*.dxf`, `*.svg`) carry: the `[pattern]`
+/// settings they were made with, and per segment its notches.
+#[derive(Debug, Serialize)]
+pub struct PatternReport<'a> {
+    #[serde(flatten)]
+    pub params: &'a crate::params::PatternParams,
+    /// Notches (match marks) on each segment's cut file, by segment id.
+    pub notches: Vec<usize>,
 }
 
 /// A refusal as the report writes it: its fields, and the sentence.

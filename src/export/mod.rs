@@ -7,8 +7,12 @@
 //! writer takes the pattern data and a path. Patterns are in input units;
 //! `mm_per_unit` (1 for millimetre input) converts them to the millimetres
 //! every pattern export is written in.
+mod allowance;
 pub mod colour;
 pub mod dxf;
+mod grain;
+pub mod notches;
+pub mod piece;
 pub mod preview;
 pub mod seams;
 mod segment;
@@ -22,7 +26,10 @@ use rayon::prelude::*;
 use crate::cut::Segment;
 use crate::error::{Error, Result};
 use crate::mesh::{Mesh, PlyColors, PlyEncoding, write_obj, write_ply};
+use crate::params::PatternParams;
 use crate::report::Report;
+use piece::CutPiece;
+use seams::Seam;
 pub use segment::SegmentPattern;
 
 /// The file of segment `id` in folder `dir` with extension `ext`, as a path
@@ -59,29 +66,58 @@ fn view_of(p: &SegmentPattern) -> svg::PatternView<'_> {
     }
 }
 
+/// What [`write_segments`] wrote.
+pub struct Written {
+    /// Per segment, the files written, relative to the job folder.
+    pub files: Vec<BTreeMap<&'static str, String>>,
+    /// Per segment, the notches of its cut files.
+    pub notches: Vec<usize>,
+}
+
+/// The cut-file geometry of every piece (`patterns[i].id == i`), in mm
+/// (`k` mm per input unit); `job` heads the labels.
+pub fn cut_pieces(
+    patterns: &[SegmentPattern],
+    seams: &[Seam],
+    params: &PatternParams,
+    job: &str,
+    k: f64,
+) -> Vec<CutPiece> {
+    let notches = notches::place_all(patterns, seams, params.notch_spacing_mm, k);
+    patterns
+        .par_iter()
+        .zip(notches)
+        .map(|(p, n)| CutPiece::build(&view_of(p), seams, n, params, job, k))
+        .collect()
+}
+
 /// Writes, for every segment, `segments/segment_NN.obj` (the segment opened
 /// into a disk, one `vt` per vertex) and `patterns/segment_NN.svg` and
-/// `.dxf` (in mm: `mm_per_unit` is 1 for millimetre input), then
-/// `preview.png` and `segmented.ply`; returns per segment the files
-/// written, relative to `job_dir`.
+/// `.dxf` (the cut files, in mm: `mm_per_unit` is 1 for millimetre input;
+/// `seams` from [`seams::sides`]), then `preview.png` and `segmented.ply`.
 pub fn write_segments(
     job_dir: &Path,
     segments: &[Segment],
     patterns: &[SegmentPattern],
+    seams: &[Seam],
+    params: &PatternParams,
+    job: &str,
     mm_per_unit: f64,
-) -> Result<Vec<BTreeMap<&'static str, String>>> {
+) -> Result<Written> {
     create_dir(&job_dir.join("segments"))?;
     create_dir(&job_dir.join("patterns"))?;
+    let pieces = cut_pieces(patterns, seams, params, job, mm_per_unit);
     let files = patterns
         .par_iter()
-        .map(|p| {
+        .zip(&pieces)
+        .map(|(p, piece)| {
             let obj = segment_file("segments", p.id, "obj");
             write_obj(&job_dir.join(&obj), &p.disk.mesh, Some(&p.pattern.uv))?;
             let view = view_of(p);
             let svg = segment_file("patterns", p.id, "svg");
-            svg::write_svg(&job_dir.join(&svg), &view, mm_per_unit)?;
+            svg::write_svg(&job_dir.join(&svg), &view, piece, mm_per_unit)?;
             let dxf = segment_file("patterns", p.id, "dxf");
-            dxf::write_dxf(&job_dir.join(&dxf), &view, mm_per_unit)?;
+            dxf::write_dxf(&job_dir.join(&dxf), piece, params.dxf_flavour)?;
             Ok(BTreeMap::from([("obj", obj), ("svg", svg), ("dxf", dxf)]))
         })
         .collect::<Result<Vec<_>>>()?;
@@ -94,7 +130,10 @@ pub fn write_segments(
         PlyEncoding::BinaryLittleEndian,
         PlyColors::Face(&colors),
     )?;
-    Ok(files)
+    Ok(Written {
+        files,
+        notches: pieces.iter().map(|p| p.notches.len()).collect(),
+    })
 }
 
 /// All segments in one mesh (seam vertices stay duplicated, so each

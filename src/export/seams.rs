@@ -1,12 +1,34 @@
-//! How well the two sides of every seam match (report.json `seams`): a
-//! seam's sides are one 3D curve, flattened into two outlines (two pieces,
-//! or the two lips of a dart or disk seam in one piece). Sewn, butted or
-//! welded, they must have the same length as each other and as the curve.
+//! Both sides of every seam (report.json `seams`, and the notches of the cut
+//! files): a seam's sides are one 3D curve, flattened into two outlines (two
+//! pieces, or the two lips of a dart or disk seam in one piece). Sewn,
+//! butted or welded, they must have the same length as each other and as
+//! the curve.
 use std::collections::HashMap;
 
 use super::SegmentPattern;
 use crate::flatten::frames::dist3;
 use crate::report::{SeamKind, SeamReport};
+
+/// One side of a seam: a piece and its outline edges `(u, v)` (disk
+/// vertices) on the seam, in outline order.
+#[derive(Clone, Debug)]
+pub struct Side {
+    pub piece: usize,
+    pub edges: Vec<(u32, u32)>,
+}
+
+/// A seam with its two sides. The list [`sides`] returns is the order of
+/// report.json `seams`, so a seam's index there is its id on the cut files.
+#[derive(Clone, Debug)]
+pub struct Seam {
+    pub kind: SeamKind,
+    /// The two pieces it joins, or the one piece of a dart or disk seam.
+    pub pieces: Vec<usize>,
+    pub sides: [Side; 2],
+    /// The 3D length of a dart or disk seam as its maker measured it
+    /// (`None` between pieces: measured on the sides).
+    pub length_3d: Option<f64>,
+}
 
 /// Length in 2D and in 3D of outline edge `u → v` of `p`.
 fn lengths(p: &SegmentPattern, u: u32, v: u32) -> (f64, f64) {
@@ -19,36 +41,41 @@ fn lengths(p: &SegmentPattern, u: u32, v: u32) -> (f64, f64) {
     (l2, l3)
 }
 
-/// Every seam between two pieces, then every dart and disk seam, with the
-/// 2D length of each side (mm: `k` mm per input unit). A seam of a piece
-/// with itself (a slit a cut left inside one piece) is measured as a disk
-/// seam only when the disk maker made it; others are not listed.
-pub fn measure(patterns: &[SegmentPattern], k: f64) -> Vec<SeamReport> {
-    // (piece, piece across) → (2D, 3D) length of that side
-    let mut sides: HashMap<(usize, usize), (f64, f64)> = HashMap::new();
+/// Every seam between two pieces (pairs in order, both sides present), then
+/// every dart and disk seam, piece by piece. A seam of a piece with itself
+/// (a slit a cut left inside one piece) is listed as a disk seam only when
+/// the disk maker made it; others are not listed.
+pub fn sides(patterns: &[SegmentPattern]) -> Vec<Seam> {
+    // (piece, piece across) → that side's edges
+    let mut between: HashMap<(usize, usize), Vec<(u32, u32)>> = HashMap::new();
     for p in patterns {
         for &(u, v, o) in &p.seams {
-            let o = o as usize;
-            if o != p.id {
-                let (l2, l3) = lengths(p, u, v);
-                let side = sides.entry((p.id, o)).or_default();
-                side.0 += l2;
-                side.1 += l3;
+            if o as usize != p.id {
+                between.entry((p.id, o as usize)).or_default().push((u, v));
             }
         }
     }
-    let mut pairs: Vec<(usize, usize)> = sides.keys().copied().filter(|(a, b)| a < b).collect();
+    let mut pairs: Vec<(usize, usize)> = between.keys().copied().filter(|(a, b)| a < b).collect();
     pairs.sort_unstable();
-    let mut out: Vec<SeamReport> = pairs
+    let mut out: Vec<Seam> = pairs
         .into_iter()
         .filter_map(|(a, b)| {
-            let (ab, ba) = (sides[&(a, b)], *sides.get(&(b, a))?);
-            Some(SeamReport::new(
-                SeamKind::Seam,
-                vec![a, b],
-                0.5 * (ab.1 + ba.1) * k,
-                [ab.0 * k, ba.0 * k],
-            ))
+            let ba = between.get(&(b, a))?.clone();
+            Some(Seam {
+                kind: SeamKind::Seam,
+                pieces: vec![a, b],
+                sides: [
+                    Side {
+                        piece: a,
+                        edges: between[&(a, b)].clone(),
+                    },
+                    Side {
+                        piece: b,
+                        edges: ba,
+                    },
+                ],
+                length_3d: None,
+            })
         })
         .collect();
     for p in patterns {
@@ -61,26 +88,54 @@ pub fn measure(patterns: &[SegmentPattern], k: f64) -> Vec<SeamReport> {
                 lip.insert((w[1], w[0]), 1);
             }
             let outline = &p.pattern.outline;
-            let mut side = [0.0f64; 2];
+            let mut lips = [Vec::new(), Vec::new()];
             for i in 0..outline.len() {
                 let (u, v) = (outline[i], outline[(i + 1) % outline.len()]);
                 let key = (p.disk.origin[u as usize], p.disk.origin[v as usize]);
                 if let Some(&s) = lip.get(&key) {
-                    side[s] += lengths(p, u, v).0;
+                    lips[s].push((u, v));
                 }
             }
-            let kind = if seam.dart {
-                SeamKind::Dart
-            } else {
-                SeamKind::DiskSeam
-            };
-            out.push(SeamReport::new(
-                kind,
-                vec![p.id],
-                seam.length * k,
-                side.map(|s| s * k),
-            ));
+            let [l0, l1] = lips;
+            out.push(Seam {
+                kind: if seam.dart {
+                    SeamKind::Dart
+                } else {
+                    SeamKind::DiskSeam
+                },
+                pieces: vec![p.id],
+                sides: [
+                    Side {
+                        piece: p.id,
+                        edges: l0,
+                    },
+                    Side {
+                        piece: p.id,
+                        edges: l1,
+                    },
+                ],
+                length_3d: Some(seam.length),
+            });
         }
     }
     out
+}
+
+/// Every seam of [`sides`] with the 2D length of each side (mm: `k` mm per
+/// input unit); a seam between pieces is as long in 3D as its sides'
+/// mean 3D length.
+pub fn measure(patterns: &[SegmentPattern], seams: &[Seam], k: f64) -> Vec<SeamReport> {
+    seams
+        .iter()
+        .map(|s| {
+            let [a, b] = [&s.sides[0], &s.sides[1]].map(|side| {
+                side.edges.iter().fold((0.0, 0.0), |acc, &(u, v)| {
+                    let (l2, l3) = lengths(&patterns[side.piece], u, v);
+                    (acc.0 + l2, acc.1 + l3)
+                })
+            });
+            let l3 = s.length_3d.unwrap_or(0.5 * (a.1 + b.1));
+            SeamReport::new(s.kind, s.pieces.clone(), l3 * k, [a.0 * k, b.0 * k])
+        })
+        .collect()
 }

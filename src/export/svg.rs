@@ -9,6 +9,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use super::colour::{STRETCH_RED, stretch_rgb};
+use super::piece::CutPiece;
 use super::{nice_length, write_file};
 use crate::error::Result;
 use crate::flatten::Pattern;
@@ -84,14 +85,20 @@ pub(crate) fn seam_runs(outline: &[u32], seams: &[(u32, u32, u32)]) -> Vec<(usiz
     runs
 }
 
-/// Write the SVG of one pattern.
-pub fn write_svg(path: &Path, view: &PatternView, mm_per_unit: f64) -> Result<()> {
-    write_file(path, render(view, mm_per_unit).as_bytes())
+/// Write the SVG of one pattern with its cut-file marks.
+pub fn write_svg(
+    path: &Path,
+    view: &PatternView,
+    piece: &CutPiece,
+    mm_per_unit: f64,
+) -> Result<()> {
+    write_file(path, render(view, piece, mm_per_unit).as_bytes())
 }
 
-/// The SVG document of one pattern.
-pub fn render(view: &PatternView, mm_per_unit: f64) -> String {
-    let (outline, b) = outline_mm(view, mm_per_unit);
+/// The SVG document of one pattern with its cut-file marks.
+pub fn render(view: &PatternView, piece: &CutPiece, mm_per_unit: f64) -> String {
+    let (outline, _) = outline_mm(view, mm_per_unit);
+    let b = bbox(piece.cut.iter().copied());
     let (w, h) = (b[2] - b[0], b[3] - b[1]);
     let bar = nice_length(w / 4.0);
     let font = (w.max(h) / 40.0).clamp(2.0, 12.0);

@@ -1,10 +1,12 @@
 //! Pattern exports: SVG at true scale with seam labels, DXF read back with
 //! an independent DXF reader, and the PNG preview.
 use flatcut::export::dxf::write_dxf;
+use flatcut::export::piece::CutPiece;
 use flatcut::export::preview::write_preview;
 use flatcut::export::svg::{PatternView, render, write_svg};
 use flatcut::flatten::{FlattenParams, Pattern, flatten};
 use flatcut::mesh::Mesh;
+use flatcut::params::{DxfFlavour, PatternParams};
 
 use crate::support::quad_grid;
 
@@ -18,6 +20,11 @@ fn sheet(w: f64, h: f64, nu: usize, nv: usize, z: impl Fn(f64, f64) -> f64) -> M
 
 fn flat(mesh: &Mesh) -> Pattern {
     flatten(mesh, &FlattenParams::default()).unwrap()
+}
+
+/// A lone piece's cut-file geometry (no seams), `k` mm per unit.
+fn lone(view: &PatternView, k: f64) -> CutPiece {
+    CutPiece::build(view, &[], Vec::new(), &PatternParams::default(), "sheet", k)
 }
 
 /// Seam labels on the sheet's left side (x = 0): neighbour 7.
@@ -44,7 +51,7 @@ fn svg_is_true_scale_in_mm_with_labelled_seams() {
         pattern: &p,
         seams: &seams,
     };
-    let svg = render(&view, 1.0);
+    let svg = render(&view, &lone(&view, 1.0), 1.0);
     // 120 mm pattern + 2 × 10 mm margin
     assert!(svg.contains(r#"width="140.000mm""#), "{}", &svg[..200]);
     assert!(svg.contains(r#"viewBox="0 0 140.000 "#));
@@ -56,11 +63,20 @@ fn svg_is_true_scale_in_mm_with_labelled_seams() {
     );
     assert!(svg.contains("20 mm"), "scale bar of a round length");
     // input in cm: the same pattern is 10× larger in mm
-    let svg_cm = render(&view, 10.0);
+    let svg_cm = render(&view, &lone(&view, 10.0), 10.0);
     assert!(svg_cm.contains(r#"width="1220.000mm""#));
     let dir = tempfile::tempdir().unwrap();
-    write_svg(&dir.path().join("segment_03.svg"), &view, 1.0).unwrap();
-    assert!(write_svg(&dir.path().join("missing/segment_03.svg"), &view, 1.0).is_err());
+    let piece = lone(&view, 1.0);
+    write_svg(&dir.path().join("segment_03.svg"), &view, &piece, 1.0).unwrap();
+    assert!(
+        write_svg(
+            &dir.path().join("missing/segment_03.svg"),
+            &view,
+            &piece,
+            1.0
+        )
+        .is_err()
+    );
 }
 
 #[test]
@@ -77,7 +93,7 @@ fn dxf_reads_back_as_a_closed_polyline_of_the_outline() {
     };
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("segment_00.dxf");
-    write_dxf(&path, &view, 1.0).unwrap();
+    write_dxf(&path, &lone(&view, 1.0), DxfFlavour::Plain).unwrap();
     let drawing = dxf::Drawing::load_file(&path).unwrap();
     let polylines: Vec<_> = drawing
         .entities()

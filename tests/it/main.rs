@@ -7,6 +7,7 @@ mod support;
 mod bad_input;
 mod cli_oneshot;
 mod complete_jobs;
+mod cut_files;
 mod cut_meshes;
 mod cut_synthetic;
 mod daemon_config;
