@@ -160,9 +160,14 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         job_dir,
         &plan.segments,
         &patterns,
-        &seam_sides,
-        &params.pattern,
-        &job,
+        &export::CutFiles {
+            seams: &seam_sides,
+            params: &params.pattern,
+            job: &job,
+            scale: export::colour::Scale {
+                target: params.flatten.edge_max_target,
+            },
+        },
         k,
     )
     .map_err(stage(Stage::Write))?;

@@ -11,6 +11,7 @@ mod allowance;
 pub mod colour;
 pub mod dxf;
 mod grain;
+pub mod labels;
 pub mod notches;
 pub mod piece;
 pub mod preview;
@@ -74,39 +75,44 @@ pub struct Written {
     pub notches: Vec<usize>,
 }
 
+/// What the cut files of a job are made of besides its patterns.
+#[derive(Clone, Copy, Debug)]
+pub struct CutFiles<'a> {
+    /// Every seam's two sides ([`seams::sides`]).
+    pub seams: &'a [Seam],
+    pub params: &'a PatternParams,
+    /// The job's name, heading each label.
+    pub job: &'a str,
+    /// The stretch colours of the SVGs and the preview.
+    pub scale: colour::Scale,
+}
+
 /// The cut-file geometry of every piece (`patterns[i].id == i`), in mm
-/// (`k` mm per input unit); `job` heads the labels.
-pub fn cut_pieces(
-    patterns: &[SegmentPattern],
-    seams: &[Seam],
-    params: &PatternParams,
-    job: &str,
-    k: f64,
-) -> Vec<CutPiece> {
-    let notches = notches::place_all(patterns, seams, params.notch_spacing_mm, k);
+/// (`k` mm per input unit).
+pub fn cut_pieces(patterns: &[SegmentPattern], files: &CutFiles, k: f64) -> Vec<CutPiece> {
+    let notches = notches::place_all(patterns, files.seams, files.params.notch_spacing_mm, k);
     patterns
         .par_iter()
         .zip(notches)
-        .map(|(p, n)| CutPiece::build(&view_of(p), seams, n, params, job, k))
+        .map(|(p, n)| CutPiece::build(&view_of(p), files.seams, n, files.params, files.job, k))
         .collect()
 }
 
 /// Writes, for every segment, `segments/segment_NN.obj` (the segment opened
 /// into a disk, one `vt` per vertex) and `patterns/segment_NN.svg` and
-/// `.dxf` (the cut files, in mm: `mm_per_unit` is 1 for millimetre input;
-/// `seams` from [`seams::sides`]), then `preview.png` and `segmented.ply`.
+/// `.dxf` (the cut files, in mm: `mm_per_unit` is 1 for millimetre input),
+/// then `preview.png` and `segmented.ply`.
 pub fn write_segments(
     job_dir: &Path,
     segments: &[Segment],
     patterns: &[SegmentPattern],
-    seams: &[Seam],
-    params: &PatternParams,
-    job: &str,
+    cut_files: &CutFiles,
     mm_per_unit: f64,
 ) -> Result<Written> {
+    let scale = cut_files.scale;
     create_dir(&job_dir.join("segments"))?;
     create_dir(&job_dir.join("patterns"))?;
-    let pieces = cut_pieces(patterns, seams, params, job, mm_per_unit);
+    let pieces = cut_pieces(patterns, cut_files, mm_per_unit);
     let files = patterns
         .par_iter()
         .zip(&pieces)
@@ -115,14 +121,14 @@ pub fn write_segments(
             write_obj(&job_dir.join(&obj), &p.disk.mesh, Some(&p.pattern.uv))?;
             let view = view_of(p);
             let svg = segment_file("patterns", p.id, "svg");
-            svg::write_svg(&job_dir.join(&svg), &view, piece, mm_per_unit)?;
+            svg::write_svg(&job_dir.join(&svg), &view, piece, scale, mm_per_unit)?;
             let dxf = segment_file("patterns", p.id, "dxf");
-            dxf::write_dxf(&job_dir.join(&dxf), piece, params.dxf_flavour)?;
+            dxf::write_dxf(&job_dir.join(&dxf), piece, cut_files.params.dxf_flavour)?;
             Ok(BTreeMap::from([("obj", obj), ("svg", svg), ("dxf", dxf)]))
         })
         .collect::<Result<Vec<_>>>()?;
     let views: Vec<_> = patterns.iter().map(view_of).collect();
-    preview::write_preview(&job_dir.join("preview.png"), &views, mm_per_unit)?;
+    preview::write_preview(&job_dir.join("preview.png"), &views, scale, mm_per_unit)?;
     let (whole, colors) = coloured_union(segments);
     write_ply(
         &job_dir.join("segmented.ply"),

@@ -23,7 +23,7 @@ pub struct Label {
 
 impl Label {
     /// The box the label's text fills, `[min x, min y, max x, max y]`
-    /// (a character is taken as 0.6 of the height wide).
+    /// (a character [`super::labels::CHAR_WIDTH`] of the height wide).
     pub fn bounds(&self) -> [f64; 4] {
         let chars = self
             .lines
@@ -32,7 +32,7 @@ impl Label {
             .max()
             .unwrap_or(0);
         let (w, h) = (
-            0.6 * self.height * chars as f64,
+            super::labels::CHAR_WIDTH * self.height * chars as f64,
             LINE * self.height * self.lines.len() as f64,
         );
         [
@@ -69,6 +69,8 @@ pub struct CutPiece {
     pub cut: Vec<[f64; 2]>,
     pub allowance: f64,
     pub notches: Vec<Notch>,
+    /// The seams to other pieces: (seam id, piece across).
+    pub partners: Vec<(usize, usize)>,
     /// Each dart's two legs, as polylines from the mouth to the apex or
     /// back.
     pub darts: Vec<Vec<[f64; 2]>>,
@@ -104,21 +106,28 @@ impl CutPiece {
                     .collect()
             })
             .collect();
-        let partners: Vec<String> = mine()
-            .filter(|s| s.kind == SeamKind::Seam)
-            .filter_map(|s| s.pieces.iter().find(|&&q| q != p.id))
-            .map(|q| format!("{q:02}"))
+        let partners: Vec<(usize, usize)> = seams
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.kind == SeamKind::Seam)
+            .filter_map(|(i, s)| {
+                let mut others = s.pieces.iter().filter(|&&q| q != p.id);
+                s.pieces
+                    .contains(&p.id)
+                    .then(|| others.next().map(|&q| (i, q)))?
+            })
             .collect();
+        let names: Vec<String> = partners.iter().map(|p| format!("{:02}", p.1)).collect();
         let dart_count = mine().filter(|s| s.kind == SeamKind::Dart).count();
         let mut lines = vec![
             format!("{job} piece {:02}", p.id),
             format!("area {:.0} mm2", p.pattern.area_2d * k * k),
             format!(
                 "{} seam{}{}{}",
-                partners.len(),
-                if partners.len() == 1 { "" } else { "s" },
-                if partners.is_empty() { "" } else { ": " },
-                partners.join(" ")
+                names.len(),
+                if names.len() == 1 { "" } else { "s" },
+                if names.is_empty() { "" } else { ": " },
+                names.join(" ")
             ),
         ];
         if dart_count > 0 {
@@ -160,6 +169,7 @@ impl CutPiece {
             cut,
             allowance: params.seam_allowance_mm,
             notches,
+            partners,
             darts,
             grain,
             label,

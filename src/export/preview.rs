@@ -6,7 +6,7 @@ use std::path::Path;
 
 use tiny_skia::{Color, FillRule, Paint, PathBuilder, Pixmap, Stroke, Transform};
 
-use super::colour::stretch_rgb;
+use super::colour::Scale;
 use super::svg::{PatternView, bbox};
 use super::{nice_length, write_file};
 use crate::error::{Error, Result};
@@ -18,8 +18,13 @@ const PAD: f32 = 24.0;
 const GLYPH: f32 = 18.0;
 
 /// Write the preview of all patterns (an empty list gives a blank image).
-pub fn write_preview(path: &Path, views: &[PatternView], mm_per_unit: f64) -> Result<()> {
-    let png = render(views, mm_per_unit).map_err(|e| Error::Output {
+pub fn write_preview(
+    path: &Path,
+    views: &[PatternView],
+    scale: Scale,
+    mm_per_unit: f64,
+) -> Result<()> {
+    let png = render(views, scale, mm_per_unit).map_err(|e| Error::Output {
         file: path.to_path_buf(),
         source: std::io::Error::other(e),
     })?;
@@ -52,7 +57,11 @@ fn layout(sizes: &[[f64; 2]], gap: f64) -> (Vec<[f64; 2]>, [f64; 2]) {
 }
 
 /// The PNG bytes of the preview.
-pub fn render(views: &[PatternView], mm_per_unit: f64) -> std::result::Result<Vec<u8>, String> {
+pub fn render(
+    views: &[PatternView],
+    colours: Scale,
+    mm_per_unit: f64,
+) -> std::result::Result<Vec<u8>, String> {
     let boxes: Vec<[f64; 4]> = views
         .iter()
         .map(|v| bbox(v.pattern.uv.iter().map(|p| p.map(|c| c * mm_per_unit))))
@@ -91,7 +100,7 @@ pub fn render(views: &[PatternView], mm_per_unit: f64) -> std::result::Result<Ve
         };
         for (t, tri) in v.mesh.triangles.iter().enumerate() {
             let [r, g, bl] =
-                stretch_rgb(v.pattern.stretch.get(t).copied().unwrap_or(f64::INFINITY));
+                colours.rgb(v.pattern.stretch.get(t).copied().unwrap_or(f64::INFINITY));
             paint.set_color_rgba8(r, g, bl, 255);
             let c = tri.map(|i| px(v.pattern.uv[i as usize]));
             // A triangle thinner than a pixel's worth of area covers nothing

@@ -283,3 +283,159 @@ fn head_cut_files_carry_allowance_notches_labels_and_grain() {
         seams.len()
     );
 }
+
+/// The value of attribute `name` in an SVG element's text.
+fn attr<'a>(element: &'a str, name: &str) -> &'a str {
+    let key = format!(" {name}=\"");
+    let start = element
+        .find(&key)
+        .unwrap_or_else(|| panic!("{name} in {element}"))
+        + key.len();
+    &element[start..start + element[start..].find('"').unwrap()]
+}
+
+fn num(element: &str, name: &str) -> f64 {
+    attr(element, name).parse().unwrap()
+}
+
+/// Whether two convex quads overlap (separating axes; a quad may be a
+/// segment `[p, q, q, p]`, whose zero-length edges give no axis).
+fn overlap(a: &[P2; 4], b: &[P2; 4]) -> bool {
+    [a, b].iter().all(|quad| {
+        (0..4).all(|i| {
+            let (p, q) = (quad[i], quad[(i + 1) % 4]);
+            let axis = [q[1] - p[1], p[0] - q[0]];
+            if axis == [0.0, 0.0] {
+                return true;
+            }
+            let span = |r: &[P2; 4]| {
+                let d: Vec<f64> = r.iter().map(|v| v[0] * axis[0] + v[1] * axis[1]).collect();
+                (
+                    d.iter().copied().fold(f64::INFINITY, f64::min),
+                    d.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+                )
+            };
+            let ((a0, a1), (b0, b1)) = (span(a), span(b));
+            a1 > b0 && b1 > a0
+        })
+    })
+}
+
+/// What an SVG draws, in page coordinates (y down).
+struct Drawn {
+    /// Each seam label's text and box.
+    seams: Vec<(String, [P2; 4])>,
+    /// The boxes of the piece label's lines.
+    lines: Vec<[P2; 4]>,
+    /// The sew line's points.
+    sew: Vec<P2>,
+}
+
+/// The boxes of the seam labels and of the piece label's lines in an SVG,
+/// and its sew line.
+fn svg_boxes(svg: &str) -> Drawn {
+    const CHAR: f64 = 0.65; // DejaVu Sans digits and capitals: 0.63 em
+    let mut seams = Vec::new();
+    let mut lines = Vec::new();
+    for element in svg.split("<text").skip(1) {
+        let text = &element[element.find('>').unwrap() + 1..element.find("</text>").unwrap()];
+        let (x, y, size) = (
+            num(element, "x"),
+            num(element, "y"),
+            num(element, "font-size"),
+        );
+        let w = CHAR * size * text.chars().count() as f64;
+        match attr(element, "class") {
+            "seam" => {
+                let rotate = attr(element, "transform");
+                let angle: f64 = rotate["rotate(".len()..]
+                    .split(' ')
+                    .next()
+                    .unwrap()
+                    .parse()
+                    .unwrap();
+                let (c, s) = (angle.to_radians().cos(), angle.to_radians().sin());
+                let corners = [
+                    (-0.5 * w, -0.5 * size),
+                    (0.5 * w, -0.5 * size),
+                    (0.5 * w, 0.5 * size),
+                    (-0.5 * w, 0.5 * size),
+                ]
+                .map(|(u, v)| [x + c * u - s * v, y + s * u + c * v]);
+                seams.push((text.to_owned(), corners));
+            }
+            "label" => lines.push([
+                [x, y - size],
+                [x + w, y - size],
+                [x + w, y + 0.25 * size],
+                [x, y + 0.25 * size],
+            ]),
+            _ => {}
+        }
+    }
+    let sew = svg.split("<path class=\"sew\"").nth(1).expect("a sew line");
+    let d = attr(sew, "d");
+    let sew = d
+        .trim_end_matches('Z')
+        .split(['M', 'L'])
+        .filter(|p| !p.is_empty())
+        .map(|p| {
+            let mut it = p.split(' ').map(|c| c.parse::<f64>().unwrap());
+            [it.next().unwrap(), it.next().unwrap()]
+        })
+        .collect();
+    Drawn { seams, lines, sew }
+}
+
+#[test]
+fn head_svg_labels_do_not_overlap_each_other_or_the_outline() {
+    let mesh = shared_mesh!("head.off");
+    let dir = tempfile::tempdir().unwrap();
+    let config = dir.path().join("flatcut.toml");
+    std::fs::write(
+        &config,
+        "[mesh]\nunits = \"cm\"\n[pattern]\nseam_allowance_mm = 10\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let run = segment_with(&[&mesh], &out, Some(&config));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let job = out.join("head");
+    let r = report(&job);
+    let (mut labelled, mut seam_sides) = (0, 0);
+    for s in r["segments"].as_array().unwrap() {
+        let id = s["id"].as_u64().unwrap();
+        let svg = std::fs::read_to_string(job.join(s["files"]["svg"].as_str().unwrap())).unwrap();
+        let Drawn { seams, lines, sew } = svg_boxes(&svg);
+        assert!(lines.len() >= 3, "piece {id}: its label");
+        for (i, (text, quad)) in seams.iter().enumerate() {
+            for (other, q) in &seams[i + 1..] {
+                assert!(!overlap(quad, q), "piece {id}: {text} overlaps {other}");
+            }
+            for l in &lines {
+                assert!(!overlap(quad, l), "piece {id}: {text} overlaps the label");
+            }
+            for k in 0..sew.len() {
+                let (a, b) = (sew[k], sew[(k + 1) % sew.len()]);
+                assert!(
+                    !overlap(quad, &[a, b, b, a]),
+                    "piece {id}: {text} crosses the sew line"
+                );
+            }
+            assert!(inside(&sew, quad[0]), "piece {id}: {text} inside the piece");
+        }
+        // every partner named at least once
+        let partners: HashSet<String> = seams.iter().map(|(t, _)| t.clone()).collect();
+        labelled += partners.len();
+        seam_sides += s["neighbours"].as_array().unwrap().len();
+    }
+    eprintln!("head: {labelled} of {seam_sides} seam sides labelled");
+    assert!(
+        labelled * 10 >= seam_sides * 9,
+        "{labelled} of {seam_sides} seam sides labelled"
+    );
+}

@@ -1,5 +1,6 @@
 //! Pattern exports: SVG at true scale with seam labels, DXF read back with
 //! an independent DXF reader, and the PNG preview.
+use flatcut::export::colour::Scale;
 use flatcut::export::dxf::write_dxf;
 use flatcut::export::piece::CutPiece;
 use flatcut::export::preview::write_preview;
@@ -21,6 +22,9 @@ fn sheet(w: f64, h: f64, nu: usize, nv: usize, z: impl Fn(f64, f64) -> f64) -> M
 fn flat(mesh: &Mesh) -> Pattern {
     flatten(mesh, &FlattenParams::default()).unwrap()
 }
+
+/// The default target's colour scale.
+const SCALE: Scale = Scale { target: 0.02 };
 
 /// A lone piece's cut-file geometry (no seams), `k` mm per unit.
 fn lone(view: &PatternView, k: f64) -> CutPiece {
@@ -51,32 +55,41 @@ fn svg_is_true_scale_in_mm_with_labelled_seams() {
         pattern: &p,
         seams: &seams,
     };
-    let svg = render(&view, &lone(&view, 1.0), 1.0);
-    // 120 mm pattern + 2 × 10 mm margin
-    assert!(svg.contains(r#"width="140.000mm""#), "{}", &svg[..200]);
-    assert!(svg.contains(r#"viewBox="0 0 140.000 "#));
-    assert_eq!(svg.matches("<path d=").count(), m.triangle_count());
+    let mut piece = lone(&view, 1.0);
+    piece.partners = vec![(4, 7)]; // seam 4 joins it to piece 7
+    let svg = render(&view, &piece, SCALE, 1.0);
+    // 120 mm pattern + 2 × 10 mm margin, the legend's 130 mm wider
+    assert!(svg.contains(r#"width="150.000mm""#), "{}", &svg[..200]);
+    assert!(svg.contains(r#"viewBox="0 0 150.000 "#));
+    // a flat sheet is isometric: one path of the scale's first step, a
+    // triangle each
+    assert_eq!(svg.matches("<path fill=\"rgb(").count(), 1);
+    let map = svg.split("<path fill=\"rgb(").nth(1).unwrap();
     assert_eq!(
-        svg.matches(">07</text>").count(),
+        map.split("\"/>").next().unwrap().matches('Z').count(),
+        m.triangle_count()
+    );
+    assert_eq!(
+        svg.matches(">S4 to 07</text>").count(),
         1,
         "one label per seam run"
     );
     assert!(svg.contains("20 mm"), "scale bar of a round length");
     // input in cm: the same pattern is 10× larger in mm
-    let svg_cm = render(&view, &lone(&view, 10.0), 10.0);
+    let svg_cm = render(&view, &lone(&view, 10.0), SCALE, 10.0);
     assert!(svg_cm.contains(r#"width="1220.000mm""#));
     let dir = tempfile::tempdir().unwrap();
     let piece = lone(&view, 1.0);
-    write_svg(&dir.path().join("segment_03.svg"), &view, &piece, 1.0).unwrap();
-    assert!(
-        write_svg(
-            &dir.path().join("missing/segment_03.svg"),
-            &view,
-            &piece,
-            1.0
-        )
-        .is_err()
-    );
+    write_svg(
+        &dir.path().join("segment_03.svg"),
+        &view,
+        &piece,
+        SCALE,
+        1.0,
+    )
+    .unwrap();
+    let missing = dir.path().join("missing/segment_03.svg");
+    assert!(write_svg(&missing, &view, &piece, SCALE, 1.0).is_err());
 }
 
 #[test]
@@ -160,7 +173,7 @@ fn preview_png_shows_every_pattern() {
     ];
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("preview.png");
-    write_preview(&path, &views, 1.0).unwrap();
+    write_preview(&path, &views, SCALE, 1.0).unwrap();
     if let Some(keep) = std::env::var_os("FLATCUT_KEEP_PREVIEW") {
         std::fs::copy(&path, keep).unwrap();
     }
@@ -173,4 +186,67 @@ fn preview_png_shows_every_pattern() {
         .filter(|p| (p.red(), p.green(), p.blue()) == (40, 90, 220))
         .count();
     assert!(blue > 10_000, "{blue} blue pixels");
+}
+
+#[test]
+fn a_300k_triangle_piece_draws_under_2_mb_and_renders() {
+    // 388 × 388 quads: 301 088 triangles on a 300 × 200 mm sheet, laid
+    // flat as it is (flattening it would take the test's time, not the
+    // export's): uv = (x, y), the outline its rim counter-clockwise
+    let n = 388;
+    let m = sheet(300.0, 200.0, n, n, |_, _| 0.0);
+    let start = std::time::Instant::now();
+    let id = |i: usize, j: usize| (j * (n + 1) + i) as u32;
+    let outline = (0..n)
+        .map(|i| id(i, 0))
+        .chain((0..n).map(|j| id(n, j)))
+        .chain((1..=n).rev().map(|i| id(i, n)))
+        .chain((1..=n).rev().map(|j| id(0, j)))
+        .collect();
+    let p = Pattern {
+        uv: m.positions.iter().map(|q| [q[0], q[1]]).collect(),
+        outline,
+        // the worst case for the map: a different stretch in every triangle
+        stretch: (0..m.triangle_count())
+            .map(|t| 1.0 + 0.05 * ((t as f64 * 0.618_034).fract()))
+            .collect(),
+        area_2d: 300.0 * 200.0,
+        area_3d: 300.0 * 200.0,
+        ..flat(&sheet(3.0, 2.0, 3, 2, |_, _| 0.0))
+    };
+    let view = PatternView {
+        id: 0,
+        mesh: &m,
+        pattern: &p,
+        seams: &[],
+    };
+    let params = PatternParams {
+        seam_allowance_mm: 10.0,
+        ..PatternParams::default()
+    };
+    let piece = CutPiece::build(&view, &[], Vec::new(), &params, "terrain", 1.0);
+    let svg = render(&view, &piece, SCALE, 1.0);
+    assert!(svg.len() < 2 << 20, "{} bytes", svg.len());
+    // it renders: parsed and drawn by resvg, the map's colours inside
+    let tree = resvg::usvg::Tree::from_str(&svg, &resvg::usvg::Options::default()).unwrap();
+    let size = tree.size();
+    let zoom = 800.0 / size.width();
+    let mut pix = tiny_skia::Pixmap::new(800, (size.height() * zoom).ceil() as u32).unwrap();
+    resvg::render(
+        &tree,
+        tiny_skia::Transform::from_scale(zoom, zoom),
+        &mut pix.as_mut(),
+    );
+    // the middle of the sheet, in page mm: margin 10 + allowance 10 + 150
+    let (x, y) = ((170.0 * zoom) as u32, (120.0 * zoom) as u32);
+    let c = pix.pixel(x, y).unwrap();
+    assert!(
+        c.alpha() == 255 && (c.red(), c.green(), c.blue()) != (255, 255, 255),
+        "{c:?}"
+    );
+    let elapsed = start.elapsed().as_secs_f64();
+    eprintln!(
+        "300k-triangle piece: SVG {} kB, drawn and rendered in {elapsed:.1} s",
+        svg.len() / 1024
+    );
 }
