@@ -15,8 +15,9 @@ use flatcut::mesh::{ReadOptions, read};
 use resvg::usvg;
 use tiny_skia::{FillRule, Paint, PathBuilder, Pixmap, PixmapPaint, Transform};
 
-/// The picture's width, px; the height follows.
+/// The picture's width and greatest height, px.
 const WIDTH: u32 = 1800;
+const MAX_HEIGHT: u32 = 1200;
 const PAD: f32 = 16.0;
 
 fn main() -> anyhow::Result<()> {
@@ -30,7 +31,7 @@ fn main() -> anyhow::Result<()> {
     let segments = numbered(&dir.path().join("segments"), "obj");
     let svgs = numbered(&dir.path().join("patterns"), "svg");
     // the scan on the left third, the pieces on the rest
-    let left = WIDTH as f32 / 3.0;
+    let left = WIDTH as f32 / 4.0;
     let view = segmented_view(&segments, left as u32)?;
     let mut opt = usvg::Options::default();
     opt.fontdb_mut().load_system_fonts();
@@ -38,27 +39,22 @@ fn main() -> anyhow::Result<()> {
         .iter()
         .map(|f| Ok(usvg::Tree::from_data(&std::fs::read(f)?, &opt)?))
         .collect::<anyhow::Result<Vec<_>>>()?;
-    // rows of pieces at one scale: px per mm so that they fill the width
-    // in rows about as wide as the area needs
-    let area: f32 = trees
+    // rows of pieces at one scale, the rows' width chosen for the largest
+    // scale that fits the pieces into the width and MAX_HEIGHT
+    let sizes: Vec<(f32, f32)> = trees
         .iter()
-        .map(|t| t.size().width() * t.size().height())
-        .sum();
-    let row_mm =
-        (1.3 * area.sqrt()).max(trees.iter().map(|t| t.size().width()).fold(0.0, f32::max));
-    let px = (WIDTH as f32 - left - 2.0 * PAD) / row_mm;
-    let mut placed = Vec::new();
-    let (mut x, mut y, mut row_h) = (0.0f32, 0.0f32, 0.0f32);
-    for t in &trees {
-        let (w, h) = (t.size().width() * px, t.size().height() * px);
-        if x > 0.0 && x + w > row_mm * px {
-            (x, y, row_h) = (0.0, y + row_h, 0.0);
-        }
-        placed.push((x, y));
-        x += w;
-        row_h = row_h.max(h);
-    }
-    let height = ((y + row_h).max(view.height() as f32) + 2.0 * PAD).ceil() as u32;
+        .map(|t| (t.size().width(), t.size().height()))
+        .collect();
+    let room = WIDTH as f32 - left - 2.0 * PAD;
+    let (px, placed, (_, rows_mm)) = (1..=sizes.len())
+        .map(|per_row| {
+            let rows = shelves(&sizes, per_row);
+            let px = (room / rows.1.0).min((MAX_HEIGHT as f32 - 2.0 * PAD) / rows.1.1);
+            (px, rows.0, rows.1)
+        })
+        .max_by(|a, b| a.0.total_cmp(&b.0))
+        .ok_or_else(|| anyhow::anyhow!("no pieces"))?;
+    let height = ((rows_mm * px).max(view.height() as f32) + 2.0 * PAD).ceil() as u32;
     let mut pix = Pixmap::new(WIDTH, height).ok_or_else(|| anyhow::anyhow!("image too large"))?;
     pix.fill(tiny_skia::Color::WHITE);
     pix.draw_pixmap(
@@ -70,12 +66,28 @@ fn main() -> anyhow::Result<()> {
         None,
     );
     for (t, (x, y)) in trees.iter().zip(placed) {
-        let at = Transform::from_row(px, 0.0, 0.0, px, left + PAD + x, PAD + y);
+        let at = Transform::from_row(px, 0.0, 0.0, px, left + PAD + x * px, PAD + y * px);
         resvg::render(t, at, &mut pix.as_mut());
     }
     pix.save_png(out)?;
     println!("{}: {} pieces", out.display(), trees.len());
     Ok(())
+}
+
+/// Boxes (mm) placed `per_row` to a row: each box's place, and the
+/// layout's width and height.
+fn shelves(sizes: &[(f32, f32)], per_row: usize) -> (Vec<(f32, f32)>, (f32, f32)) {
+    let (mut at, mut width, mut y) = (Vec::new(), 0.0f32, 0.0f32);
+    for row in sizes.chunks(per_row) {
+        let mut x = 0.0;
+        for &(w, _) in row {
+            at.push((x, y));
+            x += w;
+        }
+        width = width.max(x);
+        y += row.iter().map(|s| s.1).fold(0.0, f32::max);
+    }
+    (at, (width, y))
 }
 
 /// `dir/segment_NN.ext`, in order.

@@ -62,7 +62,15 @@ fn segment_meets_quad(p: [f64; 2], q: [f64; 2], quad: &[[f64; 2]; 4]) -> bool {
     quads_overlap(&[p, q, q, p], quad)
 }
 
-fn box_quad(b: [f64; 4]) -> [[f64; 2]; 4] {
+/// Whether the quad lies inside the closed loop, touching none of its
+/// edges.
+pub(crate) fn inside_clear(poly: &[[f64; 2]], quad: &[[f64; 2]; 4]) -> bool {
+    let n = poly.len();
+    super::piece::inside(poly, quad[0])
+        && !(0..n).any(|i| segment_meets_quad(poly[i], poly[(i + 1) % n], quad))
+}
+
+pub(crate) fn box_quad(b: [f64; 4]) -> [[f64; 2]; 4] {
     [[b[0], b[1]], [b[2], b[1]], [b[2], b[3]], [b[0], b[3]]]
 }
 
@@ -125,9 +133,7 @@ pub fn place(view: &PatternView, piece: &CutPiece) -> Vec<SeamLabel> {
                 size: sz,
             };
             let quad = label.corners();
-            let clear = super::piece::inside(sew, label.at)
-                && !taken.iter().any(|t| quads_overlap(t, &quad))
-                && !(0..n).any(|i| segment_meets_quad(sew[i], sew[(i + 1) % n], &quad));
+            let clear = !taken.iter().any(|t| quads_overlap(t, &quad)) && inside_clear(sew, &quad);
             if clear {
                 taken.push(quad);
                 out.push(label);

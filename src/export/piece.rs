@@ -139,17 +139,26 @@ impl CutPiece {
         let b = super::svg::bbox(sew.iter().copied());
         let height = ((b[2] - b[0]).max(b[3] - b[1]) / 40.0).clamp(1.5, 10.0);
         let inner = inner_point(p, &sew, k);
-        let label = Label {
+        // the label at the most inner point, as large as fits inside (down
+        // to a third of its size; smaller still would not be read)
+        let mut label = Label {
             at: inner,
             height,
             lines,
         };
+        for shrink in [1.0, 0.8, 0.65, 0.5, 0.4, 1.0 / 3.0] {
+            label.height = height * shrink;
+            let quad = super::labels::box_quad(label.bounds());
+            if super::labels::inside_clear(&sew, &quad) {
+                break;
+            }
+        }
         let g = super::grain::direction(p, params.grain);
         // the grain line beside the label (through it if beside is outside)
         let lb = label.bounds();
         let beside = [
-            inner[0] + g[1] * (0.5 * (lb[3] - lb[1]) + height),
-            inner[1] - g[0] * (0.5 * (lb[3] - lb[1]) + height),
+            inner[0] + g[1] * (0.5 * (lb[3] - lb[1]) + label.height),
+            inner[1] - g[0] * (0.5 * (lb[3] - lb[1]) + label.height),
         ];
         let through = if inside(&sew, beside) { beside } else { inner };
         let (back, ahead) = chord(&sew, through, g);

@@ -41,6 +41,10 @@ const MARGIN: f64 = 10.0;
 const LEGEND_FONT: f64 = 3.5;
 const LEGEND_W: f64 = 130.0;
 const LEGEND_H: f64 = 4.0 * LEGEND_FONT + 12.0;
+/// Text over the stretch map is drawn on a white outline of itself, so it
+/// reads on any colour.
+const HALO: &str =
+    r#"stroke="white" stroke-width="0.35" stroke-linejoin="round" paint-order="stroke""#;
 /// Pieces with more triangles get the coarse stretch map.
 pub const FINE_MAX_TRIANGLES: usize = 20_000;
 /// Cells of the coarse stretch map along the piece's long side.
@@ -237,7 +241,7 @@ pub fn render(view: &PatternView, piece: &CutPiece, scale: Scale, mm_per_unit: f
         let c = page.to(label.at);
         let _ = writeln!(
             s,
-            r##"<text class="seam" x="{:.2}" y="{:.2}" font-size="{:.2}" font-family="DejaVu Sans, sans-serif" text-anchor="middle" dominant-baseline="central" transform="rotate({:.2} {:.2} {:.2})" fill="#8a2be2">{}</text>"##,
+            r##"<text class="seam" x="{:.2}" y="{:.2}" font-size="{:.2}" font-family="DejaVu Sans, sans-serif" text-anchor="middle" dominant-baseline="central" transform="rotate({:.2} {:.2} {:.2})" fill="#8a2be2" {HALO}>{}</text>"##,
             c[0],
             c[1],
             label.size,
@@ -251,7 +255,7 @@ pub fn render(view: &PatternView, piece: &CutPiece, scale: Scale, mm_per_unit: f
         let p = page.to(at);
         let _ = writeln!(
             s,
-            r#"<text class="label" x="{:.2}" y="{:.2}" font-size="{size:.2}" font-family="DejaVu Sans, sans-serif">{}</text>"#,
+            r#"<text class="label" x="{:.2}" y="{:.2}" font-size="{size:.2}" font-family="DejaVu Sans, sans-serif" {HALO}>{}</text>"#,
             p[0],
             p[1],
             xml(text)

@@ -412,6 +412,16 @@ fn head_svg_labels_do_not_overlap_each_other_or_the_outline() {
         let svg = std::fs::read_to_string(job.join(s["files"]["svg"].as_str().unwrap())).unwrap();
         let Drawn { seams, lines, sew } = svg_boxes(&svg);
         assert!(lines.len() >= 3, "piece {id}: its label");
+        for l in &lines {
+            assert!(inside(&sew, l[0]), "piece {id}: its label inside");
+            for k in 0..sew.len() {
+                let (a, b) = (sew[k], sew[(k + 1) % sew.len()]);
+                assert!(
+                    !overlap(l, &[a, b, b, a]),
+                    "piece {id}: its label crosses the sew line"
+                );
+            }
+        }
         for (i, (text, quad)) in seams.iter().enumerate() {
             for (other, q) in &seams[i + 1..] {
                 assert!(!overlap(quad, q), "piece {id}: {text} overlaps {other}");
@@ -438,4 +448,59 @@ fn head_svg_labels_do_not_overlap_each_other_or_the_outline() {
         labelled * 10 >= seam_sides * 9,
         "{labelled} of {seam_sides} seam sides labelled"
     );
+}
+
+/// The unit direction of a closed loop's principal axis (of its points).
+fn principal_axis(points: &[P2]) -> P2 {
+    let n = points.len() as f64;
+    let c = points
+        .iter()
+        .fold([0.0; 2], |s, p| [s[0] + p[0] / n, s[1] + p[1] / n]);
+    let (mut xx, mut xy, mut yy) = (0.0, 0.0, 0.0);
+    for p in points {
+        let (x, y) = (p[0] - c[0], p[1] - c[1]);
+        xx += x * x;
+        xy += x * y;
+        yy += y * y;
+    }
+    let a = 0.5 * (2.0 * xy).atan2(xx - yy);
+    [a.cos(), a.sin()]
+}
+
+#[test]
+fn grain_follows_the_pattern_or_a_scan_axis() {
+    // half a cylinder about z: 200 mm tall, 157 mm around; it flattens
+    // uncut into one long piece whose long axis is the cylinder's z
+    let mesh = crate::support::quad_grid(40, 40, false, false, |i, j| {
+        let t = std::f64::consts::PI * i as f64 / 40.0;
+        [50.0 * t.cos(), 50.0 * t.sin(), 200.0 * j as f64 / 40.0]
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let input = dir.path().join("half.obj");
+    flatcut::mesh::write_obj(&input, &mesh, None).unwrap();
+    // x runs around the cylinder; y runs up one half and down the other, so
+    // it carries onto no direction and the principal axis stands in
+    for (grain, along) in [("principal", true), ("z", true), ("x", false), ("y", true)] {
+        let config = dir.path().join(format!("{grain}.toml"));
+        std::fs::write(&config, format!("[pattern]\ngrain = \"{grain}\"\n")).unwrap();
+        let out = dir.path().join(grain);
+        let run = segment_with(&[&input], &out, Some(&config));
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let r = report(&out.join("half"));
+        assert_eq!(r["segments"].as_array().unwrap().len(), 1, "uncut");
+        let d = read_dxf(&out.join("half/patterns/segment_00.dxf"));
+        let axis = principal_axis(&d.closed["CUT"][0]);
+        let [a, b] = d.lines["GRAIN"][0];
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        let cos = ((b[0] - a[0]) * axis[0] + (b[1] - a[1]) * axis[1]).abs() / len;
+        if along {
+            assert!(cos > 0.99, "grain {grain}: {cos} to the long axis");
+        } else {
+            assert!(cos < 0.1, "grain {grain}: {cos} to the long axis");
+        }
+    }
 }
