@@ -467,17 +467,70 @@ fn principal_axis(points: &[P2]) -> P2 {
     [a.cos(), a.sin()]
 }
 
-#[test]
-fn grain_follows_the_pattern_or_a_scan_axis() {
-    // half a cylinder about z: 200 mm tall, 157 mm around; it flattens
-    // uncut into one long piece whose long axis is the cylinder's z
+/// Half a cylinder about z, 200 mm tall and 157 mm around, as `half.obj`
+/// in `dir`: it flattens uncut into one long piece whose long axis is the
+/// cylinder's z.
+fn half_cylinder(dir: &Path) -> std::path::PathBuf {
     let mesh = crate::support::quad_grid(40, 40, false, false, |i, j| {
         let t = std::f64::consts::PI * i as f64 / 40.0;
         [50.0 * t.cos(), 50.0 * t.sin(), 200.0 * j as f64 / 40.0]
     });
-    let dir = tempfile::tempdir().unwrap();
-    let input = dir.path().join("half.obj");
+    let input = dir.join("half.obj");
     flatcut::mesh::write_obj(&input, &mesh, None).unwrap();
+    input
+}
+
+#[test]
+fn aama_flavour_is_one_block_on_numbered_layers() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = half_cylinder(dir.path());
+    let config = dir.path().join("aama.toml");
+    std::fs::write(
+        &config,
+        "[pattern]\nseam_allowance_mm = 5\ndxf_flavour = \"aama\"\n",
+    )
+    .unwrap();
+    let out = dir.path().join("out");
+    let run = segment_with(&[&input], &out, Some(&config));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let drawing = dxf::Drawing::load_file(out.join("half/patterns/segment_00.dxf")).unwrap();
+    let blocks: Vec<_> = drawing.blocks().collect();
+    assert_eq!(blocks.len(), 1);
+    assert_eq!(blocks[0].name, "segment_00");
+    let on = |layer: &str| {
+        blocks[0]
+            .entities
+            .iter()
+            .filter(|e| e.common.layer == layer)
+            .count()
+    };
+    assert_eq!(
+        on("1"),
+        2,
+        "the cut line and the Piece Name text on layer 1"
+    );
+    assert_eq!(on("14"), 1, "the sew line on layer 14");
+    assert!(on("7") >= 1 && on("15") >= 3, "grain on 7, label on 15");
+    assert!(blocks[0].entities.iter().any(|e| matches!(&e.specific,
+        EntityType::Text(t) if t.value == "Piece Name: segment_00")));
+    let inserts: Vec<_> = drawing
+        .entities()
+        .filter_map(|e| match &e.specific {
+            EntityType::Insert(i) => Some(i.name.clone()),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(inserts, ["segment_00"], "the block inserted once");
+}
+
+#[test]
+fn grain_follows_the_pattern_or_a_scan_axis() {
+    let dir = tempfile::tempdir().unwrap();
+    let input = half_cylinder(dir.path());
     // x runs around the cylinder; y runs up one half and down the other, so
     // it carries onto no direction and the principal axis stands in
     for (grain, along) in [("principal", true), ("z", true), ("x", false), ("y", true)] {
