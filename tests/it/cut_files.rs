@@ -139,25 +139,32 @@ fn to_3d(obj: &crate::support::Obj, q: P2, k: f64) -> ([f64; 3], f64) {
         .unwrap()
 }
 
-#[test]
-fn head_cut_files_carry_allowance_notches_labels_and_grain() {
-    let mesh = shared_mesh!("head.off");
-    let dir = tempfile::tempdir().unwrap();
-    let config = dir.path().join("flatcut.toml");
-    // the head at the size of a head: centimetres
-    std::fs::write(
-        &config,
-        "[mesh]\nunits = \"cm\"\n[pattern]\nseam_allowance_mm = 10\nnotch_spacing_mm = 20\n",
-    )
-    .unwrap();
-    let out = dir.path().join("out");
-    let run = segment_with(&[&mesh], &out, Some(&config));
+/// Runs `flatcut segment INPUT` with the configuration `toml` in a folder
+/// `name` of `dir`; the job folder (named after the input's stem).
+fn job(dir: &Path, name: &str, input: &Path, toml: &str) -> std::path::PathBuf {
+    let config = dir.join(format!("{name}.toml"));
+    std::fs::write(&config, toml).unwrap();
+    let out = dir.join(name);
+    let run = segment_with(&[input], &out, Some(&config));
     assert!(
         run.status.success(),
         "{}",
         String::from_utf8_lossy(&run.stderr)
     );
-    let job = out.join("head");
+    out.join(input.file_stem().unwrap())
+}
+
+#[test]
+fn head_cut_files_carry_allowance_notches_labels_and_grain() {
+    let mesh = shared_mesh!("head.off");
+    let dir = tempfile::tempdir().unwrap();
+    // the head at the size of a head: centimetres
+    let job = job(
+        dir.path(),
+        "out",
+        &mesh,
+        "[mesh]\nunits = \"cm\"\n[pattern]\nseam_allowance_mm = 10\nnotch_spacing_mm = 20\n",
+    );
     let r = report(&job);
     let k = r["summary"]["mm_per_unit"].as_f64().unwrap();
     assert_eq!(r["pattern"]["seam_allowance_mm"], 10.0);
@@ -391,20 +398,12 @@ fn svg_boxes(svg: &str) -> Drawn {
 fn head_svg_labels_do_not_overlap_each_other_or_the_outline() {
     let mesh = shared_mesh!("head.off");
     let dir = tempfile::tempdir().unwrap();
-    let config = dir.path().join("flatcut.toml");
-    std::fs::write(
-        &config,
+    let job = job(
+        dir.path(),
+        "out",
+        &mesh,
         "[mesh]\nunits = \"cm\"\n[pattern]\nseam_allowance_mm = 10\n",
-    )
-    .unwrap();
-    let out = dir.path().join("out");
-    let run = segment_with(&[&mesh], &out, Some(&config));
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
     );
-    let job = out.join("head");
     let r = report(&job);
     let (mut labelled, mut seam_sides) = (0, 0);
     for s in r["segments"].as_array().unwrap() {
@@ -484,20 +483,13 @@ fn half_cylinder(dir: &Path) -> std::path::PathBuf {
 fn aama_flavour_is_one_block_on_numbered_layers() {
     let dir = tempfile::tempdir().unwrap();
     let input = half_cylinder(dir.path());
-    let config = dir.path().join("aama.toml");
-    std::fs::write(
-        &config,
+    let job = job(
+        dir.path(),
+        "aama",
+        &input,
         "[pattern]\nseam_allowance_mm = 5\ndxf_flavour = \"aama\"\n",
-    )
-    .unwrap();
-    let out = dir.path().join("out");
-    let run = segment_with(&[&input], &out, Some(&config));
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
     );
-    let drawing = dxf::Drawing::load_file(out.join("half/patterns/segment_00.dxf")).unwrap();
+    let drawing = dxf::Drawing::load_file(job.join("patterns/segment_00.dxf")).unwrap();
     let blocks: Vec<_> = drawing.blocks().collect();
     assert_eq!(blocks.len(), 1);
     assert_eq!(blocks[0].name, "segment_00");
@@ -534,18 +526,11 @@ fn grain_follows_the_pattern_or_a_scan_axis() {
     // x runs around the cylinder; y runs up one half and down the other, so
     // it carries onto no direction and the principal axis stands in
     for (grain, along) in [("principal", true), ("z", true), ("x", false), ("y", true)] {
-        let config = dir.path().join(format!("{grain}.toml"));
-        std::fs::write(&config, format!("[pattern]\ngrain = \"{grain}\"\n")).unwrap();
-        let out = dir.path().join(grain);
-        let run = segment_with(&[&input], &out, Some(&config));
-        assert!(
-            run.status.success(),
-            "{}",
-            String::from_utf8_lossy(&run.stderr)
-        );
-        let r = report(&out.join("half"));
+        let toml = format!("[pattern]\ngrain = \"{grain}\"\n");
+        let job = job(dir.path(), grain, &input, &toml);
+        let r = report(&job);
         assert_eq!(r["segments"].as_array().unwrap().len(), 1, "uncut");
-        let d = read_dxf(&out.join("half/patterns/segment_00.dxf"));
+        let d = read_dxf(&job.join("patterns/segment_00.dxf"));
         let axis = principal_axis(&d.closed["CUT"][0]);
         let [a, b] = d.lines["GRAIN"][0];
         let len = (b[0] - a[0]).hypot(b[1] - a[1]);
