@@ -293,13 +293,19 @@ fn units_convert_to_millimetres_and_implausible_sizes_are_flagged() {
             f(&a["distortion"]["edge_max"]),
             f(&b["distortion"]["edge_max"])
         ));
-        // the DXF outlines, in mm, are the same
+        // the DXF drawings, in mm, are the same (but for the text and the
+        // grain line beside it: the labels name the jobs, head_m and
+        // head_mm, and are sized to fit)
         let dxf = |r: &Path, s: &serde_json::Value| {
             std::fs::read_to_string(r.join(s["files"]["dxf"].as_str().expect("dxf"))).expect("dxf")
         };
         let (da, db) = (dxf(&out.join("head_m"), a), dxf(&out.join("head_mm"), b));
-        let nums =
-            |t: &str| -> Vec<f64> { t.lines().filter_map(|l| l.trim().parse().ok()).collect() };
+        let nums = |t: &str| -> Vec<f64> {
+            t.split("\n  0\n")
+                .filter(|e| !e.starts_with("TEXT\n") && !e.contains("  8\nGRAIN\n"))
+                .flat_map(|entity| entity.lines().filter_map(|l| l.trim().parse().ok()))
+                .collect()
+        };
         let (na, nb) = (nums(&da), nums(&db));
         assert_eq!(na.len(), nb.len());
         assert!(
