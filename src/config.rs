@@ -75,7 +75,7 @@ pub struct Config {
     pub features: crate::features::FeatureParams,
     pub cut: crate::cut::CutParams,
     pub flatten: crate::flatten::FlattenParams,
-    pub pattern: crate::surface::SurfaceParams,
+    pub pattern: crate::params::PatternParams,
 }
 
 /// The daemon's folders. Relative paths resolve against the working directory.
@@ -380,14 +380,23 @@ impl Config {
                 &format!("{target} must be finite and > 0"),
             ));
         }
-        let t = self.pattern.thickness_mm;
-        if !(t >= 0.0 && t.is_finite()) {
+        for (key, mm) in [
+            ("pattern.seam_allowance_mm", self.pattern.seam_allowance_mm),
+            ("pattern.notch_spacing_mm", self.pattern.notch_spacing_mm),
+            ("pattern.thickness_mm", self.pattern.thickness_mm),
+        ] {
+            if !(mm >= 0.0 && mm.is_finite()) {
+                return Err(invalid(key, &format!("{mm} must be finite and >= 0")));
+            }
+        }
+        if self.pattern.notch_spacing_mm == 0.0 {
             return Err(invalid(
-                "pattern.thickness_mm",
-                &format!("{t} must be finite and >= 0"),
+                "pattern.notch_spacing_mm",
+                "must be > 0 (the notches at a seam's ends are always there)",
             ));
         }
-        if self.pattern.surface == crate::surface::Surface::Mid && t == 0.0 {
+        if self.pattern.surface == crate::surface::Surface::Mid && self.pattern.thickness_mm == 0.0
+        {
             return Err(invalid(
                 "pattern.surface",
                 "\"mid\" needs pattern.thickness_mm > 0 (the mid-surface of a sheet of no thickness is the scan)",
@@ -454,7 +463,7 @@ impl Config {
             features: self.features.clone(),
             cut: self.cut.clone(),
             flatten: self.flatten.clone(),
-            surface: self.pattern.clone(),
+            pattern: self.pattern.clone(),
         }
     }
 }
@@ -512,6 +521,15 @@ mod tests {
         assert!(parse("[jobs]\non_success = \"shred\"\n").is_err());
         let e = parse("[jobs]\nmax_attempts = 0\n").unwrap_err().to_string();
         assert!(e.contains("jobs.max_attempts"), "{e}");
+        let e = parse("[pattern]\nseam_allowance_mm = -1\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("pattern.seam_allowance_mm"), "{e}");
+        let e = parse("[pattern]\nnotch_spacing_mm = 0\n")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("pattern.notch_spacing_mm"), "{e}");
+        assert!(parse("[pattern]\ngrain = \"w\"\n").is_err());
         let e = parse("[watch]\nextensions = [\".stl\"]\n")
             .unwrap_err()
             .to_string();

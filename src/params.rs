@@ -2,13 +2,17 @@
 //! (defined in its stage), gathered into [`JobParams`]. It sits below the
 //! stages that take the whole set (`refine`, `report`, `pipeline`) and above
 //! the stages that own their part, so the imports point one way.
-use serde::Serialize;
+//!
+//! [`PatternParams`] is defined here rather than in `export`, whose cut
+//! files it describes: `export` sits above `refine`, which takes the whole
+//! set, so the struct must live below both.
+use serde::{Deserialize, Serialize};
 
 use crate::cut::CutParams;
 use crate::features::FeatureParams;
 use crate::flatten::FlattenParams;
 use crate::mesh::ReadOptions;
-use crate::surface::SurfaceParams;
+use crate::surface::{Side, Surface};
 
 /// Everything a job needs besides its input.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
@@ -17,6 +21,98 @@ pub struct JobParams {
     pub features: FeatureParams,
     pub cut: CutParams,
     pub flatten: FlattenParams,
-    /// `[pattern]`: the material's thickness and the surface flattened.
-    pub surface: SurfaceParams,
+    pub pattern: PatternParams,
+}
+
+/// Which direction a piece's grain line follows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Grain {
+    /// The pattern's principal axis (its long direction, on x in the
+    /// pattern's frame).
+    #[default]
+    Principal,
+    /// The scan's x, y or z axis, carried onto each piece by its flattening
+    /// (the area-weighted image of the axis' tangential part), so a
+    /// garment's vertical stays vertical on every piece.
+    X,
+    Y,
+    Z,
+}
+
+/// The layout of the DXF cut files.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum DxfFlavour {
+    /// Named layers (CUT, SEW, NOTCH, GRAIN, TEXT, DART), entities in model
+    /// space.
+    #[default]
+    Plain,
+    /// The ASTM D6673 / AAMA layout garment systems exchange: the piece as a
+    /// block inserted once, numbered layers (1 cut line, 14 sew line, 4
+    /// notches, 7 grain line, 8 internal lines: darts, 15 text) and the
+    /// piece's name as `Piece Name:` text.
+    Aama,
+}
+
+/// `[pattern]`: what the cut files carry besides the flattened outline.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PatternParams {
+    /// The cut line lies this far outside the sew line (the flattened
+    /// seam), mm; 0 cuts on the seam line.
+    pub seam_allowance_mm: f64,
+    /// Notches along a seam at most this far apart (mm of the 3D seam),
+    /// spread evenly between the notches at its two ends.
+    pub notch_spacing_mm: f64,
+    pub grain: Grain,
+    pub dxf_flavour: DxfFlavour,
+    /// Sheet thickness, mm (0: a thin sheet, the scan is flattened).
+    pub thickness_mm: f64,
+    /// The surface flattened: the scan, or the sheet's mid-surface.
+    pub surface: Surface,
+    /// The side of an open scan the sheet lies on.
+    pub side: Side,
+}
+
+impl PatternParams {
+    /// The offset along the normals to the mid-surface in input units
+    /// (`k` mm per unit), or `None` when the scan itself is flattened.
+    pub fn mid_offset(&self, k: f64) -> Option<f64> {
+        (self.surface == Surface::Mid && self.thickness_mm > 0.0)
+            .then(|| 0.5 * self.thickness_mm / k)
+    }
+}
+
+impl Default for PatternParams {
+    fn default() -> Self {
+        Self {
+            seam_allowance_mm: 0.0,
+            notch_spacing_mm: 50.0,
+            grain: Grain::Principal,
+            dxf_flavour: DxfFlavour::Plain,
+            thickness_mm: 0.0,
+            surface: Surface::Scan,
+            side: Side::Auto,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_a_thick_mid_surface_is_offset() {
+        let p = PatternParams {
+            thickness_mm: 8.0,
+            ..Default::default()
+        };
+        assert_eq!(p.mid_offset(1.0), None);
+        let mid = PatternParams {
+            surface: Surface::Mid,
+            ..p
+        };
+        assert_eq!(mid.mid_offset(10.0), Some(0.4));
+    }
 }

@@ -18,7 +18,8 @@ use crate::load::load;
 pub use crate::params::JobParams;
 use crate::refine;
 use crate::report::{
-    Compute, FeatureReport, InputInfo, PieceFigures, RefusalRecord, Report, Summary, WholeReport,
+    Compute, FeatureReport, InputInfo, PatternReport, PieceFigures, RefusalRecord, Report, Summary,
+    WholeReport,
 };
 use crate::surface::{SurfaceReport, offset_to_mid};
 use tracing::info;
@@ -101,16 +102,16 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
     })?;
     let mut loaded = load(input, &params.read).map_err(stage(Stage::Load))?;
     let k = params.read.units.mm_per_unit();
-    let surface = match params.surface.offset(k) {
+    let surface = match params.pattern.mid_offset(k) {
         Some(offset) => {
             let (geo, report) = offset_to_mid(
                 &mut loaded.mesh,
                 &loaded.topo,
                 &loaded.geo,
                 offset,
-                params.surface.side,
+                params.pattern.side,
                 k,
-                params.surface.thickness_mm,
+                params.pattern.thickness_mm,
             );
             loaded.geo = geo;
             report
@@ -156,7 +157,8 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             area_3d: p.pattern.area_3d,
         })
         .collect();
-    let seams = export::seams::measure(&patterns, k);
+    let seam_sides = export::seams::sides(&patterns);
+    let seams = export::seams::measure(&patterns, &seam_sides, k);
     let mut summary = Summary::of(
         &figures,
         &seams,
@@ -174,8 +176,24 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         tracing::warn!(file = %input.display(), "{w}");
     }
 
-    let segments = export::write_segments(job_dir, &plan.segments, &patterns, k)
-        .map_err(stage(Stage::Write))?;
+    let job = input
+        .file_stem()
+        .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
+    let written = export::write_segments(
+        job_dir,
+        &plan.segments,
+        &patterns,
+        &export::CutFiles {
+            seams: &seam_sides,
+            params: &params.pattern,
+            job: &job,
+            scale: export::colour::Scale {
+                target: params.flatten.edge_max_target,
+            },
+        },
+        k,
+    )
+    .map_err(stage(Stage::Write))?;
     timings.lap(Stage::Write);
     let whole = loaded.whole.in_mm(k);
     let cuts: Vec<_> = plan.cuts.iter().map(|c| c.in_mm(k)).collect();
@@ -210,7 +228,12 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         cuts: &cuts,
         seams: &seams,
         refused_cuts: plan.refused.iter().map(RefusalRecord::of).collect(),
-        segments: segments
+        pattern: PatternReport {
+            params: &params.pattern,
+            notches: written.notches,
+        },
+        segments: written
+            .files
             .into_iter()
             .zip(&patterns)
             .map(|(files, p)| p.report(files, &params.flatten, k))

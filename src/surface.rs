@@ -1,5 +1,6 @@
 //! The surface a job flattens: the scan itself, or the mid-surface of a
-//! sheet of thickness t laid on it (`[pattern] thickness_mm`, `surface`).
+//! sheet of thickness t laid on it (`[pattern] thickness_mm`, `surface`,
+//! `side`: [`crate::params::PatternParams`]).
 //!
 //! Why: a sheet bent onto a surface keeps the length of its neutral (mid)
 //! layer; its inner face is compressed and its outer face stretched. Sheet
@@ -51,25 +52,6 @@ pub enum Side {
     Normals,
     /// The side opposite its normals.
     AgainstNormals,
-}
-
-/// `[pattern]` keys of the material: its thickness and which surface to flatten.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct SurfaceParams {
-    /// Sheet thickness, mm (0: a thin sheet, the scan is flattened).
-    pub thickness_mm: f64,
-    pub surface: Surface,
-    pub side: Side,
-}
-
-impl SurfaceParams {
-    /// The offset along the normals in input units (`k` mm per unit), or
-    /// `None` when the scan itself is flattened.
-    pub fn offset(&self, k: f64) -> Option<f64> {
-        (self.surface == Surface::Mid && self.thickness_mm > 0.0)
-            .then(|| 0.5 * self.thickness_mm / k)
-    }
 }
 
 /// report.json `surface`: what was flattened, and how its area differs.
@@ -220,19 +202,5 @@ mod tests {
         let (mut mesh, topo, geo) = prepared(vgroove(2, 4, 4.0));
         let (_, r) = offset_to_mid(&mut mesh, &topo, &geo, 4.0, Side::Normals, 1.0, 8.0);
         assert!(r.folded_triangles > 0, "{r:?}");
-    }
-
-    #[test]
-    fn scan_surface_has_no_offset() {
-        let p = SurfaceParams {
-            thickness_mm: 8.0,
-            ..Default::default()
-        };
-        assert_eq!(p.offset(1.0), None);
-        let mid = SurfaceParams {
-            surface: Surface::Mid,
-            ..p
-        };
-        assert_eq!(mid.offset(10.0), Some(0.4));
     }
 }

@@ -7,8 +7,13 @@
 //! writer takes the pattern data and a path. Patterns are in input units;
 //! `mm_per_unit` (1 for millimetre input) converts them to the millimetres
 //! every pattern export is written in.
+mod allowance;
 pub mod colour;
 pub mod dxf;
+mod grain;
+pub mod labels;
+pub mod notches;
+pub mod piece;
 pub mod preview;
 pub mod seams;
 mod segment;
@@ -22,7 +27,10 @@ use rayon::prelude::*;
 use crate::cut::Segment;
 use crate::error::{Error, Result};
 use crate::mesh::{Mesh, PlyColors, PlyEncoding, write_obj, write_ply};
+use crate::params::PatternParams;
 use crate::report::Report;
+use piece::CutPiece;
+use seams::Seam;
 pub use segment::SegmentPattern;
 
 /// The file of segment `id` in folder `dir` with extension `ext`, as a path
@@ -59,34 +67,68 @@ fn view_of(p: &SegmentPattern) -> svg::PatternView<'_> {
     }
 }
 
+/// What [`write_segments`] wrote.
+pub struct Written {
+    /// Per segment, the files written, relative to the job folder.
+    pub files: Vec<BTreeMap<&'static str, String>>,
+    /// Per segment, the notches of its cut files.
+    pub notches: Vec<usize>,
+}
+
+/// What the cut files of a job are made of besides its patterns.
+#[derive(Clone, Copy, Debug)]
+pub struct CutFiles<'a> {
+    /// Every seam's two sides ([`seams::sides`]).
+    pub seams: &'a [Seam],
+    pub params: &'a PatternParams,
+    /// The job's name, heading each label.
+    pub job: &'a str,
+    /// The stretch colours of the SVGs and the preview.
+    pub scale: colour::Scale,
+}
+
+/// The cut-file geometry of every piece (`patterns[i].id == i`), in mm
+/// (`k` mm per input unit).
+pub fn cut_pieces(patterns: &[SegmentPattern], files: &CutFiles, k: f64) -> Vec<CutPiece> {
+    let notches = notches::place_all(patterns, files.seams, files.params.notch_spacing_mm, k);
+    patterns
+        .par_iter()
+        .zip(notches)
+        .map(|(p, n)| CutPiece::build(&view_of(p), files.seams, n, files.params, files.job, k))
+        .collect()
+}
+
 /// Writes, for every segment, `segments/segment_NN.obj` (the segment opened
 /// into a disk, one `vt` per vertex) and `patterns/segment_NN.svg` and
-/// `.dxf` (in mm: `mm_per_unit` is 1 for millimetre input), then
-/// `preview.png` and `segmented.ply`; returns per segment the files
-/// written, relative to `job_dir`.
+/// `.dxf` (the cut files, in mm: `mm_per_unit` is 1 for millimetre input),
+/// then `preview.png` and `segmented.ply`.
 pub fn write_segments(
     job_dir: &Path,
     segments: &[Segment],
     patterns: &[SegmentPattern],
+    cut_files: &CutFiles,
     mm_per_unit: f64,
-) -> Result<Vec<BTreeMap<&'static str, String>>> {
+) -> Result<Written> {
+    let scale = cut_files.scale;
     create_dir(&job_dir.join("segments"))?;
     create_dir(&job_dir.join("patterns"))?;
+    let pieces = cut_pieces(patterns, cut_files, mm_per_unit);
     let files = patterns
         .par_iter()
-        .map(|p| {
+        .zip(&pieces)
+        .map(|(p, piece)| {
             let obj = segment_file("segments", p.id, "obj");
             write_obj(&job_dir.join(&obj), &p.disk.mesh, Some(&p.pattern.uv))?;
             let view = view_of(p);
             let svg = segment_file("patterns", p.id, "svg");
-            svg::write_svg(&job_dir.join(&svg), &view, mm_per_unit)?;
+            svg::write_svg(&job_dir.join(&svg), &view, piece, scale, mm_per_unit)?;
             let dxf = segment_file("patterns", p.id, "dxf");
-            dxf::write_dxf(&job_dir.join(&dxf), &view, mm_per_unit)?;
+            dxf::write_dxf(&job_dir.join(&dxf), piece, cut_files.params.dxf_flavour)?;
             Ok(BTreeMap::from([("obj", obj), ("svg", svg), ("dxf", dxf)]))
         })
         .collect::<Result<Vec<_>>>()?;
     let views: Vec<_> = patterns.iter().map(view_of).collect();
-    preview::write_preview(&job_dir.join("preview.png"), &views, mm_per_unit)?;
+    preview::write_preview(&job_dir.join("preview.png"), &views, scale, mm_per_unit)?;
     let (whole, colors) = coloured_union(segments);
     write_ply(
         &job_dir.join("segmented.ply"),
@@ -94,7 +136,10 @@ pub fn write_segments(
         PlyEncoding::BinaryLittleEndian,
         PlyColors::Face(&colors),
     )?;
-    Ok(files)
+    Ok(Written {
+        files,
+        notches: pieces.iter().map(|p| p.notches.len()).collect(),
+    })
 }
 
 /// All segments in one mesh (seam vertices stay duplicated, so each
