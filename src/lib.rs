@@ -12,6 +12,7 @@ pub mod fsutil;
 pub mod geometry;
 pub mod load;
 pub mod mesh;
+pub mod nest;
 pub mod params;
 pub mod pipeline;
 pub mod refine;

@@ -414,10 +414,9 @@ fn run(ctx: &JobContext, job: &JobDir, gate: &Gate, journal: Journal) -> Outcome
             build.remove();
             if let (Stage::Write, crate::error::Error::Output { source, .. }) =
                 (job_error.stage, &job_error.error)
+                && Trouble::of(source) != Trouble::Other
             {
-                if Trouble::of(source) != Trouble::Other {
-                    return uncounted(job, &mut journal, "cannot write the job folder", source);
-                }
+                return uncounted(job, &mut journal, "cannot write the job folder", source);
             }
             // Name the input as dropped, not its place in processing/.
             let reason = job_error

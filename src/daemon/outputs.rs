@@ -201,10 +201,10 @@ fn move_input(
     mut journal: impl FnMut(&Path) -> io::Result<()>,
 ) -> io::Result<PathBuf> {
     let input = job.input();
-    if let Some(p) = previous {
-        if fsutil::finish_move(&input, p)? {
-            return Ok(p.to_owned());
-        }
+    if let Some(p) = previous
+        && fsutil::finish_move(&input, p)?
+    {
+        return Ok(p.to_owned());
     }
     for candidate in fsutil::numbered_names(name).take(10_000) {
         let dest = dir.join(&candidate);

@@ -617,10 +617,10 @@ impl Supervisor {
         if let Err(e) = crate::fsutil::write_atomic(&self.folders().status, &text) {
             tracing::warn!(error = %e, "cannot write status.json");
         }
-        if let Some((path, text)) = metrics {
-            if let Err(e) = crate::fsutil::write_atomic(path, text.as_bytes()) {
-                tracing::warn!(error = %e, metrics = %path.display(), "cannot write the metrics file");
-            }
+        if let Some((path, text)) = metrics
+            && let Err(e) = crate::fsutil::write_atomic(path, text.as_bytes())
+        {
+            tracing::warn!(error = %e, metrics = %path.display(), "cannot write the metrics file");
         }
         self.status_dirty = false;
         self.status_written = Instant::now();

@@ -58,11 +58,12 @@ impl Watchdog {
     /// Pings if due. `healthy` is false when the service cannot make
     /// progress (every worker held by an overrunning job).
     pub fn progress(&mut self, healthy: bool) {
-        if let Some(due) = self.due() {
-            if healthy && Instant::now() >= due {
-                send(&[NotifyState::Watchdog]);
-                self.last = Instant::now();
-            }
+        if let Some(due) = self.due()
+            && healthy
+            && Instant::now() >= due
+        {
+            send(&[NotifyState::Watchdog]);
+            self.last = Instant::now();
         }
     }
 }

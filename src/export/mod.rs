@@ -9,6 +9,7 @@
 //! every pattern export is written in.
 pub mod colour;
 pub mod dxf;
+pub mod nest;
 pub mod preview;
 pub mod seams;
 mod segment;

@@ -25,6 +25,7 @@ mod flatten_synthetic;
 mod fuzz_readers;
 mod imports;
 mod inspect_cli;
+mod nest;
 mod read_shared;
 mod refine;
 mod roundtrip;

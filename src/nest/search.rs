@@ -1,0 +1,495 @@
+//! The search, on jagua-rs's collision detection engine (the engine sparrow
+//! is built on; sparrow itself is not on crates.io).
+//!
+//! Shapes: jagua-rs inflates each piece by half the spacing (its pieces
+//! keep the full spacing apart, and from the sheet's edges, which it
+//! deflates by the same half), then simplifies it and closes narrow
+//! concavities as sparrow does (area tolerance 0.1 %, concavities under 1 %
+//! of the diameter and area): both only ever make a piece bigger, never
+//! smaller. The spacing handed to it is a little larger than asked
+//! ([`margin`]) to cover its f32 arithmetic, so the f64 check of the
+//! pieces' own outlines holds.
+//!
+//! Search: pieces are inserted largest first, each at the best of many
+//! random placements (left first, then low) improved by a descent that
+//! slides it left and down until it touches; then, until the time limit,
+//! ruin and recreate on a strip a little shorter than the best: the pieces
+//! that stick out and a few random neighbours are taken out and inserted
+//! again, and the shorter layout is kept when all fit. The first complete
+//! layout is always made, whatever the limit.
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use jagua_rs::collision_detection::CDEConfig;
+use jagua_rs::collision_detection::hazards::filter::NoFilter;
+use jagua_rs::entities::{Item, PItemKey};
+use jagua_rs::geometry::DTransformation;
+use jagua_rs::geometry::convex_hull::convex_hull_from_points;
+use jagua_rs::geometry::fail_fast::SPSurrogateConfig;
+use jagua_rs::geometry::geo_traits::{Transformable, TransformableFrom};
+use jagua_rs::geometry::primitives::{Point, Rect, SPolygon};
+use jagua_rs::io::export::int_to_ext_transformation;
+use jagua_rs::io::ext_repr::{
+    ExtItem as BaseItem, ExtOrientation, ExtRotation, ExtSPolygon, ExtShape,
+};
+use jagua_rs::io::import::Importer;
+use jagua_rs::probs::spp::entities::{SPPlacement, SPProblem, SPSolution};
+use jagua_rs::probs::spp::io::ext_repr::{ExtItem, ExtSPInstance};
+use jagua_rs::probs::spp::io::import_instance;
+
+use super::simplify::douglas_peucker;
+use super::{NestError, NestParams, Piece, Placement, bounds, extent_y};
+
+/// Fail-fast poles of each shape (sparrow's setting): most rejected
+/// placements are rejected by a few circles before any edge is tested.
+const SURROGATE: SPSurrogateConfig = SPSurrogateConfig {
+    n_pole_limits: [(64, 0.0), (16, 0.8), (8, 0.9)],
+    ff_pole_area_ratio: 0.1,
+};
+/// Simplification: at most this share of a piece's area added.
+const SIMPLIFY: f32 = 0.001;
+/// Narrow concavities closed: (distance, area) as shares of the diameter and area.
+const CONCAVITY: (f32, f32) = (0.01, 0.01);
+/// Random placements sampled per insertion.
+const SAMPLES: usize = 96;
+/// The descent's smallest step, mm.
+const MIN_STEP: f32 = 0.05;
+/// Placements a descent may evaluate.
+const DESCENT_EVALS: usize = 400;
+/// Weight of the height (y) against the length (x) in a placement's score.
+const Y_WEIGHT: f32 = 0.1;
+/// Angles (degrees) tried for freely rotating pieces, besides each
+/// piece's narrowest angle and its quarter turns.
+const FREE_STEP_DEG: f64 = 15.0;
+/// Ruin and recreate: the strip is shortened by this share at first,
+/// halved after [`FAILS_PER_SHRINK`] failures in a row, down to [`MIN_SHRINK`].
+const START_SHRINK: f32 = 0.02;
+const MIN_SHRINK: f32 = 0.0005;
+const FAILS_PER_SHRINK: usize = 40;
+/// Failures in a row after which the search stops before its time limit
+/// (the shrink is at its smallest after 240).
+const MAX_FAILS: usize = 600;
+/// Pieces taken out besides those sticking out, at most.
+const RUIN_MAX: usize = 3;
+
+/// The extra spacing handed to jagua-rs: f32 rounding of coordinates and
+/// angles (about 1e-7 of the size) and its removal of edges shorter than
+/// 1e-5 of a piece's diameter, with room to spare.
+fn margin(pieces: &[Piece]) -> f64 {
+    0.02 + 4e-5 * largest(pieces)
+}
+
+/// The diagonal of the largest piece's box, mm.
+fn largest(pieces: &[Piece]) -> f64 {
+    pieces
+        .iter()
+        .map(|p| {
+            let b = bounds(&p.outline);
+            (b[2] - b[0]).hypot(b[3] - b[1])
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The Douglas–Peucker tolerance (mm) of the outlines handed to jagua-rs:
+/// 1/1000 of the largest piece's size, at least 0.05 mm.
+fn simplify_tolerance(pieces: &[Piece]) -> f64 {
+    (1e-3 * largest(pieces)).max(0.05)
+}
+
+/// The piece's outline from `shift`, in f32, simplified within `tol`
+/// ([`super::simplify`]); its convex hull where the simplified outline is
+/// not a simple polygon (a superset too).
+fn simplified(piece: &Piece, shift: [f64; 2], tol: f64) -> Vec<(f32, f32)> {
+    let f32s = |pts: &[[f64; 2]]| -> Vec<Point> {
+        pts.iter()
+            .map(|q| Point((q[0] - shift[0]) as f32, (q[1] - shift[1]) as f32))
+            .collect()
+    };
+    let simple = f32s(&douglas_peucker(&piece.outline, tol));
+    let points = if SPolygon::new(simple.clone()).is_ok() {
+        simple
+    } else {
+        convex_hull_from_points(f32s(&piece.outline))
+    };
+    points.into_iter().map(|Point(x, y)| (x, y)).collect()
+}
+
+/// An orientation of an item and its shape's bounding box in it (centred
+/// item, no translation).
+struct Orientation {
+    rotation: f32,
+    reflected: bool,
+    bbox: Rect,
+}
+
+/// A small deterministic generator (splitmix64): the search repeats itself
+/// for the same input and the same time.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [0, 1).
+    fn unit(&mut self) -> f32 {
+        (self.next() >> 40) as f32 / (1u64 << 24) as f32
+    }
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n as u64) as usize
+    }
+}
+
+struct Search {
+    problem: SPProblem,
+    items: Vec<Arc<Item>>,
+    orientations: Vec<Vec<Orientation>>,
+    /// Per item a scratch copy of its shape, transformed in place.
+    scratch: Vec<SPolygon>,
+    width: f32,
+    half_gap: f32,
+    rng: Rng,
+}
+
+/// Runs the search; placements in the order of `pieces`.
+pub(super) fn run(
+    pieces: &[Piece],
+    params: &NestParams,
+    start: Instant,
+) -> Result<Vec<Placement>, NestError> {
+    let deadline = start + Duration::from_millis(params.time_limit_ms);
+    let tol = simplify_tolerance(pieces);
+    // pieces grow by half of it, plus `tol` for the simplification
+    let gap = params.spacing_mm + margin(pieces) + 2.0 * tol;
+    // each outline from its own box's corner, so f32 keeps its precision
+    let shifts: Vec<[f64; 2]> = pieces
+        .iter()
+        .map(|p| {
+            let b = bounds(&p.outline);
+            [b[0], b[1]]
+        })
+        .collect();
+    let engine = |e: anyhow::Error| NestError::Engine {
+        message: format!("{e:#}"),
+    };
+    let instance = ExtSPInstance {
+        name: String::new(),
+        min_item_separation: gap as f32,
+        strip_height: params.sheet_width_mm as f32,
+        items: pieces
+            .iter()
+            .zip(&shifts)
+            .enumerate()
+            .map(|(k, (p, s))| ExtItem {
+                base: BaseItem {
+                    id: k as u64,
+                    orientation: ExtOrientation {
+                        rotation: match params.rotations.angles() {
+                            None => ExtRotation::Continuous {},
+                            Some(a) => ExtRotation::Discrete {
+                                angles: a.iter().map(|&d| d as f32).collect(),
+                            },
+                        },
+                        reflection_axes: if params.mirror { vec![0.0] } else { vec![] },
+                    },
+                    shape: ExtShape::SimplePolygon(ExtSPolygon(simplified(p, *s, tol))),
+                    min_quality: None,
+                },
+                demand: 1,
+            })
+            .collect(),
+    };
+    let importer = Importer::new(
+        CDEConfig {
+            item_surrogate_config: SURROGATE,
+        },
+        Some(SIMPLIFY),
+        Some(CONCAVITY),
+    );
+    let instance = import_instance(&importer, &instance).map_err(engine)?;
+    let items: Vec<Arc<Item>> = instance.items.iter().map(|(i, _)| i.clone()).collect();
+    let orientations = items
+        .iter()
+        .zip(pieces)
+        .map(|(item, p)| orientations_of(item, p, params))
+        .collect();
+    // long enough for every piece in a row
+    let room: f32 = items
+        .iter()
+        .map(|i| i.shape_cd().diameter() + gap as f32)
+        .sum::<f32>()
+        + gap as f32;
+    let mut problem = SPProblem::new(instance).map_err(engine)?;
+    problem.change_strip_width(room).map_err(engine)?;
+    let mut search = Search {
+        problem,
+        scratch: items
+            .iter()
+            .map(|i| i.shape_cd().as_ref().clone())
+            .collect(),
+        items,
+        orientations,
+        width: params.sheet_width_mm as f32,
+        half_gap: 0.5 * gap as f32,
+        rng: Rng(0x5EED),
+    };
+    search.construct(room).map_err(engine)?;
+    search.improve(deadline).map_err(engine)?;
+    Ok(search.placements(pieces, &shifts, params))
+}
+
+/// The orientations sampled for `item`: the allowed angles (for free
+/// rotation every [`FREE_STEP_DEG`] and the piece's narrowest angle with
+/// its quarter turns), each also mirrored when mirroring is allowed.
+fn orientations_of(item: &Item, piece: &Piece, params: &NestParams) -> Vec<Orientation> {
+    let degrees: Vec<f64> = match params.rotations.angles() {
+        Some(a) => a.to_vec(),
+        None => {
+            let narrowest = super::candidate_angles(params)
+                .into_iter()
+                .min_by(|&a, &b| {
+                    extent_y(&piece.outline, a).total_cmp(&extent_y(&piece.outline, b))
+                })
+                .unwrap_or(0.0);
+            let steps = (360.0 / FREE_STEP_DEG) as usize;
+            (0..steps)
+                .map(|k| k as f64 * FREE_STEP_DEG)
+                .chain((0..4).map(|k| narrowest + 90.0 * k as f64))
+                .collect()
+        }
+    };
+    let mirrors: &[bool] = if params.mirror {
+        &[false, true]
+    } else {
+        &[false]
+    };
+    mirrors
+        .iter()
+        .flat_map(|&reflected| {
+            degrees.iter().map(move |&d| {
+                let rotation = d.to_radians() as f32;
+                let t = DTransformation::new(rotation, (0.0, 0.0)).with_reflection(reflected);
+                let bbox = item.shape_cd().transform_clone(&t.compose()).bbox();
+                Orientation {
+                    rotation,
+                    reflected,
+                    bbox,
+                }
+            })
+        })
+        .collect()
+}
+
+impl Search {
+    /// The score of placing item `idx` by `dt`, `None` where it collides:
+    /// its far end along the sheet, then (weighted less) its low side.
+    fn eval(&mut self, idx: usize, dt: &DTransformation) -> Option<f32> {
+        let t = dt.compose();
+        let cde = self.problem.layout().cde();
+        let item = &self.items[idx];
+        if cde.detect_surrogate_collision(item.shape_cd().surrogate(), &t, &NoFilter) {
+            return None;
+        }
+        let shape = &mut self.scratch[idx];
+        shape.transform_from(item.shape_cd(), &t);
+        if cde.detect_poly_collision(shape, &NoFilter) {
+            return None;
+        }
+        let b = shape.bbox();
+        Some(b.x_max + Y_WEIGHT * b.y_min)
+    }
+
+    /// Inserts item `idx` within the first `length` of the strip (bounded
+    /// by the strip itself); false when no sampled placement fits.
+    fn insert(&mut self, idx: usize, length: f32) -> bool {
+        let mut best: Option<(f32, DTransformation)> = None;
+        for _ in 0..SAMPLES {
+            let o = &self.orientations[idx][self.rng.below(self.orientations[idx].len())];
+            let (x0, x1) = (-o.bbox.x_min, length - o.bbox.x_max);
+            let (y0, y1) = (-o.bbox.y_min, self.width - o.bbox.y_max);
+            if x1 < x0 || y1 < y0 {
+                continue;
+            }
+            // biased towards the sheet's start
+            let u = self.rng.unit();
+            let x = x0 + (x1 - x0) * u * u;
+            let y = y0 + (y1 - y0) * self.rng.unit();
+            let dt = DTransformation::new(o.rotation, (x, y)).with_reflection(o.reflected);
+            if let Some(s) = self.eval(idx, &dt)
+                && best.is_none_or(|(b, _)| s < b)
+            {
+                best = Some((s, dt));
+            }
+        }
+        let Some((score, dt)) = best else {
+            return false;
+        };
+        let dt = self.descend(idx, score, dt);
+        self.problem.place_item(SPPlacement {
+            item_idx: idx,
+            d_transf: dt,
+        });
+        true
+    }
+
+    /// Slides a feasible placement left and down, halving the step when
+    /// stuck, while the score falls.
+    fn descend(&mut self, idx: usize, mut score: f32, mut dt: DTransformation) -> DTransformation {
+        let mut step = 0.25 * self.items[idx].shape_cd().diameter();
+        let mut evals = 0;
+        while step >= MIN_STEP && evals < DESCENT_EVALS {
+            let (x, y) = dt.translation();
+            let mut moved = false;
+            for (dx, dy) in [(-1.0, 0.0), (0.0, -1.0), (-1.0, -1.0), (-1.0, 1.0)] {
+                let cand = DTransformation::new(dt.rotation(), (x + dx * step, y + dy * step))
+                    .with_reflection(dt.reflected);
+                evals += 1;
+                if let Some(s) = self.eval(idx, &cand)
+                    && s < score
+                {
+                    (score, dt, moved) = (s, cand, true);
+                    break;
+                }
+            }
+            if !moved {
+                step *= 0.5;
+            }
+        }
+        dt
+    }
+
+    /// Where the layout ends along the sheet, as the nest measures it
+    /// (the end of the last inflated shape plus the deflated edge).
+    fn used_length(&self) -> f32 {
+        self.problem
+            .layout()
+            .placed_items()
+            .values()
+            .map(|pi| pi.shape().bbox().x_max)
+            .fold(0.0, f32::max)
+            + self.half_gap
+    }
+
+    /// The first layout: largest pieces first, each within the used
+    /// length plus its own diameter (always room: the strip fits every
+    /// piece in a row).
+    fn construct(&mut self, room: f32) -> anyhow::Result<()> {
+        let mut order: Vec<usize> = (0..self.items.len()).collect();
+        order.sort_by(|&a, &b| self.items[b].area().total_cmp(&self.items[a].area()));
+        for idx in order {
+            let mut reach = self.used_length() + self.items[idx].shape_cd().diameter();
+            while !self.insert(idx, reach.min(room)) {
+                anyhow::ensure!(reach < room, "no room for item {idx} in the strip");
+                reach *= 1.5;
+            }
+        }
+        self.problem.fit_strip()
+    }
+
+    /// Ruin and recreate on a strip shortened from the best, until the
+    /// deadline; leaves the best layout in the problem.
+    fn improve(&mut self, deadline: Instant) -> anyhow::Result<()> {
+        let mut best: SPSolution = self.problem.save();
+        let mut best_length = self.used_length();
+        let (mut shrink, mut fails) = (START_SHRINK, 0);
+        while Instant::now() < deadline && self.items.len() > 1 && fails < MAX_FAILS {
+            self.problem.restore(&best);
+            let target = best_length * (1.0 - shrink);
+            self.problem.change_strip_width(target)?;
+            let mut out = self.ruin(target);
+            out.sort_by(|&a, &b| self.items[b].area().total_cmp(&self.items[a].area()));
+            let placed_all = out.into_iter().all(|idx| self.insert(idx, target));
+            if placed_all {
+                self.problem.fit_strip()?;
+                best = self.problem.save();
+                best_length = self.used_length();
+                fails = 0;
+            } else {
+                fails += 1;
+                if fails % FAILS_PER_SHRINK == 0 {
+                    shrink = (0.5 * shrink).max(MIN_SHRINK);
+                }
+            }
+        }
+        self.problem.restore(&best);
+        Ok(())
+    }
+
+    /// Takes out the items sticking out of a strip of `length` and up to
+    /// [`RUIN_MAX`] items nearest a random placed one; returns their indices.
+    fn ruin(&mut self, length: f32) -> Vec<usize> {
+        let placed: Vec<(PItemKey, usize, Rect)> = self
+            .problem
+            .layout()
+            .placed_items()
+            .iter()
+            .map(|(k, pi)| (k, pi.item().idx(), pi.shape().bbox()))
+            .collect();
+        let limit = length - self.half_gap;
+        let mut take: Vec<PItemKey> = placed
+            .iter()
+            .filter(|p| p.2.x_max >= limit)
+            .map(|p| p.0)
+            .collect();
+        let centre = |r: &Rect| ((r.x_min + r.x_max) * 0.5, (r.y_min + r.y_max) * 0.5);
+        let seed = centre(&placed[self.rng.below(placed.len())].2);
+        let mut near: Vec<&(PItemKey, usize, Rect)> = placed.iter().collect();
+        near.sort_by(|a, b| {
+            let d = |p: &(PItemKey, usize, Rect)| {
+                let c = centre(&p.2);
+                (c.0 - seed.0).hypot(c.1 - seed.1)
+            };
+            d(a).total_cmp(&d(b))
+        });
+        let extra = 1 + self.rng.below(RUIN_MAX);
+        take.extend(near.iter().take(extra).map(|p| p.0));
+        take.sort();
+        take.dedup();
+        take.into_iter()
+            .map(|k| self.problem.remove_item(k).item_idx)
+            .collect()
+    }
+
+    /// The layout's placements of the pieces' own outlines, in f64, in the
+    /// order of `pieces`; discrete angles snapped to the allowed ones
+    /// (jagua-rs keeps them as f32 radians).
+    fn placements(
+        &self,
+        pieces: &[Piece],
+        shifts: &[[f64; 2]],
+        params: &NestParams,
+    ) -> Vec<Placement> {
+        let mut out: Vec<Option<Placement>> = vec![None; pieces.len()];
+        for pi in self.problem.layout().placed_items().values() {
+            let idx = pi.item().idx();
+            let ext =
+                int_to_ext_transformation(&pi.d_transf(), &pi.item().shape_orig().pre_transform);
+            let raw = f64::from(ext.rotation()).to_degrees().rem_euclid(360.0);
+            let deg = params.rotations.angles().map_or(raw, |a| {
+                let dist = |x: f64| {
+                    let d = (raw - x).rem_euclid(360.0);
+                    d.min(360.0 - d)
+                };
+                a.iter()
+                    .copied()
+                    .min_by(|&x, &y| dist(x).total_cmp(&dist(y)))
+                    .unwrap_or(0.0)
+            });
+            let (tx, ty) = ext.translation();
+            let mut pl = Placement {
+                piece: pieces[idx].id,
+                rotation_deg: deg,
+                mirrored: ext.reflected,
+                translation_mm: [0.0; 2],
+            };
+            // p ↦ R·M·(p − s) + t = R·M·p + (t − R·M·s)
+            let rs = pl.map(shifts[idx]);
+            pl.translation_mm = [f64::from(tx) - rs[0], f64::from(ty) - rs[1]];
+            out[idx] = Some(pl);
+        }
+        out.into_iter().flatten().collect()
+    }
+}

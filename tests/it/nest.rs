@@ -1,0 +1,202 @@
+//! Nesting: every nest made here (the search in each rotation mode, with
+//! and without mirroring, and the shelf baseline) is checked by
+//! `nest::check` (no two outlines crossing or closer than the spacing
+//! within 0.01 mm, inside the sheet's width, each piece once, allowed
+//! rotations only), and the check itself is shown to catch each fault.
+use std::f64::consts::TAU;
+
+use flatcut::nest::check::{Violation, check};
+use flatcut::nest::{NestError, NestParams, Piece, Rotations, nest, shelf};
+
+/// A star with `arms` arms between radii `r` and `0.45 r` (concave), many
+/// vertices per edge as a flattened outline has.
+fn star(arms: usize, r: f64) -> Vec<[f64; 2]> {
+    let n = 2 * arms;
+    (0..n * 8)
+        .map(|k| {
+            let t = k as f64 / (n * 8) as f64;
+            let (i, f) = ((t * n as f64).floor() as usize, (t * n as f64).fract());
+            let rad = |i: usize| if i.is_multiple_of(2) { r } else { 0.45 * r };
+            let a = |i: usize| i as f64 / n as f64 * TAU;
+            let (p, q) = (
+                [rad(i) * a(i).cos(), rad(i) * a(i).sin()],
+                [rad(i + 1) * a(i + 1).cos(), rad(i + 1) * a(i + 1).sin()],
+            );
+            [p[0] + f * (q[0] - p[0]), p[1] + f * (q[1] - p[1])]
+        })
+        .collect()
+}
+
+/// An L of legs `a` by `b`, `t` thick, clockwise (the search takes either winding).
+fn ell(a: f64, b: f64, t: f64) -> Vec<[f64; 2]> {
+    vec![[0.0, 0.0], [0.0, b], [t, b], [t, t], [a, t], [a, 0.0]]
+}
+
+fn disk(r: f64, n: usize) -> Vec<[f64; 2]> {
+    (0..n)
+        .map(|k| {
+            let t = k as f64 / n as f64 * TAU;
+            [r * t.cos() + 500.0, r * t.sin() - 200.0]
+        })
+        .collect()
+}
+
+/// A mixed set: stars, Ls, a long strip, disks, off the origin.
+fn pieces() -> Vec<Piece> {
+    let outlines = vec![
+        star(5, 80.0),
+        star(7, 45.0),
+        ell(160.0, 90.0, 25.0),
+        ell(120.0, 120.0, 30.0),
+        vec![[0.0, 0.0], [260.0, 0.0], [260.0, 30.0], [0.0, 30.0]],
+        disk(50.0, 200),
+        disk(30.0, 90),
+        star(4, 60.0),
+        ell(70.0, 50.0, 15.0),
+        vec![[10.0, 10.0], [90.0, 10.0], [50.0, 90.0]],
+    ];
+    outlines
+        .into_iter()
+        .enumerate()
+        .map(|(k, outline)| Piece {
+            id: 100 + k,
+            label: format!("{k:02}"),
+            outline,
+        })
+        .collect()
+}
+
+fn params(rotations: Rotations, mirror: bool) -> NestParams {
+    NestParams {
+        sheet_width_mm: 400.0,
+        spacing_mm: 3.0,
+        rotations,
+        time_limit_ms: 150,
+        mirror,
+    }
+}
+
+#[test]
+fn every_nest_checks_in_each_rotation_mode() {
+    let pieces = pieces();
+    for (rotations, mirror) in [
+        (Rotations::Free, false),
+        (Rotations::Free, true),
+        (Rotations::Fixed, false),
+        (Rotations::Grain, false),
+        (Rotations::Quarter, true),
+    ] {
+        let p = params(rotations, mirror);
+        let base = shelf::nest(&pieces, &p).unwrap();
+        check(&pieces, &p, &base).unwrap_or_else(|v| panic!("shelf {rotations:?}: {v}"));
+        let n = nest(&pieces, &p).unwrap();
+        check(&pieces, &p, &n).unwrap_or_else(|v| panic!("search {rotations:?} {mirror}: {v}"));
+        assert!(
+            n.utilisation > base.utilisation,
+            "{rotations:?}: search {:.3} does not beat the shelves {:.3}",
+            n.utilisation,
+            base.utilisation
+        );
+        let area: f64 = pieces.iter().map(Piece::area).sum();
+        assert!((n.utilisation - area / (n.length_mm * 400.0)).abs() < 1e-12);
+        if !mirror {
+            assert!(n.placements.iter().all(|pl| !pl.mirrored));
+        }
+    }
+}
+
+#[test]
+fn the_check_catches_each_fault() {
+    let pieces = pieces();
+    let p = params(Rotations::Grain, false);
+    let good = nest(&pieces, &p).unwrap();
+    check(&pieces, &p, &good).unwrap();
+
+    // two pieces on top of each other
+    let mut bad = good.clone();
+    bad.placements[1].translation_mm = bad.placements[0].translation_mm;
+    bad.placements[1].rotation_deg = bad.placements[0].rotation_deg;
+    let mut same = pieces.clone();
+    same[1].outline = same[0].outline.clone();
+    assert!(matches!(
+        check(&same, &p, &bad),
+        Err(Violation::TooClose { .. })
+    ));
+    // a rotation that keeps no grain line
+    let mut bad = good.clone();
+    bad.placements[2].rotation_deg = 90.0;
+    assert!(matches!(
+        check(&pieces, &p, &bad),
+        Err(Violation::Rotation { piece: 102, .. })
+    ));
+    // mirrored without leave
+    let mut bad = good.clone();
+    bad.placements[3].mirrored = true;
+    assert!(matches!(
+        check(&pieces, &p, &bad),
+        Err(Violation::Mirrored { piece: 103 })
+    ));
+    // beyond the sheet's width
+    let mut bad = good.clone();
+    bad.placements[4].translation_mm[1] += 400.0;
+    assert!(matches!(
+        check(&pieces, &p, &bad),
+        Err(Violation::OutsideWidth { piece: 104, .. })
+    ));
+    // a piece missing, and a piece placed twice
+    let mut bad = good.clone();
+    bad.placements.pop();
+    assert!(matches!(
+        check(&pieces, &p, &bad),
+        Err(Violation::Count { .. })
+    ));
+    let mut bad = good.clone();
+    bad.placements[5] = bad.placements[6];
+    assert!(matches!(
+        check(&pieces, &p, &bad),
+        Err(Violation::WrongPiece { index: 5, .. })
+    ));
+    // closer than the spacing without touching: shift a piece towards its
+    // nearest neighbour until they are 1 mm apart
+    let moved = (0..pieces.len()).find_map(|i| {
+        let mut bad = good.clone();
+        for _ in 0..200 {
+            bad.placements[i].translation_mm[0] -= 0.25;
+            match check(&pieces, &p, &bad) {
+                Err(Violation::TooClose { distance, .. }) if distance > 0.0 => return Some(()),
+                Err(_) => return None,
+                Ok(()) => {}
+            }
+        }
+        None
+    });
+    assert!(
+        moved.is_some(),
+        "no piece could be moved closer than the spacing"
+    );
+}
+
+#[test]
+fn refusals_are_typed() {
+    let mut p = params(Rotations::Fixed, false);
+    p.sheet_width_mm = 100.0;
+    let wide = vec![Piece {
+        id: 1,
+        label: "01".into(),
+        outline: vec![[0.0, 0.0], [50.0, 0.0], [50.0, 120.0], [0.0, 120.0]],
+    }];
+    assert!(matches!(
+        nest(&wide, &p),
+        Err(NestError::TooWide { piece: 1, .. })
+    ));
+    // turned a quarter it fits
+    p.rotations = Rotations::Quarter;
+    let n = nest(&wide, &p).unwrap();
+    check(&wide, &p, &n).unwrap();
+    assert!(matches!(nest(&[], &p), Err(NestError::NoPieces)));
+    let twice = vec![wide[0].clone(), wide[0].clone()];
+    assert!(matches!(
+        nest(&twice, &p),
+        Err(NestError::DuplicateId { id: 1 })
+    ));
+}
