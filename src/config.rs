@@ -37,6 +37,10 @@ pub enum ConfigError {
 /// wait for each other.
 const MAX_WORKERS_PER_CORE: usize = 4;
 
+/// `nest.time_limit_ms` above a minute is refused: the nest runs inside a
+/// job, and a job's throughput should not hang on it.
+const MAX_NEST_MS: u64 = 60_000;
+
 /// A `log.level` filter: comma-separated directives, each a level or
 /// `target=level` (tracing's `EnvFilter` would take an unknown word as a
 /// target and then log nothing).
@@ -75,6 +79,7 @@ pub struct Config {
     pub features: crate::features::FeatureParams,
     pub cut: crate::cut::CutParams,
     pub flatten: crate::flatten::FlattenParams,
+    pub nest: crate::nest::NestParams,
 }
 
 /// The daemon's folders. Relative paths resolve against the working directory.
@@ -379,6 +384,27 @@ impl Config {
                 &format!("{target} must be finite and > 0"),
             ));
         }
+        let nest = &self.nest;
+        for (key, v) in [
+            ("nest.sheet_width_mm", nest.sheet_width_mm),
+            ("nest.spacing_mm", nest.spacing_mm),
+        ] {
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(invalid(key, &format!("{v} must be finite and >= 0")));
+            }
+        }
+        if !(1..=MAX_NEST_MS).contains(&nest.time_limit_ms) {
+            return Err(invalid(
+                "nest.time_limit_ms",
+                &format!("{} must be in 1..={MAX_NEST_MS}", nest.time_limit_ms),
+            ));
+        }
+        if nest.enabled() && 2.0 * nest.spacing_mm >= nest.sheet_width_mm {
+            return Err(invalid(
+                "nest.spacing_mm",
+                "twice the spacing (one to each edge) leaves no sheet width",
+            ));
+        }
         for (key, n) in [
             ("cut.max_segments", self.cut.max_segments),
             ("cut.degree", self.cut.degree),
@@ -440,6 +466,7 @@ impl Config {
             features: self.features.clone(),
             cut: self.cut.clone(),
             flatten: self.flatten.clone(),
+            nest: self.nest.clone(),
         }
     }
 }
@@ -525,6 +552,27 @@ mod tests {
         let b = parse("[jobs]\nworkers = 3\n[watch]\nextensions = [\"off\"]\n").unwrap();
         assert_eq!(a.changed_keys(&b), ["jobs.workers", "watch.extensions"]);
         assert!(a.changed_keys(&a).is_empty());
+    }
+
+    #[test]
+    fn nest_keys_are_checked() {
+        let c =
+            parse("[nest]\nsheet_width_mm = 0\nrotations = \"0,180\"\nmirror = true\n").unwrap();
+        assert!(!c.nest.enabled());
+        assert_eq!(c.nest.rotations, crate::nest::Rotations::Grain);
+        assert!(c.job_params().nest.mirror);
+        for (bad, key) in [
+            ("[nest]\nsheet_width_mm = -1\n", "nest.sheet_width_mm"),
+            ("[nest]\ntime_limit_ms = 0\n", "nest.time_limit_ms"),
+            (
+                "[nest]\nsheet_width_mm = 5\nspacing_mm = 3\n",
+                "nest.spacing_mm",
+            ),
+        ] {
+            let e = parse(bad).unwrap_err().to_string();
+            assert!(e.contains(key), "{e}");
+        }
+        assert!(parse("[nest]\nrotations = \"45\"\n").is_err());
     }
 
     #[test]

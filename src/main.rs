@@ -434,10 +434,10 @@ fn segment(
                 format!("input={}\toutcome=failed", input.display())
             }
         };
-        if let Err(e) = writeln!(stdout, "{line}") {
-            if e.kind() != std::io::ErrorKind::BrokenPipe {
-                eprintln!("flatcut: stdout: {e}");
-            }
+        if let Err(e) = writeln!(stdout, "{line}")
+            && e.kind() != std::io::ErrorKind::BrokenPipe
+        {
+            eprintln!("flatcut: stdout: {e}");
         }
     }
     if failed == 0 {

@@ -8,6 +8,7 @@ use crate::cut::CutParams;
 use crate::features::FeatureParams;
 use crate::flatten::FlattenParams;
 use crate::mesh::ReadOptions;
+use crate::nest::NestParams;
 
 /// Everything a job needs besides its input.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
@@ -16,4 +17,5 @@ pub struct JobParams {
     pub features: FeatureParams,
     pub cut: CutParams,
     pub flatten: FlattenParams,
+    pub nest: NestParams,
 }

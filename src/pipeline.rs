@@ -15,6 +15,7 @@ use crate::error::{Error, InputProblem};
 use crate::export::{self, SegmentPattern};
 use crate::features;
 use crate::load::load;
+use crate::nest;
 pub use crate::params::JobParams;
 use crate::refine;
 use crate::report::{
@@ -30,6 +31,7 @@ pub enum Stage {
     Features,
     Cut,
     Flatten,
+    Nest,
     Write,
 }
 
@@ -40,6 +42,7 @@ impl fmt::Display for Stage {
             Stage::Features => "features",
             Stage::Cut => "cut",
             Stage::Flatten => "flatten",
+            Stage::Nest => "nest",
             Stage::Write => "write",
         })
     }
@@ -151,8 +154,18 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         tracing::warn!(file = %input.display(), "{w}");
     }
 
+    let pieces = export::nest::pieces_of(&patterns, k);
+    let nest = nest::Outcome::of(&pieces, &params.nest);
+    timings.lap(Stage::Nest);
+    if let nest::Outcome::Refused { message, .. } = &nest {
+        tracing::warn!(file = %input.display(), stage = "nest", "not nested: {message}");
+    }
+
     let segments = export::write_segments(job_dir, &plan.segments, &patterns, k)
         .map_err(stage(Stage::Write))?;
+    if let nest::Outcome::Nested(n) = &nest {
+        export::nest::write_nest(job_dir, &pieces, n).map_err(stage(Stage::Write))?;
+    }
     timings.lap(Stage::Write);
     let whole = loaded.whole.in_mm(k);
     let cuts: Vec<_> = plan.cuts.iter().map(|c| c.in_mm(k)).collect();
@@ -191,6 +204,7 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             .zip(&patterns)
             .map(|(files, p)| p.report(files, &params.flatten, k))
             .collect(),
+        nest: &nest,
         components: &loaded.components,
         timings_ms: &timings_ms,
         compute: Compute {

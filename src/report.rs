@@ -246,6 +246,8 @@ pub struct Report<'a> {
     /// [`Refusal`] (`kind` and its fields) with its sentence as `message`.
     pub refused_cuts: Vec<RefusalRecord<'a>>,
     pub segments: Vec<SegmentReport>,
+    /// The pieces laid out on the sheet (`status`: off, nested, refused).
+    pub nest: &'a crate::nest::Outcome,
     pub components: &'a [Component],
     pub timings_ms: &'a BTreeMap<String, f64>,
     /// The job's compute pool: its threads, and how many flattened pieces.

@@ -5,7 +5,7 @@
 //! closer than the spacing (within [`TOLERANCE_MM`]).
 use std::collections::HashMap;
 
-use super::{Nest, NestParams, Piece, Rotations, bounds};
+use super::{Nest, NestParams, Piece, Placement, Rotations, bounds};
 
 /// How much closer than `spacing_mm` two outlines may come, and how far
 /// outside the sheet a point may lie: rounding, not a gap anyone cuts.
@@ -57,14 +57,25 @@ pub enum Violation {
 
 /// Checks `nest` of `pieces` against `params` (see the module doc).
 pub fn check(pieces: &[Piece], params: &NestParams, nest: &Nest) -> Result<(), Violation> {
-    if nest.placements.len() != pieces.len() {
+    check_placements(pieces, params, nest.length_mm, &nest.placements)
+}
+
+/// Checks placements (one per piece, in order) and the used length, as a
+/// report gives them.
+pub fn check_placements(
+    pieces: &[Piece],
+    params: &NestParams,
+    length_mm: f64,
+    placements: &[Placement],
+) -> Result<(), Violation> {
+    if placements.len() != pieces.len() {
         return Err(Violation::Count {
-            placed: nest.placements.len(),
+            placed: placements.len(),
             pieces: pieces.len(),
         });
     }
     let mut placed = Vec::with_capacity(pieces.len());
-    for (index, (piece, pl)) in pieces.iter().zip(&nest.placements).enumerate() {
+    for (index, (piece, pl)) in pieces.iter().zip(placements).enumerate() {
         if pl.piece != piece.id {
             return Err(Violation::WrongPiece {
                 index,
@@ -93,12 +104,12 @@ pub fn check(pieces: &[Piece], params: &NestParams, nest: &Nest) -> Result<(), V
                 width: params.sheet_width_mm,
             });
         }
-        if b[0] < -t || b[2] > nest.length_mm + t {
+        if b[0] < -t || b[2] > length_mm + t {
             return Err(Violation::OutsideLength {
                 piece: piece.id,
                 lo: b[0],
                 hi: b[2],
-                length: nest.length_mm,
+                length: length_mm,
             });
         }
         placed.push((piece.id, outline, b));

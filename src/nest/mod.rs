@@ -195,6 +195,36 @@ impl Nest {
     }
 }
 
+/// What became of a job's nest (report.json `nest`, tagged by `status`).
+#[derive(Clone, Debug, Serialize)]
+#[serde(tag = "status", rename_all = "snake_case")]
+pub enum Outcome {
+    /// `sheet_width_mm = 0`.
+    Off,
+    Nested(Nest),
+    /// The pieces could not be nested (the job's other files are made).
+    Refused {
+        reason: NestError,
+        message: String,
+    },
+}
+
+impl Outcome {
+    /// The outcome of nesting `pieces` with `params` (`Off` when disabled).
+    pub fn of(pieces: &[Piece], params: &NestParams) -> Self {
+        if !params.enabled() {
+            return Outcome::Off;
+        }
+        match nest(pieces, params) {
+            Ok(n) => Outcome::Nested(n),
+            Err(reason) => Outcome::Refused {
+                message: reason.to_string(),
+                reason,
+            },
+        }
+    }
+}
+
 /// Why pieces were not nested.
 #[derive(Clone, Debug, PartialEq, Serialize, thiserror::Error)]
 #[serde(tag = "kind", rename_all = "snake_case")]

@@ -75,6 +75,39 @@ fn head_scan_gives_a_complete_job_folder() {
             .map(|s| s["triangles"].as_u64().unwrap_or(0) as usize)
             .sum::<usize>()
     );
+    // The nest: every piece on the default sheet, checked on the outlines
+    // read back from the job's DXFs, and drawn in nest.svg / nest.dxf.
+    let nest = &r["nest"];
+    assert_eq!(nest["status"], "nested", "{nest}");
+    let pieces = flatcut::export::nest::read_job_pieces(&job, "head", 0).unwrap();
+    assert_eq!(pieces.len(), segments.len());
+    let params = flatcut::nest::NestParams::default();
+    let placements: Vec<flatcut::nest::Placement> = nest["placements"]
+        .as_array()
+        .expect("placements")
+        .iter()
+        .map(|p| flatcut::nest::Placement {
+            piece: p["piece"].as_u64().unwrap() as usize,
+            rotation_deg: p["rotation_deg"].as_f64().unwrap(),
+            mirrored: p["mirrored"].as_bool().unwrap(),
+            translation_mm: [0, 1].map(|i| p["translation_mm"][i].as_f64().unwrap()),
+        })
+        .collect();
+    let length = nest["length_mm"].as_f64().unwrap();
+    flatcut::nest::check::check_placements(&pieces, &params, length, &placements)
+        .unwrap_or_else(|v| panic!("{v}"));
+    let area: f64 = pieces.iter().map(|p| p.area()).sum();
+    let util = nest["utilisation"].as_f64().unwrap();
+    assert!((util - area / (length * 1500.0)).abs() < 1e-6, "{util}");
+    assert!(nest["ms"].as_f64().is_some_and(|ms| ms > 0.0));
+    let svg = std::fs::read_to_string(job.join("nest.svg")).unwrap();
+    assert_eq!(svg.matches("<path ").count(), pieces.len());
+    let dxf = dxf::Drawing::load_file(job.join("nest.dxf")).unwrap();
+    assert_eq!(
+        dxf.entities().count(),
+        1 + 2 * pieces.len(),
+        "sheet, pieces, labels"
+    );
     // Nothing but the job folder is left in OUT (no temporary folders).
     let names: Vec<_> = std::fs::read_dir(out.path())
         .expect("list out")
@@ -98,6 +131,9 @@ fn same_input_gives_the_same_report_apart_from_timings() {
         let mut r = report(&out.path().join("patch-01"));
         r["timings_ms"] = serde_json::Value::Null;
         r["whole"]["read_ms"] = serde_json::Value::Null;
+        // the nest is bounded by time, not by iterations: like the
+        // timings, it depends on the machine's speed
+        r["nest"] = serde_json::Value::Null;
         reports.push(r);
     }
     assert_eq!(reports[0], reports[1]);
