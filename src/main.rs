@@ -1,4 +1,4 @@
-//! The `flatcut` command line: `segment`, `inspect`, `watch`, `check-config`.
+//! The `flatcut` command line: `segment`, `inspect`, `nest`, `watch`, `check-config`.
 use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -120,6 +120,24 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         features_ply: Option<PathBuf>,
     },
+    /// Nest the pieces of finished job folders together on one sheet (a
+    /// marker of many jobs): reads each job's patterns/segment_NN.dxf,
+    /// writes nest.svg, nest.dxf and nest.json (the placements, pieces
+    /// labelled JOB/NN) into --out.
+    Nest {
+        /// Job folders written by `flatcut segment` or the service.
+        #[arg(required = true)]
+        jobs: Vec<PathBuf>,
+        /// The sheet's width in mm ([nest] sheet_width_mm).
+        #[arg(long, value_name = "MM")]
+        width: f64,
+        /// Folder that receives nest.svg, nest.dxf and nest.json.
+        #[arg(long)]
+        out: PathBuf,
+        /// Configuration file: its [nest] section applies (spacing, rotations, time limit, mirror).
+        #[arg(long)]
+        config: Option<PathBuf>,
+    },
     /// Run the drop-folder daemon.
     Watch {
         /// Configuration file.
@@ -175,9 +193,89 @@ fn main() -> ExitCode {
             config,
             features_ply,
         } => inspect(&input, json, config.as_deref(), features_ply.as_deref()),
+        Command::Nest {
+            jobs,
+            width,
+            out,
+            config,
+        } => nest_jobs(&jobs, width, &out, config.as_deref()),
         Command::Watch { config } => watch(&config),
         Command::CheckConfig { file } => check_config(&file),
     }
+}
+
+/// `flatcut nest`: the pieces of all `jobs` (ids numbered through, labels
+/// `JOB/NN`) nested on one sheet of `width` mm; one summary line on stdout.
+fn nest_jobs(
+    jobs: &[PathBuf],
+    width: f64,
+    out: &std::path::Path,
+    config: Option<&std::path::Path>,
+) -> ExitCode {
+    let mut config = match config.map(flatcut::config::Config::load).transpose() {
+        Ok(c) => c.unwrap_or_default(),
+        Err(e) => {
+            eprintln!("flatcut nest: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    config.nest.sheet_width_mm = width;
+    if let Err(e) = config.validate(std::path::Path::new("the command line")) {
+        eprintln!("flatcut nest: {e}");
+        return ExitCode::from(2);
+    }
+    let mut pieces = Vec::new();
+    for dir in jobs {
+        let name = dir
+            .file_name()
+            .map_or_else(|| "job".into(), |n| n.to_string_lossy().into_owned());
+        match flatcut::export::nest::read_job_pieces(dir, &name, pieces.len()) {
+            Ok(p) => pieces.extend(p),
+            Err(e) => {
+                eprintln!("flatcut nest: {e}");
+                return ExitCode::from(1);
+            }
+        }
+    }
+    let outcome = flatcut::nest::Outcome::of(&pieces, &config.nest);
+    let flatcut::nest::Outcome::Nested(nest) = &outcome else {
+        if let flatcut::nest::Outcome::Refused { message, .. } = &outcome {
+            eprintln!("flatcut nest: not nested: {message}");
+        }
+        return ExitCode::from(1);
+    };
+    let labels: Vec<_> = pieces
+        .iter()
+        .map(|p| serde_json::json!({"id": p.id, "label": p.label}))
+        .collect();
+    let json = serde_json::json!({"pieces": labels, "nest": outcome});
+    let written = std::fs::create_dir_all(out)
+        .map_err(|e| format!("{}: cannot create: {e}", out.display()))
+        .and_then(|()| {
+            flatcut::export::nest::write_nest(out, &pieces, nest).map_err(|e| e.to_string())
+        })
+        .and_then(|()| {
+            let file = out.join("nest.json");
+            serde_json::to_vec_pretty(&json)
+                .map_err(|e| e.to_string())
+                .and_then(|t| {
+                    std::fs::write(&file, t).map_err(|e| format!("{}: {e}", file.display()))
+                })
+        });
+    if let Err(e) = written {
+        eprintln!("flatcut nest: {e}");
+        return ExitCode::from(1);
+    }
+    stdout_result(writeln!(
+        std::io::stdout(),
+        "out={}\tpieces={}\tsheet_width_mm={}\tlength_mm={:.1}\tutilisation={:.4}\ttime_s={:.3}",
+        out.display(),
+        pieces.len(),
+        nest.sheet_width_mm,
+        nest.length_mm,
+        nest.utilisation,
+        nest.ms / 1e3
+    ))
 }
 
 /// `flatcut inspect`: the `whole` and `features` objects of a job report,

@@ -113,7 +113,7 @@ impl NestParams {
 
 /// Where one piece goes: its outline point `p` lands at
 /// `R(rotation) · M(p) + translation`, `M` mirroring y when `mirrored`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Placement {
     pub piece: usize,
     pub rotation_deg: f64,

@@ -5,7 +5,8 @@
 //! rotations only), and the check itself is shown to catch each fault.
 use std::f64::consts::TAU;
 
-use flatcut::nest::check::{Violation, check};
+use flatcut::export::nest::read_job_pieces;
+use flatcut::nest::check::{Violation, check, check_placements};
 use flatcut::nest::{NestError, NestParams, Piece, Rotations, nest, shelf};
 
 /// A star with `arms` arms between radii `r` and `0.45 r` (concave), many
@@ -199,4 +200,66 @@ fn refusals_are_typed() {
         nest(&twice, &p),
         Err(NestError::DuplicateId { id: 1 })
     ));
+}
+
+/// `flatcut nest A B --width W`: both jobs' pieces on one sheet, each once,
+/// labelled by job, and the nest checks on the pieces read back.
+#[test]
+fn two_jobs_nest_on_one_sheet() {
+    let (a, b) = (shared_mesh!("head.off"), shared_mesh!("patch-01.off"));
+    let dir = tempfile::tempdir().unwrap();
+    let run = crate::support::segment_with(&[&a, &b], dir.path(), None);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let out = dir.path().join("marker");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_flatcut"))
+        .args(["nest", "--width", "300", "--out"])
+        .arg(&out)
+        .arg(dir.path().join("head"))
+        .arg(dir.path().join("patch-01"))
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let mut pieces = read_job_pieces(&dir.path().join("head"), "head", 0).unwrap();
+    let more = read_job_pieces(&dir.path().join("patch-01"), "patch-01", pieces.len()).unwrap();
+    pieces.extend(more);
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("nest.json")).unwrap()).unwrap();
+    let labels: Vec<&str> = json["pieces"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["label"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        labels,
+        pieces.iter().map(|p| p.label.as_str()).collect::<Vec<_>>()
+    );
+    assert!(labels.iter().any(|l| l.starts_with("head/")));
+    assert!(labels.iter().any(|l| l.starts_with("patch-01/")));
+    let nest = &json["nest"];
+    assert_eq!(nest["status"], "nested");
+    let placements: Vec<flatcut::nest::Placement> =
+        serde_json::from_value(nest["placements"].clone()).unwrap();
+    let params = NestParams {
+        sheet_width_mm: 300.0,
+        ..NestParams::default()
+    };
+    check_placements(
+        &pieces,
+        &params,
+        nest["length_mm"].as_f64().unwrap(),
+        &placements,
+    )
+    .unwrap_or_else(|v| panic!("{v}"));
+    for f in ["nest.svg", "nest.dxf"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
 }

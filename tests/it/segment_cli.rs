@@ -82,17 +82,8 @@ fn head_scan_gives_a_complete_job_folder() {
     let pieces = flatcut::export::nest::read_job_pieces(&job, "head", 0).unwrap();
     assert_eq!(pieces.len(), segments.len());
     let params = flatcut::nest::NestParams::default();
-    let placements: Vec<flatcut::nest::Placement> = nest["placements"]
-        .as_array()
-        .expect("placements")
-        .iter()
-        .map(|p| flatcut::nest::Placement {
-            piece: p["piece"].as_u64().unwrap() as usize,
-            rotation_deg: p["rotation_deg"].as_f64().unwrap(),
-            mirrored: p["mirrored"].as_bool().unwrap(),
-            translation_mm: [0, 1].map(|i| p["translation_mm"][i].as_f64().unwrap()),
-        })
-        .collect();
+    let placements: Vec<flatcut::nest::Placement> =
+        serde_json::from_value(nest["placements"].clone()).expect("placements");
     let length = nest["length_mm"].as_f64().unwrap();
     flatcut::nest::check::check_placements(&pieces, &params, length, &placements)
         .unwrap_or_else(|v| panic!("{v}"));
