@@ -118,22 +118,28 @@ fn main() {
     let total = last - t0;
     let steady = last - first;
     let failed = fs::read_dir(r.join("failed")).unwrap().count();
-    let mut pipeline_ms: Vec<f64> = fs::read_dir(&outbox)
+    let reports: Vec<serde_json::Value> = fs::read_dir(&outbox)
         .unwrap()
         .filter_map(Result::ok)
-        .filter_map(|e| {
-            let v: serde_json::Value =
-                serde_json::from_slice(&fs::read(e.path().join("report.json")).ok()?).ok()?;
+        .filter_map(|e| serde_json::from_slice(&fs::read(e.path().join("report.json")).ok()?).ok())
+        .collect();
+    let mut pipeline_ms: Vec<f64> = reports
+        .iter()
+        .filter_map(|v| {
             Some(
                 v["timings_ms"]
                     .as_object()?
-                    .values()
-                    .filter_map(|t| t.as_f64())
+                    .iter()
+                    .filter(|(k, _)| !k.ends_with("_cpu") && *k != "total")
+                    .filter_map(|(_, t)| t.as_f64())
                     .sum(),
             )
         })
         .collect();
     pipeline_ms.sort_by(f64::total_cmp);
+    // the nest's own time (report nest.ms) against its limit
+    let mut nest_ms: Vec<f64> = reports.iter().filter_map(|v| v["nest"]["ms"].as_f64()).collect();
+    nest_ms.sort_by(f64::total_cmp);
     println!(
         "daemon throughput: {COPIES} x mannequin-devil.off (25,888 triangles), 2 workers, settle_ms = {SETTLE_MS}"
     );
@@ -148,6 +154,19 @@ fn main() {
         println!(
             "  pipeline time per job (report.json timings_ms, sum of stages): median {:.1} ms",
             pipeline_ms[pipeline_ms.len() / 2]
+        );
+    }
+    if !nest_ms.is_empty() {
+        println!(
+            "  nest per job (report.json nest.ms, [nest] time_limit_ms = {}): median {:.1} ms, max {:.1} ms, {} of {} over the limit",
+            flatcut::nest::NestParams::default().time_limit_ms,
+            nest_ms[nest_ms.len() / 2],
+            nest_ms[nest_ms.len() - 1],
+            nest_ms
+                .iter()
+                .filter(|&&ms| ms > flatcut::nest::NestParams::default().time_limit_ms as f64)
+                .count(),
+            nest_ms.len()
         );
     }
 
