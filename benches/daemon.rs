@@ -138,7 +138,10 @@ fn main() {
         .collect();
     pipeline_ms.sort_by(f64::total_cmp);
     // the nest's own time (report nest.ms) against its limit
-    let mut nest_ms: Vec<f64> = reports.iter().filter_map(|v| v["nest"]["ms"].as_f64()).collect();
+    let mut nest_ms: Vec<f64> = reports
+        .iter()
+        .filter_map(|v| v["nest"]["ms"].as_f64())
+        .collect();
     nest_ms.sort_by(f64::total_cmp);
     println!(
         "daemon throughput: {COPIES} x mannequin-devil.off (25,888 triangles), 2 workers, settle_ms = {SETTLE_MS}"

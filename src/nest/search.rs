@@ -50,8 +50,12 @@ const SURROGATE: SPSurrogateConfig = SPSurrogateConfig {
 const SIMPLIFY: f32 = 0.001;
 /// Narrow concavities closed: (distance, area) as shares of the diameter and area.
 const CONCAVITY: (f32, f32) = (0.01, 0.01);
-/// Random placements sampled per insertion.
-const SAMPLES: usize = 96;
+/// Random placements sampled per insertion: until [`ENOUGH`] fit, at most
+/// [`SAMPLES`] (a tight strip has few places left).
+const SAMPLES: usize = 800;
+const ENOUGH: usize = 16;
+/// Placements improved by the descent, best first.
+const DESCENTS: usize = 2;
 /// The descent's smallest step, mm.
 const MIN_STEP: f32 = 0.05;
 /// Placements a descent may evaluate.
@@ -69,7 +73,7 @@ const FAILS_PER_SHRINK: usize = 40;
 /// Failures in a row after which the search stops before its time limit
 /// (the shrink is at its smallest after 240).
 const MAX_FAILS: usize = 600;
-/// Pieces taken out besides those sticking out, at most.
+/// Pieces taken out besides those sticking out, at most (0 to this many).
 const RUIN_MAX: usize = 3;
 
 /// The extra spacing handed to jagua-rs: f32 rounding of coordinates and
@@ -305,8 +309,11 @@ impl Search {
     /// Inserts item `idx` within the first `length` of the strip (bounded
     /// by the strip itself); false when no sampled placement fits.
     fn insert(&mut self, idx: usize, length: f32) -> bool {
-        let mut best: Option<(f32, DTransformation)> = None;
+        let mut found: Vec<(f32, DTransformation)> = Vec::with_capacity(ENOUGH);
         for _ in 0..SAMPLES {
+            if found.len() >= ENOUGH {
+                break;
+            }
             let o = &self.orientations[idx][self.rng.below(self.orientations[idx].len())];
             let (x0, x1) = (-o.bbox.x_min, length - o.bbox.x_max);
             let (y0, y1) = (-o.bbox.y_min, self.width - o.bbox.y_max);
@@ -318,16 +325,19 @@ impl Search {
             let x = x0 + (x1 - x0) * u * u;
             let y = y0 + (y1 - y0) * self.rng.unit();
             let dt = DTransformation::new(o.rotation, (x, y)).with_reflection(o.reflected);
-            if let Some(s) = self.eval(idx, &dt)
-                && best.is_none_or(|(b, _)| s < b)
-            {
-                best = Some((s, dt));
+            if let Some(s) = self.eval(idx, &dt) {
+                found.push((s, dt));
             }
         }
-        let Some((score, dt)) = best else {
+        found.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let Some((_, dt)) = found
+            .into_iter()
+            .take(DESCENTS)
+            .map(|(s, dt)| self.descend(idx, s, dt))
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+        else {
             return false;
         };
-        let dt = self.descend(idx, score, dt);
         self.problem.place_item(SPPlacement {
             item_idx: idx,
             d_transf: dt,
@@ -337,7 +347,12 @@ impl Search {
 
     /// Slides a feasible placement left and down, halving the step when
     /// stuck, while the score falls.
-    fn descend(&mut self, idx: usize, mut score: f32, mut dt: DTransformation) -> DTransformation {
+    fn descend(
+        &mut self,
+        idx: usize,
+        mut score: f32,
+        mut dt: DTransformation,
+    ) -> (f32, DTransformation) {
         let mut step = 0.25 * self.items[idx].shape_cd().diameter();
         let mut evals = 0;
         while step >= MIN_STEP && evals < DESCENT_EVALS {
@@ -358,7 +373,7 @@ impl Search {
                 step *= 0.5;
             }
         }
-        dt
+        (score, dt)
     }
 
     /// Where the layout ends along the sheet, as the nest measures it
@@ -444,7 +459,7 @@ impl Search {
             };
             d(a).total_cmp(&d(b))
         });
-        let extra = 1 + self.rng.below(RUIN_MAX);
+        let extra = self.rng.below(RUIN_MAX + 1);
         take.extend(near.iter().take(extra).map(|p| p.0));
         take.sort();
         take.dedup();
