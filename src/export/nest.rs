@@ -8,7 +8,7 @@ use std::path::Path;
 
 use super::SegmentPattern;
 use super::dxf::{Label, PATTERN_LAYER, document};
-use super::svg::{PatternView, outline_mm};
+use super::svg::{PatternView, outline_mm, push_polyline};
 use super::write_file;
 use crate::error::{Error, Result};
 use crate::nest::{Nest, Piece};
@@ -118,16 +118,7 @@ pub fn render_svg(pieces: &[Piece], nest: &Nest) -> String {
     let to = |p: [f64; 2]| [p[0], w - p[1]];
     for (p, o) in placed(pieces, nest) {
         s.push_str("<path fill=\"#dde8f5\" stroke=\"black\" stroke-width=\"0.3\" d=\"");
-        for (k, q) in o.iter().enumerate() {
-            let q = to(*q);
-            let _ = write!(
-                s,
-                "{}{:.3} {:.3}",
-                if k == 0 { 'M' } else { 'L' },
-                q[0],
-                q[1]
-            );
-        }
+        push_polyline(&mut s, o.iter().map(|q| to(*q)));
         s.push_str("Z\"/>\n");
         let c = to(label_at(&o));
         let _ = writeln!(

@@ -84,6 +84,19 @@ pub(crate) fn seam_runs(outline: &[u32], seams: &[(u32, u32, u32)]) -> Vec<(usiz
     runs
 }
 
+/// Appends the path data `M x y L x y ...` of `points` to `s`.
+pub(crate) fn push_polyline(s: &mut String, points: impl Iterator<Item = [f64; 2]>) {
+    for (k, p) in points.enumerate() {
+        let _ = write!(
+            s,
+            "{}{:.3} {:.3}",
+            if k == 0 { 'M' } else { 'L' },
+            p[0],
+            p[1]
+        );
+    }
+}
+
 /// Write the SVG of one pattern.
 pub fn write_svg(path: &Path, view: &PatternView, mm_per_unit: f64) -> Result<()> {
     write_file(path, render(view, mm_per_unit).as_bytes())
@@ -127,16 +140,7 @@ pub fn render(view: &PatternView, mm_per_unit: f64) -> String {
         );
     }
     s.push_str("</g>\n<path fill=\"none\" stroke=\"black\" stroke-width=\"0.3\" d=\"");
-    for (k, p) in outline.iter().enumerate() {
-        let p = to(*p);
-        let _ = write!(
-            s,
-            "{}{:.3} {:.3}",
-            if k == 0 { 'M' } else { 'L' },
-            p[0],
-            p[1]
-        );
-    }
+    push_polyline(&mut s, outline.iter().map(|p| to(*p)));
     s.push_str("Z\"/>\n");
     let n = view.pattern.outline.len();
     for (first, count, other) in seam_runs(&view.pattern.outline, view.seams) {
