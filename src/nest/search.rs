@@ -156,6 +156,9 @@ struct Search {
     width: f32,
     half_gap: f32,
     rng: Rng,
+    /// Where insertions give up (unset while the first layout is made,
+    /// which is always finished).
+    deadline: Option<Instant>,
 }
 
 /// Runs the search; placements in the order of `pieces`.
@@ -239,6 +242,7 @@ pub(super) fn run(
         width: params.sheet_width_mm as f32,
         half_gap: 0.5 * gap as f32,
         rng: Rng(0x5EED),
+        deadline: None,
     };
     search.construct(room).map_err(engine)?;
     search.improve(deadline).map_err(engine)?;
@@ -311,7 +315,7 @@ impl Search {
     fn insert(&mut self, idx: usize, length: f32) -> bool {
         let mut found: Vec<(f32, DTransformation)> = Vec::with_capacity(ENOUGH);
         for _ in 0..SAMPLES {
-            if found.len() >= ENOUGH {
+            if found.len() >= ENOUGH || self.late() {
                 break;
             }
             let o = &self.orientations[idx][self.rng.below(self.orientations[idx].len())];
@@ -355,7 +359,7 @@ impl Search {
     ) -> (f32, DTransformation) {
         let mut step = 0.25 * self.items[idx].shape_cd().diameter();
         let mut evals = 0;
-        while step >= MIN_STEP && evals < DESCENT_EVALS {
+        while step >= MIN_STEP && evals < DESCENT_EVALS && !self.late() {
             let (x, y) = dt.translation();
             let mut moved = false;
             for (dx, dy) in [(-1.0, 0.0), (0.0, -1.0), (-1.0, -1.0), (-1.0, 1.0)] {
@@ -374,6 +378,11 @@ impl Search {
             }
         }
         (score, dt)
+    }
+
+    /// Whether the deadline has passed (never while the first layout is made).
+    fn late(&self) -> bool {
+        self.deadline.is_some_and(|d| Instant::now() >= d)
     }
 
     /// Where the layout ends along the sheet, as the nest measures it
@@ -407,6 +416,7 @@ impl Search {
     /// Ruin and recreate on a strip shortened from the best, until the
     /// deadline; leaves the best layout in the problem.
     fn improve(&mut self, deadline: Instant) -> anyhow::Result<()> {
+        self.deadline = Some(deadline);
         let mut best: SPSolution = self.problem.save();
         let mut best_length = self.used_length();
         let (mut shrink, mut fails) = (START_SHRINK, 0);
@@ -417,7 +427,7 @@ impl Search {
             let mut out = self.ruin(target);
             out.sort_by(|&a, &b| self.items[b].area().total_cmp(&self.items[a].area()));
             let placed_all = out.into_iter().all(|idx| self.insert(idx, target));
-            if placed_all {
+            if placed_all && !self.late() {
                 self.problem.fit_strip()?;
                 best = self.problem.save();
                 best_length = self.used_length();

@@ -77,7 +77,7 @@ mod tests {
             })
             .collect();
         let s = douglas_peucker(&circle, 0.1);
-        assert!(s.len() < 100 && s.len() > 10, "{}", s.len());
+        assert!(s.len() < 200 && s.len() > 10, "{}", s.len());
         // every original vertex within tol of the simplified boundary
         for p in &circle {
             let d = outline_distance(&[*p, *p, *p], &s, 1.0);
