@@ -40,6 +40,9 @@ use jagua_rs::probs::spp::io::import_instance;
 use super::simplify::douglas_peucker;
 use super::{NestError, NestParams, Piece, Placement, bounds, extent_y};
 
+/// The share of `time_limit_ms` the search itself may take.
+const SEARCH_SHARE: f64 = 0.95;
+
 /// Fail-fast poles of each shape (sparrow's setting): most rejected
 /// placements are rejected by a few circles before any edge is tested.
 const SURROGATE: SPSurrogateConfig = SPSurrogateConfig {
@@ -167,7 +170,10 @@ pub(super) fn run(
     params: &NestParams,
     start: Instant,
 ) -> Result<Vec<Placement>, NestError> {
-    let deadline = start + Duration::from_millis(params.time_limit_ms);
+    // The search ends at 95 % of the limit: restoring the best layout and
+    // measuring it take the rest (the daemon bench, two jobs at once on a
+    // loaded 2-core machine, saw up to 23 ms past a deadline at 100 %).
+    let deadline = start + Duration::from_millis(params.time_limit_ms).mul_f64(SEARCH_SHARE);
     let tol = simplify_tolerance(pieces);
     // pieces grow by half of it, plus `tol` for the simplification
     let gap = params.spacing_mm + margin(pieces) + 2.0 * tol;
