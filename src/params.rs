@@ -12,6 +12,7 @@ use crate::cut::CutParams;
 use crate::features::FeatureParams;
 use crate::flatten::FlattenParams;
 use crate::mesh::ReadOptions;
+use crate::nest::NestParams;
 use crate::surface::{Side, Surface};
 
 /// Everything a job needs besides its input.
@@ -22,6 +23,7 @@ pub struct JobParams {
     pub cut: CutParams,
     pub flatten: FlattenParams,
     pub pattern: PatternParams,
+    pub nest: NestParams,
 }
 
 /// Which direction a piece's grain line follows.

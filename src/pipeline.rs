@@ -15,6 +15,7 @@ use crate::error::{Error, InputProblem};
 use crate::export::{self, SegmentPattern};
 use crate::features;
 use crate::load::load;
+use crate::nest;
 pub use crate::params::JobParams;
 use crate::refine;
 use crate::report::{
@@ -32,6 +33,7 @@ pub enum Stage {
     Features,
     Cut,
     Flatten,
+    Nest,
     Write,
 }
 
@@ -42,6 +44,7 @@ impl fmt::Display for Stage {
             Stage::Features => "features",
             Stage::Cut => "cut",
             Stage::Flatten => "flatten",
+            Stage::Nest => "nest",
             Stage::Write => "write",
         })
     }
@@ -195,6 +198,16 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
     )
     .map_err(stage(Stage::Write))?;
     timings.lap(Stage::Write);
+    // the cut lines (seam allowance included) are what is nested
+    let pieces = export::nest::pieces_of(&written.pieces);
+    let nest = nest::Outcome::of(&pieces, &params.nest);
+    if let nest::Outcome::Refused { message, .. } = &nest {
+        tracing::warn!(file = %input.display(), stage = "nest", "not nested: {message}");
+    }
+    if let nest::Outcome::Nested(n) = &nest {
+        export::nest::write_nest(job_dir, &pieces, n).map_err(stage(Stage::Nest))?;
+    }
+    timings.lap(Stage::Nest);
     let whole = loaded.whole.in_mm(k);
     let cuts: Vec<_> = plan.cuts.iter().map(|c| c.in_mm(k)).collect();
     let wall_ms = timings.total();
@@ -238,6 +251,7 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             .zip(&patterns)
             .map(|(files, p)| p.report(files, &params.flatten, k))
             .collect(),
+        nest: &nest,
         components: &loaded.components,
         timings_ms: &timings_ms,
         compute: Compute {

@@ -34,10 +34,13 @@ pub enum Layer {
     Grain,
     Text,
     Dart,
+    /// The sheet's outline in `nest.dxf`.
+    Sheet,
 }
 
 impl Layer {
-    pub const ALL: [Layer; 6] = [
+    /// The layers of a piece's cut file.
+    pub const PIECE: [Layer; 6] = [
         Layer::Cut,
         Layer::Sew,
         Layer::Notch,
@@ -45,6 +48,9 @@ impl Layer {
         Layer::Text,
         Layer::Dart,
     ];
+
+    /// The layers of `nest.dxf`.
+    pub const SHEET: [Layer; 3] = [Layer::Sheet, Layer::Cut, Layer::Text];
 
     /// The layer's name in a file of `flavour`.
     pub fn name(self, flavour: DxfFlavour) -> &'static str {
@@ -61,6 +67,7 @@ impl Layer {
             (DxfFlavour::Aama, Layer::Grain) => "7",
             (DxfFlavour::Aama, Layer::Text) => "15",
             (DxfFlavour::Aama, Layer::Dart) => "8",
+            (_, Layer::Sheet) => "SHEET",
         }
     }
 
@@ -73,6 +80,7 @@ impl Layer {
             Layer::Grain => 3,
             Layer::Text => 8,
             Layer::Dart => 6,
+            Layer::Sheet => 4,
         }
     }
 }
@@ -84,6 +92,52 @@ struct Doc {
 }
 
 impl Doc {
+    /// A document with the header (R12, mm) and the tables of `layers`.
+    fn begin(capacity: usize, flavour: DxfFlavour, layers: &[Layer]) -> Self {
+        let mut d = Doc {
+            s: String::with_capacity(capacity),
+            flavour,
+        };
+        d.pairs(&[
+            (0, "SECTION"),
+            (2, "HEADER"),
+            (9, "$ACADVER"),
+            (1, "AC1009"),
+            (9, "$INSUNITS"),
+            (70, "4"),
+            (0, "ENDSEC"),
+            (0, "SECTION"),
+            (2, "TABLES"),
+            (0, "TABLE"),
+            (2, "LTYPE"),
+            (70, "1"),
+            (0, "LTYPE"),
+            (2, "CONTINUOUS"),
+            (70, "0"),
+            (3, "Solid line"),
+            (72, "65"),
+            (73, "0"),
+            (40, "0.0"),
+            (0, "ENDTAB"),
+            (0, "TABLE"),
+            (2, "LAYER"),
+        ]);
+        d.pair(70, layers.len());
+        for &layer in layers {
+            d.pairs(&[(0, "LAYER"), (2, layer.name(flavour)), (70, "0")]);
+            d.pair(62, layer.colour());
+            d.pair(6, "CONTINUOUS");
+        }
+        d.pairs(&[(0, "ENDTAB"), (0, "ENDSEC")]);
+        d
+    }
+
+    /// The document, closed.
+    fn end(mut self) -> String {
+        self.pairs(&[(0, "ENDSEC"), (0, "EOF")]);
+        self.s
+    }
+
     fn pair(&mut self, code: u32, value: impl std::fmt::Display) {
         let _ = write!(self.s, "{code:>3}\n{value}\n");
     }
@@ -152,41 +206,11 @@ pub fn write_dxf(path: &Path, piece: &CutPiece, flavour: DxfFlavour) -> Result<(
 
 /// The DXF document of one piece.
 pub fn render(piece: &CutPiece, flavour: DxfFlavour) -> String {
-    let mut d = Doc {
-        s: String::with_capacity(64 * (piece.sew.len() + piece.cut.len()) + 4096),
+    let mut d = Doc::begin(
+        64 * (piece.sew.len() + piece.cut.len()) + 4096,
         flavour,
-    };
-    d.pairs(&[
-        (0, "SECTION"),
-        (2, "HEADER"),
-        (9, "$ACADVER"),
-        (1, "AC1009"),
-        (9, "$INSUNITS"),
-        (70, "4"),
-        (0, "ENDSEC"),
-        (0, "SECTION"),
-        (2, "TABLES"),
-        (0, "TABLE"),
-        (2, "LTYPE"),
-        (70, "1"),
-        (0, "LTYPE"),
-        (2, "CONTINUOUS"),
-        (70, "0"),
-        (3, "Solid line"),
-        (72, "65"),
-        (73, "0"),
-        (40, "0.0"),
-        (0, "ENDTAB"),
-        (0, "TABLE"),
-        (2, "LAYER"),
-    ]);
-    d.pair(70, Layer::ALL.len());
-    for layer in Layer::ALL {
-        d.pairs(&[(0, "LAYER"), (2, layer.name(flavour)), (70, "0")]);
-        d.pair(62, layer.colour());
-        d.pair(6, "CONTINUOUS");
-    }
-    d.pairs(&[(0, "ENDTAB"), (0, "ENDSEC")]);
+        &Layer::PIECE,
+    );
     let name = format!("segment_{:02}", piece.id);
     if flavour == DxfFlavour::Aama {
         d.pairs(&[(0, "SECTION"), (2, "BLOCKS"), (0, "BLOCK"), (8, "1")]);
@@ -203,8 +227,30 @@ pub fn render(piece: &CutPiece, flavour: DxfFlavour) -> String {
         d.pairs(&[(0, "SECTION"), (2, "ENTITIES")]);
         entities(&mut d, piece, &name);
     }
-    d.pairs(&[(0, "ENDSEC"), (0, "EOF")]);
-    d.s
+    d.end()
+}
+
+/// A placed piece of a sheet: its cut line on the sheet, and its label
+/// (lower-left corner, height in mm, text).
+pub struct Placed<'a> {
+    pub outline: &'a [[f64; 2]],
+    pub label_at: [f64; 2],
+    pub label_height: f64,
+    pub label: &'a str,
+}
+
+/// `nest.dxf`: the sheet's outline on SHEET, every placed piece's cut line
+/// on CUT and its label on TEXT (plain layers).
+pub fn render_sheet(sheet: &[[f64; 2]], pieces: &[Placed]) -> String {
+    let n: usize = pieces.iter().map(|p| p.outline.len()).sum();
+    let mut d = Doc::begin(64 * n + 4096, DxfFlavour::Plain, &Layer::SHEET);
+    d.pairs(&[(0, "SECTION"), (2, "ENTITIES")]);
+    d.polyline(Layer::Sheet, sheet, true);
+    for p in pieces {
+        d.polyline(Layer::Cut, p.outline, true);
+        d.text(Layer::Text, p.label_at, p.label_height, p.label);
+    }
+    d.end()
 }
 
 /// The piece's entities. Each notch is a `LINE` followed by its number

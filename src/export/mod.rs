@@ -12,6 +12,7 @@ pub mod colour;
 pub mod dxf;
 mod grain;
 pub mod labels;
+pub mod nest;
 pub mod notches;
 pub mod piece;
 pub mod preview;
@@ -73,6 +74,8 @@ pub struct Written {
     pub files: Vec<BTreeMap<&'static str, String>>,
     /// Per segment, the notches of its cut files.
     pub notches: Vec<usize>,
+    /// Per segment, its cut-file geometry (what the nest lays out).
+    pub pieces: Vec<CutPiece>,
 }
 
 /// What the cut files of a job are made of besides its patterns.
@@ -139,6 +142,7 @@ pub fn write_segments(
     Ok(Written {
         files,
         notches: pieces.iter().map(|p| p.notches.len()).collect(),
+        pieces,
     })
 }
 

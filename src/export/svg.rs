@@ -123,22 +123,27 @@ impl Page {
 
     /// A path's `d` through the points, closed or not.
     fn path(&self, pts: &[[f64; 2]], closed: bool) -> String {
-        let mut d = String::with_capacity(16 * pts.len() + 2);
-        for (k, &p) in pts.iter().enumerate() {
-            let q = self.to(p);
-            let _ = write!(
-                d,
-                "{}{:.2} {:.2}",
-                if k == 0 { 'M' } else { 'L' },
-                q[0],
-                q[1]
-            );
-        }
-        if closed {
-            d.push('Z');
-        }
-        d
+        path_data(pts.iter().map(|&p| self.to(p)), pts.len(), closed)
     }
+}
+
+/// A path's `d` through `n` points already in page coordinates, closed or
+/// not: the one writer of SVG path data (pieces and the nest).
+pub(crate) fn path_data(pts: impl Iterator<Item = [f64; 2]>, n: usize, closed: bool) -> String {
+    let mut d = String::with_capacity(16 * n + 2);
+    for (k, q) in pts.enumerate() {
+        let _ = write!(
+            d,
+            "{}{:.2} {:.2}",
+            if k == 0 { 'M' } else { 'L' },
+            q[0],
+            q[1]
+        );
+    }
+    if closed {
+        d.push('Z');
+    }
+    d
 }
 
 /// The SVG document of one piece.

@@ -215,7 +215,7 @@ fn report_counts_are_those_of_the_written_files() {
             }
         }
         let t = r["timings_ms"].as_object().expect("timings");
-        let stages: f64 = ["load", "features", "cut", "flatten", "write"]
+        let stages: f64 = ["load", "features", "cut", "flatten", "write", "nest"]
             .iter()
             .map(|k| f(&t[*k]))
             .sum();
