@@ -169,6 +169,9 @@ enum Command {
         /// Meshes over this many triangles get no curve.
         #[arg(long, default_value_t = 60000)]
         curve_max_triangles: u64,
+        /// Reuse the curve's runs an earlier evaluation left in --work.
+        #[arg(long)]
+        reuse_curve: bool,
     },
     /// Nest the pieces of finished job folders together on one sheet (a
     /// marker of many jobs): reads each job's patterns/segment_NN.dxf,
@@ -254,6 +257,7 @@ fn main() -> ExitCode {
             peer_bench,
             curve,
             curve_max_triangles,
+            reuse_curve,
         } => {
             let meshes = if meshes.is_empty() {
                 let mut all = mesh_files(&meshes_dir);
@@ -285,6 +289,7 @@ fn main() -> ExitCode {
                 }),
                 curve,
                 curve_max_triangles,
+                reuse_curve,
                 exe: std::env::current_exe().unwrap_or_else(|_| "flatcut".into()),
                 command,
             };

@@ -40,6 +40,9 @@ pub struct Options {
     pub curve: Vec<usize>,
     /// Meshes over this many triangles get no curve (its runs are many).
     pub curve_max_triangles: u64,
+    /// Take the curve's runs an earlier evaluation left in `work` instead
+    /// of running them again (the curve uses only pieces and edge_max).
+    pub reuse_curve: bool,
     /// The flatcut binary that runs the jobs.
     pub exe: PathBuf,
     /// The command line that reproduces the page, printed on it.
@@ -134,7 +137,12 @@ fn evaluate_mesh(o: &Options, mesh: &Path) -> MeshResult {
                 (plot::Series::Flatcut, Variant::Curve(k)),
                 (plot::Series::Blind, Variant::Blind(k)),
             ] {
-                if let Ok(j) = run::job(o, mesh, &dir, variant) {
+                let earlier = o.reuse_curve.then(|| run::earlier(mesh, &dir, variant));
+                let j = match earlier.flatten() {
+                    Some(j) => Ok(j),
+                    None => run::job(o, mesh, &dir, variant),
+                };
+                if let Ok(j) = j {
                     curve.push((series, j.pieces(), j.worst_edge_max()));
                 }
             }

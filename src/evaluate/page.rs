@@ -146,61 +146,79 @@ fn verdict_on_features(s: &mut String, results: &[MeshResult]) {
             Some((name_of(&r.mesh), f, b))
         })
         .collect();
+    let _ = writeln!(s, "\n## What the paper's features are worth\n");
+    // only a baseline with as many pieces as flatcut is a fair comparison;
+    // its 2-means halving cannot always be cut (a level set in many
+    // strands, or no closed loop on a closed piece), and then it stops short
+    let (equal, short): (Vec<_>, Vec<_>) =
+        pairs.iter().partition(|(_, f, b)| f.pieces() == b.pieces());
     let count = |w: Win, figure: fn(&Job) -> f64| {
-        pairs
+        equal
             .iter()
             .filter(|(_, f, b)| win(figure(f), figure(b)) == w)
             .count()
     };
-    let _ = writeln!(s, "\n## What the paper's features are worth\n");
-    if pairs.is_empty() {
+    if equal.is_empty() {
         let _ = writeln!(
             s,
-            "No mesh was evaluated with both flatcut and the baseline."
+            "On no mesh did the baseline reach flatcut's piece count, so nothing is compared."
         );
-        return;
-    }
-    let n = pairs.len();
-    let worst: fn(&Job) -> f64 = Job::worst_edge_max;
-    let seam: fn(&Job) -> f64 = Job::seam_length;
-    let (fe, be, te) = (
-        count(Win::Flatcut, worst),
-        count(Win::Baseline, worst),
-        count(Win::Tie, worst),
-    );
-    let (fs, bs, ts) = (
-        count(Win::Flatcut, seam),
-        count(Win::Baseline, seam),
-        count(Win::Tie, seam),
-    );
-    let _ = writeln!(
-        s,
-        "flatcut (the paper's concave-region and flattenability cuts, refined) against the \
-         feature-blind baseline (the largest piece halved by 2-means on positions and normals, \
-         then refined by the same code), at flatcut's piece count, on {n} meshes:\n\n\
-         - **worst edge_max**: flatcut lower on {fe}, the baseline lower on {be}, equal on {te};\n\
-         - **seam length** (Σ of seams, darts and disk seams, 3D): flatcut shorter on {fs}, the \
-         baseline shorter on {bs}, equal on {ts}.\n"
-    );
-    // a lead of one or two meshes out of many is no finding
-    let margin = (n / 10).max(2);
-    let plain = if be >= fe + margin {
-        "On these meshes the paper's features do **not** beat a feature-blind split on worst \
-         distortion: at the same number of pieces, halving by position and normal gives flatter \
-         pieces more often than cutting along concave regions."
-    } else if fe >= be + margin {
-        "On these meshes the paper's features help: at the same number of pieces, cutting along \
-         concave regions gives flatter pieces more often than a feature-blind split."
     } else {
-        "On these meshes neither is clearly better on worst distortion: the paper's features \
-         and a feature-blind split each win on about as many meshes (a lead of fewer than \
-         max(2, a tenth of the meshes) is counted as even), so the features are not shown to \
-         be worth their cost here."
-    };
-    let _ = writeln!(s, "{plain}\n");
+        let n = equal.len();
+        let worst: fn(&Job) -> f64 = Job::worst_edge_max;
+        let seam: fn(&Job) -> f64 = Job::seam_length;
+        let (fe, be, te) = (
+            count(Win::Flatcut, worst),
+            count(Win::Baseline, worst),
+            count(Win::Tie, worst),
+        );
+        let (fs, bs, ts) = (
+            count(Win::Flatcut, seam),
+            count(Win::Baseline, seam),
+            count(Win::Tie, seam),
+        );
+        let _ = writeln!(
+            s,
+            "flatcut (the paper's concave-region and flattenability cuts, refined) against the \
+             feature-blind baseline (the largest piece halved by 2-means on positions and normals, \
+             then refined by the same code), on the {n} meshes where the baseline made as many \
+             pieces as flatcut:\n\n\
+             - **worst edge_max**: flatcut lower on {fe}, the baseline lower on {be}, equal on {te};\n\
+             - **seam length** (Σ of seams, darts and disk seams, 3D): flatcut shorter on {fs}, the \
+             baseline shorter on {bs}, equal on {ts}.\n"
+        );
+        // a lead of one mesh out of many is no finding
+        let margin = (n / 10).max(2);
+        let plain = if be >= fe + margin {
+            "On these meshes the paper's features do **not** beat a feature-blind split on worst \
+             distortion: at the same number of pieces, halving by position and normal gives \
+             flatter pieces more often than cutting along concave regions."
+        } else if fe >= be + margin {
+            "On these meshes the paper's features help: at the same number of pieces, cutting \
+             along concave regions gives flatter pieces more often than a feature-blind split."
+        } else {
+            "On these meshes neither is clearly better on worst distortion: each wins on about as \
+             many meshes (a lead under max(2, a tenth of the meshes) counts as even), so the \
+             features are not shown to be worth their cost here."
+        };
+        let _ = writeln!(s, "{plain}\n");
+    }
+    if !short.is_empty() {
+        let names: Vec<String> = short
+            .iter()
+            .map(|(name, f, b)| format!("{name} ({} of {})", b.pieces(), f.pieces()))
+            .collect();
+        let _ = writeln!(
+            s,
+            "Not compared: on {} meshes the baseline stopped short of flatcut's piece count, \
+             because no piece's 2-means halving could be cut: {}.\n",
+            short.len(),
+            names.join(", ")
+        );
+    }
     let _ = writeln!(
         s,
-        "| mesh | pieces | flatcut edge_max | baseline edge_max | flatcut seams mm | baseline seams mm |\n|---|---|---|---|---|---|"
+        "| mesh | flatcut pieces | baseline pieces | flatcut edge_max | baseline edge_max | flatcut seams mm | baseline seams mm |\n|---|---|---|---|---|---|---|"
     );
     for (name, f, b) in &pairs {
         let _ = writeln!(

@@ -107,6 +107,19 @@ fn sum(list: &Value, key: &str) -> f64 {
         .map_or(0.0, |a| a.iter().filter_map(|x| x[key].as_f64()).sum())
 }
 
+/// The run of `variant` an earlier evaluation left in `dir/<variant>/`,
+/// if its report is there (its peak memory is not kept: NaN).
+pub fn earlier(mesh: &Path, dir: &Path, variant: Variant) -> Option<Job> {
+    let stem = mesh.file_stem()?;
+    let job = dir.join(variant.folder()).join(stem);
+    let report = serde_json::from_slice(&std::fs::read(job.join("report.json")).ok()?).ok()?;
+    Some(Job {
+        dir: job,
+        report,
+        peak_rss_mb: f64::NAN,
+    })
+}
+
 /// Runs `variant` on `mesh` into `dir/<variant>/`, or says why it failed.
 pub fn job(o: &Options, mesh: &Path, dir: &Path, variant: Variant) -> Result<Job, Failure> {
     let out = dir.join(variant.folder());
