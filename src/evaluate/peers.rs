@@ -84,6 +84,11 @@ fn lines<T: for<'de> Deserialize<'de>>(mut cmd: Command, script: &Path) -> Resul
     String::from_utf8_lossy(&out.stdout)
         .lines()
         .filter(|l| l.starts_with('{'))
-        .map(|l| serde_json::from_str(l).map_err(|e| peer(format!("{e}: {l}"))))
+        .map(|l| {
+            // Python's json writes an infinite stretch as `Infinity`, which
+            // is not JSON: read it as null (stretch_max is not used here)
+            let l = l.replace("-Infinity", "null").replace("Infinity", "null");
+            serde_json::from_str(&l).map_err(|e| peer(format!("{e}: {l}")))
+        })
         .collect()
 }
