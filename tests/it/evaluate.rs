@@ -3,7 +3,7 @@
 //! flatcut's piece count, and the curve is drawn.
 use std::path::Path;
 
-use crate::support::{report, segment_with};
+use crate::support::{flatcut_ok, report, segment_with};
 
 /// The cells of the Results row of `mesh` and `method`.
 fn row<'p>(page: &'p str, mesh: &str, method: &str) -> Vec<&'p str> {
@@ -32,21 +32,19 @@ fn the_page_matches_what_segment_writes() {
     let peaks = shared_mesh!("three_peaks.off");
     let dir = tempfile::tempdir().unwrap();
     let page = dir.path().join("docs/EVALUATION.md");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_flatcut"))
-        .arg("evaluate")
-        .args([&head, &peaks])
-        .arg("--out")
-        .arg(&page)
-        .arg("--work")
-        .arg(dir.path().join("work"))
-        .args(["--curve", "4"])
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    let work = dir.path().join("work");
+    let args: [&std::ffi::OsStr; 9] = [
+        "evaluate".as_ref(),
+        head.as_ref(),
+        peaks.as_ref(),
+        "--out".as_ref(),
+        page.as_ref(),
+        "--work".as_ref(),
+        work.as_ref(),
+        "--curve".as_ref(),
+        "4".as_ref(),
+    ];
+    flatcut_ok(args);
     let text = std::fs::read_to_string(&page).unwrap();
     for (mesh, path) in [("head.off", &head), ("three_peaks.off", &peaks)] {
         let out = dir.path().join(format!("seg-{mesh}"));

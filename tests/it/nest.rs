@@ -215,18 +215,16 @@ fn two_jobs_nest_on_one_sheet() {
         String::from_utf8_lossy(&run.stderr)
     );
     let out = dir.path().join("marker");
-    let run = std::process::Command::new(env!("CARGO_BIN_EXE_flatcut"))
-        .args(["nest", "--width", "300", "--out"])
-        .arg(&out)
-        .arg(dir.path().join("head"))
-        .arg(dir.path().join("patch-01"))
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    let (head, patch) = (dir.path().join("head"), dir.path().join("patch-01"));
+    let args: [&std::ffi::OsStr; 6] = [
+        "nest".as_ref(),
+        "--width".as_ref(),
+        "300".as_ref(),
+        "--out".as_ref(),
+        out.as_ref(),
+        head.as_ref(),
+    ];
+    crate::support::flatcut_ok(args.into_iter().chain([patch.as_os_str()]));
     let mut pieces = read_job_pieces(&dir.path().join("head"), "head", 0).unwrap();
     let more = read_job_pieces(&dir.path().join("patch-01"), "patch-01", pieces.len()).unwrap();
     pieces.extend(more);

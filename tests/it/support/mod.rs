@@ -163,6 +163,23 @@ pub fn segment_with(
     cmd.output().expect("the flatcut binary runs")
 }
 
+/// Runs the flatcut binary with `args` and returns its output, failing the
+/// test with its stderr unless it exits 0.
+pub fn flatcut_ok<S: AsRef<std::ffi::OsStr>>(
+    args: impl IntoIterator<Item = S>,
+) -> std::process::Output {
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_flatcut"))
+        .args(args)
+        .output()
+        .expect("the flatcut binary runs");
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    run
+}
+
 /// A job folder's `report.json`.
 pub fn report(dir: &std::path::Path) -> serde_json::Value {
     let text = std::fs::read(dir.join("report.json")).expect("report.json exists");
