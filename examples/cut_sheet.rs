@@ -10,10 +10,11 @@
 use std::path::{Path, PathBuf};
 
 use flatcut::config::Config;
+use flatcut::export::preview::fill_triangle;
 use flatcut::export::segment_color;
 use flatcut::mesh::{ReadOptions, read};
 use resvg::usvg;
-use tiny_skia::{FillRule, Paint, PathBuilder, Pixmap, PixmapPaint, Transform};
+use tiny_skia::{Paint, Pixmap, PixmapPaint, Transform};
 
 /// The picture's width and greatest height, px.
 const WIDTH: u32 = 1800;
@@ -153,26 +154,12 @@ fn segmented_view(segments: &[PathBuf], width: u32) -> anyhow::Result<Pixmap> {
         let [r, g, b] = segment_color(*id).map(|c| (c as f64 * shade) as u8);
         paint.set_color_rgba8(r, g, b, 255);
         let px = |p: [f64; 3]| {
-            (
+            [
                 PAD + ((p[u] - lo[u]) * s) as f32,
                 PAD + ((hi[v] - p[v]) * s) as f32,
-            )
+            ]
         };
-        let mut pb = PathBuilder::new();
-        let (a, b, c) = (px(t[0]), px(t[1]), px(t[2]));
-        pb.move_to(a.0, a.1);
-        pb.line_to(b.0, b.1);
-        pb.line_to(c.0, c.1);
-        pb.close();
-        if let Some(path) = pb.finish() {
-            pix.fill_path(
-                &path,
-                &paint,
-                FillRule::Winding,
-                Transform::identity(),
-                None,
-            );
-        }
+        fill_triangle(&mut pix, &paint, [px(t[0]), px(t[1]), px(t[2])]);
     }
     Ok(pix)
 }

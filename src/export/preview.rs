@@ -56,6 +56,18 @@ fn layout(sizes: &[[f64; 2]], gap: f64) -> (Vec<[f64; 2]>, [f64; 2]) {
     (at, [total_w, y + row_h])
 }
 
+/// Fills triangle `c` (pixel coordinates) with `paint`.
+pub fn fill_triangle(pix: &mut Pixmap, paint: &Paint, c: [[f32; 2]; 3]) {
+    let mut pb = PathBuilder::new();
+    pb.move_to(c[0][0], c[0][1]);
+    pb.line_to(c[1][0], c[1][1]);
+    pb.line_to(c[2][0], c[2][1]);
+    pb.close();
+    if let Some(path) = pb.finish() {
+        pix.fill_path(&path, paint, FillRule::Winding, Transform::identity(), None);
+    }
+}
+
 /// The PNG bytes of the preview.
 pub fn render(
     views: &[PatternView],
@@ -111,20 +123,7 @@ pub fn render(
             if twice_area.abs() < 1e-6 {
                 continue;
             }
-            let mut pb = PathBuilder::new();
-            pb.move_to(c[0][0], c[0][1]);
-            pb.line_to(c[1][0], c[1][1]);
-            pb.line_to(c[2][0], c[2][1]);
-            pb.close();
-            if let Some(path) = pb.finish() {
-                pix.fill_path(
-                    &path,
-                    &paint,
-                    FillRule::Winding,
-                    Transform::identity(),
-                    None,
-                );
-            }
+            fill_triangle(&mut pix, &paint, c);
         }
         let mut pb = PathBuilder::new();
         for (i, &vtx) in v.pattern.outline.iter().enumerate() {
