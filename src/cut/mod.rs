@@ -24,6 +24,7 @@ mod cluster;
 mod curve;
 mod frame;
 mod problem;
+mod sides;
 mod split;
 mod trace;
 
@@ -39,6 +40,7 @@ use crate::mesh::Mesh;
 use std::collections::HashMap;
 
 use crate::topology::{NONE, Topology, head, runs, sorted_half_edges, tail};
+use sides::Sides;
 
 /// The `[cut]` section of the configuration.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -258,6 +260,18 @@ pub struct Segmenter<'a> {
     params: &'a CutParams,
 }
 
+/// Which strands of the level set a cut takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Take {
+    /// A cluster's cut (section 5.1): the strand nearest the cluster,
+    /// continued by others until it separates the piece.
+    Nearest,
+    /// A split along a level set of values over the whole piece: all of it
+    /// (one strand near a "seed" means nothing when the seeds are the whole
+    /// level set), less the strands that only bound slivers.
+    Whole,
+}
+
 /// A cut worked out on one piece but not applied: the pieces it would make.
 pub struct Proposal {
     which: usize,
@@ -413,7 +427,7 @@ impl<'a> Segmenter<'a> {
             .collect();
         let seed_xy: Vec<[f64; 2]> = local_seeds.iter().map(|&v| local[v as usize]).collect();
         let curve = Curve::fit(&seed_xy, p.degree).ok_or(CutProblem::CurveFit)?;
-        self.propose_level(which, &local, &curve, frame, local_seeds, id)
+        self.propose_level(which, &local, &curve, frame, local_seeds, id, Take::Nearest)
     }
 
     /// Works out a cut of piece `which` along the level set `phi = level` of
@@ -459,13 +473,14 @@ impl<'a> Segmenter<'a> {
             x_center: 0.0,
             x_scale: 1.0,
         };
-        self.propose_level(which, &local, &curve, frame, &seeds, id)
+        self.propose_level(which, &local, &curve, frame, &seeds, id, Take::Whole)
     }
 
     /// Works out one cut of piece `which` through its vertices `seeds`:
     /// in the level set `f(x') = y'` of `curve` over the vertices' `local`
-    /// coordinates, the strand nearest the seeds (then more strands where
-    /// one does not separate). `frame` is reported with the cut.
+    /// coordinates, the strands `take` says. `frame` is reported with the
+    /// cut.
+    #[allow(clippy::too_many_arguments)]
     fn propose_level(
         &self,
         which: usize,
@@ -474,6 +489,7 @@ impl<'a> Segmenter<'a> {
         frame: Frame,
         local_seeds: &[u32],
         id: usize,
+        take: Take,
     ) -> Result<Proposal, CutProblem> {
         let p = self.params;
         let piece = &self.pieces[which];
@@ -493,56 +509,29 @@ impl<'a> Segmenter<'a> {
         );
         let strands = level.strands(topo);
         let open_surface = !topo.boundary_loops.is_empty();
-        let limit = p.max_offset * ell;
-        // Boundary-to-boundary strands first (Algorithm 1), then loops (a
-        // surface closed but for small holes), each nearest first; strands
-        // too far from the cluster are not this cluster's cut.
-        let mut candidates: Vec<(bool, f64, &Strand)> = strands
-            .iter()
-            .filter(|s| {
-                (open_surface || s.closed) && s.points.len() >= if s.closed { 3 } else { 2 }
-            })
-            .map(|s| (s.closed, offset(mesh, topo, s, local_seeds), s))
-            .collect();
-        candidates.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
-        let nearest = candidates.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
-        // Only a strand near the cluster starts a cut; any may continue it.
-        let starts = candidates.iter().filter(|c| c.1 <= limit).count();
-        if starts == 0 {
-            return Err(if nearest.is_finite() {
-                CutProblem::StrandTooFar { nearest, limit }
-            } else if open_surface {
-                CutProblem::NoStrand
-            } else {
-                CutProblem::NoClosedLoop
-            });
-        }
-        let mut reasons = Vec::new();
-        let mut accepted = None;
-        let near: Vec<usize> = (0..candidates.len())
-            .filter(|&i| candidates[i].1 <= limit)
-            .take(p.tries.max(1))
-            .collect();
-        for first in near {
-            let mut pool: Vec<(f64, &Strand)> = candidates
-                .iter()
-                .enumerate()
-                .filter(|&(i, _)| i != first)
-                .map(|(_, c)| (c.1, c.2))
-                .collect();
-            match self.attempt(piece, topo, candidates[first].2, &mut pool) {
-                Ok(found) => {
-                    accepted = Some(found);
-                    break;
-                }
-                Err(why) => reasons.push(why),
+        let valid = |s: &Strand| {
+            (open_surface || s.closed) && s.points.len() >= if s.closed { 3 } else { 2 }
+        };
+        let stripped: Vec<Strand>;
+        let (parts, added, chosen) = match take {
+            Take::Nearest => {
+                let candidates = strands
+                    .iter()
+                    .filter(|s| valid(s))
+                    .map(|s| (s.closed, offset(mesh, topo, s, local_seeds), s))
+                    .collect();
+                self.nearest(piece, topo, candidates, p.max_offset * ell, open_surface)?
             }
-        }
-        let Some((parts, added, chosen)) = accepted else {
-            return Err(match <[CutProblem; 1]>::try_from(reasons) {
-                Ok([one]) => one,
-                Err(tries) => CutProblem::Tries { tries },
-            });
+            // every piece of the level set, even one a walk left open on a
+            // closed surface: together they part the two sides
+            Take::Whole => {
+                stripped = strands
+                    .iter()
+                    .map(Strand::without_pockets)
+                    .filter(|s| s.points.len() >= 2)
+                    .collect();
+                self.whole(piece, topo, stripped.iter().collect())?
+            }
         };
 
         let mut points = Vec::new();
@@ -613,6 +602,124 @@ impl<'a> Segmenter<'a> {
         line
     }
 
+    /// [`Take::Nearest`]: boundary-to-boundary strands first (Algorithm
+    /// 1), then loops (a surface closed but for small holes), each nearest
+    /// the seeds first (`candidates`: closed, offset, strand); a strand
+    /// farther than `limit` does not start the cluster's cut, though any
+    /// may continue it.
+    #[allow(clippy::type_complexity)]
+    fn nearest<'s>(
+        &self,
+        piece: &Piece,
+        topo: &Topology,
+        mut candidates: Vec<(bool, f64, &'s Strand)>,
+        limit: f64,
+        open_surface: bool,
+    ) -> Result<(Vec<Piece>, u32, Vec<&'s Strand>), CutProblem> {
+        candidates.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        let nearest = candidates.iter().map(|c| c.1).fold(f64::INFINITY, f64::min);
+        if !candidates.iter().any(|c| c.1 <= limit) {
+            return Err(if nearest.is_finite() {
+                CutProblem::StrandTooFar { nearest, limit }
+            } else if open_surface {
+                CutProblem::NoStrand
+            } else {
+                CutProblem::NoClosedLoop
+            });
+        }
+        let mut reasons = Vec::new();
+        let near: Vec<usize> = (0..candidates.len())
+            .filter(|&i| candidates[i].1 <= limit)
+            .take(self.params.tries.max(1))
+            .collect();
+        for first in near {
+            let mut pool: Vec<(f64, &Strand)> = candidates
+                .iter()
+                .enumerate()
+                .filter(|&(i, _)| i != first)
+                .map(|(_, c)| (c.1, c.2))
+                .collect();
+            match self.attempt(piece, topo, candidates[first].2, &mut pool) {
+                Ok(found) => return Ok(found),
+                Err(why) => reasons.push(why),
+            }
+        }
+        Err(match <[CutProblem; 1]>::try_from(reasons) {
+            Ok([one]) => one,
+            Err(tries) => CutProblem::Tries { tries },
+        })
+    }
+
+    /// [`Take::Whole`]: cuts `piece` along every strand of the level set,
+    /// which parts the two sides by construction, less the strands
+    /// [`Sides::absorb_small`] leaves uncut so that no part holds less than
+    /// `min_area_share`.
+    #[allow(clippy::type_complexity)]
+    fn whole<'s>(
+        &self,
+        piece: &Piece,
+        topo: &Topology,
+        chosen: Vec<&'s Strand>,
+    ) -> Result<(Vec<Piece>, u32, Vec<&'s Strand>), CutProblem> {
+        let min_share = self.params.min_area_share;
+        if chosen.is_empty() {
+            return Err(if topo.boundary_loops.is_empty() {
+                CutProblem::NoClosedLoop
+            } else {
+                CutProblem::NoStrand
+            });
+        }
+        let share = |parts: &[Piece]| -> Vec<f64> {
+            parts
+                .iter()
+                .map(|q| area(&q.mesh) / self.whole_area)
+                .collect()
+        };
+        let opened = split::cut_along(piece, topo, &chosen, self.next_point);
+        if opened.parts.len() < 2 {
+            return Err(CutProblem::DoesNotSeparate {
+                strands: chosen.len(),
+            });
+        }
+        let closed: Vec<bool> = chosen.iter().map(|s| s.closed).collect();
+        let mut sides = Sides::new(
+            &opened.parts,
+            &opened.strand_points,
+            &closed,
+            share(&opened.parts),
+        );
+        sides
+            .absorb_small(min_share)
+            .map_err(|share| CutProblem::SmallPart { share, min_share })?;
+        let mut cut = sides.cut().into_iter();
+        let chosen: Vec<&Strand> = chosen
+            .into_iter()
+            .filter(|_| cut.next().unwrap_or(false))
+            .collect();
+        let opened = split::cut_along(piece, topo, &chosen, self.next_point);
+        tracing::debug!(
+            strands = chosen.len(),
+            of = closed.len(),
+            parts = opened.parts.len(),
+            "level set cut"
+        );
+        if opened.parts.len() < 2 {
+            return Err(CutProblem::DoesNotSeparate {
+                strands: chosen.len(),
+            });
+        }
+        let smallest = share(&opened.parts)
+            .into_iter()
+            .fold(f64::INFINITY, f64::min);
+        if smallest < min_share {
+            return Err(CutProblem::SmallPart {
+                share: smallest,
+                min_share,
+            });
+        }
+        Ok((opened.parts, opened.added, chosen))
+    }
+
     /// Cuts `piece` along `first`, continued by strands from `pool` until
     /// it separates (at most `max_strands`); checks the area shares.
     #[allow(clippy::type_complexity)]
@@ -626,9 +733,9 @@ impl<'a> Segmenter<'a> {
         let p = self.params;
         let mut chosen = vec![first];
         let (parts, added) = loop {
-            let (parts, added) = split::cut_along(piece, topo, &chosen, self.next_point);
-            if parts.len() > 1 {
-                break (parts, added);
+            let opened = split::cut_along(piece, topo, &chosen, self.next_point);
+            if opened.parts.len() > 1 {
+                break (opened.parts, opened.added);
             }
             match continuation(topo, &chosen, pool) {
                 Some(s) if chosen.len() < p.max_strands => chosen.push(s),

@@ -19,15 +19,20 @@ use super::trace::{CutPoint, Strand, pieces};
 use crate::mesh::Mesh;
 use crate::topology::{NONE, Topology, edge_key, face_of, next, runs, sorted_half_edges};
 
+/// A piece cut along strands.
+pub struct Opened {
+    /// The connected components after the cut, in order of their first face.
+    pub parts: Vec<Piece>,
+    /// New points (crossings inside edges) the cut made.
+    pub added: u32,
+    /// Per strand, the point ids of its points: which parts a strand bounds
+    /// (the parts holding them).
+    pub strand_points: Vec<Vec<u32>>,
+}
+
 /// Cuts `piece` (with topology `topo`) along `strands`; new cut vertices get
-/// point ids from `next_point` on. Returns the pieces (connected components
-/// after the cut, in order of their first face) and the number of new points.
-pub fn cut_along(
-    piece: &Piece,
-    topo: &Topology,
-    strands: &[&Strand],
-    next_point: u32,
-) -> (Vec<Piece>, u32) {
+/// point ids from `next_point` on.
+pub fn cut_along(piece: &Piece, topo: &Topology, strands: &[&Strand], next_point: u32) -> Opened {
     let mesh = &piece.mesh;
     let nv = mesh.positions.len();
     // New vertices at the crossings inside edges.
@@ -47,13 +52,24 @@ pub fn cut_along(
             }
         }
     };
+    // An original vertex keeps its piece's point id (in every copy); a
+    // crossing gets the next one.
+    let point_id = |v: u32| {
+        if (v as usize) < nv {
+            piece.point[v as usize]
+        } else {
+            next_point + (v - nv as u32)
+        }
+    };
     let mut cut_edges: HashSet<u64> = HashSet::new();
+    let mut strand_points = Vec::with_capacity(strands.len());
     for s in strands {
         let ids: Vec<u32> = s
             .points
             .iter()
             .map(|&p| vertex_of(p, &mut positions))
             .collect();
+        strand_points.push(ids.iter().map(|&v| point_id(v)).collect());
         let pairs = ids.windows(2).map(|w| (w[0], w[1]));
         let closing = (s.closed && ids.len() > 2).then(|| (ids[ids.len() - 1], ids[0]));
         for (a, b) in pairs.chain(closing) {
@@ -126,18 +142,18 @@ pub fn cut_along(
                 let v = triangles[f][k];
                 fan_vertex[c] = p.mesh.positions.len() as u32;
                 p.mesh.positions.push(positions[v as usize]);
-                p.point.push(if (v as usize) < nv {
-                    piece.point[v as usize]
-                } else {
-                    next_point + (v - nv as u32)
-                });
+                p.point.push(point_id(v));
             }
             *slot = fan_vertex[c];
         }
         p.mesh.triangles.push(tri);
         p.source_face.push(source_face[f]);
     }
-    (out, added)
+    Opened {
+        parts: out,
+        added,
+        strand_points,
+    }
 }
 
 /// The same key as [`edge_key`], from the two vertices.

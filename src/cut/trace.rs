@@ -51,6 +51,38 @@ pub struct Strand {
     pub closed: bool,
 }
 
+impl Strand {
+    /// The strand without its pockets: where it passes a vertex twice
+    /// (snapped crossings can pinch the level set), the stretch between the
+    /// two visits is dropped. Cut as it is, that stretch would close off a
+    /// sliver of a few triangles hanging on the strand, a part no other
+    /// strand bounds.
+    pub fn without_pockets(&self) -> Strand {
+        let mut points: Vec<CutPoint> = Vec::with_capacity(self.points.len());
+        let mut at: std::collections::HashMap<u32, usize> = std::collections::HashMap::new();
+        for &p in &self.points {
+            if let CutPoint::Vertex(v) = p
+                && let Some(&j) = at.get(&v)
+            {
+                for q in points.drain(j + 1..) {
+                    if let CutPoint::Vertex(u) = q {
+                        at.remove(&u);
+                    }
+                }
+                continue;
+            }
+            if let CutPoint::Vertex(v) = p {
+                at.insert(v, points.len());
+            }
+            points.push(p);
+        }
+        Strand {
+            points,
+            closed: self.closed,
+        }
+    }
+}
+
 /// The level set g = 0 on one mesh after snapping; see the module docs.
 pub struct LevelSet {
     /// g per vertex (eq. 23's left side at the vertex), 0 where snapped.
