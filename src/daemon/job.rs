@@ -531,6 +531,11 @@ impl Slots {
         })
     }
 
+    /// How many slots there are (`jobs.workers`).
+    pub fn count(&self) -> usize {
+        self.pools.len()
+    }
+
     /// A free slot, taken until the attempt that runs in it returns.
     fn take(&self) -> Option<usize> {
         self.free.lock().ok()?.pop()

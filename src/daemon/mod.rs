@@ -18,6 +18,7 @@
 mod build;
 pub mod fault;
 mod inbox;
+mod intake;
 mod job;
 pub mod journal;
 mod logging;
@@ -26,7 +27,10 @@ mod metrics;
 mod names;
 mod outputs;
 pub mod preflight;
+mod queue;
+mod schedule;
 mod status;
+mod status_writer;
 mod supervisor;
 mod systemd;
 mod watcher;
