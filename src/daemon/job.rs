@@ -542,11 +542,45 @@ impl Slots {
     }
 }
 
-/// Runs `attempt` on its own thread in a free job slot, its parallel work
-/// on the slot's pool, answering on a oneshot channel (the tokio side
-/// awaits it without blocking the runtime); `None` when no slot is free.
-/// The slot is freed when the attempt returns; `overrunning` is
-/// decremented when an abandoned attempt finally does.
+impl Slots {
+    /// Runs `work` on its own thread in a free slot, its parallel work on
+    /// the slot's pool, answering on a oneshot channel (the tokio side
+    /// awaits it without blocking the runtime); `None` when no slot is
+    /// free. The slot is freed when `work` returns.
+    pub fn run<T: Send + 'static>(
+        &self,
+        work: impl FnOnce() -> T + Send + 'static,
+    ) -> Option<tokio::sync::oneshot::Receiver<T>> {
+        let slot = self.take()?;
+        let (pool, free) = (self.pools[slot].clone(), self.free.clone());
+        let release = move || {
+            if let Ok(mut f) = free.lock() {
+                f.push(slot);
+            }
+        };
+        let (tx, rx) = tokio::sync::oneshot::channel();
+        let thread = std::thread::Builder::new()
+            .name(format!("flatcut-job-{slot}"))
+            .spawn({
+                let release = release.clone();
+                move || {
+                    let answer = pool.install(work);
+                    release();
+                    let _ = tx.send(answer);
+                }
+            });
+        if let Err(e) = thread {
+            // The closure (and the sender) is dropped: the waiter sees a lost job.
+            tracing::error!(error = %e, "cannot start a job thread");
+            release();
+        }
+        Some(rx)
+    }
+}
+
+/// Runs `attempt` in a free job slot ([`Slots::run`]); `None` when no slot
+/// is free. `overrunning` is decremented when an abandoned attempt finally
+/// returns.
 pub fn spawn(
     slots: &Slots,
     ctx: Arc<JobContext>,
@@ -554,34 +588,71 @@ pub fn spawn(
     gate: Arc<Gate>,
     overrunning: Arc<AtomicUsize>,
 ) -> Option<tokio::sync::oneshot::Receiver<Outcome>> {
-    let slot = slots.take()?;
-    let (pool, free) = (slots.pools[slot].clone(), slots.free.clone());
-    let release = move || {
-        if let Ok(mut f) = free.lock() {
-            f.push(slot);
+    slots.run(move || {
+        // The pipeline's own events carry the job and file through this span.
+        let span = tracing::info_span!("job", job = %job.id, file = %job.name);
+        let outcome = span.in_scope(|| attempt(&ctx, &job, &gate));
+        if matches!(outcome, Outcome::Abandoned) {
+            // The waiter counted this attempt as overrunning; its slot is free again.
+            overrunning.fetch_sub(1, Ordering::AcqRel);
         }
-    };
-    let (tx, rx) = tokio::sync::oneshot::channel();
-    let thread = std::thread::Builder::new()
-        .name(format!("flatcut-job-{slot}"))
-        .spawn({
-            let release = release.clone();
-            move || {
-                // The pipeline's own events carry the job and file through this span.
-                let span = tracing::info_span!("job", job = %job.id, file = %job.name);
-                let outcome = pool.install(|| span.in_scope(|| attempt(&ctx, &job, &gate)));
-                if matches!(outcome, Outcome::Abandoned) {
-                    // The waiter counted this attempt as overrunning; its slot is free again.
-                    overrunning.fetch_sub(1, Ordering::AcqRel);
-                }
-                release();
-                let _ = tx.send(outcome);
-            }
-        });
-    if let Err(e) = thread {
-        // The closure (and the sender) is dropped: the waiter sees a lost job.
-        tracing::error!(error = %e, "cannot start a job thread");
-        release();
+        outcome
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeSet;
+    use std::time::{Duration, Instant};
+
+    use rayon::prelude::*;
+
+    use super::Slots;
+
+    /// `n` parallel tasks sleeping `ms` each; the names of the threads they ran on.
+    fn parallel_tasks(n: usize, ms: u64) -> Vec<String> {
+        (0..n)
+            .into_par_iter()
+            .map(|_| {
+                std::thread::sleep(Duration::from_millis(ms));
+                std::thread::current().name().unwrap_or("?").to_owned()
+            })
+            .collect()
     }
-    Some(rx)
+
+    /// The pools (`flatcut-<slot>`) that thread names `flatcut-<slot>-<i>` belong to.
+    fn pools(names: &[String]) -> BTreeSet<&str> {
+        names
+            .iter()
+            .map(|n| n.rsplit_once('-').map_or(n.as_str(), |(pool, _)| pool))
+            .collect()
+    }
+
+    #[test]
+    fn a_slot_runs_only_its_own_jobs_work_so_a_job_is_timed_by_its_own() {
+        let slots = Slots::new(2, 2).unwrap();
+        // A heavy job: 8 tasks of 300 ms on its slot's 2 threads.
+        let heavy = slots.run(|| parallel_tasks(8, 300)).unwrap();
+        std::thread::sleep(Duration::from_millis(50));
+        // A light one meanwhile: 4 tasks of 20 ms, split in joins whose
+        // other half its second thread steals. Waiting for that half, a
+        // thread of a pool shared with the heavy job would take one of the
+        // heavy job's 300 ms tasks.
+        let light = slots
+            .run(|| {
+                let start = Instant::now();
+                (parallel_tasks(4, 20), start.elapsed())
+            })
+            .unwrap();
+        let (light_threads, light_time) = light.blocking_recv().unwrap();
+        let heavy_threads = heavy.blocking_recv().unwrap();
+        let (light_pools, heavy_pools) = (pools(&light_threads), pools(&heavy_threads));
+        assert_eq!(light_pools.len(), 1, "{light_threads:?}");
+        assert_eq!(heavy_pools.len(), 1, "{heavy_threads:?}");
+        assert_ne!(light_pools, heavy_pools, "both jobs ran on one pool");
+        assert!(
+            light_time < Duration::from_millis(250),
+            "the light job took {light_time:?}: more than its own 2 × 20 ms"
+        );
+    }
 }
