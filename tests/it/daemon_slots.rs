@@ -29,9 +29,10 @@ fn one_job_slot_still_flattens_its_pieces_on_two_threads() {
 }
 
 /// A light job beside a heavy one meets a time limit it meets alone: its
-/// slot's pool runs none of the heavy job's work. (In one pool shared by
-/// both, of one thread, the light job waits for the heavy one; of more, a
-/// thread of the light job waiting in a `join` takes the heavy job's tasks.)
+/// slot's pool runs none of the heavy job's work. (With one pool of one
+/// thread shared by both slots, the light job queues behind the heavy one,
+/// or its thread waiting in rayon takes up the heavy job, and it times out
+/// in most runs; the job::tests unit test shows the sharing every time.)
 #[test]
 fn a_light_job_beside_a_heavy_one_meets_its_time_limit_timed_by_its_own_work() {
     let _timed = timed();
@@ -64,8 +65,8 @@ fn a_light_job_beside_a_heavy_one_meets_its_time_limit_timed_by_its_own_work() {
     let alone_ms = total_ms("alone");
 
     let start = Instant::now();
-    site.drop_file(&heavy, "heavy.off");
     site.drop_file(&light, "light.off");
+    site.drop_file(&heavy, "heavy.off");
     assert!(
         wait_for(Duration::from_secs(10), || {
             let s = site.status();
