@@ -348,31 +348,8 @@ fn run(ctx: &JobContext, job: &JobDir, gate: &Gate, journal: Journal) -> Outcome
         }
         Err(e) => return retry("cannot start the job", &e),
     };
-    let sha = journal.sha256.clone().unwrap_or_default();
-    if let Some(earlier) = outputs::seen(&ctx.folders, &sha) {
-        let of = format!(
-            "{} (job {}, {})",
-            earlier.file,
-            earlier.job,
-            earlier.outbox.display()
-        );
-        match ctx.config.jobs.duplicates {
-            Duplicates::Skip => {
-                tracing::info!(job = %job.id, file = %job.name, stage = "claim", outcome = "duplicate",
-                    duplicate_of = %of, "same content as an earlier input: skipped (jobs.duplicates = \"skip\")");
-                if !gate.finish() {
-                    return Outcome::Abandoned;
-                }
-                return match outputs::finish_input(&ctx.folders, &ctx.config, job, &mut journal) {
-                    Ok(()) => Outcome::Skipped { duplicate_of: of },
-                    Err(e) => retry("cannot archive the input", &e),
-                };
-            }
-            Duplicates::Reprocess => {
-                tracing::info!(job = %job.id, file = %job.name, stage = "claim", outcome = "duplicate",
-                    duplicate_of = %of, "same content as an earlier input: processing it again (jobs.duplicates = \"reprocess\")");
-            }
-        }
+    if let Some(skipped) = duplicate(ctx, job, gate, &mut journal) {
+        return skipped;
     }
 
     let name = Folders::build_name(&job.id, journal.attempts);
@@ -403,27 +380,7 @@ fn run(ctx: &JobContext, job: &JobDir, gate: &Gate, journal: Journal) -> Outcome
         Ok(Ok(summary)) if !ctx.config.jobs.accept.admits(summary.summary.verdict) => {
             below_accept(ctx, job, &mut journal, build, &summary.summary)
         }
-        Ok(Ok(summary)) => {
-            if let Err(e) = manifest::write(build.dir(), &job.id) {
-                build.remove();
-                return uncounted(job, &mut journal, "cannot write the manifest", &e);
-            }
-            match outputs::publish(&ctx.folders, &ctx.config, job, &mut journal, &build) {
-                Ok(dest) => Outcome::Done {
-                    dest,
-                    summary: Some(Box::new(summary)),
-                    bytes: journal.bytes.unwrap_or(0),
-                },
-                // Journalled at publishing or published: a retry resumes there.
-                Err(e) if !matches!(journal.step, Step::Running) => {
-                    retry("cannot publish the job folder", &e)
-                }
-                Err(e) => {
-                    build.remove();
-                    uncounted(job, &mut journal, "cannot publish the job folder", &e)
-                }
-            }
-        }
+        Ok(Ok(summary)) => publish_new(ctx, job, &mut journal, build, summary),
         Ok(Err(job_error)) => {
             build.remove();
             if let (Stage::Write, crate::error::Error::Output { source, .. }) =
@@ -446,20 +403,88 @@ fn run(ctx: &JobContext, job: &JobDir, gate: &Gate, journal: Journal) -> Outcome
         }
         Err(panic) => {
             build.remove();
-            let msg = panic
-                .downcast_ref::<String>()
-                .map(String::as_str)
-                .or_else(|| panic.downcast_ref::<&str>().copied())
-                .unwrap_or("(no message)");
-            fail(
-                ctx,
-                job,
-                &mut journal,
-                format!("the job panicked: {msg}"),
-                None,
-            )
+            let reason = format!("the job panicked: {}", panic_message(&*panic));
+            fail(ctx, job, &mut journal, reason, None)
         }
     }
+}
+
+/// Publishes the folder this attempt built: its manifest written, then
+/// renamed into place (see [`outputs::publish`]).
+fn publish_new(
+    ctx: &JobContext,
+    job: &JobDir,
+    journal: &mut Journal,
+    build: Build,
+    summary: pipeline::JobSummary,
+) -> Outcome {
+    if let Err(e) = manifest::write(build.dir(), &job.id) {
+        build.remove();
+        return uncounted(job, journal, "cannot write the manifest", &e);
+    }
+    match outputs::publish(&ctx.folders, &ctx.config, job, journal, &build) {
+        Ok(dest) => Outcome::Done {
+            dest,
+            summary: Some(Box::new(summary)),
+            bytes: journal.bytes.unwrap_or(0),
+        },
+        // Journalled at publishing or published: a retry resumes there.
+        Err(e) if !matches!(journal.step, Step::Running) => {
+            retry("cannot publish the job folder", &e)
+        }
+        Err(e) => {
+            build.remove();
+            uncounted(job, journal, "cannot publish the job folder", &e)
+        }
+    }
+}
+
+/// The duplicate policy: an input with the same content as an earlier one
+/// is logged, and with `jobs.duplicates = "skip"` archived unprocessed (the
+/// outcome returned); `None` when the attempt goes on.
+fn duplicate(
+    ctx: &JobContext,
+    job: &JobDir,
+    gate: &Gate,
+    journal: &mut Journal,
+) -> Option<Outcome> {
+    let sha = journal.sha256.clone().unwrap_or_default();
+    let earlier = outputs::seen(&ctx.folders, &sha)?;
+    let of = format!(
+        "{} (job {}, {})",
+        earlier.file,
+        earlier.job,
+        earlier.outbox.display()
+    );
+    match ctx.config.jobs.duplicates {
+        Duplicates::Skip => {
+            tracing::info!(job = %job.id, file = %job.name, stage = "claim", outcome = "duplicate",
+                duplicate_of = %of, "same content as an earlier input: skipped (jobs.duplicates = \"skip\")");
+            if !gate.finish() {
+                return Some(Outcome::Abandoned);
+            }
+            Some(
+                match outputs::finish_input(&ctx.folders, &ctx.config, job, journal) {
+                    Ok(()) => Outcome::Skipped { duplicate_of: of },
+                    Err(e) => retry("cannot archive the input", &e),
+                },
+            )
+        }
+        Duplicates::Reprocess => {
+            tracing::info!(job = %job.id, file = %job.name, stage = "claim", outcome = "duplicate",
+                duplicate_of = %of, "same content as an earlier input: processing it again (jobs.duplicates = \"reprocess\")");
+            None
+        }
+    }
+}
+
+/// The message of a caught panic.
+fn panic_message(panic: &(dyn std::any::Any + Send)) -> &str {
+    panic
+        .downcast_ref::<String>()
+        .map(String::as_str)
+        .or_else(|| panic.downcast_ref::<&str>().copied())
+        .unwrap_or("(no message)")
 }
 
 /// A job whose verdict is below `jobs.accept`: not published; its report

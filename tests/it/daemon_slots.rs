@@ -83,7 +83,10 @@ fn a_light_job_beside_a_heavy_one_meets_its_time_limit_timed_by_its_own_work() {
     assert_eq!(site.failed_inputs(), ["heavy.off"]);
     let e = site.error_json("heavy.off");
     assert!(
-        e["reason"].as_str().unwrap().contains("timed out after 1 s"),
+        e["reason"]
+            .as_str()
+            .unwrap()
+            .contains("timed out after 1 s"),
         "{e}"
     );
     assert_eq!(site.published_inputs(), ["alone.off", "light.off"]);
