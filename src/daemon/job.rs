@@ -1,4 +1,5 @@
-//! One attempt of one job, run on a worker thread of the rayon pool:
+//! One attempt of one job, run on its own thread in a job slot ([`Slots`],
+//! its parallel work on the slot's rayon pool):
 //! journal the attempt and the input's sha256, apply the duplicate policy,
 //! run the pipeline into a hidden build folder, write its manifest, then
 //! publish or fail. A job whose journal is already past the pipeline
