@@ -1,4 +1,5 @@
-//! One attempt of one job, run on a worker thread of the rayon pool:
+//! One attempt of one job, run on its own thread in a job slot ([`Slots`],
+//! its parallel work on the slot's rayon pool):
 //! journal the attempt and the input's sha256, apply the duplicate policy,
 //! run the pipeline into a hidden build folder, write its manifest, then
 //! publish or fail. A job whose journal is already past the pipeline
@@ -348,31 +349,8 @@ fn run(ctx: &JobContext, job: &JobDir, gate: &Gate, journal: Journal) -> Outcome
         }
         Err(e) => return retry("cannot start the job", &e),
     };
-    let sha = journal.sha256.clone().unwrap_or_default();
-    if let Some(earlier) = outputs::seen(&ctx.folders, &sha) {
-        let of = format!(
-            "{} (job {}, {})",
-            earlier.file,
-            earlier.job,
-            earlier.outbox.display()
-        );
-        match ctx.config.jobs.duplicates {
-            Duplicates::Skip => {
-                tracing::info!(job = %job.id, file = %job.name, stage = "claim", outcome = "duplicate",
-                    duplicate_of = %of, "same content as an earlier input: skipped (jobs.duplicates = \"skip\")");
-                if !gate.finish() {
-                    return Outcome::Abandoned;
-                }
-                return match outputs::finish_input(&ctx.folders, &ctx.config, job, &mut journal) {
-                    Ok(()) => Outcome::Skipped { duplicate_of: of },
-                    Err(e) => retry("cannot archive the input", &e),
-                };
-            }
-            Duplicates::Reprocess => {
-                tracing::info!(job = %job.id, file = %job.name, stage = "claim", outcome = "duplicate",
-                    duplicate_of = %of, "same content as an earlier input: processing it again (jobs.duplicates = \"reprocess\")");
-            }
-        }
+    if let Some(skipped) = duplicate(ctx, job, gate, &mut journal) {
+        return skipped;
     }
 
     let name = Folders::build_name(&job.id, journal.attempts);
@@ -403,27 +381,7 @@ fn run(ctx: &JobContext, job: &JobDir, gate: &Gate, journal: Journal) -> Outcome
         Ok(Ok(summary)) if !ctx.config.jobs.accept.admits(summary.summary.verdict) => {
             below_accept(ctx, job, &mut journal, build, &summary.summary)
         }
-        Ok(Ok(summary)) => {
-            if let Err(e) = manifest::write(build.dir(), &job.id) {
-                build.remove();
-                return uncounted(job, &mut journal, "cannot write the manifest", &e);
-            }
-            match outputs::publish(&ctx.folders, &ctx.config, job, &mut journal, &build) {
-                Ok(dest) => Outcome::Done {
-                    dest,
-                    summary: Some(Box::new(summary)),
-                    bytes: journal.bytes.unwrap_or(0),
-                },
-                // Journalled at publishing or published: a retry resumes there.
-                Err(e) if !matches!(journal.step, Step::Running) => {
-                    retry("cannot publish the job folder", &e)
-                }
-                Err(e) => {
-                    build.remove();
-                    uncounted(job, &mut journal, "cannot publish the job folder", &e)
-                }
-            }
-        }
+        Ok(Ok(summary)) => publish_new(ctx, job, &mut journal, build, summary),
         Ok(Err(job_error)) => {
             build.remove();
             if let (Stage::Write, crate::error::Error::Output { source, .. }) =
@@ -446,20 +404,88 @@ fn run(ctx: &JobContext, job: &JobDir, gate: &Gate, journal: Journal) -> Outcome
         }
         Err(panic) => {
             build.remove();
-            let msg = panic
-                .downcast_ref::<String>()
-                .map(String::as_str)
-                .or_else(|| panic.downcast_ref::<&str>().copied())
-                .unwrap_or("(no message)");
-            fail(
-                ctx,
-                job,
-                &mut journal,
-                format!("the job panicked: {msg}"),
-                None,
-            )
+            let reason = format!("the job panicked: {}", panic_message(&*panic));
+            fail(ctx, job, &mut journal, reason, None)
         }
     }
+}
+
+/// Publishes the folder this attempt built: its manifest written, then
+/// renamed into place (see [`outputs::publish`]).
+fn publish_new(
+    ctx: &JobContext,
+    job: &JobDir,
+    journal: &mut Journal,
+    build: Build,
+    summary: pipeline::JobSummary,
+) -> Outcome {
+    if let Err(e) = manifest::write(build.dir(), &job.id) {
+        build.remove();
+        return uncounted(job, journal, "cannot write the manifest", &e);
+    }
+    match outputs::publish(&ctx.folders, &ctx.config, job, journal, &build) {
+        Ok(dest) => Outcome::Done {
+            dest,
+            summary: Some(Box::new(summary)),
+            bytes: journal.bytes.unwrap_or(0),
+        },
+        // Journalled at publishing or published: a retry resumes there.
+        Err(e) if !matches!(journal.step, Step::Running) => {
+            retry("cannot publish the job folder", &e)
+        }
+        Err(e) => {
+            build.remove();
+            uncounted(job, journal, "cannot publish the job folder", &e)
+        }
+    }
+}
+
+/// The duplicate policy: an input with the same content as an earlier one
+/// is logged, and with `jobs.duplicates = "skip"` archived unprocessed (the
+/// outcome returned); `None` when the attempt goes on.
+fn duplicate(
+    ctx: &JobContext,
+    job: &JobDir,
+    gate: &Gate,
+    journal: &mut Journal,
+) -> Option<Outcome> {
+    let sha = journal.sha256.clone().unwrap_or_default();
+    let earlier = outputs::seen(&ctx.folders, &sha)?;
+    let of = format!(
+        "{} (job {}, {})",
+        earlier.file,
+        earlier.job,
+        earlier.outbox.display()
+    );
+    match ctx.config.jobs.duplicates {
+        Duplicates::Skip => {
+            tracing::info!(job = %job.id, file = %job.name, stage = "claim", outcome = "duplicate",
+                duplicate_of = %of, "same content as an earlier input: skipped (jobs.duplicates = \"skip\")");
+            if !gate.finish() {
+                return Some(Outcome::Abandoned);
+            }
+            Some(
+                match outputs::finish_input(&ctx.folders, &ctx.config, job, journal) {
+                    Ok(()) => Outcome::Skipped { duplicate_of: of },
+                    Err(e) => retry("cannot archive the input", &e),
+                },
+            )
+        }
+        Duplicates::Reprocess => {
+            tracing::info!(job = %job.id, file = %job.name, stage = "claim", outcome = "duplicate",
+                duplicate_of = %of, "same content as an earlier input: processing it again (jobs.duplicates = \"reprocess\")");
+            None
+        }
+    }
+}
+
+/// The message of a caught panic.
+fn panic_message(panic: &(dyn std::any::Any + Send)) -> &str {
+    panic
+        .downcast_ref::<String>()
+        .map(String::as_str)
+        .or_else(|| panic.downcast_ref::<&str>().copied())
+        .unwrap_or("(no message)")
 }
 
 /// A job whose verdict is below `jobs.accept`: not published; its report
@@ -531,17 +557,56 @@ impl Slots {
         })
     }
 
+    /// How many slots there are (`jobs.workers`).
+    pub fn count(&self) -> usize {
+        self.pools.len()
+    }
+
     /// A free slot, taken until the attempt that runs in it returns.
     fn take(&self) -> Option<usize> {
         self.free.lock().ok()?.pop()
     }
 }
 
-/// Runs `attempt` on its own thread in a free job slot, its parallel work
-/// on the slot's pool, answering on a oneshot channel (the tokio side
-/// awaits it without blocking the runtime); `None` when no slot is free.
-/// The slot is freed when the attempt returns; `overrunning` is
-/// decremented when an abandoned attempt finally does.
+impl Slots {
+    /// Runs `work` on its own thread in a free slot, its parallel work on
+    /// the slot's pool, answering on a oneshot channel (the tokio side
+    /// awaits it without blocking the runtime); `None` when no slot is
+    /// free. The slot is freed when `work` returns.
+    pub fn run<T: Send + 'static>(
+        &self,
+        work: impl FnOnce() -> T + Send + 'static,
+    ) -> Option<tokio::sync::oneshot::Receiver<T>> {
+        let slot = self.take()?;
+        let (pool, free) = (self.pools[slot].clone(), self.free.clone());
+        let release = move || {
+            if let Ok(mut f) = free.lock() {
+                f.push(slot);
+            }
+        };
+        let (tx, rx) = tokio::sync::oneshot::channel();
+        let thread = std::thread::Builder::new()
+            .name(format!("flatcut-job-{slot}"))
+            .spawn({
+                let release = release.clone();
+                move || {
+                    let answer = pool.install(work);
+                    release();
+                    let _ = tx.send(answer);
+                }
+            });
+        if let Err(e) = thread {
+            // The closure (and the sender) is dropped: the waiter sees a lost job.
+            tracing::error!(error = %e, "cannot start a job thread");
+            release();
+        }
+        Some(rx)
+    }
+}
+
+/// Runs `attempt` in a free job slot ([`Slots::run`]); `None` when no slot
+/// is free. `overrunning` is decremented when an abandoned attempt finally
+/// returns.
 pub fn spawn(
     slots: &Slots,
     ctx: Arc<JobContext>,
@@ -549,34 +614,71 @@ pub fn spawn(
     gate: Arc<Gate>,
     overrunning: Arc<AtomicUsize>,
 ) -> Option<tokio::sync::oneshot::Receiver<Outcome>> {
-    let slot = slots.take()?;
-    let (pool, free) = (slots.pools[slot].clone(), slots.free.clone());
-    let release = move || {
-        if let Ok(mut f) = free.lock() {
-            f.push(slot);
+    slots.run(move || {
+        // The pipeline's own events carry the job and file through this span.
+        let span = tracing::info_span!("job", job = %job.id, file = %job.name);
+        let outcome = span.in_scope(|| attempt(&ctx, &job, &gate));
+        if matches!(outcome, Outcome::Abandoned) {
+            // The waiter counted this attempt as overrunning; its slot is free again.
+            overrunning.fetch_sub(1, Ordering::AcqRel);
         }
-    };
-    let (tx, rx) = tokio::sync::oneshot::channel();
-    let thread = std::thread::Builder::new()
-        .name(format!("flatcut-job-{slot}"))
-        .spawn({
-            let release = release.clone();
-            move || {
-                // The pipeline's own events carry the job and file through this span.
-                let span = tracing::info_span!("job", job = %job.id, file = %job.name);
-                let outcome = pool.install(|| span.in_scope(|| attempt(&ctx, &job, &gate)));
-                if matches!(outcome, Outcome::Abandoned) {
-                    // The waiter counted this attempt as overrunning; its slot is free again.
-                    overrunning.fetch_sub(1, Ordering::AcqRel);
-                }
-                release();
-                let _ = tx.send(outcome);
-            }
-        });
-    if let Err(e) = thread {
-        // The closure (and the sender) is dropped: the waiter sees a lost job.
-        tracing::error!(error = %e, "cannot start a job thread");
-        release();
+        outcome
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use std::collections::BTreeSet;
+    use std::time::{Duration, Instant};
+
+    use rayon::prelude::*;
+
+    use super::Slots;
+
+    /// `n` parallel tasks sleeping `ms` each; the names of the threads they ran on.
+    fn parallel_tasks(n: usize, ms: u64) -> Vec<String> {
+        (0..n)
+            .into_par_iter()
+            .map(|_| {
+                std::thread::sleep(Duration::from_millis(ms));
+                std::thread::current().name().unwrap_or("?").to_owned()
+            })
+            .collect()
     }
-    Some(rx)
+
+    /// The pools (`flatcut-<slot>`) that thread names `flatcut-<slot>-<i>` belong to.
+    fn pools(names: &[String]) -> BTreeSet<&str> {
+        names
+            .iter()
+            .map(|n| n.rsplit_once('-').map_or(n.as_str(), |(pool, _)| pool))
+            .collect()
+    }
+
+    #[test]
+    fn a_slot_runs_only_its_own_jobs_work_so_a_job_is_timed_by_its_own() {
+        let slots = Slots::new(2, 2).unwrap();
+        // A heavy job: 8 tasks of 300 ms on its slot's 2 threads.
+        let heavy = slots.run(|| parallel_tasks(8, 300)).unwrap();
+        std::thread::sleep(Duration::from_millis(50));
+        // A light one meanwhile: 4 tasks of 20 ms, split in joins whose
+        // other half its second thread steals. Waiting for that half, a
+        // thread of a pool shared with the heavy job would take one of the
+        // heavy job's 300 ms tasks.
+        let light = slots
+            .run(|| {
+                let start = Instant::now();
+                (parallel_tasks(4, 20), start.elapsed())
+            })
+            .unwrap();
+        let (light_threads, light_time) = light.blocking_recv().unwrap();
+        let heavy_threads = heavy.blocking_recv().unwrap();
+        let (light_pools, heavy_pools) = (pools(&light_threads), pools(&heavy_threads));
+        assert_eq!(light_pools.len(), 1, "{light_threads:?}");
+        assert_eq!(heavy_pools.len(), 1, "{heavy_threads:?}");
+        assert_ne!(light_pools, heavy_pools, "both jobs ran on one pool");
+        assert!(
+            light_time < Duration::from_millis(250),
+            "the light job took {light_time:?}: more than its own 2 × 20 ms"
+        );
+    }
 }
