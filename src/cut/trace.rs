@@ -435,6 +435,23 @@ mod tests {
     use super::*;
     use crate::topology::tests::grid;
 
+    /// A strand that passes vertex 3 twice loses the pocket between the
+    /// visits (3 → 7 → e → 3), and keeps the rest in order.
+    #[test]
+    fn a_strand_loses_its_pockets() {
+        let e = |edge| CutPoint::Edge { edge, t: 0.5 };
+        let v = CutPoint::Vertex;
+        let s = Strand {
+            points: vec![e(0), v(3), v(7), e(9), v(3), e(4), v(5)],
+            closed: false,
+        };
+        let t = s.without_pockets();
+        assert_eq!(t.points, vec![e(0), v(3), e(4), v(5)]);
+        assert!(!t.closed);
+        // nothing to drop: unchanged
+        assert_eq!(t.without_pockets().points, t.points);
+    }
+
     /// A curve y' = f(x') through the given points (x', y').
     fn curve(pts: &[[f64; 2]], degree: usize) -> Curve {
         Curve::fit(pts, degree).unwrap()

@@ -11,7 +11,7 @@ use flatcut::pipeline::JobParams;
 use flatcut::refine::{Badness, Refusal, plan};
 use flatcut::topology::Topology;
 
-use crate::support::polar;
+use crate::support::{grid, polar};
 
 /// A cone of half-angle `alpha` with its apex as vertex 0, slant length 1.
 /// Every quad between two rulings is planar (two rulings through the apex
@@ -191,6 +191,48 @@ fn a_pattern_split_halves_a_flat_disk_along_its_level() {
         seg.propose_split(0, &vec![5.0; seg.pieces()[0].mesh.vertex_count()], 0.0, 1),
         Err(flatcut::cut::CutProblem::LevelMisses { .. })
     ));
+}
+
+/// A split takes the whole level set: on the unit square, `|x − ½| − 0.24`
+/// crosses zero along two lines (x = 0.26 and x = 0.74, inside the grid's
+/// cells), and a small island where the value is raised round the centre
+/// adds a loop of its own. The cut runs along both lines (three strips of
+/// 0.26, 0.48, 0.26 of the area); the island, under `min_area_share`, is
+/// left joined to its strip.
+#[test]
+fn a_split_takes_the_whole_level_set_and_leaves_islands_joined() {
+    let m = grid(40, 40, |u, v| [u, v, 0.0]);
+    let topo = Topology::build(&m);
+    let params = JobParams::default();
+    let mut seg = flatcut::cut::Segmenter::new(&m, &topo, &params.cut);
+    // values per vertex of the piece (numbered as the segmenter numbers it)
+    let phi: Vec<f64> = seg.pieces()[0]
+        .mesh
+        .positions
+        .iter()
+        .map(|p| {
+            let island = (p[0] - 0.5).hypot(p[1] - 0.5) < 0.04;
+            if island {
+                1.0
+            } else {
+                (p[0] - 0.5).abs() - 0.24
+            }
+        })
+        .collect();
+    let proposal = seg.propose_split(0, &phi, 0.0, 0).unwrap();
+    let mut shares: Vec<f64> = proposal
+        .parts()
+        .iter()
+        .map(|p| flatcut::cut::area(&p.mesh))
+        .collect();
+    shares.sort_by(f64::total_cmp);
+    assert_eq!(shares.len(), 3, "{shares:?}");
+    for (got, want) in shares.iter().zip([0.26, 0.26, 0.48]) {
+        assert!((got - want).abs() < 1e-9, "{shares:?}");
+    }
+    let line = seg.apply(proposal);
+    assert_eq!(line.strands.len(), 2, "{:?}", line.strands);
+    assert!((line.length - 2.0).abs() < 1e-9, "{}", line.length);
 }
 
 /// `[cut] method`: the feature-blind baseline makes exactly `max_segments`
