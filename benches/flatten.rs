@@ -37,6 +37,7 @@ fn wavy_disk(n: usize) -> Mesh {
 
 fn bench(c: &mut Criterion) {
     let params = FlattenParams::default();
+    let target = flatcut::params::RefineParams::default().edge_max_target;
     let mut g = c.benchmark_group("flatten");
     g.sample_size(10).warm_up_time(Duration::from_millis(100));
     let mut sizes = vec![("100k", 224)];
@@ -45,7 +46,7 @@ fn bench(c: &mut Criterion) {
     }
     for (name, n) in sizes {
         let mesh = wavy_disk(n);
-        let p = flatten(&mesh, &params).expect("the synthetic disk flattens");
+        let p = flatten(&mesh, &params, target).expect("the synthetic disk flattens");
         eprintln!(
             "{name}: {} triangles, {} ARAP iterations (converged: {}), {:?}",
             mesh.triangle_count(),
@@ -54,7 +55,9 @@ fn bench(c: &mut Criterion) {
             p.distortion
         );
         g.measurement_time(Duration::from_secs(if n > 500 { 60 } else { 10 }));
-        g.bench_function(name, |b| b.iter(|| flatten(black_box(&mesh), &params)));
+        g.bench_function(name, |b| {
+            b.iter(|| flatten(black_box(&mesh), &params, target))
+        });
     }
     let devil = std::env::var_os("FLATCUT_MESHES")
         .map(std::path::PathBuf::from)
@@ -65,14 +68,14 @@ fn bench(c: &mut Criterion) {
     match flatcut::load::load(&devil, &Default::default()) {
         Ok(l) => {
             let disk = flatcut::flatten::make_disk(&l.mesh).expect("mannequin opens into a disk");
-            let p = flatten(&disk.mesh, &params).expect("mannequin flattens");
+            let p = flatten(&disk.mesh, &params, target).expect("mannequin flattens");
             eprintln!(
                 "mannequin-devil whole: start {:?}, {} iterations, {:?}",
                 p.start, p.arap_iterations, p.distortion
             );
             g.measurement_time(Duration::from_secs(30));
             g.bench_function("fallback_mannequin_devil_26k", |b| {
-                b.iter(|| flatten(black_box(&disk.mesh), &params))
+                b.iter(|| flatten(black_box(&disk.mesh), &params, target))
             });
         }
         Err(e) => eprintln!("SKIPPED fallback: {}: {e}", devil.display()),

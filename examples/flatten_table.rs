@@ -46,6 +46,7 @@ fn main() -> anyhow::Result<()> {
         .with_writer(std::io::stderr)
         .init();
     let mut params = FlattenParams::default();
+    let target = flatcut::params::RefineParams::default().edge_max_target;
     let mut paths = Vec::new();
     let mut obj_dir: Option<std::path::PathBuf> = None;
     let mut args = std::env::args().skip(1);
@@ -97,10 +98,10 @@ fn main() -> anyhow::Result<()> {
             );
         };
         let start = Instant::now();
-        let arap = flatten(&mesh, &arap_only)?;
+        let arap = flatten(&mesh, &arap_only, target)?;
         row("flatcut-arap", &arap, start.elapsed().as_secs_f64() * 1e3);
         let start = Instant::now();
-        let p = flatten(&mesh, &params)?;
+        let p = flatten(&mesh, &params, target)?;
         let ms = start.elapsed().as_secs_f64() * 1e3;
         if p.start == Start::Tutte {
             row("flatcut-fallback", &p, ms);

@@ -79,9 +79,57 @@ pub struct Config {
     pub features: crate::features::FeatureParams,
     pub cut: crate::cut::CutParams,
     pub flatten: crate::flatten::FlattenParams,
+    pub refine: crate::params::RefineParams,
     pub pattern: crate::params::PatternParams,
     pub nest: crate::nest::NestParams,
+    /// Keys of an earlier release that were read under their new names
+    /// ([`Config::log_moved`] logs them).
+    #[serde(skip)]
+    pub moved: Vec<MovedKey>,
 }
+
+/// A key read under its new name: `[from_section] from` is now
+/// `[to_section] to`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MovedKey {
+    pub from_section: &'static str,
+    pub from: &'static str,
+    pub to_section: &'static str,
+    pub to: &'static str,
+}
+
+impl std::fmt::Display for MovedKey {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "[{}] {} is now [{}] {}: it was read as that; rename it (the old name goes in a later release)",
+            self.from_section, self.from, self.to_section, self.to
+        )
+    }
+}
+
+/// The keys that moved into `[refine]` when the refinement's policy got its
+/// own section; read under the old names for one release.
+const MOVED: [MovedKey; 3] = [
+    MovedKey {
+        from_section: "flatten",
+        from: "edge_max_target",
+        to_section: "refine",
+        to: "edge_max_target",
+    },
+    MovedKey {
+        from_section: "flatten",
+        from: "refine_min_gain",
+        to_section: "refine",
+        to: "min_gain",
+    },
+    MovedKey {
+        from_section: "flatten",
+        from: "max_darts",
+        to_section: "refine",
+        to: "max_darts",
+    },
+];
 
 /// The daemon's folders. Relative paths resolve against the working directory.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -301,9 +349,19 @@ impl Config {
         Self::parse(&text, file)
     }
 
+    /// Logs a WARN for every key read under its old name (once the caller's
+    /// logging is set up).
+    pub fn log_moved(&self, file: &Path) {
+        for moved in &self.moved {
+            tracing::warn!(file = %file.display(), "{moved}");
+        }
+    }
+
     /// Parses and validates TOML text; `file` only names it in errors.
+    /// Keys of [`MOVED`] are read under their new names and listed in
+    /// [`Config::moved`]; both names at once is an error.
     pub fn parse(text: &str, file: &Path) -> Result<Self, ConfigError> {
-        let config: Self = toml::from_str(text).map_err(|e| {
+        let parse_error = |e: toml::de::Error| {
             let line = e
                 .span()
                 .map(|s| 1 + text[..s.start.min(text.len())].matches('\n').count());
@@ -314,7 +372,43 @@ impl Config {
                     None => e.message().to_owned(),
                 },
             }
-        })?;
+        };
+        let mut table: toml::Table = toml::from_str(text).map_err(parse_error)?;
+        let mut moved = Vec::new();
+        for m in MOVED {
+            let Some(value) = table
+                .get_mut(m.from_section)
+                .and_then(|v| v.as_table_mut())
+                .and_then(|t| t.remove(m.from))
+            else {
+                continue;
+            };
+            let to = table
+                .entry(m.to_section)
+                .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+            let Some(to) = to.as_table_mut() else {
+                continue; // not a table: the typed parse below says so
+            };
+            if to.contains_key(m.to) {
+                return Err(ConfigError::Parse {
+                    file: file.to_owned(),
+                    message: format!(
+                        "[{}] {} and [{}] {} are the same key (the first is its old name): keep one",
+                        m.from_section, m.from, m.to_section, m.to
+                    ),
+                });
+            }
+            to.insert(m.to.to_owned(), value);
+            moved.push(m);
+        }
+        // without moved keys the text itself is parsed, so errors keep
+        // their line numbers
+        let mut config: Self = if moved.is_empty() {
+            toml::from_str(text).map_err(parse_error)?
+        } else {
+            toml::Value::Table(table).try_into().map_err(parse_error)?
+        };
+        config.moved = moved;
         config.validate(file)?;
         Ok(config)
     }
@@ -378,11 +472,19 @@ impl Config {
                 ));
             }
         }
-        let target = self.flatten.edge_max_target;
-        if !(target > 0.0 && target.is_finite()) {
+        for (key, x) in [
+            ("refine.edge_max_target", self.refine.edge_max_target),
+            ("refine.unusable_edge_p99", self.refine.unusable_edge_p99),
+        ] {
+            if !(x > 0.0 && x.is_finite()) {
+                return Err(invalid(key, &format!("{x} must be finite and > 0")));
+            }
+        }
+        let gain = self.refine.min_gain;
+        if !(0.0..1.0).contains(&gain) {
             return Err(invalid(
-                "flatten.edge_max_target",
-                &format!("{target} must be finite and > 0"),
+                "refine.min_gain",
+                &format!("{gain} must be in [0, 1) (a share of the error a change must remove)"),
             ));
         }
         for (key, mm) in [
@@ -489,6 +591,7 @@ impl Config {
             features: self.features.clone(),
             cut: self.cut.clone(),
             flatten: self.flatten.clone(),
+            refine: self.refine.clone(),
             pattern: self.pattern.clone(),
             nest: self.nest.clone(),
         }

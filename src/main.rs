@@ -40,7 +40,7 @@ struct Overrides {
     /// ε4 for ϖ, eq. (12), as --eps1 ([features] eps4, default q0.9).
     #[arg(long, value_name = "EPS", value_parser = parse_threshold)]
     eps4: Option<Threshold>,
-    /// Largest relative edge-length error a pattern may have ([flatten] edge_max_target, default 0.02).
+    /// Largest relative edge-length error a pattern may have ([refine] edge_max_target, default 0.02).
     #[arg(long, value_name = "X")]
     edge_max_target: Option<f64>,
     /// How segments are made ([cut] method): "refined" (default), "paper" (the paper's cuts alone)
@@ -77,7 +77,7 @@ impl Overrides {
             }
         }
         if let Some(x) = self.edge_max_target {
-            c.flatten.edge_max_target = x;
+            c.refine.edge_max_target = x;
         }
         c
     }
@@ -211,7 +211,12 @@ fn check_config(file: &std::path::Path) -> ExitCode {
         flatcut::daemon::preflight::check(&config, file, false).map(|()| config)
     });
     match checked {
-        Ok(config) => stdout_result(write!(std::io::stdout(), "{}", config.to_toml())),
+        Ok(config) => {
+            for moved in &config.moved {
+                eprintln!("flatcut check-config: WARN {}: {moved}", file.display());
+            }
+            stdout_result(write!(std::io::stdout(), "{}", config.to_toml()))
+        }
         Err(e) => {
             eprintln!("flatcut check-config: {e}");
             ExitCode::from(2)
@@ -568,9 +573,14 @@ fn segment(
     overrides: &Overrides,
 ) -> ExitCode {
     init_cli_logging();
-    let config = match config.map(flatcut::config::Config::load).transpose() {
-        Ok(c) => overrides.apply(c.unwrap_or_default()),
-        Err(e) => {
+    let config = match config.map(|f| {
+        let c = flatcut::config::Config::load(f)?;
+        c.log_moved(f);
+        Ok::<_, flatcut::config::ConfigError>(c)
+    }) {
+        Some(Ok(c)) => overrides.apply(c),
+        None => overrides.apply(Default::default()),
+        Some(Err(e)) => {
             eprintln!("flatcut segment: {e}");
             return ExitCode::from(2);
         }

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::cut::CutParams;
 use crate::features::FeatureParams;
-use crate::flatten::FlattenParams;
+use crate::flatten::{FlattenParams, Pattern};
 use crate::mesh::ReadOptions;
 use crate::nest::NestParams;
 use crate::surface::{Side, Surface};
@@ -22,8 +22,60 @@ pub struct JobParams {
     pub features: FeatureParams,
     pub cut: CutParams,
     pub flatten: FlattenParams,
+    pub refine: RefineParams,
     pub pattern: PatternParams,
     pub nest: NestParams,
+}
+
+/// `[refine]`: the refinement's policy (module `refine`), what a piece must
+/// reach and what may be spent on it. Defined here, below `refine`, because
+/// `refine` takes the whole [`JobParams`]. The budget of pieces is `[cut]
+/// max_segments`, which the paper's cuts stop at too.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RefineParams {
+    /// A piece meets the target when its `edge_max` is at most this (and
+    /// it has no flips and no overlaps); others are refined.
+    pub edge_max_target: f64,
+    /// A cut or dart is kept only when it makes the piece better by this
+    /// share ([`crate::refine::Badness::improves_on`]: fewer flaws, or the
+    /// worst `edge_max` that much lower with `edge_rms` no higher, or, while
+    /// `edge_rms` is above the target, `edge_rms` that much lower); so is
+    /// the cut segmentation as a whole against the input uncut.
+    pub min_gain: f64,
+    /// Most darts (slits from the boundary to a cone point) one piece gets.
+    pub max_darts: usize,
+    /// A piece whose `edge_p99` is above this is not a pattern anyone can
+    /// form back (1 % of its edge length off by more than this share), like
+    /// one that folds: it is split even beyond `max_segments` (down to
+    /// `[cut] min_area_share`), rather than published as it is.
+    pub unusable_edge_p99: f64,
+}
+
+impl Default for RefineParams {
+    fn default() -> Self {
+        Self {
+            edge_max_target: 0.02,
+            min_gain: 0.1,
+            max_darts: 4,
+            unusable_edge_p99: 0.5,
+        }
+    }
+}
+
+impl RefineParams {
+    /// Whether `pattern` is usable as is: `edge_max` within the target, no
+    /// flipped triangle, no boundary overlap.
+    pub fn meets_target(&self, pattern: &Pattern) -> bool {
+        pattern.distortion.edge_max <= self.edge_max_target && pattern.flaws() == 0
+    }
+
+    /// Whether `pattern` may be refined beyond the piece budget: it folds,
+    /// overlaps, or misses by more than `unusable_edge_p99` on 1 % of its
+    /// edge length.
+    pub fn unusable(&self, pattern: &Pattern) -> bool {
+        pattern.flaws() > 0 || !(pattern.distortion.edge_p99 <= self.unusable_edge_p99)
+    }
 }
 
 /// Which direction a piece's grain line follows.

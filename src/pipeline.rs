@@ -155,7 +155,7 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         .map(|p| PieceFigures {
             id: p.id,
             distortion: Some(p.pattern.distortion),
-            meets_target: p.pattern.meets_target(&params.flatten),
+            meets_target: params.refine.meets_target(&p.pattern),
             edges: p.edges,
             area_3d: p.pattern.area_3d,
         })
@@ -167,7 +167,7 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         &seams,
         &loaded.whole,
         units,
-        params.flatten.edge_max_target,
+        params.refine.edge_max_target,
     );
     if surface.folded_triangles > 0 {
         summary.warnings.push(format!(
@@ -191,7 +191,7 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             params: &params.pattern,
             job: &job,
             scale: export::colour::Scale {
-                target: params.flatten.edge_max_target,
+                target: params.refine.edge_max_target,
             },
         },
         k,
@@ -249,7 +249,7 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             .files
             .into_iter()
             .zip(&patterns)
-            .map(|(files, p)| p.report(files, &params.flatten, k))
+            .map(|(files, p)| p.report(files, &params.refine, k))
             .collect(),
         nest: &nest,
         components: &loaded.components,

@@ -41,10 +41,10 @@ use crate::cut::{
 };
 use crate::error::Result;
 use crate::features;
-use crate::flatten::{Disk, FlattenParams, Pattern, dart, flatten, make_disk};
+use crate::flatten::{Disk, Pattern, dart, flatten, make_disk};
 use crate::geometry::Geometry;
 use crate::mesh::Mesh;
-use crate::params::JobParams;
+use crate::params::{JobParams, RefineParams};
 use crate::topology::{NONE, Topology};
 
 /// One piece opened into a disk and flattened.
@@ -54,10 +54,11 @@ pub struct Flat {
 }
 
 impl Flat {
-    /// Opens `mesh` into a disk ([`make_disk`]) and flattens it.
-    pub fn of(mesh: &Mesh, params: &FlattenParams) -> Result<Self> {
+    /// Opens `mesh` into a disk ([`make_disk`]) and flattens it, the
+    /// reweighted rounds aimed at the refinement's target.
+    pub fn of(mesh: &Mesh, params: &JobParams) -> Result<Self> {
         let disk = make_disk(mesh)?;
-        let pattern = flatten(&disk.mesh, params)?;
+        let pattern = flatten(&disk.mesh, &params.flatten, params.refine.edge_max_target)?;
         Ok(Self { disk, pattern })
     }
 }
@@ -107,7 +108,7 @@ impl Badness {
     }
 
     /// Whether `self` (after a cut) is better enough than `before` to be
-    /// worth the seam, with `g = refine_min_gain`: fewer flaws; or as many,
+    /// worth the seam, with `g = min_gain`: fewer flaws; or as many,
     /// and either the worst `edge_max` lower by the share `g` with the
     /// pooled `edge_rms` no higher, or — while `before`'s pooled `edge_rms`
     /// is above `edge_max_target` — that `edge_rms` lower by the share `g`.
@@ -116,8 +117,8 @@ impl Badness {
     /// surface flattens far better in pieces. Once the error is within the
     /// target on average, only the worst edge is worth a seam: a
     /// developable surface is not cut to polish an already good pattern.
-    pub fn improves_on(self, before: Self, params: &FlattenParams) -> bool {
-        let g = params.refine_min_gain;
+    pub fn improves_on(self, before: Self, params: &RefineParams) -> bool {
+        let g = params.min_gain;
         let gain = |now: f64, was: f64| now <= (1.0 - g) * was;
         self.flaws < before.flaws
             || (self.flaws == before.flaws
@@ -204,14 +205,14 @@ fn plan_refined(
         },
     );
     let mut uncut = uncut?;
-    let target = params.flatten.edge_max_target;
+    let target = params.refine.edge_max_target;
     let flat_but_slivers =
         |f: &Flat| f.pattern.flaws() == 0 && f.pattern.distortion.edge_p99 <= target;
     if uncut.flats.values().all(flat_but_slivers) {
         let all_edges = uncut
             .flats
             .values()
-            .all(|f| f.pattern.meets_target(&params.flatten));
+            .all(|f| params.refine.meets_target(&f.pattern));
         uncut.refused.push(Refusal::Uncut {
             edge_max_target: target,
             slivers_only: !all_edges,
@@ -223,7 +224,7 @@ fn plan_refined(
     let (before, after) = (uncut.worst(), cut.worst());
     let (mut uncut, mut cut) = (uncut.finish(), cut.finish());
     let threads = uncut.flatten_threads | cut.flatten_threads;
-    let mut kept = if after.improves_on(before, &params.flatten) {
+    let mut kept = if after.improves_on(before, &params.refine) {
         cut.cut_ms += uncut.cut_ms;
         cut.flatten_ms += uncut.flatten_ms;
         cut
@@ -232,7 +233,7 @@ fn plan_refined(
             cuts: cut.cuts.len(),
             after,
             before,
-            min_gain: params.flatten.refine_min_gain,
+            min_gain: params.refine.min_gain,
         });
         uncut
             .refused
@@ -246,6 +247,16 @@ fn plan_refined(
     kept.refused.shrink_to_fit();
     kept.flatten_threads = threads;
     Ok(kept)
+}
+
+/// Whether refinement may split a piece (else only dart it).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Split {
+    /// Fewer than `max_segments` pieces.
+    WithinBudget,
+    /// At `max_segments`, but the piece is [`RefineParams::unusable`].
+    BeyondBudget,
+    No,
 }
 
 /// A segmentation under way, with the flattening of each piece by uid.
@@ -294,6 +305,7 @@ impl<'a> State<'a> {
         let max = self.params.cut.max_segments;
         let mut id = 0;
         'split: while self.segmenter.pieces().len() < max {
+            let n = self.segmenter.pieces().len();
             let mut order: Vec<usize> = (0..self.segmenter.pieces().len()).collect();
             let area = |i: usize| crate::cut::area(&self.segmenter.pieces()[i].mesh);
             order.sort_by(|&a, &b| area(b).total_cmp(&area(a)));
@@ -304,6 +316,11 @@ impl<'a> State<'a> {
                     continue;
                 };
                 match self.segmenter.propose_split(w, &phi, 0.0, id) {
+                    // a level set can part a piece in more than two: not
+                    // past the budget
+                    Ok(proposal) if n + proposal.parts().len() - 1 > max => {
+                        problems.push(CutProblem::MaxSegments { max_segments: max });
+                    }
                     Ok(proposal) => {
                         let mut line = self.segmenter.apply(proposal);
                         line.kind = CutKind::Blind;
@@ -336,7 +353,7 @@ impl<'a> State<'a> {
             .map(|&i| {
                 let bit = rayon::current_thread_index().map_or(63, |t| t.min(63));
                 threads.fetch_or(1 << bit, std::sync::atomic::Ordering::Relaxed);
-                Flat::of(&pieces[i].mesh, &self.params.flatten)
+                Flat::of(&pieces[i].mesh, self.params)
             })
             .collect::<Result<_>>()?;
         self.threads |= threads.into_inner();
@@ -357,13 +374,13 @@ impl<'a> State<'a> {
 
     /// Step 3 of the module documentation.
     fn refine(&mut self) -> Result<()> {
-        let fp = &self.params.flatten;
+        let rp = &self.params.refine;
         let max = self.params.cut.max_segments;
         loop {
             let n = self.segmenter.pieces().len();
             let worst = (0..n)
                 .filter(|&i| !self.stuck.contains_key(&self.segmenter.uid(i)))
-                .filter(|&i| !self.flat(i).pattern.meets_target(fp))
+                .filter(|&i| !rp.meets_target(&self.flat(i).pattern))
                 .max_by(|&a, &b| {
                     let (ba, bb) = (
                         Badness::of(&self.flat(a).pattern),
@@ -374,15 +391,26 @@ impl<'a> State<'a> {
                         .then(b.cmp(&a))
                 });
             let Some(w) = worst else { break };
-            // a pattern that folds cannot be cut from one sheet: it may be
-            // split beyond the piece budget
-            let split = n < max || self.flat(w).pattern.flaws() > 0;
+            // a pattern that folds cannot be cut from one sheet, nor one
+            // that misses by far on more than a sliver be formed back: it
+            // may be split beyond the piece budget
+            let split = if n < max {
+                Split::WithinBudget
+            } else if self.params.cut.method == Method::Refined
+                && rp.unusable(&self.flat(w).pattern)
+            {
+                // (the baseline keeps to its budget: evaluations compare it
+                // with flatcut at equal piece counts)
+                Split::BeyondBudget
+            } else {
+                Split::No
+            };
             if let Some(tried) = self.recut(w, split)? {
                 self.stuck.insert(self.segmenter.uid(w), tried);
             }
         }
         let n = self.segmenter.pieces().len();
-        if n >= max && (0..n).any(|i| !self.flat(i).pattern.meets_target(fp)) {
+        if n >= max && (0..n).any(|i| !rp.meets_target(&self.flat(i).pattern)) {
             self.refused
                 .push(Refusal::RefinementBudget { max_segments: max });
         }
@@ -390,23 +418,23 @@ impl<'a> State<'a> {
     }
 
     /// Refines piece `w`: a dart first (it adds no piece), kept at once if
-    /// it meets the target; else the separating cuts in turn (only when
-    /// `split`), the first that improves the piece taken unless the dart
-    /// is as good; else the dart if it improves the piece.
+    /// it meets the target; else the separating cuts in turn (as `split`
+    /// allows), the first that improves the piece taken unless the dart is
+    /// as good; else the dart if it improves the piece.
     /// `Ok(Some(attempts))`, what was tried, when nothing does.
-    fn recut(&mut self, w: usize, split: bool) -> Result<Option<Vec<Attempt>>> {
-        let fp = &self.params.flatten;
+    fn recut(&mut self, w: usize, split: Split) -> Result<Option<Vec<Attempt>>> {
+        let rp = &self.params.refine;
         let before = Badness::of(&self.flat(w).pattern);
         let mut reasons = Vec::new();
-        let worst = worst_triangles(self.flat(w), fp.edge_max_target);
+        let worst = worst_triangles(self.flat(w), rp.edge_max_target);
         let darted = self.try_dart(w, &worst, before, &mut reasons);
-        if let Some(f) = darted.as_ref().filter(|f| f.pattern.meets_target(fp)) {
+        if let Some(f) = darted.as_ref().filter(|f| rp.meets_target(&f.pattern)) {
             tracing::info!(%before, after = %Badness::of(&f.pattern), "dart cut");
             self.replace(w, darted);
             return Ok(None);
         }
         let clock = Instant::now();
-        let candidates = if split {
+        let candidates = if split != Split::No {
             candidates(
                 &self.segmenter.pieces()[w],
                 self.flat(w),
@@ -439,7 +467,7 @@ impl<'a> State<'a> {
             let parts: Result<Vec<Flat>> = proposal
                 .parts()
                 .par_iter()
-                .map(|p| Flat::of(&p.mesh, fp))
+                .map(|p| Flat::of(&p.mesh, self.params))
                 .collect();
             self.flatten_ms += ms(clock);
             let parts = match parts {
@@ -454,7 +482,13 @@ impl<'a> State<'a> {
                 }
             };
             let after = Badness::worst(parts.iter().map(|f| &f.pattern));
-            if !after.improves_on(before, fp) {
+            // beyond the budget a split must not raise the worst edge
+            // either, unless it removes flaws: the job's worst edge_max
+            // never rises because max_segments was passed
+            let raises = split == Split::BeyondBudget
+                && after.flaws >= before.flaws
+                && after.edge_max > before.edge_max;
+            if !after.improves_on(before, rp) || raises {
                 reasons.push(Attempt::PartsWorse {
                     cut: kind,
                     id,
@@ -465,7 +499,7 @@ impl<'a> State<'a> {
             }
             if let Some(d) = &darted {
                 let dart_badness = Badness::of(&d.pattern);
-                if !after.improves_on(dart_badness, fp) {
+                if !after.improves_on(dart_badness, rp) {
                     reasons.push(Attempt::NoBetterThanDart {
                         cut: kind,
                         id,
@@ -512,12 +546,12 @@ impl<'a> State<'a> {
         before: Badness,
         reasons: &mut Vec<Attempt>,
     ) -> Option<Flat> {
-        let fp = &self.params.flatten;
+        let rp = &self.params.refine;
         let flat = self.flat(w);
         let darts = flat.disk.seams.iter().filter(|s| s.dart).count();
-        if darts >= fp.max_darts {
+        if darts >= rp.max_darts {
             reasons.push(Attempt::DartLimit {
-                max_darts: fp.max_darts,
+                max_darts: rp.max_darts,
             });
             return None;
         }
@@ -529,7 +563,7 @@ impl<'a> State<'a> {
             .ok_or(Attempt::NoDartApex)
             .and_then(|apex| dart(&flat.disk, apex).map_err(|e| failed(&e)))
             .and_then(|disk| {
-                flatten(&disk.mesh, fp)
+                flatten(&disk.mesh, &self.params.flatten, rp.edge_max_target)
                     .map(|pattern| Flat { disk, pattern })
                     .map_err(|e| failed(&e))
             });
@@ -537,7 +571,7 @@ impl<'a> State<'a> {
         match darted {
             Ok(f) => {
                 let after = Badness::of(&f.pattern);
-                if after.improves_on(before, fp) {
+                if after.improves_on(before, rp) {
                     return Some(f);
                 }
                 reasons.push(Attempt::DartWorse { after, before });
@@ -551,19 +585,19 @@ impl<'a> State<'a> {
     /// in `refused` for every segment left missing the target.
     fn finish(mut self) -> Plan {
         let segments = self.segmenter.segments();
-        let fp = &self.params.flatten;
+        let rp = &self.params.refine;
         let mut flats = Vec::with_capacity(segments.len());
         for i in 0..segments.len() {
             let uid = self.segmenter.uid(i);
             let Some(f) = self.flats.remove(&uid) else {
                 continue;
             };
-            if !f.pattern.meets_target(fp) {
+            if !rp.meets_target(&f.pattern) {
                 let d = &f.pattern.distortion;
                 self.refused.push(Refusal::MissesTarget {
                     segment: i,
                     edge_max: d.edge_max,
-                    edge_max_target: fp.edge_max_target,
+                    edge_max_target: rp.edge_max_target,
                     flipped: d.flipped,
                     overlaps: d.overlaps,
                     tried: self.stuck.remove(&uid).unwrap_or_default(),
@@ -828,11 +862,11 @@ fn candidates(
             });
         out.push((CutKind::PatternSplit, 0, Through::Level(x, 0.5 * (lo + hi))));
     }
-    // a folded pattern's x says little about the surface: halve the piece
-    // by where its vertices are and which way they face instead (tried
-    // only there: on an unfolded piece it made worse choices than the above
-    // on head and elephant)
-    if flat.pattern.flaws() > 0
+    // an unusable pattern's x (folded, or a stalled injective fallback)
+    // says little about the surface: halve the piece by where its vertices
+    // are and which way they face instead (tried only there: on a usable
+    // piece it made worse choices than the above on head and elephant)
+    if params.refine.unusable(&flat.pattern)
         && let Some(phi) = blind::two_means(&piece.mesh, &topo)
     {
         out.push((CutKind::MeansSplit, 0, Through::Level(phi, 0.0)));

@@ -49,10 +49,15 @@ pub fn cut_once(
     Ok((segmenter.segments(), line))
 }
 
-/// Flatten every segment, in parallel.
+/// Flatten every segment, in parallel, the reweighted rounds aimed at
+/// `target`.
 pub fn flatten_all(
     segments: &[Mesh],
     params: &FlattenParams,
+    target: f64,
 ) -> Vec<Result<Pattern, FlattenError>> {
-    segments.par_iter().map(|m| flatten(m, params)).collect()
+    segments
+        .par_iter()
+        .map(|m| flatten(m, params, target))
+        .collect()
 }

@@ -101,6 +101,7 @@ pub fn run(config_path: &Path) -> Result<(), Error> {
     folders.create().map_err(folder_err(&config.paths.state))?;
     let _lock = lock_state(&config.paths.state)?;
     let filter = logging::init(&folders.logs, &config.log).map_err(folder_err(&folders.logs))?;
+    config.log_moved(config_path);
     std::panic::set_hook(Box::new(|info| {
         let thread = std::thread::current();
         tracing::error!(thread = thread.name().unwrap_or("?"), panic = %info, "panic");

@@ -391,6 +391,7 @@ impl Supervisor {
                 tracing::error!(error = %e, "SIGHUP: the new configuration is refused; keeping the running one")
             }
             Ok(mut new) => {
+                new.log_moved(&self.config_path);
                 let old = &self.ctx.config;
                 let mut restart_only = Vec::new();
                 macro_rules! keep {

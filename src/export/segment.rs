@@ -4,7 +4,8 @@ use std::collections::BTreeMap;
 
 use crate::cut::Segment;
 use crate::features;
-use crate::flatten::{Disk, FlattenParams, Pattern};
+use crate::flatten::{Disk, Pattern};
+use crate::params::RefineParams;
 use crate::refine::Flat;
 use crate::report::{PieceCounts, SegmentReport};
 
@@ -68,7 +69,7 @@ impl SegmentPattern {
     pub fn report(
         &self,
         files: BTreeMap<&'static str, String>,
-        params: &FlattenParams,
+        params: &RefineParams,
         k: f64,
     ) -> SegmentReport {
         SegmentReport {
@@ -82,7 +83,7 @@ impl SegmentPattern {
             area_3d: self.pattern.area_3d * k * k,
             area_2d: self.pattern.area_2d * k * k,
             distortion: self.pattern.distortion,
-            meets_target: self.pattern.meets_target(params),
+            meets_target: params.meets_target(&self.pattern),
             edge_max_excess: (self.pattern.distortion.edge_max - params.edge_max_target).max(0.0),
             neighbours: self.neighbours.clone(),
             disk_seams: self.disk.seams.iter().map(|s| s.length * k).collect(),

@@ -38,17 +38,6 @@ pub struct FlattenParams {
     pub arap_max_iterations: usize,
     /// ARAP stops when the energy changes by less than this, relatively.
     pub arap_tolerance: f64,
-    /// A segment meets the target when its `edge_max` is at most this (and
-    /// it has no flips and no overlaps); others are candidates for re-cutting.
-    pub edge_max_target: f64,
-    /// A cut made to refine a segment that misses the target (and the
-    /// segmentation as a whole, against leaving the input uncut) is kept
-    /// only if it removes the flips/overlaps or lowers the worst `edge_max`
-    /// by at least this share.
-    pub refine_min_gain: f64,
-    /// Most darts (slits from the boundary to a cone point) the refinement
-    /// cuts into one segment.
-    pub max_darts: usize,
     /// A pattern that folds from the LSCM start is flattened again by the
     /// injective fallback (Tutte + SLIM, a factorisation per iteration)
     /// only up to this many triangles; larger ones are left to the
@@ -58,8 +47,8 @@ pub struct FlattenParams {
     /// less than this, relatively (or after `arap_max_iterations`).
     pub fallback_tolerance: f64,
     /// Rounds of reweighted ARAP ([`arap::Arap::reweight`]) after plain
-    /// ARAP, while `edge_max` misses the target and each round lowers it.
-    /// 0 turns them off.
+    /// ARAP, while `edge_max` misses the target ([`flatten`]'s `target`)
+    /// and each round lowers it. 0 turns them off.
     pub reweight_rounds: usize,
 }
 
@@ -68,9 +57,6 @@ impl Default for FlattenParams {
         Self {
             arap_max_iterations: 100,
             arap_tolerance: 1e-5,
-            edge_max_target: 0.02,
-            refine_min_gain: 0.1,
-            max_darts: 4,
             fallback_max_triangles: 200_000,
             fallback_tolerance: 1e-3,
             reweight_rounds: 3,
@@ -144,13 +130,6 @@ pub struct Pattern {
 }
 
 impl Pattern {
-    /// Whether the pattern is usable as is: `edge_max` within the target, no
-    /// flipped triangle, no boundary overlap.
-    pub fn meets_target(&self, params: &FlattenParams) -> bool {
-        let d = &self.distortion;
-        d.edge_max <= params.edge_max_target && self.flaws() == 0
-    }
-
     /// Edges of the pattern's mesh, by Euler's formula for a disk
     /// (V − E + F = 1), seam edges counted once per side.
     pub fn edge_count(&self) -> usize {
@@ -170,8 +149,10 @@ impl Pattern {
 /// → 0.067 for edge_rms 0.0016 → 0.0040).
 const REWEIGHT_RMS_COST: f64 = 1.25;
 
-/// Flatten one segment, which must be a topological disk.
-pub fn flatten(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenError> {
+/// Flatten one segment, which must be a topological disk. `target` is the
+/// `edge_max` the reweighted rounds stop at (the refinement's target:
+/// flattening does not decide what is good enough, it is told).
+pub fn flatten(mesh: &Mesh, params: &FlattenParams, target: f64) -> Result<Pattern, FlattenError> {
     let n = mesh.vertex_count();
     if mesh.triangles.is_empty() {
         return Err(FlattenError::Empty);
@@ -264,7 +245,7 @@ pub fn flatten(mesh: &Mesh, params: &FlattenParams) -> Result<Pattern, FlattenEr
         let left = params
             .arap_max_iterations
             .saturating_sub(pattern.arap_iterations);
-        if pattern.distortion.edge_max <= params.edge_max_target || left == 0 {
+        if pattern.distortion.edge_max <= target || left == 0 {
             break;
         }
         let mut uv = pattern.uv.clone();

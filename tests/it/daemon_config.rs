@@ -85,13 +85,21 @@ fn check_config_refuses_what_would_break_the_service_naming_the_key() {
         ("", "[jobs]\nworkers = 100000\n", "jobs.workers"),
         (
             "",
-            "[flatten]\nedge_max_target = -0.5\n",
-            "flatten.edge_max_target",
+            "[refine]\nedge_max_target = -0.5\n",
+            "refine.edge_max_target",
         ),
+        // the key's old name is read as the new one, and checked as it
         (
             "",
             "[flatten]\nedge_max_target = 0.0\n",
-            "flatten.edge_max_target",
+            "refine.edge_max_target",
+        ),
+        ("", "[refine]\nmin_gain = 1.0\n", "refine.min_gain"),
+        // both names at once
+        (
+            "",
+            "[flatten]\nmax_darts = 2\n[refine]\nmax_darts = 3\n",
+            "[refine] max_darts",
         ),
         ("", "[cut]\nmax_segments = 0\n", "cut.max_segments"),
         ("inbox = \"/proc/flatcut/inbox\"", "", "paths.inbox"),
@@ -121,6 +129,33 @@ fn check_config_refuses_what_would_break_the_service_naming_the_key() {
         !root.join("inbox").exists(),
         "check-config creates no folder"
     );
+}
+
+/// The keys that moved into `[refine]` still work under their old names
+/// for one release, with a WARN naming the new ones, and mean the same.
+#[test]
+fn the_refinement_keys_old_names_still_work_with_a_warning() {
+    let tmp = tempfile::tempdir().unwrap();
+    let root = tmp.path();
+    let old = "[flatten]\nedge_max_target = 0.05\nrefine_min_gain = 0.2\nmax_darts = 2\n";
+    let (code, stdout, stderr) = check_config(&config_under(root, "", old));
+    assert_eq!(code, 0, "{stderr}");
+    for (from, to) in [
+        ("[flatten] edge_max_target", "[refine] edge_max_target"),
+        ("[flatten] refine_min_gain", "[refine] min_gain"),
+        ("[flatten] max_darts", "[refine] max_darts"),
+    ] {
+        assert!(
+            stderr.contains(&format!("{from} is now {to}")) && stderr.contains("WARN"),
+            "{from}: {stderr}"
+        );
+    }
+    let new = "[refine]\nedge_max_target = 0.05\nmin_gain = 0.2\nmax_darts = 2\n";
+    let (code, same, stderr) = check_config(&config_under(root, "", new));
+    assert_eq!(code, 0, "{stderr}");
+    assert!(!stderr.contains("is now"), "{stderr}");
+    assert_eq!(stdout, same, "the old names mean the same");
+    assert!(stdout.contains("edge_max_target = 0.05"), "{stdout}");
 }
 
 #[test]

@@ -20,7 +20,7 @@ fn sheet(w: f64, h: f64, nu: usize, nv: usize, z: impl Fn(f64, f64) -> f64) -> M
 }
 
 fn flat(mesh: &Mesh) -> Pattern {
-    flatten(mesh, &FlattenParams::default()).unwrap()
+    flatten(mesh, &FlattenParams::default(), crate::support::target()).unwrap()
 }
 
 /// The default target's colour scale.

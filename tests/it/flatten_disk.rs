@@ -6,7 +6,7 @@ use flatcut::flatten::{FlattenParams, flatten, make_disk};
 use flatcut::mesh::Mesh;
 use flatcut::topology::Topology;
 
-use crate::support::periodic_grid;
+use crate::support::{periodic_grid, target};
 
 /// A closed UV sphere: latitude rings plus two pole vertices.
 fn sphere(nu: usize, nv: usize) -> Mesh {
@@ -63,7 +63,7 @@ fn annulus_gets_one_radial_seam_and_flattens_exactly() {
     for (v, &o) in d.origin.iter().enumerate() {
         assert_eq!(d.mesh.positions[v], m.positions[o as usize]);
     }
-    let p = flatten(&d.mesh, &FlattenParams::default()).unwrap();
+    let p = flatten(&d.mesh, &FlattenParams::default(), target()).unwrap();
     assert!(p.distortion.edge_max < 1e-8, "{:?}", p.distortion);
     assert_eq!((p.distortion.flipped, p.distortion.overlaps), (0, 0));
 }
@@ -81,7 +81,7 @@ fn closed_sphere_is_opened_by_one_path() {
         d.seams[0].length
     );
     assert!(is_disk(&d.mesh));
-    let p = flatten(&d.mesh, &FlattenParams::default()).unwrap();
+    let p = flatten(&d.mesh, &FlattenParams::default(), target()).unwrap();
     assert_eq!(p.distortion.flipped, 0, "{:?}", p.distortion);
 }
 
@@ -102,7 +102,7 @@ fn torus_gets_a_cut_graph_and_flattens() {
         "{:?}",
         Topology::build(&d.mesh).components
     );
-    let p = flatten(&d.mesh, &FlattenParams::default()).unwrap();
+    let p = flatten(&d.mesh, &FlattenParams::default(), target()).unwrap();
     assert_eq!(p.distortion.flipped, 0, "{:?}", p.distortion);
 }
 
@@ -112,7 +112,7 @@ fn flatten_refuses_a_non_disk_and_two_components() {
         let (r, a) = (1.0 + v, TAU * u);
         [r * a.cos(), r * a.sin(), 0.0]
     });
-    let e = flatten(&ring, &FlattenParams::default())
+    let e = flatten(&ring, &FlattenParams::default(), target())
         .unwrap_err()
         .to_string();
     assert!(

@@ -14,7 +14,7 @@ use flatcut::flatten::{FlattenParams, Start, flatten};
 use flatcut::mesh::Mesh;
 use flatcut::topology::Topology;
 
-use crate::support::polar;
+use crate::support::{polar, target};
 
 fn frames(m: &Mesh) -> Vec<Frame> {
     m.triangles
@@ -115,7 +115,7 @@ fn a_deep_sphere_cap_that_arap_folds_comes_out_without_flips_or_overlaps() {
     let folds = flipped(&m, &uv) + crossing_pairs(&uv, boundary);
     assert!(folds > 0, "the case no longer folds from LSCM + ARAP");
 
-    let p = flatten(&m, &params).unwrap();
+    let p = flatten(&m, &params, target()).unwrap();
     assert_eq!(p.start, Start::Tutte);
     assert_eq!((p.distortion.flipped, p.distortion.overlaps), (0, 0));
     assert!((p.area_3d - fr.iter().map(|f| f.area).sum::<f64>()).abs() < 1e-9);
@@ -125,7 +125,7 @@ fn a_deep_sphere_cap_that_arap_folds_comes_out_without_flips_or_overlaps() {
 #[test]
 fn a_pattern_that_does_not_fold_keeps_the_lscm_start() {
     let m = cap(PI / 3.0);
-    let p = flatten(&m, &FlattenParams::default()).unwrap();
+    let p = flatten(&m, &FlattenParams::default(), target()).unwrap();
     assert_eq!(p.start, Start::Lscm);
     assert_eq!((p.distortion.flipped, p.distortion.overlaps), (0, 0));
 }

@@ -6,6 +6,8 @@ use flatcut::flatten::{FlattenParams, flatten};
 use flatcut::mesh::{Mesh, ReadOptions, read, write_obj};
 use flatcut::topology::orient;
 
+use crate::support::target;
+
 fn load(path: &std::path::Path) -> Mesh {
     let (mut m, _) = read(path, &ReadOptions::default()).unwrap();
     orient(&mut m);
@@ -16,7 +18,7 @@ fn load(path: &std::path::Path) -> Mesh {
 fn developable_cylinder_flattens_as_one_piece() {
     let path = shared_mesh!("cylinder_locally_refined.off");
     let m = load(&path);
-    let p = flatten(&m, &FlattenParams::default()).unwrap();
+    let p = flatten(&m, &FlattenParams::default(), target()).unwrap();
     let d = p.distortion;
     assert!(d.edge_rms <= 0.002, "{d:?}");
     assert_eq!((d.flipped, d.overlaps), (0, 0), "{d:?}");
@@ -90,7 +92,7 @@ fn figures(v: &[[f64; 3]], uv: &[[f64; 2]], f: &[[usize; 3]]) -> [f64; 5] {
 fn reported_figures_match_the_written_obj() {
     let path = shared_mesh!("patch-01.off");
     let m = load(&path);
-    let p = flatten(&m, &FlattenParams::default()).unwrap();
+    let p = flatten(&m, &FlattenParams::default(), target()).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let obj = dir.path().join("segment_00.obj");
     write_obj(&obj, &m, Some(&p.uv)).unwrap();

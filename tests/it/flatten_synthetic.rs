@@ -6,7 +6,7 @@ use flatcut::flatten::{FlattenParams, flatten};
 use flatcut::mesh::Mesh;
 use flatcut::testing::flatten_all;
 
-use crate::support::grid;
+use crate::support::{grid, target};
 
 fn params() -> FlattenParams {
     FlattenParams::default()
@@ -15,7 +15,7 @@ fn params() -> FlattenParams {
 #[test]
 fn flat_grid_flattens_with_no_distortion() {
     let m = grid(20, 10, |u, v| [3.0 * u, 1.5 * v, 0.0]);
-    let p = flatten(&m, &params()).unwrap();
+    let p = flatten(&m, &params(), target()).unwrap();
     let d = p.distortion;
     assert!(d.edge_rms < 1e-9, "{d:?}");
     assert!(d.edge_max < 1e-9, "{d:?}");
@@ -53,7 +53,7 @@ fn obtuse_triangles_negative_cotangents_still_flatten_exactly() {
         worst > 150.0,
         "the test mesh must have very obtuse corners, max {worst}"
     );
-    let d = flatten(&m, &params()).unwrap().distortion;
+    let d = flatten(&m, &params(), target()).unwrap().distortion;
     assert!(d.edge_max < 1e-8, "{d:?}");
     assert_eq!((d.flipped, d.overlaps), (0, 0));
 }
@@ -66,7 +66,7 @@ fn cylinder_strip_is_developable() {
         let a = 1.5 * std::f64::consts::PI * u;
         [r * a.cos(), r * a.sin(), 3.0 * v]
     });
-    let p = flatten(&m, &params()).unwrap();
+    let p = flatten(&m, &params(), target()).unwrap();
     let d = p.distortion;
     assert!(d.edge_rms <= 0.002, "{d:?}");
     assert_eq!((d.flipped, d.overlaps), (0, 0), "{d:?}");
@@ -85,7 +85,7 @@ fn cone_strip_is_developable() {
         let (rad, h) = (s * 0.5, s * 3f64.sqrt() / 2.0);
         [rad * a.cos(), rad * a.sin(), h]
     });
-    let d = flatten(&m, &params()).unwrap().distortion;
+    let d = flatten(&m, &params(), target()).unwrap().distortion;
     // the quads are not planar, so the triangulation bends a little: small
     // but nonzero distortion
     assert!(d.edge_rms < 2e-3, "{d:?}");
@@ -104,7 +104,7 @@ fn sphere_cap_has_clear_distortion_and_keeps_its_area() {
             theta.cos(),
         ]
     });
-    let p = flatten(&m, &params()).unwrap();
+    let p = flatten(&m, &params(), target()).unwrap();
     let d = p.distortion;
     assert!(
         d.edge_rms > 0.01,
@@ -131,9 +131,9 @@ fn arap_improves_on_its_lscm_start_and_respects_the_iteration_cap() {
         arap_max_iterations: 0,
         ..params()
     };
-    let lscm_only = flatten(&m, &zero).unwrap();
+    let lscm_only = flatten(&m, &zero, target()).unwrap();
     assert_eq!(lscm_only.arap_iterations, 0);
-    let p = flatten(&m, &params()).unwrap();
+    let p = flatten(&m, &params(), target()).unwrap();
     assert!(p.arap_iterations > 0);
     assert!(
         p.distortion.edge_rms < lscm_only.distortion.edge_rms,
@@ -146,7 +146,7 @@ fn arap_improves_on_its_lscm_start_and_respects_the_iteration_cap() {
         arap_tolerance: 0.0,
         ..params()
     };
-    assert_eq!(flatten(&m, &three).unwrap().arap_iterations, 3);
+    assert_eq!(flatten(&m, &three, target()).unwrap().arap_iterations, 3);
 }
 
 #[test]
@@ -154,7 +154,7 @@ fn flatten_all_keeps_order_and_reports_each_failure() {
     let good = grid(4, 4, |u, v| [u, v, 0.0]);
     let empty = Mesh::default();
     let bad = Mesh::new(vec![[0.0; 3]; 2], vec![[0, 1, 7]]);
-    let out = flatten_all(&[good.clone(), empty, bad, good], &params());
+    let out = flatten_all(&[good.clone(), empty, bad, good], &params(), target());
     assert!(out[0].is_ok() && out[3].is_ok());
     assert!(
         out[1]
@@ -184,7 +184,7 @@ fn closed_surface_is_refused() {
         ],
         vec![[0, 2, 1], [0, 1, 3], [1, 2, 3], [0, 3, 2]],
     );
-    let e = flatten(&m, &params()).unwrap_err().to_string();
+    let e = flatten(&m, &params(), target()).unwrap_err().to_string();
     assert!(e.contains("no boundary"), "{e}");
 }
 
@@ -203,9 +203,10 @@ fn reweighted_rounds_lower_the_worst_edge_of_a_sphere_cap_at_a_bounded_rms_cost(
             reweight_rounds: 0,
             ..FlattenParams::default()
         },
+        target(),
     )
     .unwrap();
-    let reweighted = flatten(&cap, &FlattenParams::default()).unwrap();
+    let reweighted = flatten(&cap, &FlattenParams::default(), target()).unwrap();
     let (p, r) = (plain.distortion, reweighted.distortion);
     assert!(r.edge_max < 0.9 * p.edge_max, "{r:?} against plain {p:?}");
     assert!(r.edge_rms <= 1.25 * p.edge_rms, "{r:?} against plain {p:?}");

@@ -7,11 +7,12 @@ use std::f64::consts::PI;
 
 use flatcut::flatten::{FlattenParams, dart, flatten, make_disk};
 use flatcut::mesh::Mesh;
+use flatcut::params::RefineParams;
 use flatcut::pipeline::JobParams;
 use flatcut::refine::{Badness, Refusal, plan};
 use flatcut::topology::Topology;
 
-use crate::support::{grid, polar};
+use crate::support::{grid, polar, target};
 
 /// A cone of half-angle `alpha` with its apex as vertex 0, slant length 1.
 /// Every quad between two rulings is planar (two rulings through the apex
@@ -34,9 +35,9 @@ fn sphere_cap() -> Mesh {
 fn a_dart_to_the_apex_flattens_a_cone_exactly() {
     let m = cone(PI / 6.0);
     let params = FlattenParams::default();
-    let whole = flatten(&m, &params).unwrap().distortion;
+    let whole = flatten(&m, &params, target()).unwrap().distortion;
     assert!(
-        whole.edge_max > params.edge_max_target,
+        whole.edge_max > target(),
         "the apex's angle defect 2π(1 − sin α) = π must distort: {whole:?}"
     );
     let disk = make_disk(&m).unwrap();
@@ -49,7 +50,7 @@ fn a_dart_to_the_apex_flattens_a_cone_exactly() {
         "{:?}",
         darted.seams[0]
     );
-    let d = flatten(&darted.mesh, &params).unwrap().distortion;
+    let d = flatten(&darted.mesh, &params, target()).unwrap().distortion;
     assert!(
         d.edge_max < 1e-6,
         "a cone opened along a ruling is developable: {d:?}"
@@ -80,7 +81,7 @@ fn the_plan_darts_a_cone_instead_of_cutting_it_apart() {
     let flat = &p.flats[0];
     assert!(flat.disk.seams.iter().any(|s| s.dart));
     assert!(
-        flat.pattern.meets_target(&params.flatten),
+        params.refine.meets_target(&flat.pattern),
         "{:?}",
         flat.pattern.distortion
     );
@@ -91,12 +92,12 @@ fn refinement_lowers_a_sphere_caps_distortion_and_keeps_its_area() {
     let m = sphere_cap();
     let topo = Topology::build(&m);
     let params = JobParams::default();
-    let uncut = flatten(&m, &params.flatten).unwrap();
+    let uncut = flatten(&m, &params.flatten, target()).unwrap();
     let before = Badness::of(&uncut);
     let p = plan(&m, &topo, &vec![false; m.vertex_count()], &params).unwrap();
     let after = Badness::worst(p.flats.iter().map(|f| &f.pattern));
     assert!(
-        after.improves_on(before, &params.flatten),
+        after.improves_on(before, &params.refine),
         "{after} against {before} uncut; {:?}",
         p.refused
     );
@@ -106,7 +107,7 @@ fn refinement_lowers_a_sphere_caps_distortion_and_keeps_its_area() {
     assert!((area - uncut.area_3d).abs() < 1e-9 * uncut.area_3d);
     // every segment still missing the target is named, with its edge_max
     for (i, f) in p.flats.iter().enumerate() {
-        if !f.pattern.meets_target(&params.flatten) {
+        if !params.refine.meets_target(&f.pattern) {
             assert!(
                 p.refused.iter().any(|r| matches!(r,
                     Refusal::MissesTarget { segment, edge_max, .. }
@@ -142,10 +143,10 @@ fn badness_orders_flaws_before_distortion() {
         edge_max,
         edge_rms,
     };
-    let p = FlattenParams {
-        refine_min_gain: 0.1,
+    let p = RefineParams {
+        min_gain: 0.1,
         edge_max_target: 0.02,
-        ..FlattenParams::default()
+        ..RefineParams::default()
     };
     // fewer flaws win whatever the figures
     assert!(b(0, 0.5, 0.2).improves_on(b(1, 0.1, 0.01), &p));
@@ -252,7 +253,7 @@ fn the_blind_and_paper_methods_make_only_their_own_cuts() {
     assert_eq!(p.cuts.len(), 4);
     assert!(p.cuts.iter().all(|c| c.kind == CutKind::Blind));
     let area: f64 = p.flats.iter().map(|f| f.pattern.area_3d).sum();
-    let whole = flatten(&m, &params.flatten).unwrap().area_3d;
+    let whole = flatten(&m, &params.flatten, target()).unwrap().area_3d;
     assert!((area - whole).abs() < 1e-9 * whole);
 
     let plane = polar(6, 24, |s, a| [s * a.cos(), s * a.sin(), 0.0]);
@@ -293,7 +294,7 @@ fn a_folded_piece_is_split_beyond_the_piece_budget() {
     let mut params = JobParams::default();
     params.cut.max_segments = 1;
     params.flatten.fallback_max_triangles = 0;
-    let uncut = flatten(&m, &params.flatten).unwrap();
+    let uncut = flatten(&m, &params.flatten, target()).unwrap();
     assert!(
         uncut.flaws() > 0,
         "the test needs a folded start: {:?}",
@@ -303,7 +304,7 @@ fn a_folded_piece_is_split_beyond_the_piece_budget() {
     assert!(p.segments.len() > 1, "{:?}", p.refused);
     let after = Badness::worst(p.flats.iter().map(|f| &f.pattern));
     assert!(
-        after.improves_on(Badness::of(&uncut), &params.flatten),
+        after.improves_on(Badness::of(&uncut), &params.refine),
         "{after}"
     );
 }

@@ -188,7 +188,7 @@ fn face_scans_give_cuttable_patterns_and_name_the_misses() {
     );
     for name in ["head", "holes", "mannequin-devil"] {
         let r = report(&out.path().join(name));
-        let target = r["params"]["flatten"]["edge_max_target"]
+        let target = r["params"]["refine"]["edge_max_target"]
             .as_f64()
             .expect("target");
         let refused = r["refused_cuts"].as_array().expect("refused_cuts");

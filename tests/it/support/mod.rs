@@ -10,6 +10,12 @@ use std::sync::{Mutex, MutexGuard};
 
 use flatcut::mesh::Mesh;
 
+/// The default `[refine] edge_max_target`, which flattening's reweighted
+/// rounds aim at.
+pub fn target() -> f64 {
+    flatcut::params::RefineParams::default().edge_max_target
+}
+
 /// The shared real meshes: `$FLATCUT_MESHES`, else `../shared/data/meshes`
 /// beside the repository. `None` (and a message on stderr) when absent, so a
 /// test can skip instead of failing on a machine without the data.
