@@ -74,7 +74,8 @@ impl RefineParams {
     /// overlaps, or misses by more than `unusable_edge_p99` on 1 % of its
     /// edge length.
     pub fn unusable(&self, pattern: &Pattern) -> bool {
-        pattern.flaws() > 0 || !(pattern.distortion.edge_p99 <= self.unusable_edge_p99)
+        let p99 = pattern.distortion.edge_p99;
+        pattern.flaws() > 0 || p99.is_nan() || p99 > self.unusable_edge_p99
     }
 }
 
