@@ -308,3 +308,32 @@ fn a_folded_piece_is_split_beyond_the_piece_budget() {
         "{after}"
     );
 }
+
+/// A piece whose `edge_p99` is above `[refine] unusable_edge_p99` is split
+/// beyond `max_segments`, and the worst `edge_max` does not rise for it;
+/// below that bound the budget holds (darts only). A sphere cap of 60°
+/// flattens uncut with `edge_p99` well above 0.005 and far below 0.5.
+#[test]
+fn an_unusable_piece_is_split_beyond_the_budget_without_raising_the_worst_edge() {
+    let m = sphere_cap();
+    let topo = Topology::build(&m);
+    let mut params = JobParams::default();
+    params.cut.max_segments = 1;
+    let uncut = flatten(&m, &params.flatten, target()).unwrap();
+    let p99 = uncut.distortion.edge_p99;
+    assert!(p99 > 0.005 && p99 < 0.5, "{:?}", uncut.distortion);
+    let none = vec![false; m.vertex_count()];
+    let kept = plan(&m, &topo, &none, &params).unwrap();
+    assert_eq!(kept.segments.len(), 1, "{:?}", kept.refused);
+
+    params.refine.unusable_edge_p99 = 0.005;
+    let split = plan(&m, &topo, &none, &params).unwrap();
+    assert!(split.segments.len() > 1, "{:?}", split.refused);
+    let worst = Badness::worst(split.flats.iter().map(|f| &f.pattern));
+    let one = Badness::worst(kept.flats.iter().map(|f| &f.pattern));
+    assert!(worst.edge_max <= one.edge_max, "{worst} against {one}");
+    assert!(
+        worst.improves_on(one, &params.refine),
+        "{worst} against {one}"
+    );
+}
