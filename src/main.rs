@@ -627,7 +627,7 @@ fn segment(
                 if !accepted {
                     failed += 1;
                     eprintln!(
-                        "flatcut: {}: verdict {} is below jobs.accept = {:?} (report in {})",
+                        "flatcut: {}: verdict {} is below jobs.accept = {} (report in {})",
                         input.display(),
                         s.verdict,
                         config.jobs.accept,

@@ -51,6 +51,17 @@ pub enum Accept {
     Any,
 }
 
+/// As the configuration spells it (`jobs.accept = "cuttable"`).
+impl std::fmt::Display for Accept {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Accept::Target => "\"target\"",
+            Accept::Cuttable => "\"cuttable\"",
+            Accept::Any => "\"any\"",
+        })
+    }
+}
+
 impl Accept {
     pub fn admits(self, verdict: Verdict) -> bool {
         match self {

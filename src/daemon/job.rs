@@ -507,7 +507,7 @@ fn below_accept(
         return uncounted(job, journal, "cannot keep the report", &e);
     }
     let reason = format!(
-        "verdict {} is below jobs.accept = {:?}: worst edge_max {:.4} (piece {}), {} flipped, {} overlaps, {} of {} pieces within the target; the report is beside this file",
+        "verdict {} is below jobs.accept = {}: worst edge_max {:.4} (piece {}), {} flipped, {} overlaps, {} of {} pieces within the target; the report is beside this file",
         summary.verdict,
         ctx.config.jobs.accept,
         summary.worst_edge_max,
