@@ -9,7 +9,7 @@
 //! by the smallest vertex index, so it is deterministic.
 use std::collections::VecDeque;
 
-use crate::topology::{NONE, Topology};
+use crate::topology::{NONE, Topology, find, union};
 
 /// Clusters of the vertices with `feature[v]`, each sorted ascending,
 /// largest cluster first; clusters with fewer than `min_size` vertices are
@@ -55,25 +55,6 @@ pub fn clusters(topo: &Topology, feature: &[bool], hops: usize, min_size: usize)
         .collect();
     out.sort_by(|a, b| b.len().cmp(&a.len()).then(a[0].cmp(&b[0])));
     out
-}
-
-/// The representative of `v`'s set (with path halving).
-pub(crate) fn find(parent: &mut [u32], mut v: u32) -> u32 {
-    while parent[v as usize] != v {
-        let p = parent[v as usize];
-        parent[v as usize] = parent[p as usize];
-        v = p;
-    }
-    v
-}
-
-/// Joins the sets of `a` and `b`; the smaller root wins, for determinism.
-pub(crate) fn union(parent: &mut [u32], a: u32, b: u32) {
-    let (ra, rb) = (find(parent, a), find(parent, b));
-    if ra != rb {
-        let (lo, hi) = (ra.min(rb), ra.max(rb));
-        parent[hi as usize] = lo;
-    }
 }
 
 #[cfg(test)]

@@ -12,7 +12,7 @@
 use std::collections::HashMap;
 
 use super::Piece;
-use super::cluster::{find, union};
+use crate::topology::{find, union};
 
 /// One edge of the cut (a pair of point ids).
 struct Edge {

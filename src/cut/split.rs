@@ -14,10 +14,10 @@ use std::collections::HashSet;
 use nalgebra::Vector3;
 
 use super::Piece;
-use super::cluster::{find, union};
 use super::trace::{CutPoint, Strand, pieces};
 use crate::mesh::Mesh;
 use crate::topology::{NONE, Topology, edge_key, face_of, next, runs, sorted_half_edges};
+use crate::topology::{find, union};
 
 /// A piece cut along strands.
 pub struct Opened {

@@ -14,9 +14,11 @@
 //! [`split_non_manifold`] gives it one copy per fan, which turns any mesh into
 //! a manifold one that the rest of the pipeline can cut and flatten.
 mod orient;
+pub mod sets;
 mod split;
 
 pub use orient::{OrientReport, orient};
+pub use sets::{find, union};
 pub use split::split_non_manifold;
 
 use rayon::prelude::*;
@@ -280,20 +282,13 @@ impl Topology {
     /// separate [`Topology::boundary_loops`].
     pub fn boundary_curves(&self, tris: &[[u32; 3]]) -> usize {
         let mut parent: Vec<u32> = (0..self.boundary_vertex.len() as u32).collect();
-        fn find(parent: &mut [u32], mut x: u32) -> u32 {
-            while parent[x as usize] != x {
-                parent[x as usize] = parent[parent[x as usize] as usize];
-                x = parent[x as usize];
-            }
-            x
-        }
         let mut pieces = self.boundary_vertex.iter().filter(|&&b| b).count();
         for (h, &t) in self.twin.iter().enumerate() {
             if t == NONE {
                 let a = find(&mut parent, tail(tris, h as u32));
                 let b = find(&mut parent, head(tris, h as u32));
                 if a != b {
-                    parent[a as usize] = b;
+                    union(&mut parent, a, b);
                     pieces -= 1;
                 }
             }
