@@ -47,9 +47,15 @@ pub struct RefineParams {
     pub max_darts: usize,
     /// A piece whose `edge_p99` is above this is not a pattern anyone can
     /// form back (1 % of its edge length off by more than this share), like
-    /// one that folds: it is split even beyond `max_segments` (down to
-    /// `[cut] min_area_share`), rather than published as it is.
+    /// one that folds: it is split even beyond `max_segments`, rather than
+    /// published as it is.
     pub unusable_edge_p99: f64,
+    /// Pieces beyond `max_segments` that splitting unusable pieces may add
+    /// (each split of a large folded piece flattens its parts again: on the
+    /// 203k-triangle dragon unbounded splitting took 235 s instead of 17, 8
+    /// extra pieces 106 s and 4 extra 44 s, all three to the same worst
+    /// edge_max).
+    pub extra_segments: usize,
 }
 
 impl Default for RefineParams {
@@ -59,6 +65,7 @@ impl Default for RefineParams {
             min_gain: 0.1,
             max_darts: 4,
             unusable_edge_p99: 0.5,
+            extra_segments: 4,
         }
     }
 }

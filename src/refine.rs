@@ -397,6 +397,7 @@ impl<'a> State<'a> {
             let split = if n < max {
                 Split::WithinBudget
             } else if self.params.cut.method == Method::Refined
+                && n < max + rp.extra_segments
                 && rp.unusable(&self.flat(w).pattern)
             {
                 // (the baseline keeps to its budget: evaluations compare it
