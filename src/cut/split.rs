@@ -16,7 +16,7 @@ use nalgebra::Vector3;
 use super::Piece;
 use super::trace::{CutPoint, Strand, pieces};
 use crate::mesh::Mesh;
-use crate::topology::{NONE, Topology, edge_key, face_of, next, runs, sorted_half_edges};
+use crate::topology::{NONE, Topology, edge_key, face_of, fan_ids, runs, sorted_half_edges};
 use crate::topology::{find, union};
 
 /// A piece cut along strands.
@@ -107,10 +107,11 @@ pub fn cut_along(piece: &Piece, topo: &Topology, strands: &[&Strand], next_point
         }
     }
 
-    // Fans of corners (corner = half-edge, at its tail) joined across the
-    // edges that stay closed, and faces joined likewise.
+    // The refined mesh's twins, except across the cut: its fans (corners
+    // round a vertex joined across edges that stay closed) are what the
+    // vertex copies follow, as when any mesh is opened (crate::surgery).
     let nh = 3 * triangles.len();
-    let mut corner: Vec<u32> = (0..nh as u32).collect();
+    let mut twin = vec![NONE; nh];
     let mut face: Vec<u32> = (0..triangles.len() as u32).collect();
     let tail = |h: u32| triangles[(h / 3) as usize][(h % 3) as usize];
     let sorted = sorted_half_edges(&triangles, positions.len());
@@ -119,10 +120,11 @@ pub fn cut_along(piece: &Piece, topo: &Topology, strands: &[&Strand], next_point
         if tail(h0) == tail(h1) || cut_edges.contains(&edge_key(&triangles, h0)) {
             continue; // same direction (not twins) or opened by the cut
         }
-        union(&mut corner, h0, next(h1));
-        union(&mut corner, next(h0), h1);
+        twin[h0 as usize] = h1;
+        twin[h1 as usize] = h0;
         union(&mut face, face_of(h0), face_of(h1));
     }
+    let fan = fan_ids(&twin);
 
     // One piece per face component; one vertex per fan.
     let mut piece_of_root = vec![NONE; triangles.len()];
@@ -137,7 +139,7 @@ pub fn cut_along(piece: &Piece, topo: &Topology, strands: &[&Strand], next_point
         let p = &mut out[piece_of_root[r] as usize];
         let mut tri = [0u32; 3];
         for (k, slot) in tri.iter_mut().enumerate() {
-            let c = find(&mut corner, (3 * f + k) as u32) as usize;
+            let c = fan[3 * f + k] as usize;
             if fan_vertex[c] == NONE {
                 let v = triangles[f][k];
                 fan_vertex[c] = p.mesh.positions.len() as u32;
