@@ -67,7 +67,7 @@ fn bench(c: &mut Criterion) {
         .join("mannequin-devil.off");
     match flatcut::load::load(&devil, &Default::default()) {
         Ok(l) => {
-            let disk = flatcut::flatten::make_disk(&l.mesh).expect("mannequin opens into a disk");
+            let disk = flatcut::surgery::make_disk(&l.mesh).expect("mannequin opens into a disk");
             let p = flatten(&disk.mesh, &params, target).expect("mannequin flattens");
             eprintln!(
                 "mannequin-devil whole: start {:?}, {} iterations, {:?}",

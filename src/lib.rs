@@ -19,5 +19,6 @@ pub mod pipeline;
 pub mod refine;
 pub mod report;
 pub mod surface;
+pub mod surgery;
 pub mod testing;
 pub mod topology;

@@ -105,7 +105,7 @@ pub fn prepare(mut mesh: Mesh, read: ReadReport, min_component_share: f64) -> Lo
     let components = topo.components.clone();
     let mut split_vertices = 0;
     if !topo.non_manifold_vertices.is_empty() || !topo.non_manifold_edges.is_empty() {
-        let (split, added) = topology::split_non_manifold(&mesh, &topo);
+        let (split, added) = crate::surgery::split_non_manifold(&mesh, &topo);
         split_vertices = added;
         mesh = split;
         topo = Topology::build(&mesh);

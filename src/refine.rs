@@ -11,7 +11,7 @@
 //!    feature cluster), and every piece is flattened (worked out side by
 //!    side with step 1, and dropped when step 1 meets the target);
 //! 3. refinement: the worst piece missing the target is cut again. First a
-//!    dart ([`crate::flatten::dart`]: a slit from the boundary to the cone
+//!    dart ([`crate::surgery::dart`]: a slit from the boundary to the cone
 //!    point of the region that misses the target), which adds no piece;
 //!    then separating cuts: the paper's method on that piece alone (its own
 //!    features and thresholds, largest cluster first), else a cut through
@@ -41,10 +41,11 @@ use crate::cut::{
 };
 use crate::error::Result;
 use crate::features;
-use crate::flatten::{Disk, Pattern, dart, flatten, make_disk};
+use crate::flatten::{Pattern, flatten};
 use crate::geometry::Geometry;
 use crate::mesh::Mesh;
 use crate::params::{JobParams, RefineParams};
+use crate::surgery::{Disk, dart, make_disk};
 use crate::topology::{NONE, Topology};
 
 /// One piece opened into a disk and flattened.

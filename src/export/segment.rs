@@ -4,10 +4,11 @@ use std::collections::BTreeMap;
 
 use crate::cut::Segment;
 use crate::features;
-use crate::flatten::{Disk, Pattern};
+use crate::flatten::Pattern;
 use crate::params::RefineParams;
 use crate::refine::Flat;
 use crate::report::{PieceCounts, SegmentReport};
+use crate::surgery::Disk;
 
 /// One segment opened into a disk and flattened, with its own Σϖ and FLV.
 pub struct SegmentPattern {

@@ -14,7 +14,6 @@
 //! [`flatten`] is a pure function of one mesh and [`FlattenParams`], so the
 //! pipeline can call it again on the pieces of a segment it re-cuts.
 pub mod arap;
-pub mod disk;
 pub mod frames;
 pub mod lscm;
 pub mod metrics;
@@ -27,7 +26,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::mesh::Mesh;
 use crate::topology::Topology;
-pub use disk::{Disk, Seam, dart, make_disk};
 pub use metrics::Distortion;
 
 /// The `[flatten]` section of the configuration.

@@ -11,15 +11,13 @@
 //! two faces gets no twins, so it acts as a boundary edge of each of its faces
 //! and is listed in [`Topology::non_manifold_edges`]. A vertex whose faces
 //! form several fans is listed in [`Topology::non_manifold_vertices`];
-//! [`split_non_manifold`] gives it one copy per fan, which turns any mesh into
+//! [`crate::surgery::split_non_manifold`] gives it one copy per fan, which turns any mesh into
 //! a manifold one that the rest of the pipeline can cut and flatten.
 mod orient;
 pub mod sets;
-mod split;
 
 pub use orient::{OrientReport, orient};
 pub use sets::{find, union};
-pub use split::split_non_manifold;
 
 use rayon::prelude::*;
 
@@ -368,7 +366,7 @@ fn non_manifold_vertices(tris: &[[u32; 3]], twin: &[u32], nv: usize) -> Vec<u32>
 
 /// For every half-edge `h` (standing for the corner at its tail), the smallest
 /// half-edge of the fan around `tail(h)` it belongs to. Walks each fan once.
-pub(crate) fn fan_ids(twin: &[u32]) -> Vec<u32> {
+pub fn fan_ids(twin: &[u32]) -> Vec<u32> {
     let mut fan = vec![NONE; twin.len()];
     let mut members = Vec::new();
     for start in 0..twin.len() as u32 {

@@ -2,8 +2,9 @@
 //! then flatten.
 use std::f64::consts::TAU;
 
-use flatcut::flatten::{FlattenParams, flatten, make_disk};
+use flatcut::flatten::{FlattenParams, flatten};
 use flatcut::mesh::Mesh;
+use flatcut::surgery::make_disk;
 use flatcut::topology::Topology;
 
 use crate::support::{periodic_grid, target};

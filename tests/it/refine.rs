@@ -5,11 +5,12 @@
 //! a plane (nothing to refine).
 use std::f64::consts::PI;
 
-use flatcut::flatten::{FlattenParams, dart, flatten, make_disk};
+use flatcut::flatten::{FlattenParams, flatten};
 use flatcut::mesh::Mesh;
 use flatcut::params::RefineParams;
 use flatcut::pipeline::JobParams;
 use flatcut::refine::{Badness, Refusal, plan};
+use flatcut::surgery::{dart, make_disk};
 use flatcut::topology::Topology;
 
 use crate::support::{grid, polar, target};

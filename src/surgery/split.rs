@@ -1,6 +1,6 @@
 //! Repair of non-manifold vertices by splitting them, one copy per fan.
-use super::{NONE, Topology, fan_ids};
 use crate::mesh::Mesh;
+use crate::topology::{NONE, Topology, fan_ids};
 
 /// Gives every fan of a non-manifold vertex its own copy of the vertex (the
 /// first fan keeps the original index), and returns the new mesh with the

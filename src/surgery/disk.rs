@@ -17,10 +17,10 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
-use super::FlattenError;
-use super::frames::dist3;
+use super::SurgeryError;
+use super::split_non_manifold;
 use crate::mesh::Mesh;
-use crate::topology::{NONE, Topology, face_of, split_non_manifold};
+use crate::topology::{NONE, Topology, face_of};
 
 /// An extra cut made to open a segment into a disk: a path of vertices of
 /// the segment as given (closed when it returns to its start).
@@ -46,20 +46,20 @@ pub struct Disk {
 
 /// Cut `mesh` (one connected, manifold, consistently oriented component)
 /// into a disk.
-pub fn make_disk(mesh: &Mesh) -> Result<Disk, FlattenError> {
+pub fn make_disk(mesh: &Mesh) -> Result<Disk, SurgeryError> {
     if mesh.triangles.is_empty() {
-        return Err(FlattenError::Empty);
+        return Err(SurgeryError::Empty);
     }
     let topo = Topology::build(mesh);
     if !topo.non_manifold_edges.is_empty() || !topo.non_manifold_vertices.is_empty() {
-        return Err(FlattenError::NotADisk(format!(
+        return Err(SurgeryError::NotADisk(format!(
             "{} non-manifold edges and {} non-manifold vertices",
             topo.non_manifold_edges.len(),
             topo.non_manifold_vertices.len()
         )));
     }
     if topo.components.len() != 1 {
-        return Err(FlattenError::NotADisk(format!(
+        return Err(SurgeryError::NotADisk(format!(
             "{} connected components (flatten each on its own)",
             topo.components.len()
         )));
@@ -86,19 +86,19 @@ pub fn make_disk(mesh: &Mesh) -> Result<Disk, FlattenError> {
 /// angle defect at `apex` opens into the slit instead of stretching the
 /// pattern. The new seam and the origins refer to the segment, like the
 /// disk's own.
-pub fn dart(disk: &Disk, apex: u32) -> Result<Disk, FlattenError> {
+pub fn dart(disk: &Disk, apex: u32) -> Result<Disk, SurgeryError> {
     let mesh = &disk.mesh;
     let topo = Topology::build(mesh);
     let n = mesh.vertex_count();
     if apex as usize >= n || topo.boundary_vertex[apex as usize] {
-        return Err(FlattenError::NotADisk(format!(
+        return Err(SurgeryError::NotADisk(format!(
             "a dart needs an interior apex, vertex {apex} is not one"
         )));
     }
     let mut source = vec![false; n];
     source[apex as usize] = true;
     let path = shortest_path(mesh, &topo, &source, &topo.boundary_vertex)
-        .ok_or_else(|| FlattenError::NotADisk("no path from the apex to the boundary".into()))?;
+        .ok_or_else(|| SurgeryError::NotADisk("no path from the apex to the boundary".into()))?;
     let slit = open_along(mesh, &topo, &path)?;
     let to_segment = |v: u32| disk.origin[v as usize];
     let mut seams = disk.seams.clone();
@@ -116,7 +116,7 @@ pub fn dart(disk: &Disk, apex: u32) -> Result<Disk, FlattenError> {
 
 /// Cuts `mesh` open along the edges `cut` (un-twinned, each fan of a vertex
 /// then given its own copy) and checks that a disk results.
-fn open_along(mesh: &Mesh, topo: &Topology, cut: &[u32]) -> Result<Disk, FlattenError> {
+fn open_along(mesh: &Mesh, topo: &Topology, cut: &[u32]) -> Result<Disk, SurgeryError> {
     let seams = chains(mesh, topo, cut);
     let mut cut_topo = topo.clone();
     for &e in cut {
@@ -139,7 +139,7 @@ fn open_along(mesh: &Mesh, topo: &Topology, cut: &[u32]) -> Result<Disk, Flatten
         && check.components[0].boundary_loops == 1
         && check.components[0].genus == 0;
     if !ok {
-        return Err(FlattenError::NotADisk(format!(
+        return Err(SurgeryError::NotADisk(format!(
             "cutting {} seams left {} components, {} boundary loops",
             seams.len(),
             check.components.len(),
@@ -422,4 +422,10 @@ fn chains(mesh: &Mesh, topo: &Topology, cut: &[u32]) -> Vec<Seam> {
         }
     }
     seams
+}
+
+/// The distance between two points.
+#[inline]
+fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    (nalgebra::Vector3::from(a) - nalgebra::Vector3::from(b)).norm()
 }
