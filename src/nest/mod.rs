@@ -11,9 +11,12 @@
 //! line) and a batch of jobs is nested together by passing all their
 //! pieces with distinct ids.
 //!
-//! [`nest`] searches with jagua-rs's collision detection ([`search`]);
-//! [`shelf`] is the baseline of bounding boxes on shelves; [`check`]
-//! verifies any nest independently of both, in f64.
+//! [`nest`] searches with jagua-rs's collision detection ([`search`]),
+//! within the time limit whatever the pieces: where the search has no
+//! complete layout by then (or jagua-rs refuses a shape), the nest is the
+//! shelf baseline's and says why ([`Fallback`]). [`shelf`] is that
+//! baseline of bounding boxes on shelves; [`check`] verifies any nest
+//! independently of both, in f64.
 pub mod check;
 mod search;
 pub mod shelf;
@@ -80,8 +83,9 @@ pub struct NestParams {
     /// top of any seam allowance: pieces are nested by their cut lines).
     pub spacing_mm: f64,
     pub rotations: Rotations,
-    /// Time the search may take; the first complete layout is made even
-    /// when it takes longer (measured: a few ms for 40 pieces).
+    /// Time the nest may take, preparing the shapes included: the search
+    /// stops by 95 % of it, and where it has no complete layout by then,
+    /// the shelf baseline's layout is taken ([`Fallback::TimeLimit`]).
     pub time_limit_ms: u64,
     /// Whether a piece may be laid face down (mirrored). Off: a pattern's
     /// face side matters (printed fabric, a gel sheet's skin side).
@@ -163,6 +167,9 @@ pub struct Nest {
     pub placements: Vec<Placement>,
     /// Wall time of the nesting.
     pub ms: f64,
+    /// Why `method` is the shelf baseline where the search was asked for.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fallback: Option<Fallback>,
 }
 
 impl Nest {
@@ -191,7 +198,51 @@ impl Nest {
             utilisation: area / (length * params.sheet_width_mm),
             placements,
             ms: start.elapsed().as_secs_f64() * 1e3,
+            fallback: None,
         }
+    }
+}
+
+/// Why a nest is the shelf baseline's rather than the search's
+/// (report.json `nest.fallback`, tagged by `kind`).
+#[derive(Clone, Debug, PartialEq, Serialize, thiserror::Error)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Fallback {
+    /// The time limit came before the search had a complete layout.
+    #[error(
+        "the search had no complete layout within the time limit ({stage}: {done} of {pieces} pieces)"
+    )]
+    TimeLimit {
+        stage: SearchStage,
+        /// Pieces prepared (`prepare`) or placed (`first_layout`) by then.
+        done: usize,
+        pieces: usize,
+    },
+    /// The search found no place for a piece on a strip long enough for
+    /// every piece in a row (its random samples all collided).
+    #[error("the search found no place for piece {piece}")]
+    Unplaced { piece: usize },
+    /// jagua-rs refused a shape or a layout (its message).
+    #[error("the collision detection refused the pieces: {message}")]
+    Engine { message: String },
+}
+
+/// Where the search was when its time ran out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SearchStage {
+    /// Turning the outlines into jagua-rs's items (offset, simplified).
+    Prepare,
+    /// Inserting the pieces one by one into the first layout.
+    FirstLayout,
+}
+
+impl std::fmt::Display for SearchStage {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            SearchStage::Prepare => "preparing the shapes",
+            SearchStage::FirstLayout => "the first layout",
+        })
     }
 }
 
@@ -242,31 +293,38 @@ pub enum NestError {
         sheet_width_mm: f64,
         spacing_mm: f64,
     },
-    #[error("piece {piece}: its outline is not a polygon with area ({points} points)")]
-    Degenerate { piece: usize, points: usize },
-    /// jagua-rs refused the input (its message).
-    #[error("the collision detection refused the pieces: {message}")]
-    Engine { message: String },
+    #[error("piece {piece}: its outline has no points")]
+    Empty { piece: usize },
+    #[error("piece {piece}: its outline has a coordinate that is not a finite number")]
+    NotFinite { piece: usize },
 }
 
 /// Nests `pieces` on the sheet of `params` (which must be enabled), by the
-/// search within `params.time_limit_ms`.
+/// search within `params.time_limit_ms`, else by shelves ([`Fallback`]).
 pub fn nest(pieces: &[Piece], params: &NestParams) -> Result<Nest, NestError> {
     let start = Instant::now();
-    validate(pieces, params)?;
-    let placements = search::run(pieces, params, start)?;
-    Ok(Nest::measure(
-        Method::Search,
-        pieces,
-        params,
-        placements,
-        start,
-    ))
+    let hulls = validate(pieces, params)?;
+    Ok(match search::run(pieces, &hulls, params, start) {
+        Ok(placements) => Nest::measure(Method::Search, pieces, params, placements, start),
+        Err(why) => Nest {
+            fallback: Some(why),
+            ..Nest::measure(
+                Method::Shelf,
+                pieces,
+                params,
+                shelf::place(pieces, &hulls, params),
+                start,
+            )
+        },
+    })
 }
 
 /// Refuses what no nest can place: no pieces, an id twice, an outline
-/// without area, a piece wider than the sheet in every allowed rotation.
-fn validate(pieces: &[Piece], params: &NestParams) -> Result<(), NestError> {
+/// without points or with a coordinate not finite, a piece wider than the
+/// sheet in every allowed rotation. Returns each piece's convex hull:
+/// widths and boxes in any rotation are the hull's, measured in time
+/// linear in its vertices, not the outline's.
+fn validate(pieces: &[Piece], params: &NestParams) -> Result<Vec<Vec<[f64; 2]>>, NestError> {
     if pieces.is_empty() {
         return Err(NestError::NoPieces);
     }
@@ -275,41 +333,28 @@ fn validate(pieces: &[Piece], params: &NestParams) -> Result<(), NestError> {
     if let Some(w) = ids.windows(2).find(|w| w[0] == w[1]) {
         return Err(NestError::DuplicateId { id: w[0] });
     }
-    for p in pieces {
-        if p.outline.len() < 3
-            || p.area().partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater)
-            || p.outline.iter().flatten().any(|c| !c.is_finite())
-        {
-            return Err(NestError::Degenerate {
-                piece: p.id,
-                points: p.outline.len(),
-            });
-        }
-        let needs = narrowest(p, params) + 2.0 * params.spacing_mm;
-        if needs > params.sheet_width_mm {
-            return Err(NestError::TooWide {
-                piece: p.id,
-                needs_mm: needs,
-                sheet_width_mm: params.sheet_width_mm,
-                spacing_mm: params.spacing_mm,
-            });
-        }
-    }
-    Ok(())
-}
-
-/// Angles tried for a freely rotating piece when its narrowest or
-/// tightest angle is looked for: every half degree.
-const FREE_STEPS: usize = 720;
-
-/// The allowed angles (degrees) at which a piece is checked for width.
-fn candidate_angles(params: &NestParams) -> Vec<f64> {
-    match params.rotations.angles() {
-        Some(a) => a.to_vec(),
-        None => (0..FREE_STEPS)
-            .map(|k| k as f64 * 360.0 / FREE_STEPS as f64)
-            .collect(),
-    }
+    pieces
+        .iter()
+        .map(|p| {
+            if p.outline.is_empty() {
+                return Err(NestError::Empty { piece: p.id });
+            }
+            if p.outline.iter().flatten().any(|c| !c.is_finite()) {
+                return Err(NestError::NotFinite { piece: p.id });
+            }
+            let hull = simplify::convex_hull(&p.outline);
+            let needs = narrowest(&hull, params.rotations).1 + 2.0 * params.spacing_mm;
+            if needs > params.sheet_width_mm {
+                return Err(NestError::TooWide {
+                    piece: p.id,
+                    needs_mm: needs,
+                    sheet_width_mm: params.sheet_width_mm,
+                    spacing_mm: params.spacing_mm,
+                });
+            }
+            Ok(hull)
+        })
+        .collect()
 }
 
 /// The piece's extent across the sheet (y) rotated by `deg` (mirroring
@@ -325,12 +370,46 @@ fn extent_y(outline: &[[f64; 2]], deg: f64) -> f64 {
     hi - lo
 }
 
-/// The piece's smallest extent across the sheet over the allowed angles.
-fn narrowest(piece: &Piece, params: &NestParams) -> f64 {
-    candidate_angles(params)
-        .into_iter()
-        .map(|a| extent_y(&piece.outline, a))
-        .fold(f64::INFINITY, f64::min)
+/// The allowed angle (degrees) at which the piece of convex hull `hull`
+/// is narrowest across the sheet, and that extent. For free rotation it is
+/// exact: a convex polygon is narrowest with one of its edges along the
+/// sheet (rotating calipers, linear in the hull's vertices).
+fn narrowest(hull: &[[f64; 2]], rotations: Rotations) -> (f64, f64) {
+    let at = |deg: f64| (deg, extent_y(hull, deg));
+    let by_width = |a: &(f64, f64), b: &(f64, f64)| a.1.total_cmp(&b.1);
+    if let Some(angles) = rotations.angles() {
+        return angles
+            .iter()
+            .map(|&a| at(a))
+            .min_by(by_width)
+            .unwrap_or((0.0, 0.0));
+    }
+    let n = hull.len();
+    // the angle that turns the edge i → i+1 along x
+    let along = |i: usize| {
+        let (p, q) = (hull[i], hull[(i + 1) % n]);
+        (-(q[1] - p[1]).atan2(q[0] - p[0]).to_degrees()).rem_euclid(360.0)
+    };
+    if n < 3 {
+        return at(if n == 2 { along(0) } else { 0.0 });
+    }
+    // the edge's distance to its farthest vertex, which moves forward
+    // with the edge on a convex polygon
+    let height = |i: usize, k: usize| {
+        let (p, q, r) = (hull[i], hull[(i + 1) % n], hull[k % n]);
+        let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+        ((r[0] - p[0]) * dy - (r[1] - p[1]) * dx).abs() / dx.hypot(dy)
+    };
+    let mut k = 1;
+    (0..n)
+        .map(|i| {
+            while height(i, k + 1) >= height(i, k) && k < i + n {
+                k += 1;
+            }
+            (along(i), height(i, k))
+        })
+        .min_by(by_width)
+        .unwrap_or((0.0, 0.0))
 }
 
 /// The signed area (shoelace): positive counter-clockwise.
@@ -362,4 +441,48 @@ pub(crate) fn bounds(pts: &[[f64; 2]]) -> [f64; 4] {
             ]
         },
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn free_rotation_finds_the_exact_narrowest_angle() {
+        let (s, c) = 33f64.to_radians().sin_cos();
+        let rotated: Vec<[f64; 2]> = [[0.0, 0.0], [40.0, 0.0], [40.0, 7.0], [0.0, 7.0]]
+            .iter()
+            .map(|&[x, y]| [c * x - s * y + 5.0, s * x + c * y - 2.0])
+            .collect();
+        let ell = vec![
+            [0.0, 0.0],
+            [0.0, 90.0],
+            [25.0, 90.0],
+            [25.0, 25.0],
+            [160.0, 25.0],
+            [160.0, 0.0],
+        ];
+        for (outline, width) in [
+            (rotated, Some(7.0)),
+            (ell, None),
+            (vec![[1.0, 1.0], [4.0, 5.0]], Some(0.0)),
+            (vec![[1.0, 1.0]], Some(0.0)),
+        ] {
+            let hull = simplify::convex_hull(&outline);
+            let (deg, w) = narrowest(&hull, Rotations::Free);
+            assert!((extent_y(&hull, deg) - w).abs() < 1e-9, "{deg} {w}");
+            let sampled = (0..3600)
+                .map(|k| extent_y(&hull, k as f64 * 0.1))
+                .fold(f64::INFINITY, f64::min);
+            assert!(w <= sampled + 1e-9 && w > sampled - 0.1, "{w} vs {sampled}");
+            if let Some(exact) = width {
+                assert!((w - exact).abs() < 1e-9, "{w} vs {exact}");
+            }
+        }
+        // discrete rotations: the best allowed angle
+        let hull = simplify::convex_hull(&[[0.0, 0.0], [50.0, 0.0], [50.0, 120.0], [0.0, 120.0]]);
+        assert_eq!(narrowest(&hull, Rotations::Fixed), (0.0, 120.0));
+        let (deg, w) = narrowest(&hull, Rotations::Quarter);
+        assert!((deg - 90.0).abs() < 1e-12 && (w - 50.0).abs() < 1e-9);
+    }
 }

@@ -1,22 +1,26 @@
 //! The search, on jagua-rs's collision detection engine (the engine sparrow
 //! is built on; sparrow itself is not on crates.io).
 //!
-//! Shapes: jagua-rs inflates each piece by half the spacing (its pieces
-//! keep the full spacing apart, and from the sheet's edges, which it
-//! deflates by the same half), then simplifies it and closes narrow
-//! concavities as sparrow does (area tolerance 0.1 %, concavities under 1 %
-//! of the diameter and area): both only ever make a piece bigger, never
-//! smaller. The spacing handed to it is a little larger than asked
-//! ([`margin`]) to cover its f32 arithmetic, so the f64 check of the
-//! pieces' own outlines holds.
+//! Shapes: each piece is grown by half the spacing and simplified here
+//! ([`super::simplify`]), so it keeps the full spacing from the others and
+//! from the sheet's edges, which jagua-rs deflates by the same half; both
+//! steps only ever make a piece bigger, never smaller. The spacing is
+//! taken a little larger than asked ([`margin`]) to cover jagua-rs's f32
+//! arithmetic, so the f64 check of the pieces' own outlines holds.
 //!
 //! Search: pieces are inserted largest first, each at the best of many
 //! random placements (left first, then low) improved by a descent that
 //! slides it left and down until it touches; then, until the time limit,
 //! ruin and recreate on a strip a little shorter than the best: the pieces
 //! that stick out and a few random neighbours are taken out and inserted
-//! again, and the shorter layout is kept when all fit. The first complete
-//! layout is always made, whatever the limit.
+//! again, and the shorter layout is kept when all fit.
+//!
+//! Time: everything here runs against the deadline, the shapes'
+//! preparation included, and gives up ([`Fallback::TimeLimit`]) where no
+//! complete layout is made by then. What can run past it is one step
+//! already begun: one piece's preparation per thread (bounded: at most
+//! [`MAX_VERTICES`] vertices go to jagua-rs) or one placement's collision
+//! query.
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -24,35 +28,38 @@ use jagua_rs::collision_detection::CDEConfig;
 use jagua_rs::collision_detection::hazards::filter::NoFilter;
 use jagua_rs::entities::{Item, PItemKey};
 use jagua_rs::geometry::DTransformation;
-use jagua_rs::geometry::convex_hull::convex_hull_from_points;
 use jagua_rs::geometry::fail_fast::SPSurrogateConfig;
 use jagua_rs::geometry::geo_traits::{Transformable, TransformableFrom};
 use jagua_rs::geometry::primitives::{Point, Rect, SPolygon};
+use jagua_rs::geometry::shape_modification::ShapeModifyConfig;
 use jagua_rs::io::export::int_to_ext_transformation;
-use jagua_rs::io::ext_repr::{
-    ExtItem as BaseItem, ExtOrientation, ExtRotation, ExtSPolygon, ExtShape,
-};
+use jagua_rs::io::ext_repr::{ExtItem, ExtOrientation, ExtRotation, ExtSPolygon, ExtShape};
 use jagua_rs::io::import::Importer;
-use jagua_rs::probs::spp::entities::{SPPlacement, SPProblem, SPSolution};
-use jagua_rs::probs::spp::io::ext_repr::{ExtItem, ExtSPInstance};
-use jagua_rs::probs::spp::io::import_instance;
+use jagua_rs::probs::spp::entities::{SPInstance, SPPlacement, SPProblem, SPSolution, Strip};
+use rayon::prelude::*;
 
-use super::simplify::douglas_peucker;
-use super::{NestError, NestParams, Piece, Placement, bounds, extent_y};
+use super::simplify;
+use super::{Fallback, NestParams, Piece, Placement, SearchStage, bounds, narrowest};
 
 /// The share of `time_limit_ms` the search itself may take.
 const SEARCH_SHARE: f64 = 0.95;
 
-/// Fail-fast poles of each shape (sparrow's setting): most rejected
-/// placements are rejected by a few circles before any edge is tested.
+/// Fail-fast poles of each shape: most rejected placements are rejected
+/// by a few circles before any edge is tested. Few: each pole is a search
+/// of a quadtree over the shape, about 1 ms per 10 vertices, and a nearly
+/// round shape's thin crescents make it slow (sparrow's 64/16/8 took
+/// 73 ms for one 64-gon, 260 ms for a 100-vertex star; these 4/2/1 at
+/// most 15 ms a shape on the 871k dragon's pieces), while the nests of
+/// five jobs came out as good within 500 ms (issue 16's bench).
 const SURROGATE: SPSurrogateConfig = SPSurrogateConfig {
-    n_pole_limits: [(64, 0.0), (16, 0.8), (8, 0.9)],
+    n_pole_limits: [(4, 0.0), (2, 0.8), (1, 0.9)],
     ff_pole_area_ratio: 0.1,
 };
-/// Simplification: at most this share of a piece's area added.
-const SIMPLIFY: f32 = 0.001;
-/// Narrow concavities closed: (distance, area) as shares of the diameter and area.
-const CONCAVITY: (f32, f32) = (0.01, 0.01);
+/// The most vertices a shape handed to jagua-rs may have: its fail-fast
+/// poles take about 1 ms per pole and 50 vertices, and the check of a
+/// new polygon for crossings is quadratic (measured in
+/// `tests/it/nest.rs`, `preparing_is_bounded`).
+const MAX_VERTICES: usize = 100;
 /// Random placements sampled per insertion: until [`ENOUGH`] fit, at most
 /// [`SAMPLES`] (a tight strip has few places left).
 const SAMPLES: usize = 800;
@@ -97,27 +104,39 @@ fn largest(pieces: &[Piece]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// The Douglas–Peucker tolerance (mm) of the outlines handed to jagua-rs:
-/// 1/1000 of the largest piece's size, at least 0.05 mm.
+/// The simplification tolerance (mm) of the shapes handed to jagua-rs:
+/// 1/1000 of the largest piece's size, at least 0.05 mm (a piece grows by
+/// twice the tolerance of its shape, [`simplify::grown_outlines`]).
 fn simplify_tolerance(pieces: &[Piece]) -> f64 {
     (1e-3 * largest(pieces)).max(0.05)
 }
 
-/// The piece's outline from `shift`, in f32, simplified within `tol`
-/// ([`super::simplify`]); its convex hull where the simplified outline is
-/// not a simple polygon (a superset too).
-fn simplified(piece: &Piece, shift: [f64; 2], tol: f64) -> Vec<(f32, f32)> {
+/// The shape the search nests for a piece, from `shift`, in f32: the
+/// first of [`simplify::grown_outlines`] that is a simple polygon of at
+/// most [`MAX_VERTICES`] vertices in f32, else the polygon enclosing its
+/// grown convex `hull` ([`simplify::enclosing`]). Either contains every
+/// point within `grow` of the piece, and has at least 3 points.
+fn shape_of(
+    piece: &Piece,
+    hull: &[[f64; 2]],
+    shift: [f64; 2],
+    grow: f64,
+    tol: f64,
+) -> Vec<(f32, f32)> {
     let f32s = |pts: &[[f64; 2]]| -> Vec<Point> {
         pts.iter()
             .map(|q| Point((q[0] - shift[0]) as f32, (q[1] - shift[1]) as f32))
             .collect()
     };
-    let simple = f32s(&douglas_peucker(&piece.outline, tol));
-    let points = if SPolygon::new(simple.clone()).is_ok() {
-        simple
-    } else {
-        convex_hull_from_points(f32s(&piece.outline))
-    };
+    // SPolygon::new drops vertices closer than 1e-5 of the diameter (the
+    // margin covers that): its vertices are handed on, so jagua-rs's
+    // import finds none to drop (and to log)
+    let points = simplify::grown_outlines(&piece.outline, grow, tol, MAX_VERTICES)
+        .find_map(|s| SPolygon::new(f32s(&s)).ok())
+        .map_or_else(
+            || f32s(&simplify::enclosing(hull, grow, tol)),
+            |p| p.vertices().to_vec(),
+        );
     points.into_iter().map(|Point(x, y)| (x, y)).collect()
 }
 
@@ -159,86 +178,113 @@ struct Search {
     width: f32,
     half_gap: f32,
     rng: Rng,
-    /// Where insertions give up (unset while the first layout is made,
-    /// which is always finished).
-    deadline: Option<Instant>,
+    /// Where insertions and the search give up.
+    deadline: Instant,
 }
 
-/// Runs the search; placements in the order of `pieces`.
+/// The error of a failed jagua-rs call.
+fn engine(e: anyhow::Error) -> Fallback {
+    Fallback::Engine {
+        message: format!("{e:#}"),
+    }
+}
+
+/// Runs the search on the pieces and their convex hulls; placements in the
+/// order of `pieces`, or why there are none by 95 % of the time limit.
 pub(super) fn run(
     pieces: &[Piece],
+    hulls: &[Vec<[f64; 2]>],
     params: &NestParams,
     start: Instant,
-) -> Result<Vec<Placement>, NestError> {
+) -> Result<Vec<Placement>, Fallback> {
     // The search ends at 95 % of the limit: restoring the best layout and
-    // measuring it take the rest (the daemon bench, two jobs at once on a
-    // loaded 2-core machine, saw up to 23 ms past a deadline at 100 %).
+    // measuring it (or the shelves) take the rest (the daemon bench, two
+    // jobs at once on a loaded 2-core machine, saw up to 23 ms past a
+    // deadline at 100 %).
     let deadline = start + Duration::from_millis(params.time_limit_ms).mul_f64(SEARCH_SHARE);
     let tol = simplify_tolerance(pieces);
-    // pieces grow by half of it, plus `tol` for the simplification
-    let gap = params.spacing_mm + margin(pieces) + 2.0 * tol;
+    // each piece grows by half the spacing (and margin), the sheet shrinks
+    // by as much
+    let grow = 0.5 * (params.spacing_mm + margin(pieces));
     // each outline from its own box's corner, so f32 keeps its precision
-    let shifts: Vec<[f64; 2]> = pieces
+    let shifts: Vec<[f64; 2]> = hulls
         .iter()
-        .map(|p| {
-            let b = bounds(&p.outline);
+        .map(|h| {
+            let b = bounds(h);
             [b[0], b[1]]
         })
         .collect();
-    let engine = |e: anyhow::Error| NestError::Engine {
-        message: format!("{e:#}"),
-    };
-    let instance = ExtSPInstance {
-        name: String::new(),
-        min_item_separation: gap as f32,
-        strip_height: params.sheet_width_mm as f32,
-        items: pieces
-            .iter()
-            .zip(&shifts)
-            .enumerate()
-            .map(|(k, (p, s))| ExtItem {
-                base: BaseItem {
-                    id: k as u64,
-                    orientation: ExtOrientation {
-                        rotation: match params.rotations.angles() {
-                            None => ExtRotation::Continuous {},
-                            Some(a) => ExtRotation::Discrete {
-                                angles: a.iter().map(|&d| d as f32).collect(),
-                            },
-                        },
-                        reflection_axes: if params.mirror { vec![0.0] } else { vec![] },
-                    },
-                    shape: ExtShape::SimplePolygon(ExtSPolygon(simplified(p, *s, tol))),
-                    min_quality: None,
-                },
-                demand: 1,
-            })
-            .collect(),
-    };
+    // the shapes come grown and simplified: jagua-rs only takes them in
     let importer = Importer::new(
         CDEConfig {
             item_surrogate_config: SURROGATE,
         },
-        Some(SIMPLIFY),
-        Some(CONCAVITY),
+        None,
+        None,
     );
-    let instance = import_instance(&importer, &instance).map_err(engine)?;
-    let items: Vec<Arc<Item>> = instance.items.iter().map(|(i, _)| i.clone()).collect();
+    let rotation = match params.rotations.angles() {
+        None => ExtRotation::Continuous {},
+        Some(a) => ExtRotation::Discrete {
+            angles: a.iter().map(|&d| d as f32).collect(),
+        },
+    };
+    // in parallel, each piece prepared only while there is time
+    let prepared: Vec<Option<Arc<Item>>> = (0..pieces.len())
+        .into_par_iter()
+        .map(|k| {
+            if Instant::now() >= deadline {
+                return Ok(None);
+            }
+            let item = ExtItem {
+                id: k as u64,
+                orientation: ExtOrientation {
+                    rotation: rotation.clone(),
+                    reflection_axes: if params.mirror { vec![0.0] } else { vec![] },
+                },
+                shape: ExtShape::SimplePolygon(ExtSPolygon(shape_of(
+                    &pieces[k], &hulls[k], shifts[k], grow, tol,
+                ))),
+                min_quality: None,
+            };
+            importer.import_item(&item, k).map(Some)
+        })
+        .collect::<anyhow::Result<_>>()
+        .map_err(engine)?;
+    let done = prepared.iter().flatten().count();
+    if done < pieces.len() {
+        return Err(Fallback::TimeLimit {
+            stage: SearchStage::Prepare,
+            done,
+            pieces: pieces.len(),
+        });
+    }
+    let items: Vec<Arc<Item>> = prepared.into_iter().flatten().collect();
     let orientations = items
         .iter()
-        .zip(pieces)
-        .map(|(item, p)| orientations_of(item, p, params))
+        .zip(hulls)
+        .map(|(item, hull)| orientations_of(item, hull, params))
         .collect();
     // long enough for every piece in a row
     let room: f32 = items
         .iter()
-        .map(|i| i.shape_cd().diameter() + gap as f32)
+        .map(|i| i.shape_cd().diameter() + grow as f32)
         .sum::<f32>()
-        + gap as f32;
-    let mut problem = SPProblem::new(instance).map_err(engine)?;
-    problem.change_strip_width(room).map_err(engine)?;
+        + 2.0 * grow as f32;
+    // the sheet, deflated by `grow` as the items are inflated by it
+    let strip = Strip::new(
+        params.sheet_width_mm as f32,
+        importer.cde_config,
+        ShapeModifyConfig {
+            offset: Some(grow as f32),
+            simplify_tolerance: None,
+            narrow_concavity_cutoff: None,
+        },
+        room,
+    )
+    .map_err(engine)?;
+    let instance = SPInstance::new(items.iter().map(|i| (i.clone(), 1)).collect(), strip);
     let mut search = Search {
-        problem,
+        problem: SPProblem::new(instance).map_err(engine)?,
         scratch: items
             .iter()
             .map(|i| i.shape_cd().as_ref().clone())
@@ -246,28 +292,24 @@ pub(super) fn run(
         items,
         orientations,
         width: params.sheet_width_mm as f32,
-        half_gap: 0.5 * gap as f32,
+        half_gap: grow as f32,
         rng: Rng(0x5EED),
-        deadline: None,
+        deadline,
     };
-    search.construct(room).map_err(engine)?;
-    search.improve(deadline).map_err(engine)?;
+    search.construct(room, pieces)?;
+    search.improve().map_err(engine)?;
     Ok(search.placements(pieces, &shifts, params))
 }
 
 /// The orientations sampled for `item`: the allowed angles (for free
-/// rotation every [`FREE_STEP_DEG`] and the piece's narrowest angle with
-/// its quarter turns), each also mirrored when mirroring is allowed.
-fn orientations_of(item: &Item, piece: &Piece, params: &NestParams) -> Vec<Orientation> {
+/// rotation every [`FREE_STEP_DEG`] and the narrowest angle of the piece's
+/// `hull` with its quarter turns), each also mirrored when mirroring is
+/// allowed.
+fn orientations_of(item: &Item, hull: &[[f64; 2]], params: &NestParams) -> Vec<Orientation> {
     let degrees: Vec<f64> = match params.rotations.angles() {
         Some(a) => a.to_vec(),
         None => {
-            let narrowest = super::candidate_angles(params)
-                .into_iter()
-                .min_by(|&a, &b| {
-                    extent_y(&piece.outline, a).total_cmp(&extent_y(&piece.outline, b))
-                })
-                .unwrap_or(0.0);
+            let narrowest = narrowest(hull, params.rotations).0;
             let steps = (360.0 / FREE_STEP_DEG) as usize;
             (0..steps)
                 .map(|k| k as f64 * FREE_STEP_DEG)
@@ -386,9 +428,9 @@ impl Search {
         (score, dt)
     }
 
-    /// Whether the deadline has passed (never while the first layout is made).
+    /// Whether the deadline has passed.
     fn late(&self) -> bool {
-        self.deadline.is_some_and(|d| Instant::now() >= d)
+        Instant::now() >= self.deadline
     }
 
     /// Where the layout ends along the sheet, as the nest measures it
@@ -405,28 +447,38 @@ impl Search {
 
     /// The first layout: largest pieces first, each within the used
     /// length plus its own diameter (always room: the strip fits every
-    /// piece in a row).
-    fn construct(&mut self, room: f32) -> anyhow::Result<()> {
+    /// piece in a row), unless the deadline comes first.
+    fn construct(&mut self, room: f32, pieces: &[Piece]) -> Result<(), Fallback> {
         let mut order: Vec<usize> = (0..self.items.len()).collect();
         order.sort_by(|&a, &b| self.items[b].area().total_cmp(&self.items[a].area()));
-        for idx in order {
+        for (placed, &idx) in order.iter().enumerate() {
             let mut reach = self.used_length() + self.items[idx].shape_cd().diameter();
             while !self.insert(idx, reach.min(room)) {
-                anyhow::ensure!(reach < room, "no room for item {idx} in the strip");
+                if self.late() {
+                    return Err(Fallback::TimeLimit {
+                        stage: SearchStage::FirstLayout,
+                        done: placed,
+                        pieces: self.items.len(),
+                    });
+                }
+                if reach >= room {
+                    return Err(Fallback::Unplaced {
+                        piece: pieces[idx].id,
+                    });
+                }
                 reach *= 1.5;
             }
         }
-        self.problem.fit_strip()
+        self.problem.fit_strip().map_err(engine)
     }
 
     /// Ruin and recreate on a strip shortened from the best, until the
     /// deadline; leaves the best layout in the problem.
-    fn improve(&mut self, deadline: Instant) -> anyhow::Result<()> {
-        self.deadline = Some(deadline);
+    fn improve(&mut self) -> anyhow::Result<()> {
         let mut best: SPSolution = self.problem.save();
         let mut best_length = self.used_length();
         let (mut shrink, mut fails) = (START_SHRINK, 0);
-        while Instant::now() < deadline && self.items.len() > 1 && fails < MAX_FAILS {
+        while !self.late() && self.items.len() > 1 && fails < MAX_FAILS {
             self.problem.restore(&best);
             let target = best_length * (1.0 - shrink);
             self.problem.change_strip_width(target)?;

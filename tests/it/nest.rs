@@ -92,6 +92,7 @@ fn every_nest_checks_in_each_rotation_mode() {
         check(&pieces, &p, &base).unwrap_or_else(|v| panic!("shelf {rotations:?}: {v}"));
         let n = nest(&pieces, &p).unwrap();
         check(&pieces, &p, &n).unwrap_or_else(|v| panic!("search {rotations:?} {mirror}: {v}"));
+        assert_eq!(n.fallback, None, "{rotations:?} {mirror}");
         assert!(
             n.utilisation > base.utilisation,
             "{rotations:?}: search {:.3} does not beat the shelves {:.3}",
