@@ -352,6 +352,9 @@ fn nest_jobs(
         }
         return ExitCode::from(1);
     };
+    if let Some(why) = &nest.fallback {
+        eprintln!("flatcut nest: nested on shelves: {why}");
+    }
     let labels: Vec<_> = pieces
         .iter()
         .map(|p| serde_json::json!({"id": p.id, "label": p.label}))

@@ -205,6 +205,9 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         tracing::warn!(file = %input.display(), stage = "nest", "not nested: {message}");
     }
     if let nest::Outcome::Nested(n) = &nest {
+        if let Some(why) = &n.fallback {
+            tracing::warn!(file = %input.display(), stage = "nest", "nested on shelves: {why}");
+        }
         export::nest::write_nest(job_dir, &pieces, n).map_err(stage(Stage::Nest))?;
     }
     timings.lap(Stage::Nest);

@@ -56,9 +56,10 @@ const SURROGATE: SPSurrogateConfig = SPSurrogateConfig {
     ff_pole_area_ratio: 0.1,
 };
 /// The most vertices a shape handed to jagua-rs may have: its fail-fast
-/// poles take about 1 ms per pole and 50 vertices, and the check of a
-/// new polygon for crossings is quadratic (measured in
-/// `tests/it/nest.rs`, `preparing_is_bounded`).
+/// poles and its check of a new polygon for crossings grow with them, and
+/// one piece's preparation is what may run past the deadline (measured up
+/// to 31 ms for spiky pieces: `tests/it/nest.rs`,
+/// `a_short_limit_falls_back_to_the_shelves`).
 const MAX_VERTICES: usize = 100;
 /// Random placements sampled per insertion: until [`ENOUGH`] fit, at most
 /// [`SAMPLES`] (a tight strip has few places left).

@@ -3,11 +3,44 @@
 //! `nest::check` (no two outlines crossing or closer than the spacing
 //! within 0.01 mm, inside the sheet's width, each piece once, allowed
 //! rotations only), and the check itself is shown to catch each fault.
+//! Nests keep their time limit whatever the pieces: specks far smaller
+//! than the spacing, a 100k-vertex outline, more pieces than the time
+//! allows (then the shelves' layout, saying why).
 use std::f64::consts::TAU;
+use std::time::Instant;
 
 use flatcut::export::nest::read_job_pieces;
 use flatcut::nest::check::{Violation, check, check_placements};
-use flatcut::nest::{NestError, NestParams, Piece, Rotations, nest, shelf};
+use flatcut::nest::{
+    Fallback, Method, Nest, NestError, NestParams, Piece, Rotations, SearchStage, nest, shelf,
+};
+
+/// What a nest may take beyond its time limit: the step under way at the
+/// deadline (one piece's preparation per thread, at most 100 vertices; or
+/// one placement's collision query) and, where the search ran out, the
+/// shelves' layout (`nest::search`'s module doc). Measured by
+/// `a_short_limit_falls_back_to_the_shelves` (spiky pieces, the slowest to
+/// prepare): 3..31 ms past a 30 ms limit.
+const OVERHEAD_MS: f64 = 50.0;
+
+/// Nests `pieces`, checks the nest and that it kept the limit plus
+/// [`OVERHEAD_MS`] (wall time of the call, and the nest's own `ms`).
+fn nest_in_time(pieces: &[Piece], p: &NestParams) -> Nest {
+    let t = Instant::now();
+    let n = nest(pieces, p).unwrap_or_else(|e| panic!("{e}"));
+    let wall = t.elapsed().as_secs_f64() * 1e3;
+    let limit = p.time_limit_ms as f64;
+    eprintln!(
+        "{} pieces: {wall:.1} ms for a {limit} ms limit ({:?}, {:?})",
+        pieces.len(),
+        n.method,
+        n.fallback
+    );
+    assert!(wall <= limit + OVERHEAD_MS, "{wall:.1} ms for a {limit} ms limit");
+    assert!(n.ms <= wall);
+    check(pieces, p, &n).unwrap_or_else(|v| panic!("{v}"));
+    n
+}
 
 /// A star with `arms` arms between radii `r` and `0.45 r` (concave), many
 /// vertices per edge as a flattened outline has.
@@ -201,6 +234,91 @@ fn refusals_are_typed() {
         nest(&twice, &p),
         Err(NestError::DuplicateId { id: 1 })
     ));
+}
+
+fn piece(id: usize, outline: Vec<[f64; 2]>) -> Piece {
+    Piece {
+        id,
+        label: format!("{id:02}"),
+        outline,
+    }
+}
+
+/// The 871k dragon read as mm: pieces of 0.03..0.2 mm against 3 mm of
+/// spacing (it took 88 s and was refused). Squares, slivers, a 2-point
+/// outline and a point are each nested as a polygon around them, 3 mm
+/// from each other, by the search.
+#[test]
+fn pieces_far_smaller_than_the_spacing_nest_within_the_limit() {
+    let square = |x: f64, side: f64| vec![[x, 0.0], [x + side, 0.0], [x + side, side], [x, side]];
+    let mut pieces: Vec<Piece> = (0..6).map(|k| piece(k, square(k as f64, 0.1))).collect();
+    pieces.push(piece(6, vec![[0.0, 0.0], [0.2, 0.0], [0.2, 1e-7], [0.0, 1e-7]]));
+    pieces.push(piece(7, vec![[0.0, 0.0], [0.03, 0.01], [0.2, 0.0], [0.03, -0.01]]));
+    pieces.push(piece(8, vec![[5.0, 5.0], [5.15, 5.05]]));
+    pieces.push(piece(9, vec![[-3.0, 7.0]]));
+    // a star as a 2000-vertex outline 0.2 mm across
+    pieces.push(piece(10, star(40, 0.1)));
+    let p = NestParams {
+        sheet_width_mm: 20.0,
+        spacing_mm: 3.0,
+        rotations: Rotations::Free,
+        time_limit_ms: 200,
+        mirror: false,
+    };
+    let n = nest_in_time(&pieces, &p);
+    assert_eq!((n.method, &n.fallback), (Method::Search, &None));
+    // 11 specks 3 mm apart on a 20 mm sheet: more than one row, and not
+    // much more than 3 mm a speck along it
+    assert!(n.length_mm > 6.0 && n.length_mm < 30.0, "{}", n.length_mm);
+    let json = serde_json::to_value(&n).unwrap();
+    assert!(json.get("fallback").is_none(), "{json}");
+}
+
+/// One outline of 100k vertices (a circle) among ordinary pieces: nested
+/// by the search within the limit.
+#[test]
+fn a_100k_vertex_outline_nests_within_the_limit() {
+    let mut pieces = pieces();
+    pieces.push(piece(200, disk(120.0, 100_000)));
+    let p = NestParams {
+        time_limit_ms: 300,
+        ..params(Rotations::Free, false)
+    };
+    let n = nest_in_time(&pieces, &p);
+    assert_eq!((n.method, &n.fallback), (Method::Search, &None));
+    let base = shelf::nest(&pieces, &p).unwrap();
+    assert!(n.utilisation > base.utilisation);
+}
+
+/// More pieces than a short limit lets the search prepare: the shelves'
+/// layout, in time, and the nest says why (report.json `nest.fallback`).
+#[test]
+fn a_short_limit_falls_back_to_the_shelves() {
+    let pieces: Vec<Piece> = (0..300)
+        .map(|k| piece(k, star(40 + k % 10, 20.0 + (k % 11) as f64)))
+        .collect();
+    let p = NestParams {
+        sheet_width_mm: 1000.0,
+        time_limit_ms: 30,
+        ..params(Rotations::Free, false)
+    };
+    let n = nest_in_time(&pieces, &p);
+    assert_eq!(n.method, Method::Shelf);
+    let Some(Fallback::TimeLimit {
+        stage: SearchStage::Prepare,
+        done,
+        pieces: 300,
+    }) = n.fallback
+    else {
+        panic!("{:?}", n.fallback);
+    };
+    assert!(done < 300);
+    let base = shelf::nest(&pieces, &p).unwrap();
+    assert_eq!(n.placements, base.placements);
+    let json = serde_json::to_value(&n).unwrap();
+    assert_eq!(json["method"], "shelf");
+    assert_eq!(json["fallback"]["kind"], "time_limit");
+    assert_eq!(json["fallback"]["stage"], "prepare");
 }
 
 /// `flatcut nest A B --width W`: both jobs' pieces on one sheet, each once,
