@@ -716,12 +716,13 @@ fn run_one(
 }
 
 /// Human-readable progress on stderr for the one-shot commands; `RUST_LOG`
-/// overrides the level (default `info`). Colours only on a terminal and
-/// without `NO_COLOR`.
+/// overrides the level (default `info`; dependencies' chatter at WARN
+/// unless it names them, as in the daemon's log). Colours only on a
+/// terminal and without `NO_COLOR`.
 fn init_cli_logging() {
     use std::io::IsTerminal;
-    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
-        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    let filter =
+        flatcut::daemon::log_filter(&std::env::var("RUST_LOG").unwrap_or_else(|_| "info".into()));
     let colour = std::io::stderr().is_terminal()
         && std::env::var_os("NO_COLOR").is_none_or(|v| v.is_empty());
     let _ = tracing_subscriber::fmt()

@@ -38,6 +38,8 @@ mod watcher;
 use std::fs::{File, OpenOptions};
 use std::path::{Path, PathBuf};
 
+pub use logging::log_filter;
+
 use crate::config::{Config, ConfigError};
 
 /// Why the service could not start or had to stop.

@@ -26,7 +26,7 @@ use super::fault::Faults;
 use super::intake::Intake;
 use super::job::{self, Gate, JobContext, Outcome, Trouble};
 use super::journal::{self, JobDir, Step};
-use super::logging::FilterHandle;
+use super::logging::{self, FilterHandle};
 use super::queue::Queue;
 use super::schedule::Schedule;
 use super::status_writer::{Live, StatusWriter};
@@ -411,8 +411,8 @@ impl Supervisor {
                 if !restart_only.is_empty() {
                     tracing::warn!(keys = ?restart_only, "SIGHUP: these keys change only on restart; keeping their running values");
                 }
-                if let Ok(f) = tracing_subscriber::EnvFilter::try_new(&new.log.level) {
-                    let _ = self.filter.reload(f);
+                if let Ok(f) = logging::parse_filter(&new.log.level) {
+                    let _ = logging::reload(&self.filter, f);
                 }
                 let changed = old.changed_keys(&new).join(", ");
                 self.ctx = Arc::new(JobContext::new(new, self.faults.clone()));

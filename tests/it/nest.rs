@@ -36,7 +36,10 @@ fn nest_in_time(pieces: &[Piece], p: &NestParams) -> Nest {
         n.method,
         n.fallback
     );
-    assert!(wall <= limit + OVERHEAD_MS, "{wall:.1} ms for a {limit} ms limit");
+    assert!(
+        wall <= limit + OVERHEAD_MS,
+        "{wall:.1} ms for a {limit} ms limit"
+    );
     assert!(n.ms <= wall);
     check(pieces, p, &n).unwrap_or_else(|v| panic!("{v}"));
     n
@@ -252,8 +255,14 @@ fn piece(id: usize, outline: Vec<[f64; 2]>) -> Piece {
 fn pieces_far_smaller_than_the_spacing_nest_within_the_limit() {
     let square = |x: f64, side: f64| vec![[x, 0.0], [x + side, 0.0], [x + side, side], [x, side]];
     let mut pieces: Vec<Piece> = (0..6).map(|k| piece(k, square(k as f64, 0.1))).collect();
-    pieces.push(piece(6, vec![[0.0, 0.0], [0.2, 0.0], [0.2, 1e-7], [0.0, 1e-7]]));
-    pieces.push(piece(7, vec![[0.0, 0.0], [0.03, 0.01], [0.2, 0.0], [0.03, -0.01]]));
+    pieces.push(piece(
+        6,
+        vec![[0.0, 0.0], [0.2, 0.0], [0.2, 1e-7], [0.0, 1e-7]],
+    ));
+    pieces.push(piece(
+        7,
+        vec![[0.0, 0.0], [0.03, 0.01], [0.2, 0.0], [0.03, -0.01]],
+    ));
     pieces.push(piece(8, vec![[5.0, 5.0], [5.15, 5.05]]));
     pieces.push(piece(9, vec![[-3.0, 7.0]]));
     // a star as a 2000-vertex outline 0.2 mm across
