@@ -36,16 +36,7 @@ mod tests {
 
     #[test]
     fn bowtie_vertex_is_split_into_two() {
-        let p = vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [1.0, 1.0, 0.0],
-            [0.0, 1.0, 0.0],
-            [2.0, 1.0, 0.0],
-            [2.0, 2.0, 0.0],
-            [1.0, 2.0, 0.0],
-        ];
-        let m = Mesh::new(p, vec![[0, 1, 2], [0, 2, 3], [2, 4, 5], [2, 5, 6]]);
+        let m = crate::topology::tests::bowtie();
         let (s, added) = split_non_manifold(&m, &Topology::build(&m));
         assert_eq!(added, 1);
         let t = Topology::build(&s);

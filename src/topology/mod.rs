@@ -611,8 +611,8 @@ pub(crate) mod tests {
         assert_eq!((t.euler(), t.genus()), (0, 0));
     }
 
-    #[test]
-    fn two_squares_sharing_a_corner_make_a_non_manifold_vertex() {
+    /// Two unit squares sharing corner 2: a bowtie, vertex 2 non-manifold.
+    pub(crate) fn bowtie() -> Mesh {
         let p = vec![
             [0.0, 0.0, 0.0],
             [1.0, 0.0, 0.0],
@@ -622,7 +622,12 @@ pub(crate) mod tests {
             [2.0, 2.0, 0.0],
             [1.0, 2.0, 0.0],
         ];
-        let t = Topology::build(&Mesh::new(p, tris_of_bowtie()));
+        Mesh::new(p, tris_of_bowtie())
+    }
+
+    #[test]
+    fn two_squares_sharing_a_corner_make_a_non_manifold_vertex() {
+        let t = Topology::build(&bowtie());
         assert_eq!(t.non_manifold_vertices, vec![2]);
         assert_eq!(t.components.len(), 2);
         assert_eq!(t.boundary_loops.len(), 2);
