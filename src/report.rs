@@ -384,6 +384,8 @@ pub struct SegmentReport {
     /// How many of the disk seams are darts (slits to a cone point, made by
     /// the refinement).
     pub darts: usize,
+    /// Global solves of the pattern kept: ARAP's (with its reweighted
+    /// rounds) from the LSCM start, SLIM's from the Tutte start.
     pub arap_iterations: usize,
     /// Where ARAP started: "lscm", or "tutte" when the LSCM start folded
     /// the pattern and the injective fallback did better.

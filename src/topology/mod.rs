@@ -137,9 +137,9 @@ pub(crate) fn edge_key(tris: &[[u32; 3]], h: u32) -> u64 {
 }
 
 /// All half-edges ordered by [`edge_key`], so the half-edges of one edge are
-/// adjacent. A counting sort on the low vertex, then an insertion sort of
-/// each vertex's few half-edges on the high vertex: linear time, no keys
-/// stored.
+/// adjacent. A counting sort on the low vertex, then each vertex's few
+/// half-edges sorted on the full key (`sort_unstable`, buckets in
+/// parallel): near-linear time, no keys stored.
 pub(crate) fn sorted_half_edges(tris: &[[u32; 3]], nv: usize) -> Vec<u32> {
     let low = |h: u32| (edge_key(tris, h) >> 32) as usize;
     let nh = 3 * tris.len() as u32;
