@@ -120,6 +120,12 @@ fn face_geometry(mesh: &Mesh, f: usize) -> (Vector3<f64>, f64, Vector3<f64>, [f6
     (normal, 0.5 * len, (a + b + c) / 3.0, angles)
 }
 
+/// The distance between two points.
+#[inline]
+pub fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
 /// The angle between two vectors, by atan2 so it stays accurate near 0 and π.
 #[inline]
 pub fn angle_between(u: &Vector3<f64>, v: &Vector3<f64>) -> f64 {

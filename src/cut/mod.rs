@@ -691,12 +691,19 @@ impl<'a> Segmenter<'a> {
         sides
             .absorb_small(min_share)
             .map_err(|share| CutProblem::SmallPart { share, min_share })?;
-        let mut cut = sides.cut().into_iter();
+        let keep = sides.cut();
+        let all = keep.iter().all(|&k| k);
+        let mut keep = keep.into_iter();
         let chosen: Vec<&Strand> = chosen
             .into_iter()
-            .filter(|_| cut.next().unwrap_or(false))
+            .filter(|_| keep.next().unwrap_or(false))
             .collect();
-        let opened = split::cut_along(piece, topo, &chosen, self.next_point);
+        // every strand kept: the first cut is the answer
+        let opened = if all {
+            opened
+        } else {
+            split::cut_along(piece, topo, &chosen, self.next_point)
+        };
         tracing::debug!(
             strands = chosen.len(),
             of = closed.len(),

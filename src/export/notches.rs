@@ -18,7 +18,7 @@ use std::collections::HashMap;
 
 use super::SegmentPattern;
 use super::seams::Seam;
-use crate::flatten::frames::dist3;
+use crate::geometry::dist3;
 
 /// One match mark on a piece's sew line, in mm (the pattern's frame).
 #[derive(Clone, Copy, Debug, PartialEq)]

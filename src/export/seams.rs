@@ -6,7 +6,7 @@
 use std::collections::HashMap;
 
 use super::SegmentPattern;
-use crate::flatten::frames::dist3;
+use crate::geometry::dist3;
 use crate::report::{SeamKind, SeamReport};
 
 /// One side of a seam: a piece and its outline edges `(u, v)` (disk

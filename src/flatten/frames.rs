@@ -100,10 +100,6 @@ pub(crate) fn norm3(a: [f64; 3]) -> f64 {
     dot3(a, a).sqrt()
 }
 #[inline]
-pub(crate) fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
-    norm3(sub3(a, b))
-}
-#[inline]
 pub(crate) fn sub2(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
     [a[0] - b[0], a[1] - b[1]]
 }

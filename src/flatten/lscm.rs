@@ -14,8 +14,9 @@
 use faer::Mat;
 
 use super::FlattenError;
-use super::frames::{Frame, cross2, dist3};
+use super::frames::{Frame, cross2};
 use super::solve::{Assembly, Factored, push_lower_column};
+use crate::geometry::dist3;
 use crate::topology::Csr;
 
 /// The two pins: an approximately farthest pair of boundary vertices

@@ -6,8 +6,9 @@
 //! rescaling, so shrinking or growing a pattern cannot improve them.
 use serde::{Deserialize, Serialize};
 
-use super::frames::{Frame, cross2, dist3, sub2};
+use super::frames::{Frame, cross2, sub2};
 use super::overlap;
+use crate::geometry::dist3;
 
 /// The distortion of one flattened segment.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

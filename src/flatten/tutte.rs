@@ -7,8 +7,8 @@
 use faer::Mat;
 
 use super::FlattenError;
-use super::frames::dist3;
 use super::solve::{Assembly, Factored};
+use crate::geometry::dist3;
 use crate::topology::Csr;
 
 /// Tutte's embedding with uniform weights, the circle's area equal to

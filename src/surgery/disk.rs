@@ -19,6 +19,7 @@ use std::collections::BinaryHeap;
 
 use super::SurgeryError;
 use super::split_non_manifold;
+use crate::geometry::dist3;
 use crate::mesh::Mesh;
 use crate::topology::{NONE, Topology, face_of};
 
@@ -422,10 +423,4 @@ fn chains(mesh: &Mesh, topo: &Topology, cut: &[u32]) -> Vec<Seam> {
         }
     }
     seams
-}
-
-/// The distance between two points.
-#[inline]
-fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
-    (nalgebra::Vector3::from(a) - nalgebra::Vector3::from(b)).norm()
 }
