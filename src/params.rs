@@ -56,6 +56,10 @@ pub struct RefineParams {
     /// extra pieces 106 s and 4 extra 44 s, all three to the same worst
     /// edge_max).
     pub extra_segments: usize,
+    /// How far a seam's sides may differ from each other and from the 3D
+    /// curve, relative to its length (report.json `seams[].mismatch`): a
+    /// job with a seam beyond it says so in its warnings.
+    pub seam_tolerance: f64,
 }
 
 impl Default for RefineParams {
@@ -66,6 +70,7 @@ impl Default for RefineParams {
             max_darts: 4,
             unusable_edge_p99: 0.5,
             extra_segments: 4,
+            seam_tolerance: 0.005,
         }
     }
 }

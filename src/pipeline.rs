@@ -8,6 +8,7 @@ use std::fmt;
 use std::path::Path;
 use std::time::Instant;
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::error::{Error, InputProblem};
@@ -19,8 +20,8 @@ use crate::nest;
 pub use crate::params::JobParams;
 use crate::refine;
 use crate::report::{
-    Compute, FeatureReport, InputInfo, PatternReport, PieceFigures, RefusalRecord, Report, Summary,
-    WholeReport,
+    Compute, FeatureReport, InputInfo, PatternReport, PieceFigures, RefusalRecord, Report,
+    SeamReport, Summary, WholeReport,
 };
 use crate::surface::{SurfaceReport, offset_to_mid};
 use tracing::info;
@@ -142,13 +143,30 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             .iter()
             .for_each(|r| tracing::debug!(file = %input.display(), stage = "cut", "{r}"));
     }
-    let patterns: Vec<SegmentPattern> = plan
+    let mut patterns: Vec<SegmentPattern> = plan
         .segments
         .iter()
         .zip(plan.flats)
         .enumerate()
         .map(|(id, (s, flat))| SegmentPattern::of(id, s, flat))
         .collect();
+    // The segments are final, and so are their seams: every pattern is
+    // relaxed again with its seams' sides held to their 3D lengths.
+    let seam_sides = export::seams::sides(&patterns);
+    let chains = export::seams::chains(&patterns, &seam_sides);
+    patterns
+        .par_iter_mut()
+        .zip(chains)
+        .try_for_each(|(p, chains)| {
+            if let Some(held) =
+                crate::flatten::hold_seams(&p.disk.mesh, &p.pattern, &chains, &params.flatten)?
+            {
+                p.pattern = held;
+            }
+            Ok::<_, crate::flatten::FlattenError>(())
+        })
+        .map_err(|e| stage(Stage::Flatten)(e.into()))?;
+    timings.lap(Stage::Flatten);
     let units = params.read.units;
     let figures: Vec<PieceFigures> = patterns
         .iter()
@@ -160,7 +178,6 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             area_3d: p.pattern.area_3d,
         })
         .collect();
-    let seam_sides = export::seams::sides(&patterns);
     let seams = export::seams::measure(&patterns, &seam_sides, k);
     let mut summary = Summary::of(
         &figures,
@@ -169,6 +186,22 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         units,
         params.refine.edge_max_target,
     );
+    let off: Vec<&SeamReport> = seams
+        .iter()
+        .filter(|s| s.mismatch > params.refine.seam_tolerance)
+        .collect();
+    if let Some(worst) = off.iter().max_by(|a, b| a.mismatch.total_cmp(&b.mismatch)) {
+        summary.warnings.push(format!(
+            "{} of {} seams and darts differ from their 3D length by more than seam_tolerance ({:.2} %): worst {:.2} % ({:?} of pieces {:?}, {:.1} mm)",
+            off.len(),
+            seams.len(),
+            100.0 * params.refine.seam_tolerance,
+            100.0 * worst.mismatch,
+            worst.kind,
+            worst.pieces,
+            worst.length_3d
+        ));
+    }
     if surface.folded_triangles > 0 {
         summary.warnings.push(format!(
             "the mid-surface folds over on {} triangles: the sheet ({} mm) is thicker than twice the scan's radius of curvature there",

@@ -6,6 +6,7 @@
 use std::collections::HashMap;
 
 use super::SegmentPattern;
+use crate::flatten::rim::Chain;
 use crate::geometry::dist3;
 use crate::report::{SeamKind, SeamReport};
 
@@ -138,4 +139,30 @@ pub fn measure(patterns: &[SegmentPattern], seams: &[Seam], k: f64) -> Vec<SeamR
             SeamReport::new(s.kind, s.pieces.clone(), l3 * k, [a.0 * k, b.0 * k])
         })
         .collect()
+}
+
+/// Per piece, the sides of its seams as [`Chain`]s for
+/// [`crate::flatten::hold_seams`]: each side held to its seam's 3D length
+/// (a dart's or disk seam's as its maker measured it; between pieces the
+/// mean of both sides' 3D lengths, which are one curve).
+pub fn chains(patterns: &[SegmentPattern], seams: &[Seam]) -> Vec<Vec<Chain>> {
+    let mut out = vec![Vec::new(); patterns.len()];
+    for s in seams {
+        let l3 = |side: &Side| -> f64 {
+            side.edges
+                .iter()
+                .map(|&(u, v)| lengths(&patterns[side.piece], u, v).1)
+                .sum()
+        };
+        let length = s
+            .length_3d
+            .unwrap_or_else(|| 0.5 * (l3(&s.sides[0]) + l3(&s.sides[1])));
+        for side in &s.sides {
+            out[side.piece].push(Chain {
+                edges: side.edges.iter().map(|&(u, v)| [u, v]).collect(),
+                length,
+            });
+        }
+    }
+    out
 }

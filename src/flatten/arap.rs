@@ -15,12 +15,17 @@
 //!   translation) and every iteration is two triangular solves, u and v
 //!   side by side.
 //!
+//! - With a [`Rim`], its term (the sides of seams held to their 3D length)
+//!   joins the energy: its targets in the local step, its edge stencils in
+//!   `L`, its targets in `b`.
+//!
 //! The pattern stays at the scale ARAP gives: nothing is rescaled afterwards.
 use faer::Mat;
 use rayon::prelude::*;
 
 use super::FlattenError;
 use super::frames::{Frame, sub2};
+use super::rim::Rim;
 use super::solve::{Assembly, Factored, Scratch};
 use crate::topology::Csr;
 
@@ -34,6 +39,7 @@ pub struct Arap<'a> {
     frames: &'a [Frame],
     /// `½ cot` of the angle opposite edge k (k = corner index) per triangle.
     weights: Vec<[f64; 3]>,
+    rim: Rim,
     /// The pinned vertex (its row of `L` is the identity)...
     pin: usize,
     /// ...and the entries of `L` its pinning took out, `(row, coefficient)`.
@@ -55,24 +61,27 @@ pub struct ArapRun {
 impl<'a> Arap<'a> {
     /// Assemble and factor the cotangent Laplacian on the pattern of
     /// `neighbours` (the vertex adjacency, sorted rows). `min_area` floors
-    /// the triangle areas in the cotangents (see [`Frame::cotangents`]).
+    /// the triangle areas in the cotangents (see [`Frame::cotangents`]);
+    /// `rim` is the seams' term ([`Rim::none`] for plain ARAP).
     pub fn new(
         neighbours: &Csr,
         triangles: &'a [[u32; 3]],
         frames: &'a [Frame],
         min_area: f64,
+        rim: Rim,
     ) -> Result<Self, FlattenError> {
         let weights: Vec<[f64; 3]> = frames
             .iter()
             .map(|f| f.cotangents(min_area).map(|c| 0.5 * c))
             .collect();
         let pin = 0;
-        let (assembly, pin_terms) = assemble(neighbours, triangles, &weights, pin);
+        let (assembly, pin_terms) = assemble(neighbours, triangles, &weights, &rim, pin);
         let laplacian = Factored::new(&assembly)?;
         Ok(Self {
             triangles,
             frames,
             weights,
+            rim,
             pin,
             pin_terms,
             laplacian,
@@ -111,15 +120,26 @@ impl<'a> Arap<'a> {
             let alpha = (e / rms).powi(2).clamp(1.0, 100.0);
             *w = w.map(|c| c * alpha);
         }
-        let (assembly, pin_terms) = assemble(neighbours, self.triangles, &self.weights, self.pin);
+        let (assembly, pin_terms) = assemble(
+            neighbours,
+            self.triangles,
+            &self.weights,
+            &self.rim,
+            self.pin,
+        );
         self.laplacian.refactor(&assembly)?;
         self.pin_terms = pin_terms;
         Ok(())
     }
 
     /// Local step for every triangle: its best rotation `(cos θ, sin θ)` for
-    /// the current `uv`, and the energy `E(uv, R)`.
-    fn local_step(&self, uv: &[[f64; 2]], rot: &mut [[f64; 2]]) -> f64 {
+    /// the current `uv`; the rim's targets; and the energy `E(uv, R)`.
+    fn local_step(&self, uv: &[[f64; 2]], rot: &mut [[f64; 2]], rim: &mut [[f64; 2]]) -> f64 {
+        self.rim.local_step(uv, rim) + self.rotations(uv, rot)
+    }
+
+    /// The triangles' part of the local step.
+    fn rotations(&self, uv: &[[f64; 2]], rot: &mut [[f64; 2]]) -> f64 {
         if self.triangles.len() >= PAR_MIN_TRIANGLES {
             rot.par_iter_mut()
                 .enumerate()
@@ -172,6 +192,7 @@ impl<'a> Arap<'a> {
         &self,
         uv: &mut [[f64; 2]],
         rot: &[[f64; 2]],
+        rim: &[[f64; 2]],
         rhs: &mut Mat<f64>,
         scratch: &mut Scratch,
     ) {
@@ -196,6 +217,7 @@ impl<'a> Arap<'a> {
                 rhs[(j, 1)] -= b[1];
             }
         }
+        self.rim.add_rhs(rim, |v, d, b| rhs[(v, d)] += b);
         let fixed = uv[self.pin];
         for d in 0..2 {
             rhs[(self.pin, d)] = fixed[d];
@@ -217,6 +239,7 @@ impl<'a> Arap<'a> {
     /// `tolerance` or `max_iterations` global solves were made.
     pub fn run(&self, uv: &mut [[f64; 2]], max_iterations: usize, tolerance: f64) -> ArapRun {
         let mut rot = vec![[1.0, 0.0]; self.triangles.len()];
+        let mut rim = self.rim.targets();
         let mut rhs = Mat::<f64>::zeros(uv.len(), 2);
         let mut scratch = self.laplacian.scratch(2);
         let mut previous = f64::INFINITY;
@@ -226,7 +249,7 @@ impl<'a> Arap<'a> {
             converged: false,
         };
         loop {
-            let energy = self.local_step(uv, &mut rot);
+            let energy = self.local_step(uv, &mut rot, &mut rim);
             run.energy = energy;
             let change = (previous - energy).abs() / previous.max(f64::MIN_POSITIVE);
             if energy == 0.0 || change < tolerance {
@@ -237,30 +260,36 @@ impl<'a> Arap<'a> {
                 break;
             }
             previous = energy;
-            self.global_step(uv, &rot, &mut rhs, &mut scratch);
+            self.global_step(uv, &rot, &rim, &mut rhs, &mut scratch);
             run.iterations += 1;
         }
         run
     }
 }
 
-/// The Laplacian `Σ_t w ⊗ (edge stencil)` on the pattern of `neighbours`,
-/// with vertex `pin`'s row and column made the identity; the couplings the
-/// pinning took out, `(row, coefficient)`.
+/// The Laplacian `Σ_t w ⊗ (edge stencil)` plus the rim's edge stencils on
+/// the pattern of `neighbours`, with vertex `pin`'s row and column made the
+/// identity; the couplings the pinning took out, `(row, coefficient)`.
 fn assemble(
     neighbours: &Csr,
     triangles: &[[u32; 3]],
     weights: &[[f64; 3]],
+    rim: &Rim,
     pin: usize,
 ) -> (Assembly, Vec<(usize, f64)>) {
     let mut laplacian = Assembly::on_mesh(neighbours);
+    let mut stencil = |i: usize, j: usize, w: f64| {
+        laplacian.add(i, i, w);
+        laplacian.add(j, j, w);
+        laplacian.add(i, j, -w);
+    };
     for (t, w) in triangles.iter().zip(weights) {
         for k in 0..3 {
-            let (i, j) = (t[(k + 1) % 3] as usize, t[(k + 2) % 3] as usize);
-            laplacian.add(i, i, w[k]);
-            laplacian.add(j, j, w[k]);
-            laplacian.add(i, j, -w[k]);
+            stencil(t[(k + 1) % 3] as usize, t[(k + 2) % 3] as usize, w[k]);
         }
+    }
+    for (i, j, w) in rim.stencils() {
+        stencil(i, j, w);
     }
     let mut pinned = vec![false; neighbours.rows()];
     pinned[pin] = true;

@@ -12,12 +12,16 @@
 //! pattern with fewer flaws is kept; [`Pattern::start`] says which.
 //!
 //! [`flatten`] is a pure function of one mesh and [`FlattenParams`], so the
-//! pipeline can call it again on the pieces of a segment it re-cuts.
+//! pipeline can call it again on the pieces of a segment it re-cuts. Once
+//! the segments are final, [`hold_seams`] relaxes each pattern again with
+//! the sides of its seams held to their 3D lengths ([`rim`]): only then
+//! are a piece's seams known for good (a neighbour cut later splits them).
 pub mod arap;
 pub mod frames;
 pub mod lscm;
 pub mod metrics;
 pub mod overlap;
+pub mod rim;
 pub mod slim;
 mod solve;
 pub mod tutte;
@@ -48,6 +52,11 @@ pub struct FlattenParams {
     /// ARAP, while `edge_max` misses the target ([`flatten`]'s `target`)
     /// and each round lowers it. 0 turns them off.
     pub reweight_rounds: usize,
+    /// Weight of the rim term ([`rim`]) with which [`hold_seams`] holds
+    /// the sides of every seam and dart to their 3D length, so they can
+    /// be sewn; dimensionless, against the triangles' cotangent weights.
+    /// 0 leaves the patterns as flattened.
+    pub seam_weight: f64,
 }
 
 impl Default for FlattenParams {
@@ -58,6 +67,7 @@ impl Default for FlattenParams {
             fallback_max_triangles: 200_000,
             fallback_tolerance: 1e-3,
             reweight_rounds: 3,
+            seam_weight: 100.0,
         }
     }
 }
@@ -139,6 +149,40 @@ impl Pattern {
     pub fn flaws(&self) -> usize {
         self.distortion.flipped + self.distortion.overlaps
     }
+
+    /// The pattern `uv` of the disk `mesh` (with its `topo` and `frames`),
+    /// placed ([`place`]) and measured.
+    fn measured(
+        mesh: &Mesh,
+        topo: &Topology,
+        frames: &[frames::Frame],
+        mut uv: Vec<[f64; 2]>,
+        run: arap::ArapRun,
+        start: Start,
+    ) -> Self {
+        place(&mut uv);
+        let outline = topo.boundary_loops[0].clone();
+        let (distortion, stretch) = metrics::measure(
+            &mesh.positions,
+            &mesh.triangles,
+            frames,
+            &topo.edges,
+            &outline,
+            &uv,
+        );
+        let area_3d: f64 = frames.iter().map(|f| f.area).sum();
+        Pattern {
+            uv,
+            distortion,
+            stretch,
+            arap_iterations: run.iterations,
+            arap_converged: run.converged,
+            start,
+            outline,
+            area_3d,
+            area_2d: area_3d * distortion.area_ratio,
+        }
+    }
 }
 
 /// A reweighted round may raise `edge_rms` to at most this times plain
@@ -183,7 +227,6 @@ pub fn flatten(mesh: &Mesh, params: &FlattenParams, target: f64) -> Result<Patte
         )));
     }
     let boundary = &topo.boundary_loops[0];
-    let outline = boundary.clone();
     let frames: Vec<frames::Frame> = mesh
         .triangles
         .iter()
@@ -205,32 +248,18 @@ pub fn flatten(mesh: &Mesh, params: &FlattenParams, target: f64) -> Result<Patte
                 &topo.vertex_neighbors,
             )
         },
-        || arap::Arap::new(&topo.vertex_neighbors, &mesh.triangles, &frames, min_area),
+        || {
+            arap::Arap::new(
+                &topo.vertex_neighbors,
+                &mesh.triangles,
+                &frames,
+                min_area,
+                rim::Rim::none(),
+            )
+        },
     );
     let (mut uv, arap) = (uv?, arap?);
-    let area_3d: f64 = frames.iter().map(|f| f.area).sum();
-    let finish = |mut uv: Vec<[f64; 2]>, run: arap::ArapRun, start: Start| {
-        place(&mut uv);
-        let (distortion, stretch) = metrics::measure(
-            &mesh.positions,
-            &mesh.triangles,
-            &frames,
-            &topo.edges,
-            boundary,
-            &uv,
-        );
-        Pattern {
-            uv,
-            distortion,
-            stretch,
-            arap_iterations: run.iterations,
-            arap_converged: run.converged,
-            start,
-            outline: outline.clone(),
-            area_3d,
-            area_2d: area_3d * distortion.area_ratio,
-        }
-    };
+    let finish = |uv, run, start| Pattern::measured(mesh, &topo, &frames, uv, run, start);
     let mut arap = arap;
     let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
     let mut pattern = finish(uv, run, Start::Lscm);
@@ -265,10 +294,16 @@ pub fn flatten(mesh: &Mesh, params: &FlattenParams, target: f64) -> Result<Patte
     }
     if pattern.flaws() > 0 && mesh.triangle_count() <= params.fallback_max_triangles {
         let clock = std::time::Instant::now();
+        let area_3d = pattern.area_3d;
         let injective = tutte::tutte(&mesh.positions, boundary, &topo.vertex_neighbors, area_3d)
             .and_then(|mut uv| {
-                let mut slim =
-                    slim::Slim::new(&topo.vertex_neighbors, &mesh.triangles, &frames, min_area);
+                let mut slim = slim::Slim::new(
+                    &topo.vertex_neighbors,
+                    &mesh.triangles,
+                    &frames,
+                    min_area,
+                    rim::Rim::none(),
+                );
                 let run = slim.run(
                     &mut uv,
                     boundary,
@@ -308,6 +343,81 @@ pub fn flatten(mesh: &Mesh, params: &FlattenParams, target: f64) -> Result<Patte
         "flattened segment"
     );
     Ok(pattern)
+}
+
+/// `pattern` of the disk `mesh` relaxed again with the sides of its seams
+/// and darts (`chains`) held to their 3D lengths by the rim term at
+/// `params.seam_weight`: ARAP from the pattern, or, where that folds or
+/// the pattern came from the injective fallback, SLIM from it (which
+/// cannot fold an unfolded start). `None` when that does not bring the
+/// worst side closer to its length, or adds a flaw: the pattern stays.
+pub fn hold_seams(
+    mesh: &Mesh,
+    pattern: &Pattern,
+    chains: &[rim::Chain],
+    params: &FlattenParams,
+) -> Result<Option<Pattern>, FlattenError> {
+    let held = rim::Rim::new(chains, params.seam_weight, &mesh.positions);
+    if held.is_empty() || pattern.uv.len() != mesh.vertex_count() {
+        return Ok(None);
+    }
+    let worst = |uv: &[[f64; 2]]| {
+        held.mismatches(uv)
+            .into_iter()
+            .fold(0.0f64, |w, m| w.max(m.abs()))
+    };
+    let before = worst(&pattern.uv);
+    let topo = Topology::build(mesh);
+    if topo.boundary_loops.len() != 1 {
+        return Err(FlattenError::NotADisk(format!(
+            "{} boundary loops",
+            topo.boundary_loops.len()
+        )));
+    }
+    let frames: Vec<frames::Frame> = mesh
+        .triangles
+        .iter()
+        .map(|t| frames::Frame::new([0, 1, 2].map(|k| mesh.positions[t[k] as usize])))
+        .collect();
+    let min_area = frames::area_floor(&frames);
+    let finish = |uv, run, start| Pattern::measured(mesh, &topo, &frames, uv, run, start);
+    let better = |p: &Pattern| p.flaws() <= pattern.flaws() && worst(&p.uv) < before;
+    let mut found = None;
+    if pattern.start == Start::Lscm {
+        let arap = arap::Arap::new(
+            &topo.vertex_neighbors,
+            &mesh.triangles,
+            &frames,
+            min_area,
+            held.clone(),
+        )?;
+        let mut uv = pattern.uv.clone();
+        let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
+        found = Some(finish(uv, run, Start::Lscm)).filter(better);
+    }
+    if found.is_none() && pattern.flaws() == 0 {
+        let mut slim = slim::Slim::new(
+            &topo.vertex_neighbors,
+            &mesh.triangles,
+            &frames,
+            min_area,
+            held.clone(),
+        );
+        let mut uv = pattern.uv.clone();
+        let boundary = &topo.boundary_loops[0];
+        if let Ok(run) = slim.run(
+            &mut uv,
+            boundary,
+            params.arap_max_iterations,
+            params.fallback_tolerance,
+        ) {
+            found = Some(finish(uv, run, pattern.start)).filter(better);
+        }
+    }
+    Ok(found.map(|p| Pattern {
+        arap_iterations: pattern.arap_iterations + p.arap_iterations,
+        ..p
+    }))
 }
 
 /// Move the pattern rigidly (no reflection, no scaling: the figures do not

@@ -32,6 +32,10 @@
 //!   stopped at edge_rms 0.80 that way, and reaches 0.12 with freezing.
 //!   After a few rounds that still cross, the step is halved until the
 //!   boundary stays apart.
+//! - With a [`Rim`] (the sides of seams held to their 3D length), its term
+//!   joins the energy, the proxy (its stencils in the u and the v block)
+//!   and so the line search, at [`DIRICHLET_PER_ARAP`] times ARAP's weight,
+//!   so it keeps the share it has there.
 use faer::Mat;
 use rayon::prelude::*;
 
@@ -40,6 +44,7 @@ use super::arap::ArapRun;
 use super::frames::{Frame, cross2, sub2};
 use super::metrics::singular_values_2x2;
 use super::overlap::{crossing_edges, crossing_pairs};
+use super::rim::Rim;
 use super::solve::{Assembly, Factored, push_lower_column};
 use crate::topology::Csr;
 
@@ -138,21 +143,31 @@ fn local(j: [f64; 4]) -> ([f64; 3], [f64; 2]) {
     (m, r)
 }
 
+/// Near the identity the symmetric Dirichlet energy is this many times
+/// ARAP's (`σ² + σ⁻² ≈ 2 + 4 (σ − 1)²` against `(σ − 1)²`): the rim's
+/// weight here, per unit of its ARAP weight.
+pub const DIRICHLET_PER_ARAP: f64 = 4.0;
+
 /// The SLIM solver of one mesh.
 pub struct Slim<'a> {
     triangles: &'a [[u32; 3]],
     grads: Vec<Gradients>,
+    rim: Rim,
+    /// The rim's targets at the last assembly.
+    rim_targets: Vec<[f64; 2]>,
     system: Assembly,
     n: usize,
 }
 
 impl<'a> Slim<'a> {
-    /// `neighbours` is the vertex adjacency (sorted rows), the pattern.
+    /// `neighbours` is the vertex adjacency (sorted rows), the pattern;
+    /// `rim` the seams' term at its ARAP weight ([`Rim::none`]: plain SLIM).
     pub fn new(
         neighbours: &Csr,
         triangles: &'a [[u32; 3]],
         frames: &[Frame],
         min_area: f64,
+        rim: Rim,
     ) -> Self {
         let n = neighbours.rows();
         // Unknowns u of vertex a at a, v at n + a; u and v of neighbours are
@@ -172,6 +187,8 @@ impl<'a> Slim<'a> {
         Self {
             triangles,
             grads: frames.iter().map(|f| Gradients::of(f, min_area)).collect(),
+            rim_targets: rim.targets(),
+            rim: rim.scaled(DIRICHLET_PER_ARAP),
             system,
             n,
         }
@@ -181,17 +198,18 @@ impl<'a> Slim<'a> {
         self.triangles[t].map(|v| uv[v as usize])
     }
 
-    /// The symmetric Dirichlet energy of `uv`.
+    /// The symmetric Dirichlet energy of `uv`, with the rim term.
     fn energy(&self, uv: &[[f64; 2]]) -> f64 {
         let term = |t: usize| {
             let g = &self.grads[t];
             symmetric_dirichlet(g.area, g.jacobian(self.corners(t, uv)))
         };
-        if self.triangles.len() >= PAR_MIN_TRIANGLES {
+        let triangles: f64 = if self.triangles.len() >= PAR_MIN_TRIANGLES {
             (0..self.triangles.len()).into_par_iter().map(term).sum()
         } else {
             (0..self.triangles.len()).map(term).sum()
-        }
+        };
+        triangles + self.rim.energy(uv)
     }
 
     /// Assembles the global step's system at `uv` (the `frozen` vertices
@@ -231,6 +249,17 @@ impl<'a> Slim<'a> {
                 }
             }
         }
+        self.rim.local_step(uv, &mut self.rim_targets);
+        for (a, b, w) in self.rim.stencils() {
+            for d in 0..2 {
+                let (i, j) = (d * n + a, d * n + b);
+                self.system.add(i, i, w);
+                self.system.add(j, j, w);
+                self.system.add(i, j, -w);
+            }
+        }
+        self.rim
+            .add_rhs(&self.rim_targets, |v, d, b| rhs[(d * n + v, 0)] += b);
         let mut pinned = vec![false; 2 * n];
         for (v, _) in frozen.iter().enumerate().filter(|f| *f.1) {
             pinned[v] = true;

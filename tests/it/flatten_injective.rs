@@ -67,7 +67,13 @@ fn slim_from_tutte_recovers_the_isometry_of_a_plane() {
     let fr = frames(&m);
     let area: f64 = fr.iter().map(|f| f.area).sum();
     let mut uv = tutte(&m.positions, boundary, &topo.vertex_neighbors, area).unwrap();
-    let mut slim = Slim::new(&topo.vertex_neighbors, &m.triangles, &fr, area_floor(&fr));
+    let mut slim = Slim::new(
+        &topo.vertex_neighbors,
+        &m.triangles,
+        &fr,
+        area_floor(&fr),
+        flatcut::flatten::rim::Rim::none(),
+    );
     let run = slim.run(&mut uv, boundary, 200, 1e-12).unwrap();
     assert!(
         (run.energy - 4.0 * area).abs() < 1e-6 * area,
@@ -108,9 +114,14 @@ fn a_deep_sphere_cap_that_arap_folds_comes_out_without_flips_or_overlaps() {
         &topo.vertex_neighbors,
     )
     .unwrap();
-    let arap =
-        flatcut::flatten::arap::Arap::new(&topo.vertex_neighbors, &m.triangles, &fr, min_area)
-            .unwrap();
+    let arap = flatcut::flatten::arap::Arap::new(
+        &topo.vertex_neighbors,
+        &m.triangles,
+        &fr,
+        min_area,
+        flatcut::flatten::rim::Rim::none(),
+    )
+    .unwrap();
     arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
     let folds = flipped(&m, &uv) + crossing_pairs(&uv, boundary);
     assert!(folds > 0, "the case no longer folds from LSCM + ARAP");
