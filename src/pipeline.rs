@@ -129,20 +129,13 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
 
     // Beyond the paper: the segments are chosen by the patterns they give
     // (uncut if that meets the target, else the paper's cuts, refined).
-    let plan = refine::plan(&loaded.mesh, &loaded.topo, &feats.feature, params)
+    let mut plan = refine::plan(&loaded.mesh, &loaded.topo, &feats.feature, params)
         .map_err(stage(Stage::Flatten))?;
     // Cutting and flattening interleave on several threads: their wall
     // time is shared between the two in proportion to their CPU time, so
     // the stages add up to the job's wall time; the CPU times are reported
     // beside.
     timings.split_lap([(Stage::Cut, plan.cut_ms), (Stage::Flatten, plan.flatten_ms)]);
-    if !plan.refused.is_empty() {
-        info!(file = %input.display(), stage = "cut", refusals = plan.refused.len(),
-            "cuts refused or pieces left over target (listed in report.json refused_cuts)");
-        plan.refused
-            .iter()
-            .for_each(|r| tracing::debug!(file = %input.display(), stage = "cut", "{r}"));
-    }
     let mut patterns: Vec<SegmentPattern> = plan
         .segments
         .iter()
@@ -166,7 +159,16 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             Ok::<_, crate::flatten::FlattenError>(())
         })
         .map_err(|e| stage(Stage::Flatten)(e.into()))?;
+    let finals: Vec<&crate::flatten::Pattern> = patterns.iter().map(|p| &p.pattern).collect();
+    refine::restate_misses(&mut plan.refused, &finals, &params.refine);
     timings.lap(Stage::Flatten);
+    if !plan.refused.is_empty() {
+        info!(file = %input.display(), stage = "cut", refusals = plan.refused.len(),
+            "cuts refused or pieces left over target (listed in report.json refused_cuts)");
+        plan.refused
+            .iter()
+            .for_each(|r| tracing::debug!(file = %input.display(), stage = "cut", "{r}"));
+    }
     let units = params.read.units;
     let figures: Vec<PieceFigures> = patterns
         .iter()

@@ -663,6 +663,37 @@ pub enum Refusal {
     },
 }
 
+/// Every segment's [`Refusal::MissesTarget`] said again from its final
+/// pattern (`patterns[i]` of segment `i`), once its seams were held
+/// ([`crate::flatten::hold_seams`], after the plan): a segment the hold
+/// took over the target gets one (nothing was tried on it), one it
+/// brought within loses its own, and the figures are the final ones.
+pub fn restate_misses(refused: &mut Vec<Refusal>, patterns: &[&Pattern], rp: &RefineParams) {
+    let mut tried: HashMap<usize, Vec<Attempt>> = HashMap::new();
+    refused.retain_mut(|r| match r {
+        Refusal::MissesTarget {
+            segment, tried: t, ..
+        } => {
+            tried.insert(*segment, std::mem::take(t));
+            false
+        }
+        _ => true,
+    });
+    for (segment, p) in patterns.iter().enumerate() {
+        if !rp.meets_target(p) {
+            let d = &p.distortion;
+            refused.push(Refusal::MissesTarget {
+                segment,
+                edge_max: d.edge_max,
+                edge_max_target: rp.edge_max_target,
+                flipped: d.flipped,
+                overlaps: d.overlaps,
+                tried: tried.remove(&segment).unwrap_or_default(),
+            });
+        }
+    }
+}
+
 /// One refinement step tried on a piece and not kept.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "attempt", rename_all = "snake_case")]

@@ -270,12 +270,22 @@ fn units_convert_to_millimetres_and_implausible_sizes_are_flagged() {
     assert!(run_m.status.success() && run_mm.status.success());
     let (rm, rmm) = (report(&out.join("head_m")), report(&out.join("head_mm")));
     assert_eq!(rm["summary"]["units"], "m");
-    assert_eq!(
-        rm["summary"]["warnings"].as_array().map(Vec::len),
-        Some(0),
+    // declared in metres, the scan is plausible: no size warning (head's
+    // seam warning is the same in either unit)
+    let warnings = |r: &serde_json::Value| -> Vec<String> {
+        r["summary"]["warnings"]
+            .as_array()
+            .expect("warnings")
+            .iter()
+            .map(|w| w.as_str().expect("text").to_owned())
+            .collect()
+    };
+    assert!(
+        warnings(&rm).iter().all(|w| w.contains("seam_tolerance")),
         "{}",
         rm["summary"]
     );
+    assert_eq!(warnings(&rm).len(), warnings(&rmm).len());
     let close = |a: f64, b: f64| (a - b).abs() <= 1e-6 * a.abs().max(b.abs()).max(1e-12);
     let (sm, smm) = (
         rm["segments"].as_array().expect("segments"),
@@ -365,16 +375,32 @@ fn a_job_missing_the_target_is_cuttable_and_refused_by_accept_target() {
 /// sides.
 #[test]
 fn seam_sides_recomputed_from_the_objs_match_the_report() {
-    let input = shared_mesh!("head.off");
+    seams_from_the_objs("head.off", None);
+}
+
+/// The sides of every seam of holes.off, recomputed from the OBJs, are
+/// within the default `seam_tolerance` (0.5 %) of each other and of the
+/// curve's 3D length (from the OBJs' `v`s): `hold_seams` at the default
+/// weight. (head.off's worst seam is 0.54 % off at 8 pieces: the note of
+/// issue 12 has the table.)
+#[test]
+fn holes_seams_match_their_3d_length_within_the_tolerance() {
+    seams_from_the_objs("holes.off", Some(0.005));
+}
+
+/// Checks a job's seam figures against its OBJs; with `tolerance`, also
+/// that every seam's sides and 3D length agree within it.
+fn seams_from_the_objs(name: &str, tolerance: Option<f64>) {
+    let input = shared_mesh!(name);
     let out = tempfile::tempdir().expect("temp dir");
     let run = segment(&[&input], out.path(), None);
     assert!(run.status.success());
-    let dir = out.path().join("head");
+    let dir = out.path().join(name.trim_end_matches(".off"));
     let r = report(&dir);
     type Edge = ([u64; 3], [u64; 3]);
     let key = |p: [f64; 3]| p.map(f64::to_bits);
     // per piece: boundary edges (3D ends, as bits) → 2D length
-    let pieces: Vec<std::collections::HashMap<Edge, f64>> = r["segments"]
+    let pieces: Vec<std::collections::HashMap<Edge, (f64, f64)>> = r["segments"]
         .as_array()
         .expect("segments")
         .iter()
@@ -395,7 +421,11 @@ fn seam_sides_recomputed_from_the_objs_match_the_report() {
                 .map(|([a, b], _)| {
                     let (ka, kb) = (key(v[a]), key(v[b]));
                     let l2 = ((vt[a][0] - vt[b][0]).powi(2) + (vt[a][1] - vt[b][1]).powi(2)).sqrt();
-                    ((ka.min(kb), ka.max(kb)), l2)
+                    let l3 = (0..3)
+                        .map(|d| (v[a][d] - v[b][d]).powi(2))
+                        .sum::<f64>()
+                        .sqrt();
+                    ((ka.min(kb), ka.max(kb)), (l2, l3))
                 })
                 .collect()
         })
@@ -406,21 +436,30 @@ fn seam_sides_recomputed_from_the_objs_match_the_report() {
         .iter()
         .filter(|s| s["kind"] == "seam")
         .collect();
-    assert!(!seams.is_empty(), "head.off is cut: it has seams");
+    assert!(!seams.is_empty(), "{name} is cut: it has seams");
+    let k = f(&r["summary"]["mm_per_unit"]);
     for s in seams {
         let [a, b] = [0, 1].map(|i| u(&s["pieces"][i]) as usize);
-        let side = |x: usize, y: usize| -> f64 {
+        // (2D, 3D) length of piece x's side towards y, in mm
+        let side = |x: usize, y: usize| -> (f64, f64) {
             pieces[x]
                 .iter()
                 .filter(|(e, _)| pieces[y].contains_key(e))
-                .map(|(_, l)| l)
-                .sum()
+                .fold((0.0, 0.0), |acc, (_, l)| (acc.0 + k * l.0, acc.1 + k * l.1))
         };
         for (i, (x, y)) in [(a, b), (b, a)].into_iter().enumerate() {
-            let (mine, reported) = (side(x, y), f(&s["sides_2d"][i]));
+            let (mine, reported) = (side(x, y).0, f(&s["sides_2d"][i]));
             assert!(
                 (mine - reported).abs() <= 1e-9 * reported.max(1.0),
                 "seam {a}-{b} side {i}: {mine} from the OBJs, {reported} reported"
+            );
+        }
+        if let Some(tolerance) = tolerance {
+            let ((la, l3), (lb, _)) = (side(a, b), side(b, a));
+            let off = [la - lb, la - l3, lb - l3].map(|d| d.abs() / l3);
+            assert!(
+                off.iter().all(|&o| o <= tolerance),
+                "{name} seam {a}-{b}: sides {la} and {lb} mm, 3D {l3} mm"
             );
         }
         let worst = f(&r["summary"]["worst_seam_mismatch"]);

@@ -22,6 +22,7 @@ mod features_cli;
 mod features_shared;
 mod flatten_disk;
 mod flatten_injective;
+mod flatten_seams;
 mod flatten_shared;
 mod flatten_synthetic;
 mod fuzz_readers;

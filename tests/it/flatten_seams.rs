@@ -1,0 +1,76 @@
+//! `flatten::hold_seams`: a pattern's seam sides held to their 3D length,
+//! on a surface whose answer is known by hand.
+use std::f64::consts::PI;
+
+use flatcut::flatten::rim::Chain;
+use flatcut::flatten::{FlattenParams, Start, flatten, hold_seams};
+
+use crate::support::{polar, target};
+
+/// A 30° sphere cap, 16 rings of 48: its rim, held as one side, has the 3D
+/// length of 48 chords of the circle of radius sin 30°, `96 sin 60° sin(π/48)`.
+/// Plain ARAP leaves the rim longer (the cap's positive curvature: a disk
+/// of the same geodesic radius has a longer circumference); held, the rim
+/// comes within 0.5 % of it, edge by edge within 1 %, without a flip.
+#[test]
+fn a_sphere_caps_rim_held_has_its_3d_length() {
+    let theta = PI / 6.0;
+    let mesh = polar(16, 48, |s, a| {
+        let t = s * theta;
+        [t.sin() * a.cos(), t.sin() * a.sin(), t.cos()]
+    });
+    let params = FlattenParams::default();
+    let plain = flatten(&mesh, &params, target()).expect("flattens");
+    assert_eq!(plain.start, Start::Lscm);
+    let rim: Vec<[u32; 2]> = (0..plain.outline.len())
+        .map(|i| {
+            [
+                plain.outline[i],
+                plain.outline[(i + 1) % plain.outline.len()],
+            ]
+        })
+        .collect();
+    let length = 96.0 * theta.sin() * (PI / 48.0).sin();
+    let l2 = |uv: &[[f64; 2]]| -> f64 {
+        rim.iter()
+            .map(|&[a, b]| {
+                let (p, q) = (uv[a as usize], uv[b as usize]);
+                (p[0] - q[0]).hypot(p[1] - q[1])
+            })
+            .sum()
+    };
+    let before = l2(&plain.uv) / length - 1.0;
+    assert!(
+        before > 0.01,
+        "plain ARAP's rim is {before} off: nothing to hold"
+    );
+    let chains = [Chain {
+        edges: rim.clone(),
+        length,
+    }];
+    let held = hold_seams(&mesh, &plain, &chains, &params)
+        .expect("relaxes")
+        .expect("holding the rim brings it closer");
+    let after = l2(&held.uv) / length - 1.0;
+    assert!(
+        after.abs() <= 0.005,
+        "held rim {after} off its 3D length (plain: {before})"
+    );
+    let chord = 2.0 * theta.sin() * (PI / 48.0).sin();
+    for &[a, b] in &rim {
+        let (p, q) = (held.uv[a as usize], held.uv[b as usize]);
+        let e = (p[0] - q[0]).hypot(p[1] - q[1]) / chord - 1.0;
+        assert!(e.abs() <= 0.01, "rim edge {a}-{b} is {e} off");
+    }
+    assert_eq!(held.flaws(), 0);
+    // a weight of 0 holds nothing
+    let off = FlattenParams {
+        seam_weight: 0.0,
+        ..params
+    };
+    assert!(
+        hold_seams(&mesh, &plain, &chains, &off)
+            .expect("runs")
+            .is_none()
+    );
+}
