@@ -151,9 +151,13 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         .par_iter_mut()
         .zip(chains)
         .try_for_each(|(p, chains)| {
-            if let Some(held) =
-                crate::flatten::hold_seams(&p.disk.mesh, &p.pattern, &chains, &params.flatten)?
-            {
+            if let Some(held) = crate::flatten::hold_seams(
+                &p.disk.mesh,
+                &p.pattern,
+                &chains,
+                &params.flatten,
+                params.refine.edge_max_target,
+            )? {
                 p.pattern = held;
             }
             Ok::<_, crate::flatten::FlattenError>(())

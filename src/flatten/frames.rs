@@ -71,6 +71,14 @@ impl Frame {
     }
 }
 
+/// Every triangle of `mesh` laid flat.
+pub fn of_mesh(mesh: &crate::mesh::Mesh) -> Vec<Frame> {
+    mesh.triangles
+        .iter()
+        .map(|t| Frame::new(t.map(|v| mesh.positions[v as usize])))
+        .collect()
+}
+
 /// A floor for triangle areas used as divisors: a tiny fraction of the mean
 /// triangle area, so a sliver cannot make a weight infinite.
 pub fn area_floor(frames: &[Frame]) -> f64 {

@@ -227,11 +227,7 @@ pub fn flatten(mesh: &Mesh, params: &FlattenParams, target: f64) -> Result<Patte
         )));
     }
     let boundary = &topo.boundary_loops[0];
-    let frames: Vec<frames::Frame> = mesh
-        .triangles
-        .iter()
-        .map(|t| frames::Frame::new([0, 1, 2].map(|k| mesh.positions[t[k] as usize])))
-        .collect();
+    let frames = frames::of_mesh(mesh);
     let min_area = frames::area_floor(&frames);
     // The LSCM start and ARAP's factored Laplacian do not depend on each
     // other: built side by side, one's sequential ordering overlaps the
@@ -345,17 +341,31 @@ pub fn flatten(mesh: &Mesh, params: &FlattenParams, target: f64) -> Result<Patte
     Ok(pattern)
 }
 
+/// A held pattern's `edge_max` may be at most this many times the
+/// pattern's: the price of seams that match (head at 8 pieces: up to
+/// 4.7×). Beyond it, a weaker hold is tried. Measured without the bound:
+/// one of elephant's pieces, from the injective fallback, went from 0.78 to
+/// 17.5 for seams within 0.5 %.
+const HOLD_EDGE_MAX_COST: f64 = 5.0;
+
+/// Each weaker hold tried is this much weaker.
+const HOLD_WEAKER: f64 = 0.1;
+
 /// `pattern` of the disk `mesh` relaxed again with the sides of its seams
 /// and darts (`chains`) held to their 3D lengths by the rim term at
 /// `params.seam_weight`: ARAP from the pattern, or, where that folds or
 /// the pattern came from the injective fallback, SLIM from it (which
-/// cannot fold an unfolded start). `None` when that does not bring the
-/// worst side closer to its length, or adds a flaw: the pattern stays.
+/// cannot fold an unfolded start). A held pattern is taken when it brings
+/// the worst side closer to its length without adding a flaw, keeps a
+/// pattern within `target` there, and costs at most
+/// [`HOLD_EDGE_MAX_COST`] in `edge_max`; else the same at a tenth of the
+/// weight, once. `None`: the pattern stays as it is.
 pub fn hold_seams(
     mesh: &Mesh,
     pattern: &Pattern,
     chains: &[rim::Chain],
     params: &FlattenParams,
+    target: f64,
 ) -> Result<Option<Pattern>, FlattenError> {
     let held = rim::Rim::new(chains, params.seam_weight, &mesh.positions);
     if held.is_empty() || pattern.uv.len() != mesh.vertex_count() {
@@ -374,50 +384,59 @@ pub fn hold_seams(
             topo.boundary_loops.len()
         )));
     }
-    let frames: Vec<frames::Frame> = mesh
-        .triangles
-        .iter()
-        .map(|t| frames::Frame::new([0, 1, 2].map(|k| mesh.positions[t[k] as usize])))
-        .collect();
+    let frames = frames::of_mesh(mesh);
     let min_area = frames::area_floor(&frames);
     let finish = |uv, run, start| Pattern::measured(mesh, &topo, &frames, uv, run, start);
-    let better = |p: &Pattern| p.flaws() <= pattern.flaws() && worst(&p.uv) < before;
-    let mut found = None;
-    if pattern.start == Start::Lscm {
-        let arap = arap::Arap::new(
-            &topo.vertex_neighbors,
-            &mesh.triangles,
-            &frames,
-            min_area,
-            held.clone(),
-        )?;
-        let mut uv = pattern.uv.clone();
-        let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
-        found = Some(finish(uv, run, Start::Lscm)).filter(better);
-    }
-    if found.is_none() && pattern.flaws() == 0 {
-        let mut slim = slim::Slim::new(
-            &topo.vertex_neighbors,
-            &mesh.triangles,
-            &frames,
-            min_area,
-            held.clone(),
-        );
-        let mut uv = pattern.uv.clone();
-        let boundary = &topo.boundary_loops[0];
-        if let Ok(run) = slim.run(
-            &mut uv,
-            boundary,
-            params.arap_max_iterations,
-            params.fallback_tolerance,
-        ) {
-            found = Some(finish(uv, run, pattern.start)).filter(better);
+    let edge_max = pattern.distortion.edge_max;
+    let bound = if edge_max <= target {
+        target
+    } else {
+        HOLD_EDGE_MAX_COST * edge_max
+    };
+    let better = |p: &Pattern| {
+        p.flaws() <= pattern.flaws() && worst(&p.uv) < before && p.distortion.edge_max <= bound
+    };
+    for rim in [held.clone(), held.scaled(HOLD_WEAKER)] {
+        let mut found = None;
+        if pattern.start == Start::Lscm {
+            let arap = arap::Arap::new(
+                &topo.vertex_neighbors,
+                &mesh.triangles,
+                &frames,
+                min_area,
+                rim.clone(),
+            )?;
+            let mut uv = pattern.uv.clone();
+            let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
+            found = Some(finish(uv, run, Start::Lscm)).filter(better);
+        }
+        if found.is_none() && pattern.flaws() == 0 {
+            let mut slim = slim::Slim::new(
+                &topo.vertex_neighbors,
+                &mesh.triangles,
+                &frames,
+                min_area,
+                rim,
+            );
+            let mut uv = pattern.uv.clone();
+            let boundary = &topo.boundary_loops[0];
+            if let Ok(run) = slim.run(
+                &mut uv,
+                boundary,
+                params.arap_max_iterations,
+                params.fallback_tolerance,
+            ) {
+                found = Some(finish(uv, run, pattern.start)).filter(better);
+            }
+        }
+        if let Some(p) = found {
+            return Ok(Some(Pattern {
+                arap_iterations: pattern.arap_iterations + p.arap_iterations,
+                ..p
+            }));
         }
     }
-    Ok(found.map(|p| Pattern {
-        arap_iterations: pattern.arap_iterations + p.arap_iterations,
-        ..p
-    }))
+    Ok(None)
 }
 
 /// Move the pattern rigidly (no reflection, no scaling: the figures do not

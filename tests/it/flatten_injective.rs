@@ -6,7 +6,7 @@
 //! flattens with no flip and no overlap.
 use std::f64::consts::PI;
 
-use flatcut::flatten::frames::{Frame, area_floor};
+use flatcut::flatten::frames::{area_floor, of_mesh};
 use flatcut::flatten::overlap::crossing_pairs;
 use flatcut::flatten::slim::Slim;
 use flatcut::flatten::tutte::tutte;
@@ -15,13 +15,6 @@ use flatcut::mesh::Mesh;
 use flatcut::topology::Topology;
 
 use crate::support::{polar, target};
-
-fn frames(m: &Mesh) -> Vec<Frame> {
-    m.triangles
-        .iter()
-        .map(|t| Frame::new(t.map(|v| m.positions[v as usize])))
-        .collect()
-}
 
 fn flipped(m: &Mesh, uv: &[[f64; 2]]) -> usize {
     m.triangles
@@ -64,7 +57,7 @@ fn slim_from_tutte_recovers_the_isometry_of_a_plane() {
     let m = polar(8, 32, |s, a| [s * a.cos(), s * a.sin(), 0.0]);
     let topo = Topology::build(&m);
     let boundary = &topo.boundary_loops[0];
-    let fr = frames(&m);
+    let fr = of_mesh(&m);
     let area: f64 = fr.iter().map(|f| f.area).sum();
     let mut uv = tutte(&m.positions, boundary, &topo.vertex_neighbors, area).unwrap();
     let mut slim = Slim::new(
@@ -103,7 +96,7 @@ fn a_deep_sphere_cap_that_arap_folds_comes_out_without_flips_or_overlaps() {
     let topo = Topology::build(&m);
     let boundary = &topo.boundary_loops[0];
     let params = FlattenParams::default();
-    let fr = frames(&m);
+    let fr = of_mesh(&m);
     let min_area = area_floor(&fr);
     let mut uv = flatcut::flatten::lscm::lscm(
         &m.positions,

@@ -48,7 +48,7 @@ fn a_sphere_caps_rim_held_has_its_3d_length() {
         edges: rim.clone(),
         length,
     }];
-    let held = hold_seams(&mesh, &plain, &chains, &params)
+    let held = hold_seams(&mesh, &plain, &chains, &params, target())
         .expect("relaxes")
         .expect("holding the rim brings it closer");
     let after = l2(&held.uv) / length - 1.0;
@@ -69,7 +69,7 @@ fn a_sphere_caps_rim_held_has_its_3d_length() {
         ..params
     };
     assert!(
-        hold_seams(&mesh, &plain, &chains, &off)
+        hold_seams(&mesh, &plain, &chains, &off, target())
             .expect("runs")
             .is_none()
     );
