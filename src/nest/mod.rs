@@ -18,7 +18,9 @@
 //! baseline of bounding boxes on shelves; [`check`] verifies any nest
 //! independently of both, in f64.
 pub mod check;
+mod poles;
 mod search;
+mod separate;
 pub mod shelf;
 mod simplify;
 

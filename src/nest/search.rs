@@ -11,9 +11,8 @@
 //! Search: pieces are inserted largest first, each at the best of many
 //! random placements (left first, then low) improved by a descent that
 //! slides it left and down until it touches; then, until the time limit,
-//! ruin and recreate on a strip a little shorter than the best: the pieces
-//! that stick out and a few random neighbours are taken out and inserted
-//! again, and the shorter layout is kept when all fit.
+//! the strip is shortened and the pieces, pushed inside, are separated by
+//! a guided local search in overlap space ([`super::separate`]).
 //!
 //! Time: everything here runs against the deadline, the shapes'
 //! preparation included, and gives up ([`Fallback::TimeLimit`]) where no
@@ -26,7 +25,7 @@ use std::time::{Duration, Instant};
 
 use jagua_rs::collision_detection::CDEConfig;
 use jagua_rs::collision_detection::hazards::filter::NoFilter;
-use jagua_rs::entities::{Item, PItemKey};
+use jagua_rs::entities::Item;
 use jagua_rs::geometry::DTransformation;
 use jagua_rs::geometry::fail_fast::SPSurrogateConfig;
 use jagua_rs::geometry::geo_traits::{Transformable, TransformableFrom};
@@ -35,9 +34,10 @@ use jagua_rs::geometry::shape_modification::ShapeModifyConfig;
 use jagua_rs::io::export::int_to_ext_transformation;
 use jagua_rs::io::ext_repr::{ExtItem, ExtOrientation, ExtRotation, ExtSPolygon, ExtShape};
 use jagua_rs::io::import::Importer;
-use jagua_rs::probs::spp::entities::{SPInstance, SPPlacement, SPProblem, SPSolution, Strip};
+use jagua_rs::probs::spp::entities::{SPInstance, SPPlacement, SPProblem, Strip};
 use rayon::prelude::*;
 
+use super::separate::Separator;
 use super::simplify;
 use super::{Fallback, NestParams, Piece, Placement, SearchStage, bounds, narrowest};
 
@@ -76,17 +76,6 @@ const Y_WEIGHT: f32 = 0.1;
 /// Angles (degrees) tried for freely rotating pieces, besides each
 /// piece's narrowest angle and its quarter turns.
 const FREE_STEP_DEG: f64 = 15.0;
-/// Ruin and recreate: the strip is shortened by this share at first,
-/// halved after [`FAILS_PER_SHRINK`] failures in a row, down to [`MIN_SHRINK`].
-const START_SHRINK: f32 = 0.02;
-const MIN_SHRINK: f32 = 0.0005;
-const FAILS_PER_SHRINK: usize = 40;
-/// Failures in a row after which the search stops before its time limit
-/// (the shrink is at its smallest after 240).
-const MAX_FAILS: usize = 600;
-/// Pieces taken out besides those sticking out, at most (0 to this many).
-const RUIN_MAX: usize = 3;
-
 /// The extra spacing handed to jagua-rs: f32 rounding of coordinates and
 /// angles (about 1e-7 of the size) and its removal of edges shorter than
 /// 1e-5 of a piece's diameter, with room to spare.
@@ -143,15 +132,15 @@ fn shape_of(
 
 /// An orientation of an item and its shape's bounding box in it (centred
 /// item, no translation).
-struct Orientation {
-    rotation: f32,
-    reflected: bool,
-    bbox: Rect,
+pub(super) struct Orientation {
+    pub(super) rotation: f32,
+    pub(super) reflected: bool,
+    pub(super) bbox: Rect,
 }
 
 /// A small deterministic generator (splitmix64): the search repeats itself
 /// for the same input and the same time.
-struct Rng(u64);
+pub(super) struct Rng(u64);
 
 impl Rng {
     fn next(&mut self) -> u64 {
@@ -162,23 +151,25 @@ impl Rng {
         z ^ (z >> 31)
     }
     /// Uniform in [0, 1).
-    fn unit(&mut self) -> f32 {
+    pub(super) fn unit(&mut self) -> f32 {
         (self.next() >> 40) as f32 / (1u64 << 24) as f32
     }
-    fn below(&mut self, n: usize) -> usize {
+    pub(super) fn below(&mut self, n: usize) -> usize {
         (self.next() % n as u64) as usize
     }
 }
 
-struct Search {
-    problem: SPProblem,
-    items: Vec<Arc<Item>>,
-    orientations: Vec<Vec<Orientation>>,
+pub(super) struct Search {
+    pub(super) problem: SPProblem,
+    pub(super) items: Vec<Arc<Item>>,
+    pub(super) orientations: Vec<Vec<Orientation>>,
     /// Per item a scratch copy of its shape, transformed in place.
-    scratch: Vec<SPolygon>,
-    width: f32,
-    half_gap: f32,
-    rng: Rng,
+    pub(super) scratch: Vec<SPolygon>,
+    pub(super) width: f32,
+    pub(super) half_gap: f32,
+    /// Whether any angle is allowed (else only `orientations`).
+    pub(super) free: bool,
+    pub(super) rng: Rng,
     /// Where insertions and the search give up.
     deadline: Instant,
 }
@@ -294,11 +285,12 @@ pub(super) fn run(
         orientations,
         width: params.sheet_width_mm as f32,
         half_gap: grow as f32,
+        free: params.rotations.angles().is_none(),
         rng: Rng(0x5EED),
         deadline,
     };
     search.construct(room, pieces)?;
-    search.improve().map_err(engine)?;
+    Separator::new(&mut search).explore().map_err(engine)?;
     Ok(search.placements(pieces, &shifts, params))
 }
 
@@ -430,13 +422,13 @@ impl Search {
     }
 
     /// Whether the deadline has passed.
-    fn late(&self) -> bool {
+    pub(super) fn late(&self) -> bool {
         Instant::now() >= self.deadline
     }
 
     /// Where the layout ends along the sheet, as the nest measures it
     /// (the end of the last inflated shape plus the deflated edge).
-    fn used_length(&self) -> f32 {
+    pub(super) fn used_length(&self) -> f32 {
         self.problem
             .layout()
             .placed_items()
@@ -471,70 +463,6 @@ impl Search {
             }
         }
         self.problem.fit_strip().map_err(engine)
-    }
-
-    /// Ruin and recreate on a strip shortened from the best, until the
-    /// deadline; leaves the best layout in the problem.
-    fn improve(&mut self) -> anyhow::Result<()> {
-        let mut best: SPSolution = self.problem.save();
-        let mut best_length = self.used_length();
-        let (mut shrink, mut fails) = (START_SHRINK, 0);
-        while !self.late() && self.items.len() > 1 && fails < MAX_FAILS {
-            self.problem.restore(&best);
-            let target = best_length * (1.0 - shrink);
-            self.problem.change_strip_width(target)?;
-            let mut out = self.ruin(target);
-            out.sort_by(|&a, &b| self.items[b].area().total_cmp(&self.items[a].area()));
-            let placed_all = out.into_iter().all(|idx| self.insert(idx, target));
-            if placed_all && !self.late() {
-                self.problem.fit_strip()?;
-                best = self.problem.save();
-                best_length = self.used_length();
-                fails = 0;
-            } else {
-                fails += 1;
-                if fails % FAILS_PER_SHRINK == 0 {
-                    shrink = (0.5 * shrink).max(MIN_SHRINK);
-                }
-            }
-        }
-        self.problem.restore(&best);
-        Ok(())
-    }
-
-    /// Takes out the items sticking out of a strip of `length` and up to
-    /// [`RUIN_MAX`] items nearest a random placed one; returns their indices.
-    fn ruin(&mut self, length: f32) -> Vec<usize> {
-        let placed: Vec<(PItemKey, usize, Rect)> = self
-            .problem
-            .layout()
-            .placed_items()
-            .iter()
-            .map(|(k, pi)| (k, pi.item().idx(), pi.shape().bbox()))
-            .collect();
-        let limit = length - self.half_gap;
-        let mut take: Vec<PItemKey> = placed
-            .iter()
-            .filter(|p| p.2.x_max >= limit)
-            .map(|p| p.0)
-            .collect();
-        let centre = |r: &Rect| ((r.x_min + r.x_max) * 0.5, (r.y_min + r.y_max) * 0.5);
-        let seed = centre(&placed[self.rng.below(placed.len())].2);
-        let mut near: Vec<&(PItemKey, usize, Rect)> = placed.iter().collect();
-        near.sort_by(|a, b| {
-            let d = |p: &(PItemKey, usize, Rect)| {
-                let c = centre(&p.2);
-                (c.0 - seed.0).hypot(c.1 - seed.1)
-            };
-            d(a).total_cmp(&d(b))
-        });
-        let extra = self.rng.below(RUIN_MAX + 1);
-        take.extend(near.iter().take(extra).map(|p| p.0));
-        take.sort();
-        take.dedup();
-        take.into_iter()
-            .map(|k| self.problem.remove_item(k).item_idx)
-            .collect()
     }
 
     /// The layout's placements of the pieces' own outlines, in f64, in the

@@ -1,0 +1,180 @@
+//! Circles inside a shape and the overlap measure of two shapes built on
+//! them, for the separation ([`super::separate`]): how deep two placed
+//! shapes overlap, smooth in their positions, so that moving a piece can
+//! make an overlap smaller before it is gone.
+//!
+//! The circles are made here, not by jagua-rs (whose poles of
+//! inaccessibility cost about 1 ms per pole and 10 vertices,
+//! [`super::search`]): on a grid over the shape, each inside point's
+//! clearance to the outline, then greedily the point of the largest
+//! clearance that overlaps no circle taken yet, until [`MAX_POLES`] or the
+//! clearance falls below [`MIN_SHARE`] of the first. Linear in the
+//! vertices per grid point: well under a millisecond for a 100-gon.
+use jagua_rs::geometry::primitives::{Circle, Point};
+
+/// Grid points along the longer side of the shape's box.
+const GRID: usize = 40;
+/// Circles per shape, at most.
+pub(super) const MAX_POLES: usize = 40;
+/// Circles nearer than this share of their radii's sum count a little.
+const SMOOTH: f32 = 0.1;
+/// Circles smaller than this share of the largest are not taken.
+const MIN_SHARE: f32 = 0.03;
+
+/// Circles inside the polygon `pts` (either winding): the largest first.
+/// Never empty: a polygon too thin for the grid gets one circle of its
+/// box's centre with a radius of a hundredth of its diameter.
+pub(super) fn poles(pts: &[Point]) -> Vec<Circle> {
+    let (mut lo, mut hi) = (Point(f32::MAX, f32::MAX), Point(f32::MIN, f32::MIN));
+    for p in pts {
+        lo = Point(lo.0.min(p.0), lo.1.min(p.1));
+        hi = Point(hi.0.max(p.0), hi.1.max(p.1));
+    }
+    let (w, h) = (hi.0 - lo.0, hi.1 - lo.1);
+    let step = w.max(h) / GRID as f32;
+    let fallback = || {
+        vec![Circle {
+            center: Point(0.5 * (lo.0 + hi.0), 0.5 * (lo.1 + hi.1)),
+            radius: 0.01 * w.hypot(h),
+        }]
+    };
+    if step.is_nan() || step <= 0.0 || pts.len() < 3 {
+        return fallback();
+    }
+    // inside grid points and their clearance to the outline
+    let mut cand: Vec<(Point, f32)> = Vec::new();
+    let (nx, ny) = ((w / step) as usize + 1, (h / step) as usize + 1);
+    for i in 0..nx {
+        for j in 0..ny {
+            let p = Point(
+                lo.0 + (i as f32 + 0.5) * step,
+                lo.1 + (j as f32 + 0.5) * step,
+            );
+            if inside(pts, p) {
+                cand.push((p, clearance(pts, p)));
+            }
+        }
+    }
+    let mut out: Vec<Circle> = Vec::new();
+    while out.len() < MAX_POLES {
+        // each point's room: its clearance, less the circles taken
+        let best = cand
+            .iter()
+            .map(|&(p, d)| {
+                let room = out.iter().fold(d, |r, c| {
+                    r.min(((p.0 - c.center.0).hypot(p.1 - c.center.1) - c.radius).max(0.0))
+                });
+                (p, room)
+            })
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        match best {
+            Some((p, r)) if r > 0.0 && out.first().is_none_or(|f| r >= MIN_SHARE * f.radius) => out
+                .push(Circle {
+                    center: p,
+                    radius: r,
+                }),
+            _ => break,
+        }
+    }
+    if out.is_empty() { fallback() } else { out }
+}
+
+/// Whether `p` is inside the polygon (even-odd rule).
+fn inside(pts: &[Point], p: Point) -> bool {
+    let mut inside = false;
+    let n = pts.len();
+    for k in 0..n {
+        let (a, b) = (pts[k], pts[(k + 1) % n]);
+        if (a.1 > p.1) != (b.1 > p.1) && p.0 < a.0 + (p.1 - a.1) / (b.1 - a.1) * (b.0 - a.0) {
+            inside = !inside;
+        }
+    }
+    inside
+}
+
+/// The distance from `p` to the polygon's outline.
+fn clearance(pts: &[Point], p: Point) -> f32 {
+    let n = pts.len();
+    (0..n)
+        .map(|k| {
+            let (a, b) = (pts[k], pts[(k + 1) % n]);
+            let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+            let len2 = dx * dx + dy * dy;
+            let t = if len2 > 0.0 {
+                (((p.0 - a.0) * dx + (p.1 - a.1) * dy) / len2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (p.0 - a.0 - t * dx).hypot(p.1 - a.1 - t * dy)
+        })
+        .fold(f32::INFINITY, f32::min)
+}
+
+/// How deep two shapes overlap, by their circles: for every pair of
+/// circles that overlap, the depth of the overlap times the smaller
+/// radius (an area), summed; 0 where no circles overlap.
+pub(super) fn overlap(a: &[Circle], b: &[Circle]) -> f32 {
+    let mut sum = 0.0;
+    for ca in a {
+        for cb in b {
+            let reach = ca.radius + cb.radius;
+            let (dx, dy) = (ca.center.0 - cb.center.0, ca.center.1 - cb.center.1);
+            let d2 = dx * dx + dy * dy;
+            // smoothed: circles within `eps` of touching count a little
+            let eps = SMOOTH * reach;
+            if d2 < (reach + eps) * (reach + eps) {
+                let depth = reach - d2.sqrt();
+                let d = if depth >= eps {
+                    depth
+                } else {
+                    eps * eps / (2.0 * eps - depth)
+                };
+                sum += d * ca.radius.min(cb.radius);
+            }
+        }
+    }
+    sum
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn poles_lie_inside_and_overlap_grows_with_depth() {
+        let ell: Vec<Point> = [
+            (0.0, 0.0),
+            (100.0, 0.0),
+            (100.0, 20.0),
+            (20.0, 20.0),
+            (20.0, 80.0),
+            (0.0, 80.0),
+        ]
+        .iter()
+        .map(|&(x, y)| Point(x, y))
+        .collect();
+        let ps = poles(&ell);
+        assert!(ps.len() > 3, "{}", ps.len());
+        for c in &ps {
+            assert!(inside(&ell, c.center));
+            assert!(clearance(&ell, c.center) >= c.radius - 1e-3);
+        }
+        let shifted = |dx: f32| -> Vec<Circle> {
+            ps.iter()
+                .map(|c| Circle {
+                    center: Point(c.center.0 + dx, c.center.1),
+                    radius: c.radius,
+                })
+                .collect()
+        };
+        let (o1, o2, o3) = (
+            overlap(&ps, &shifted(60.0)),
+            overlap(&ps, &shifted(30.0)),
+            overlap(&ps, &shifted(5.0)),
+        );
+        assert!(o1 < o2 && o2 < o3, "{o1} {o2} {o3}");
+        assert_eq!(overlap(&ps, &shifted(500.0)), 0.0);
+        // degenerate shapes get one circle
+        assert_eq!(poles(&[Point(0.0, 0.0), Point(1.0, 0.0)]).len(), 1);
+    }
+}

@@ -1,0 +1,457 @@
+//! The improvement of a first layout: shrink the strip, let pieces
+//! overlap, and separate them again, after Gardeyn & Wauters' sparrow ("An
+//! effective approach to nesting irregular pieces on a strip: guided local
+//! search in overlap space", 2024/25). Written here on jagua-rs's public
+//! collision queries, not from sparrow's source.
+//!
+//! - Explore: from the best feasible layout, the strip is shortened by a
+//!   share (halved after each failure, down to [`MIN_SHRINK`]); pieces
+//!   beyond the new end are pushed inside, overlapping others.
+//! - Separate: while pieces overlap, each overlapping piece moves to the
+//!   placement of least *weighted* overlap with the others among random
+//!   samples over the strip and near where it is, refined by a descent;
+//!   after each sweep the weight of every pair still overlapping grows
+//!   (more the deeper it is) and the others' decay (guided local search),
+//!   so a pair that keeps overlapping is pushed apart at the expense of
+//!   ones that do not. A sweep without progress counts against the
+//!   attempt; after [`STRIKES`] × [`PATIENCE`] of them it is given up.
+//!
+//! Overlap is measured by circles inside each shape ([`super::poles`]),
+//! with a floor per colliding pair so that any collision jagua-rs reports
+//! costs something. Every claim of feasibility is jagua-rs's: a layout is
+//! kept only where its collision queries report no pair.
+use jagua_rs::collision_detection::hazards::BasicHazardEntity;
+use jagua_rs::collision_detection::hazards::HazKey;
+use jagua_rs::collision_detection::hazards::collector::BasicHazardCollector;
+use jagua_rs::collision_detection::hazards::filter::HazardFilter;
+use jagua_rs::entities::PItemKey;
+use jagua_rs::geometry::DTransformation;
+use jagua_rs::geometry::geo_traits::{Transformable, TransformableFrom};
+use jagua_rs::geometry::primitives::{Circle, Rect};
+use jagua_rs::probs::spp::entities::{SPPlacement, SPSolution};
+
+use super::poles::{overlap, poles};
+use super::search::Search;
+
+/// The first shrink of the strip, as a share of its length.
+const START_SHRINK: f32 = 0.04;
+/// The smallest shrink.
+const MIN_SHRINK: f32 = 0.002;
+/// Sweeps without progress before a strike; strikes before giving up.
+const PATIENCE: usize = 12;
+const STRIKES: usize = 3;
+/// Samples per move: over the whole strip, and near the piece.
+const GLOBAL_SAMPLES: usize = 40;
+const LOCAL_SAMPLES: usize = 30;
+/// Evaluations of the descent that refines a move.
+const DESCENT_EVALS: usize = 40;
+/// Weight growth of an overlapping pair per sweep: from `LOW` (shallowest)
+/// to `HIGH` (deepest of the sweep); decay of the others.
+const WEIGHT_LOW: f32 = 1.2;
+const WEIGHT_HIGH: f32 = 2.0;
+const WEIGHT_DECAY: f32 = 0.95;
+
+/// The overlap a colliding pair costs at least, per item: this share of
+/// its largest circle's radius squared, more while their boxes overlap
+/// ([`box_share`]), so that a collision the circles miss (thin parts)
+/// still costs, and costs less as the pieces draw apart.
+const FLOOR: f32 = 0.05;
+
+/// The share of the smaller of two boxes that lies in both.
+fn box_share(a: Rect, b: Rect) -> f32 {
+    let w = (a.x_max.min(b.x_max) - a.x_min.max(b.x_min)).max(0.0);
+    let h = (a.y_max.min(b.y_max) - a.y_min.max(b.y_min)).max(0.0);
+    let small = a.area().min(b.area());
+    if small > 0.0 {
+        (w * h / small).min(1.0)
+    } else {
+        0.0
+    }
+}
+
+/// Ignores the hazard of one placed item (the one being moved).
+struct NotItem(PItemKey);
+
+impl HazardFilter<BasicHazardEntity> for NotItem {
+    fn is_irrelevant(&self, _: HazKey, e: &BasicHazardEntity) -> bool {
+        matches!(e, BasicHazardEntity::PlacedItem { pk, .. } if *pk == self.0)
+    }
+}
+
+/// A collision found: with another item, or with the strip's outside.
+#[derive(Clone, Copy)]
+enum Hit {
+    Item(usize),
+    Outside,
+}
+
+pub(super) struct Separator<'a> {
+    s: &'a mut Search,
+    /// Per item its circles in the shape's own frame, and where placed.
+    poles: Vec<Vec<Circle>>,
+    placed_poles: Vec<Vec<Circle>>,
+    keys: Vec<PItemKey>,
+    dts: Vec<DTransformation>,
+    /// Pair weights, `n × n`, symmetric.
+    weights: Vec<f32>,
+    /// The overlap a colliding pair costs at least, per item (the smaller
+    /// of the two counts).
+    floor: Vec<f32>,
+    scratch_poles: Vec<Circle>,
+    collector: BasicHazardCollector,
+}
+
+impl<'a> Separator<'a> {
+    pub(super) fn new(s: &'a mut Search) -> Self {
+        let n = s.items.len();
+        let poles: Vec<Vec<Circle>> = s
+            .items
+            .iter()
+            .map(|i| poles(i.shape_cd().vertices()))
+            .collect();
+        let floor = poles
+            .iter()
+            .map(|p| {
+                let r = p[0].radius;
+                FLOOR * r * r
+            })
+            .collect();
+        let mut sep = Self {
+            s,
+            placed_poles: poles.clone(),
+            poles,
+            keys: vec![PItemKey::default(); n],
+            dts: vec![DTransformation::empty(); n],
+            weights: vec![1.0; n * n],
+            floor,
+            scratch_poles: Vec::new(),
+            collector: BasicHazardCollector::new(),
+        };
+        sep.sync();
+        sep
+    }
+
+    /// Reads the placements back from the layout (after a restore).
+    fn sync(&mut self) {
+        let placed: Vec<(PItemKey, usize, DTransformation)> = self
+            .s
+            .problem
+            .layout()
+            .placed_items()
+            .iter()
+            .map(|(k, pi)| (k, pi.item().idx(), pi.d_transf()))
+            .collect();
+        for (k, idx, dt) in placed {
+            self.keys[idx] = k;
+            self.set_placed(idx, dt);
+        }
+    }
+
+    fn set_placed(&mut self, idx: usize, dt: DTransformation) {
+        self.dts[idx] = dt;
+        let t = dt.compose();
+        let (base, out) = (&self.poles[idx], &mut self.placed_poles[idx]);
+        for (o, b) in out.iter_mut().zip(base) {
+            o.transform_from(b, &t);
+        }
+    }
+
+    /// Shrinks the strip and separates until the deadline; leaves the best
+    /// feasible layout in the problem.
+    pub(super) fn explore(&mut self) -> anyhow::Result<()> {
+        let mut best: SPSolution = self.s.problem.save();
+        let mut best_length = self.s.used_length();
+        let mut shrink = START_SHRINK;
+        while !self.s.late() && self.s.items.len() > 1 {
+            self.s.problem.restore(&best);
+            self.sync();
+            let target = best_length * (1.0 - shrink);
+            self.s.problem.change_strip_width(target)?;
+            self.push_inside(target);
+            self.weights.iter_mut().for_each(|w| *w = 1.0);
+            if self.separate() {
+                self.s.problem.fit_strip()?;
+                best = self.s.problem.save();
+                best_length = self.s.used_length();
+            } else {
+                shrink = (0.5 * shrink).max(MIN_SHRINK);
+            }
+        }
+        self.s.problem.restore(&best);
+        Ok(())
+    }
+
+    /// Moves the items that reach beyond a strip of `length` back inside.
+    fn push_inside(&mut self, length: f32) {
+        let end = length - self.s.half_gap - self.tiny();
+        let out: Vec<(usize, f32)> = self
+            .s
+            .problem
+            .layout()
+            .placed_items()
+            .values()
+            .filter(|pi| pi.shape().bbox().x_max > end)
+            .map(|pi| (pi.item().idx(), pi.shape().bbox().x_max - end))
+            .collect();
+        for (idx, dx) in out {
+            let dt = self.dts[idx];
+            let (x, y) = dt.translation();
+            let moved =
+                DTransformation::new(dt.rotation(), (x - dx, y)).with_reflection(dt.reflected);
+            self.replace(idx, moved);
+        }
+    }
+
+    /// A small distance kept from the strip's edges against f32 rounding.
+    fn tiny(&self) -> f32 {
+        1e-5 * (self.s.width + self.s.problem.strip_width())
+    }
+
+    fn replace(&mut self, idx: usize, dt: DTransformation) {
+        self.s.problem.remove_item(self.keys[idx]);
+        self.keys[idx] = self.s.problem.place_item(SPPlacement {
+            item_idx: idx,
+            d_transf: dt,
+        });
+        self.set_placed(idx, dt);
+    }
+
+    /// Guided local search until no pair collides (true) or it gives up.
+    fn separate(&mut self) -> bool {
+        let mut pairs = self.collisions();
+        if pairs.is_empty() {
+            return true;
+        }
+        let mut best_total: f32 = pairs.iter().map(|p| p.2).sum();
+        let mut best = self.s.problem.save();
+        for _ in 0..STRIKES {
+            let mut stale = 0;
+            while stale < PATIENCE {
+                if self.s.late() {
+                    return false;
+                }
+                let mut moving: Vec<usize> = pairs.iter().flat_map(|p| [p.0, p.1]).collect();
+                moving.sort_unstable();
+                moving.dedup();
+                moving.retain(|&i| i != usize::MAX);
+                // a random order
+                for k in (1..moving.len()).rev() {
+                    moving.swap(k, self.s.rng.below(k + 1));
+                }
+                for i in moving {
+                    self.move_item(i);
+                }
+                pairs = self.collisions();
+                if pairs.is_empty() {
+                    return true;
+                }
+                let total: f32 = pairs.iter().map(|p| p.2).sum();
+                if total < 0.98 * best_total {
+                    (best_total, best, stale) = (total, self.s.problem.save(), 0);
+                } else {
+                    stale += 1;
+                }
+                self.reweigh(&pairs);
+            }
+            self.s.problem.restore(&best);
+            self.sync();
+            pairs = self.collisions();
+        }
+        false
+    }
+
+    /// Grows the weights of the colliding pairs, decays the others'.
+    fn reweigh(&mut self, pairs: &[(usize, usize, f32)]) {
+        let n = self.s.items.len();
+        let deepest = pairs.iter().map(|p| p.2).fold(0.0, f32::max);
+        let mut grown = vec![false; n * n];
+        for &(i, j, o) in pairs {
+            if j == usize::MAX {
+                continue;
+            }
+            let m = WEIGHT_LOW + (WEIGHT_HIGH - WEIGHT_LOW) * o / deepest.max(f32::MIN_POSITIVE);
+            for k in [i * n + j, j * n + i] {
+                self.weights[k] *= m;
+                grown[k] = true;
+            }
+        }
+        for (w, g) in self.weights.iter_mut().zip(grown) {
+            if !g {
+                *w = (*w * WEIGHT_DECAY).max(1.0);
+            }
+        }
+    }
+
+    /// The colliding pairs `(i, j, overlap)`, `i < j`; `j == usize::MAX`
+    /// for the strip's outside.
+    fn collisions(&mut self) -> Vec<(usize, usize, f32)> {
+        let mut out = Vec::new();
+        for i in 0..self.s.items.len() {
+            let hits = self.hits(i);
+            for h in hits {
+                match h {
+                    Hit::Item(j) if j > i => out.push((i, j, self.pair_overlap(i, j))),
+                    Hit::Item(_) => {}
+                    Hit::Outside => out.push((i, usize::MAX, self.floor[i] * 1e3)),
+                }
+            }
+        }
+        out
+    }
+
+    fn pair_overlap(&self, i: usize, j: usize) -> f32 {
+        let pis = self.s.problem.layout().placed_items();
+        let (a, b) = (
+            pis[self.keys[i]].shape().bbox(),
+            pis[self.keys[j]].shape().bbox(),
+        );
+        overlap(&self.placed_poles[i], &self.placed_poles[j])
+            + self.floor[i].min(self.floor[j]) * (0.1 + box_share(a, b))
+    }
+
+    /// What item `i`, where it is, collides with.
+    fn hits(&mut self, i: usize) -> Vec<Hit> {
+        let layout = self.s.problem.layout();
+        let shape = layout.placed_items()[self.keys[i]].shape();
+        self.collector.clear();
+        layout
+            .cde()
+            .collect_poly_collisions(shape, &NotItem(self.keys[i]), &mut self.collector);
+        self.collector
+            .iter()
+            .map(|(_, e)| match e {
+                BasicHazardEntity::PlacedItem { id, .. } => Hit::Item(*id),
+                _ => Hit::Outside,
+            })
+            .collect()
+    }
+
+    /// The weighted overlap of item `i` placed by `dt` with the others,
+    /// `None` where its box leaves the strip; stops counting above `bound`.
+    fn cost(&mut self, i: usize, dt: &DTransformation, bound: f32) -> Option<f32> {
+        let t = dt.compose();
+        let s = &mut *self.s;
+        let shape = &mut s.scratch[i];
+        shape.transform_from(s.items[i].shape_cd(), &t);
+        let b = shape.bbox();
+        let (g, tiny) = (s.half_gap, 1e-5 * (s.width + s.problem.strip_width()));
+        if b.x_min < g + tiny
+            || b.y_min < g + tiny
+            || b.x_max > s.problem.strip_width() - g - tiny
+            || b.y_max > s.width - g - tiny
+        {
+            return None;
+        }
+        self.scratch_poles.clear();
+        self.scratch_poles
+            .extend(self.poles[i].iter().map(|c| c.transform_clone(&t)));
+        let n = s.items.len();
+        let mut sum = 0.0;
+        let (weights, placed, floor, mine) = (
+            &self.weights,
+            &self.placed_poles,
+            &self.floor,
+            &self.scratch_poles,
+        );
+        self.collector.clear();
+        let layout = s.problem.layout();
+        let _ = layout.cde().collect_poly_collisions_until(
+            &s.scratch[i],
+            &NotItem(self.keys[i]),
+            &mut self.collector,
+            |e| {
+                sum += match e {
+                    BasicHazardEntity::PlacedItem { id: j, pk, .. } => {
+                        let other = layout.placed_items()[pk].shape().bbox();
+                        weights[i * n + j]
+                            * (overlap(mine, &placed[j])
+                                + floor[i].min(floor[j]) * (0.1 + box_share(b, other)))
+                    }
+                    _ => f32::INFINITY,
+                };
+                sum > bound
+            },
+        );
+        Some(sum)
+    }
+
+    /// Moves item `i` to the placement of least weighted overlap found.
+    fn move_item(&mut self, i: usize) {
+        let cur = self.dts[i];
+        // where the piece is now may reach beyond a shortened strip
+        let mut best_cost = self.cost(i, &cur, f32::INFINITY).unwrap_or(f32::INFINITY);
+        let mut best = cur;
+        let diameter = self.s.items[i].shape_cd().diameter();
+        let length = self.s.problem.strip_width();
+        for k in 0..GLOBAL_SAMPLES + LOCAL_SAMPLES {
+            if best_cost == 0.0 {
+                break;
+            }
+            let dt = if k < GLOBAL_SAMPLES {
+                let no = self.s.orientations[i].len();
+                let o = &self.s.orientations[i][self.s.rng.below(no)];
+                let edge = self.s.half_gap + 2.0 * self.tiny();
+                let (x0, x1) = (edge - o.bbox.x_min, length - edge - o.bbox.x_max);
+                let (y0, y1) = (edge - o.bbox.y_min, self.s.width - edge - o.bbox.y_max);
+                if x1 < x0 || y1 < y0 {
+                    continue;
+                }
+                let x = x0 + (x1 - x0) * self.s.rng.unit();
+                let y = y0 + (y1 - y0) * self.s.rng.unit();
+                DTransformation::new(o.rotation, (x, y)).with_reflection(o.reflected)
+            } else {
+                let (x, y) = cur.translation();
+                let r = 0.1 * diameter;
+                let dx = (2.0 * self.s.rng.unit() - 1.0) * r;
+                let dy = (2.0 * self.s.rng.unit() - 1.0) * r;
+                let rot = if self.s.free {
+                    cur.rotation() + (2.0 * self.s.rng.unit() - 1.0) * 0.15
+                } else {
+                    cur.rotation()
+                };
+                DTransformation::new(rot, (x + dx, y + dy)).with_reflection(cur.reflected)
+            };
+            if let Some(c) = self.cost(i, &dt, best_cost)
+                && c < best_cost
+            {
+                (best_cost, best) = (c, dt);
+            }
+        }
+        // descent on the best: steps along x, y (and the angle), halved when stuck
+        let mut step = 0.05 * diameter;
+        let mut turn = 0.05f32;
+        let mut evals = 0;
+        while evals < DESCENT_EVALS && best_cost > 0.0 && step > 1e-4 * diameter {
+            let (x, y) = best.translation();
+            let r = best.rotation();
+            let mut moves = vec![
+                (r, x + step, y),
+                (r, x - step, y),
+                (r, x, y + step),
+                (r, x, y - step),
+            ];
+            if self.s.free {
+                moves.push((r + turn, x, y));
+                moves.push((r - turn, x, y));
+            }
+            let mut moved = false;
+            for (r, x, y) in moves {
+                evals += 1;
+                let dt = DTransformation::new(r, (x, y)).with_reflection(best.reflected);
+                if let Some(c) = self.cost(i, &dt, best_cost)
+                    && c < best_cost
+                {
+                    (best_cost, best, moved) = (c, dt, true);
+                    break;
+                }
+            }
+            if !moved {
+                step *= 0.5;
+                turn *= 0.5;
+            }
+        }
+        if best != cur {
+            self.replace(i, best);
+        }
+    }
+}
