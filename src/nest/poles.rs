@@ -10,12 +10,12 @@
 //! clearance that overlaps no circle taken yet, until [`MAX_POLES`] or the
 //! clearance falls below [`MIN_SHARE`] of the first. Linear in the
 //! vertices per grid point: well under a millisecond for a 100-gon.
-use jagua_rs::geometry::primitives::{Circle, Point};
+use jagua_rs::geometry::primitives::{Circle, Point, Rect};
 
 /// Grid points along the longer side of the shape's box.
 const GRID: usize = 40;
 /// Circles per shape, at most.
-pub(super) const MAX_POLES: usize = 40;
+const MAX_POLES: usize = 40;
 /// Circles nearer than this share of their radii's sum count a little.
 const SMOOTH: f32 = 0.1;
 /// Circles smaller than this share of the largest are not taken.
@@ -62,7 +62,8 @@ pub(super) fn poles(pts: &[Point]) -> Vec<Circle> {
             .iter()
             .map(|&(p, d)| {
                 let room = out.iter().fold(d, |r, c| {
-                    r.min(((p.0 - c.center.0).hypot(p.1 - c.center.1) - c.radius).max(0.0))
+                    let (dx, dy) = (p.0 - c.center.0, p.1 - c.center.1);
+                    r.min(((dx * dx + dy * dy).sqrt() - c.radius).max(0.0))
                 });
                 (p, room)
             })
@@ -105,18 +106,41 @@ fn clearance(pts: &[Point], p: Point) -> f32 {
             } else {
                 0.0
             };
-            (p.0 - a.0 - t * dx).hypot(p.1 - a.1 - t * dy)
+            let (ex, ey) = (p.0 - a.0 - t * dx, p.1 - a.1 - t * dy);
+            ex * ex + ey * ey
         })
         .fold(f32::INFINITY, f32::min)
+        .sqrt()
 }
 
-/// How deep two shapes overlap, by their circles: for every pair of
-/// circles that overlap, the depth of the overlap times the smaller
-/// radius (an area), summed; 0 where no circles overlap.
-pub(super) fn overlap(a: &[Circle], b: &[Circle]) -> f32 {
+/// How deep two shapes overlap, by their circles `a` and `b` (inside the
+/// boxes `a_box` and `b_box`): for every pair of circles that overlap, the
+/// depth of the overlap times the smaller radius (an area), summed, with
+/// pairs short of touching by less than [`SMOOTH`] of their reach counting
+/// a little; 0 where no circles come near. Only the circles that reach
+/// into the other's box are compared.
+pub(super) fn overlap(a: &[Circle], b: &[Circle], a_box: Rect, b_box: Rect) -> f32 {
+    // only the circles that reach into the other's box can overlap
+    let reaches = |c: &&Circle, r: &Rect| {
+        let m = c.radius * (1.0 + SMOOTH);
+        c.center.0 + m > r.x_min
+            && c.center.0 - m < r.x_max
+            && c.center.1 + m > r.y_min
+            && c.center.1 - m < r.y_max
+    };
+    let mut near_b = [Circle {
+        center: Point(0.0, 0.0),
+        radius: 0.0,
+    }; MAX_POLES];
+    let mut nb = 0;
+    for c in b.iter().filter(|c| reaches(c, &a_box)).take(MAX_POLES) {
+        near_b[nb] = *c;
+        nb += 1;
+    }
+    let near_b = &near_b[..nb];
     let mut sum = 0.0;
-    for ca in a {
-        for cb in b {
+    for ca in a.iter().filter(|c| reaches(c, &b_box)) {
+        for cb in near_b {
             let reach = ca.radius + cb.radius;
             let (dx, dy) = (ca.center.0 - cb.center.0, ca.center.1 - cb.center.1);
             let d2 = dx * dx + dy * dy;
@@ -167,13 +191,11 @@ mod tests {
                 })
                 .collect()
         };
-        let (o1, o2, o3) = (
-            overlap(&ps, &shifted(60.0)),
-            overlap(&ps, &shifted(30.0)),
-            overlap(&ps, &shifted(5.0)),
-        );
+        let boxed = |dx: f32| Rect::try_new(dx, 0.0, dx + 100.0, 80.0).unwrap();
+        let at = |dx: f32| overlap(&ps, &shifted(dx), boxed(0.0), boxed(dx));
+        let (o1, o2, o3) = (at(60.0), at(30.0), at(5.0));
         assert!(o1 < o2 && o2 < o3, "{o1} {o2} {o3}");
-        assert_eq!(overlap(&ps, &shifted(500.0)), 0.0);
+        assert_eq!(at(500.0), 0.0);
         // degenerate shapes get one circle
         assert_eq!(poles(&[Point(0.0, 0.0), Point(1.0, 0.0)]).len(), 1);
     }

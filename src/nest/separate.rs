@@ -305,7 +305,7 @@ impl<'a> Separator<'a> {
             pis[self.keys[i]].shape().bbox(),
             pis[self.keys[j]].shape().bbox(),
         );
-        overlap(&self.placed_poles[i], &self.placed_poles[j])
+        overlap(&self.placed_poles[i], &self.placed_poles[j], a, b)
             + self.floor[i].min(self.floor[j]) * (0.1 + box_share(a, b))
     }
 
@@ -364,7 +364,7 @@ impl<'a> Separator<'a> {
                     BasicHazardEntity::PlacedItem { id: j, pk, .. } => {
                         let other = layout.placed_items()[pk].shape().bbox();
                         weights[i * n + j]
-                            * (overlap(mine, &placed[j])
+                            * (overlap(mine, &placed[j], b, other)
                                 + floor[i].min(floor[j]) * (0.1 + box_share(b, other)))
                     }
                     _ => f32::INFINITY,
