@@ -146,8 +146,9 @@ impl Placement {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
-    /// jagua-rs collision detection: bottom-left insertion, then ruin and
-    /// recreate on a shrinking strip until the time limit ([`search`]).
+    /// jagua-rs collision detection: bottom-left insertion, then the strip
+    /// shrunk and the pieces separated by guided local search in overlap
+    /// space until the time limit ([`search`], [`separate`]).
     Search,
     /// Bounding boxes on shelves ([`shelf`]), the baseline.
     Shelf,

@@ -239,6 +239,9 @@ impl<'a> Separator<'a> {
                     moving.swap(k, self.s.rng.below(k + 1));
                 }
                 for i in moving {
+                    if self.s.late() {
+                        return false;
+                    }
                     self.move_item(i);
                 }
                 pairs = self.collisions();
