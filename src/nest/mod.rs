@@ -18,7 +18,9 @@
 //! baseline of bounding boxes on shelves; [`check`] verifies any nest
 //! independently of both, in f64.
 pub mod check;
+mod poles;
 mod search;
+mod separate;
 pub mod shelf;
 mod simplify;
 
@@ -144,8 +146,9 @@ impl Placement {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
-    /// jagua-rs collision detection: bottom-left insertion, then ruin and
-    /// recreate on a shrinking strip until the time limit ([`search`]).
+    /// jagua-rs collision detection: bottom-left insertion, then the strip
+    /// shrunk and the pieces separated by guided local search in overlap
+    /// space until the time limit ([`search`], [`separate`]).
     Search,
     /// Bounding boxes on shelves ([`shelf`]), the baseline.
     Shelf,
