@@ -157,6 +157,7 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
                 &chains,
                 &params.flatten,
                 params.refine.edge_max_target,
+                params.refine.seam_tolerance,
             )? {
                 p.pattern = held;
             }

@@ -359,13 +359,17 @@ const HOLD_WEAKER: f64 = 0.1;
 /// the worst side closer to its length without adding a flaw, keeps a
 /// pattern within `target` there, and costs at most
 /// [`HOLD_EDGE_MAX_COST`] in `edge_max`; else the same at a tenth of the
-/// weight, once. `None`: the pattern stays as it is.
+/// weight, once. `None`: the pattern stays as it is, as it does when
+/// every side is within half of `tolerance` of its length already (both
+/// sides of a seam then agree within `tolerance`; patch-01's pieces are
+/// within 1e-5, and holding them cost a fifth of the job's flattening).
 pub fn hold_seams(
     mesh: &Mesh,
     pattern: &Pattern,
     chains: &[rim::Chain],
     params: &FlattenParams,
     target: f64,
+    tolerance: f64,
 ) -> Result<Option<Pattern>, FlattenError> {
     let held = rim::Rim::new(chains, params.seam_weight, &mesh.positions);
     if held.is_empty() || pattern.uv.len() != mesh.vertex_count() {
@@ -377,6 +381,9 @@ pub fn hold_seams(
             .fold(0.0f64, |w, m| w.max(m.abs()))
     };
     let before = worst(&pattern.uv);
+    if before <= 0.5 * tolerance {
+        return Ok(None);
+    }
     let topo = Topology::build(mesh);
     if topo.boundary_loops.len() != 1 {
         return Err(FlattenError::NotADisk(format!(

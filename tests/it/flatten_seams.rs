@@ -48,7 +48,7 @@ fn a_sphere_caps_rim_held_has_its_3d_length() {
         edges: rim.clone(),
         length,
     }];
-    let held = hold_seams(&mesh, &plain, &chains, &params, target())
+    let held = hold_seams(&mesh, &plain, &chains, &params, target(), 0.005)
         .expect("relaxes")
         .expect("holding the rim brings it closer");
     let after = l2(&held.uv) / length - 1.0;
@@ -69,7 +69,7 @@ fn a_sphere_caps_rim_held_has_its_3d_length() {
         ..params
     };
     assert!(
-        hold_seams(&mesh, &plain, &chains, &off, target())
+        hold_seams(&mesh, &plain, &chains, &off, target(), 0.005)
             .expect("runs")
             .is_none()
     );
