@@ -475,10 +475,18 @@ impl Config {
         for (key, x) in [
             ("refine.edge_max_target", self.refine.edge_max_target),
             ("refine.unusable_edge_p99", self.refine.unusable_edge_p99),
+            ("refine.seam_tolerance", self.refine.seam_tolerance),
         ] {
             if !(x > 0.0 && x.is_finite()) {
                 return Err(invalid(key, &format!("{x} must be finite and > 0")));
             }
+        }
+        let w = self.flatten.seam_weight;
+        if !(w >= 0.0 && w.is_finite()) {
+            return Err(invalid(
+                "flatten.seam_weight",
+                &format!("{w} must be finite and >= 0 (0: seams not held)"),
+            ));
         }
         let gain = self.refine.min_gain;
         if !(0.0..1.0).contains(&gain) {

@@ -95,6 +95,12 @@ fn check_config_refuses_what_would_break_the_service_naming_the_key() {
             "refine.edge_max_target",
         ),
         ("", "[refine]\nmin_gain = 1.0\n", "refine.min_gain"),
+        (
+            "",
+            "[refine]\nseam_tolerance = 0.0\n",
+            "refine.seam_tolerance",
+        ),
+        ("", "[flatten]\nseam_weight = -1.0\n", "flatten.seam_weight"),
         // both names at once
         (
             "",
