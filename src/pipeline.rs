@@ -147,23 +147,28 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
     // relaxed again with its seams' sides held to their 3D lengths.
     let seam_sides = export::seams::sides(&patterns);
     let chains = export::seams::chains(&patterns, &seam_sides);
-    patterns
+    let held = patterns
         .par_iter_mut()
         .zip(chains)
-        .try_for_each(|(p, chains)| {
-            if let Some(held) = crate::flatten::hold_seams(
+        .map(|(p, chains)| {
+            let held = crate::flatten::hold_seams(
                 &p.disk.mesh,
                 &p.pattern,
                 &chains,
                 &params.flatten,
                 params.refine.edge_max_target,
                 params.refine.seam_tolerance,
-            )? {
+            )?;
+            let was_held = held.is_some();
+            if let Some(held) = held {
                 p.pattern = held;
             }
-            Ok::<_, crate::flatten::FlattenError>(())
+            Ok::<_, crate::flatten::FlattenError>(usize::from(was_held))
         })
+        .try_reduce(|| 0, |a, b| Ok(a + b))
         .map_err(|e| stage(Stage::Flatten)(e.into()))?;
+    info!(file = %input.display(), stage = "flatten", held, pieces = patterns.len(),
+        "seams held to their 3D length");
     let finals: Vec<&crate::flatten::Pattern> = patterns.iter().map(|p| &p.pattern).collect();
     refine::restate_misses(&mut plan.refused, &finals, &params.refine);
     timings.lap(Stage::Flatten);
