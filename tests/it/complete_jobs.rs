@@ -381,7 +381,7 @@ fn seam_sides_recomputed_from_the_objs_match_the_report() {
 /// The sides of every seam of holes.off, recomputed from the OBJs, are
 /// within the default `seam_tolerance` (0.5 %) of each other and of the
 /// curve's 3D length (from the OBJs' `v`s): `hold_seams` at the default
-/// weight. (head.off's worst seam is 0.54 % off at 8 pieces: the note of
+/// weight. (head.off's worst seam is 1.9 % off at 8 pieces: the note of
 /// issue 12 has the table.)
 #[test]
 fn holes_seams_match_their_3d_length_within_the_tolerance() {
