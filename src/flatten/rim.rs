@@ -68,14 +68,15 @@ impl Rim {
             .filter(|c| !c.edges.is_empty() && c.length > 0.0 && c.length.is_finite())
         {
             rim.edges.extend_from_slice(&c.edges);
-            let l3: Vec<f64> = c
-                .edges
-                .iter()
-                .map(|&[a, b]| dist3(positions[a as usize], positions[b as usize]))
-                .collect();
-            let sum: f64 = l3.iter().sum();
-            rim.rest
-                .extend(l3.iter().map(|l| l * c.length / sum.max(f64::MIN_POSITIVE)));
+            let start = rim.rest.len();
+            rim.rest.extend(
+                c.edges
+                    .iter()
+                    .map(|&[a, b]| dist3(positions[a as usize], positions[b as usize])),
+            );
+            let shares = &mut rim.rest[start..];
+            let scale = c.length / shares.iter().sum::<f64>().max(f64::MIN_POSITIVE);
+            shares.iter_mut().for_each(|r| *r *= scale);
             rim.starts.push(rim.edges.len());
         }
         rim
