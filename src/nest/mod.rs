@@ -166,6 +166,13 @@ pub struct Nest {
     pub pieces_area_mm2: f64,
     /// Pieces' area over the used sheet (width × length).
     pub utilisation: f64,
+    /// No layout of these pieces on this sheet is shorter
+    /// ([`length_bound`]): `length_mm` over it says how much is left to
+    /// gain at most.
+    pub length_bound_mm: f64,
+    /// Why the search stopped where `method` is the search's.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub stop: Option<Stop>,
     /// One per piece, in the order of the pieces given.
     pub placements: Vec<Placement>,
     /// Wall time of the nesting.
@@ -180,6 +187,7 @@ impl Nest {
     fn measure(
         method: Method,
         pieces: &[Piece],
+        hulls: &[Vec<[f64; 2]>],
         params: &NestParams,
         placements: Vec<Placement>,
         start: Instant,
@@ -199,11 +207,27 @@ impl Nest {
             length_mm: length,
             pieces_area_mm2: area,
             utilisation: area / (length * params.sheet_width_mm),
+            length_bound_mm: length_bound(pieces, hulls, params),
+            stop: None,
             placements,
             ms: start.elapsed().as_secs_f64() * 1e3,
             fallback: None,
         }
     }
+}
+
+/// Why the search stopped improving its layout (report.json `nest.stop`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stop {
+    /// The time limit came first.
+    TimeLimit,
+    /// The layout is within 1 % of the length bound: there is no more
+    /// than that to gain.
+    NearBound,
+    /// Shortening the strip by the smallest step failed several times in a
+    /// row: the search sees nothing more to gain.
+    Converged,
 }
 
 /// Why a nest is the shelf baseline's rather than the search's
@@ -307,13 +331,18 @@ pub enum NestError {
 pub fn nest(pieces: &[Piece], params: &NestParams) -> Result<Nest, NestError> {
     let start = Instant::now();
     let hulls = validate(pieces, params)?;
-    Ok(match search::run(pieces, &hulls, params, start) {
-        Ok(placements) => Nest::measure(Method::Search, pieces, params, placements, start),
+    let bound = length_bound(pieces, &hulls, params);
+    Ok(match search::run(pieces, &hulls, params, bound, start) {
+        Ok((placements, stop)) => Nest {
+            stop: Some(stop),
+            ..Nest::measure(Method::Search, pieces, &hulls, params, placements, start)
+        },
         Err(why) => Nest {
             fallback: Some(why),
             ..Nest::measure(
                 Method::Shelf,
                 pieces,
+                &hulls,
                 params,
                 shelf::place(pieces, &hulls, params),
                 start,
@@ -415,6 +444,38 @@ fn narrowest(hull: &[[f64; 2]], rotations: Rotations) -> (f64, f64) {
         .unwrap_or((0.0, 0.0))
 }
 
+/// A length (as [`Nest::length_mm`] measures it) no layout of `pieces` on
+/// the sheet of `params` can go below: every piece lies in
+/// `[s, length − s]` along and `[s, W − s]` across (s the spacing), so
+/// length ≥ the longest piece's least extent along ([`shortest`]) + 2 s,
+/// and length ≥ Σ area / (W − 2 s) + 2 s. `hulls` are the pieces'
+/// convex hulls.
+fn length_bound(pieces: &[Piece], hulls: &[Vec<[f64; 2]>], params: &NestParams) -> f64 {
+    let s = params.spacing_mm;
+    let longest = hulls
+        .iter()
+        .map(|h| shortest(h, params.rotations))
+        .fold(0.0, f64::max);
+    let area: f64 = pieces.iter().map(Piece::area).sum();
+    let across = params.sheet_width_mm - 2.0 * s;
+    let by_area = if across > 0.0 { area / across } else { 0.0 };
+    longest.max(by_area) + 2.0 * s
+}
+
+/// The least extent along the sheet (x) of the piece of convex hull
+/// `hull` over the allowed rotations: its x-extent at angle `a` is its
+/// extent across at `a` + 90°, so for free rotation it is the narrowest
+/// width.
+fn shortest(hull: &[[f64; 2]], rotations: Rotations) -> f64 {
+    match rotations.angles() {
+        None => narrowest(hull, rotations).1,
+        Some(angles) => angles
+            .iter()
+            .map(|&a| extent_y(hull, a + 90.0))
+            .fold(f64::INFINITY, f64::min),
+    }
+}
+
 /// The signed area (shoelace): positive counter-clockwise.
 pub fn polygon_area(pts: &[[f64; 2]]) -> f64 {
     let n = pts.len();
@@ -487,5 +548,43 @@ mod tests {
         assert_eq!(narrowest(&hull, Rotations::Fixed), (0.0, 120.0));
         let (deg, w) = narrowest(&hull, Rotations::Quarter);
         assert!((deg - 90.0).abs() < 1e-12 && (w - 50.0).abs() < 1e-9);
+    }
+
+    fn rect(id: usize, w: f64, h: f64) -> Piece {
+        Piece {
+            id,
+            label: format!("{id}"),
+            outline: vec![[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]],
+        }
+    }
+
+    #[test]
+    fn the_length_bound_is_the_longest_piece_or_the_area_by_hand() {
+        let params = |rotations, width| NestParams {
+            sheet_width_mm: width,
+            spacing_mm: 3.0,
+            rotations,
+            time_limit_ms: 100,
+            mirror: false,
+        };
+        let hulls = |ps: &[Piece]| -> Vec<_> {
+            ps.iter()
+                .map(|p| simplify::convex_hull(&p.outline))
+                .collect()
+        };
+        // one rectangle 120 along x, 50 across: 120 long as drawn, 50
+        // when it may turn (a quarter or freely); plus the spacing twice
+        let one = [rect(0, 120.0, 50.0)];
+        let b = length_bound(&one, &hulls(&one), &params(Rotations::Free, 1000.0));
+        assert!((b - 56.0).abs() < 1e-9, "{b}");
+        let b = length_bound(&one, &hulls(&one), &params(Rotations::Fixed, 1000.0));
+        assert!((b - 126.0).abs() < 1e-9, "{b}");
+        let b = length_bound(&one, &hulls(&one), &params(Rotations::Quarter, 1000.0));
+        assert!((b - 56.0).abs() < 1e-9, "{b}");
+        // ten 10 × 10 squares across 36 mm (30 inside the spacing): the
+        // area, 1000 / 30, decides
+        let ten: Vec<Piece> = (0..10).map(|k| rect(k, 10.0, 10.0)).collect();
+        let b = length_bound(&ten, &hulls(&ten), &params(Rotations::Free, 36.0));
+        assert!((b - (1000.0 / 30.0 + 6.0)).abs() < 1e-9, "{b}");
     }
 }

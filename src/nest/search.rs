@@ -39,7 +39,7 @@ use rayon::prelude::*;
 
 use super::separate::Separator;
 use super::simplify;
-use super::{Fallback, NestParams, Piece, Placement, SearchStage, bounds, narrowest};
+use super::{Fallback, NestParams, Piece, Placement, SearchStage, Stop, bounds, narrowest};
 
 /// The share of `time_limit_ms` the search itself may take.
 const SEARCH_SHARE: f64 = 0.95;
@@ -170,6 +170,10 @@ pub(super) struct Search {
     /// Whether any angle is allowed (else only `orientations`).
     pub(super) free: bool,
     pub(super) rng: Rng,
+    /// No layout is shorter, as [`Search::used_length`] measures it: the
+    /// nest's length bound plus the [`margin`] (the used length is the
+    /// nest's length plus at least the margin).
+    pub(super) bound: f32,
     /// Where insertions and the search give up.
     deadline: Instant,
 }
@@ -181,14 +185,17 @@ fn engine(e: anyhow::Error) -> Fallback {
     }
 }
 
-/// Runs the search on the pieces and their convex hulls; placements in the
-/// order of `pieces`, or why there are none by 95 % of the time limit.
+/// Runs the search on the pieces and their convex hulls, knowing no layout
+/// is shorter than `bound` (mm, as the nest measures it); placements in
+/// the order of `pieces` and why the search stopped, or why there are none
+/// by 95 % of the time limit.
 pub(super) fn run(
     pieces: &[Piece],
     hulls: &[Vec<[f64; 2]>],
     params: &NestParams,
+    bound: f64,
     start: Instant,
-) -> Result<Vec<Placement>, Fallback> {
+) -> Result<(Vec<Placement>, Stop), Fallback> {
     // The search ends at 95 % of the limit: restoring the best layout and
     // measuring it (or the shelves) take the rest (the daemon bench, two
     // jobs at once on a loaded 2-core machine, saw up to 23 ms past a
@@ -287,11 +294,12 @@ pub(super) fn run(
         half_gap: grow as f32,
         free: params.rotations.angles().is_none(),
         rng: Rng(0x5EED),
+        bound: (bound + margin(pieces)) as f32,
         deadline,
     };
     search.construct(room, pieces)?;
-    Separator::new(&mut search).explore().map_err(engine)?;
-    Ok(search.placements(pieces, &shifts, params))
+    let stop = Separator::new(&mut search).explore().map_err(engine)?;
+    Ok((search.placements(pieces, &shifts, params), stop))
 }
 
 /// The orientations sampled for `item`: the allowed angles (for free

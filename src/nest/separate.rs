@@ -30,6 +30,7 @@ use jagua_rs::geometry::geo_traits::{Transformable, TransformableFrom};
 use jagua_rs::geometry::primitives::{Circle, Rect};
 use jagua_rs::probs::spp::entities::{SPPlacement, SPSolution};
 
+use super::Stop;
 use super::poles::{overlap, poles};
 use super::search::Search;
 
@@ -37,6 +38,15 @@ use super::search::Search;
 const START_SHRINK: f32 = 0.04;
 /// The smallest shrink.
 const MIN_SHRINK: f32 = 0.002;
+/// A layout this close to the length bound (as a share of it) is taken
+/// as done: no layout is shorter than the bound, so at most this share of
+/// the material is left to gain.
+const CLOSE: f32 = 0.01;
+/// Failed attempts at the smallest shrink, in a row, after which the
+/// layout is taken as converged and the search stops before its deadline:
+/// the time limit is a cap, not a cost every job pays (a 4-piece job spent
+/// all of its 500 ms failing at 0.2 %).
+const GIVE_UP: usize = 4;
 /// Sweeps without progress before a strike; strikes before giving up.
 const PATIENCE: usize = 12;
 const STRIKES: usize = 3;
@@ -156,13 +166,26 @@ impl<'a> Separator<'a> {
         }
     }
 
-    /// Shrinks the strip and separates until the deadline; leaves the best
-    /// feasible layout in the problem.
-    pub(super) fn explore(&mut self) -> anyhow::Result<()> {
+    /// Shrinks the strip and separates until the deadline, until the best
+    /// is within [`CLOSE`] of the length bound, or until
+    /// [`GIVE_UP`] attempts in a row fail at the smallest shrink; leaves
+    /// the best feasible layout in the problem.
+    pub(super) fn explore(&mut self) -> anyhow::Result<Stop> {
         let mut best: SPSolution = self.s.problem.save();
         let mut best_length = self.s.used_length();
         let mut shrink = START_SHRINK;
-        while !self.s.late() && self.s.items.len() > 1 {
+        let mut failed_at_min = 0;
+        let stop = loop {
+            if best_length <= (1.0 + CLOSE) * self.s.bound {
+                break Stop::NearBound;
+            }
+            // one piece has nothing to be separated from
+            if failed_at_min == GIVE_UP || self.s.items.len() < 2 {
+                break Stop::Converged;
+            }
+            if self.s.late() {
+                break Stop::TimeLimit;
+            }
             self.s.problem.restore(&best);
             self.sync();
             let target = best_length * (1.0 - shrink);
@@ -173,12 +196,15 @@ impl<'a> Separator<'a> {
                 self.s.problem.fit_strip()?;
                 best = self.s.problem.save();
                 best_length = self.s.used_length();
-            } else {
+                failed_at_min = 0;
+            } else if shrink > MIN_SHRINK {
                 shrink = (0.5 * shrink).max(MIN_SHRINK);
+            } else {
+                failed_at_min += 1;
             }
-        }
+        };
         self.s.problem.restore(&best);
-        Ok(())
+        Ok(stop)
     }
 
     /// Moves the items that reach beyond a strip of `length` back inside.

@@ -16,6 +16,7 @@ pub fn nest(pieces: &[Piece], params: &NestParams) -> Result<Nest, NestError> {
     Ok(Nest::measure(
         Method::Shelf,
         pieces,
+        &hulls,
         params,
         place(pieces, &hulls, params),
         start,

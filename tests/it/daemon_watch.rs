@@ -53,6 +53,7 @@ fn assert_settled(site: &Site, valid: &[String], bad: &[String]) {
 
 #[test]
 fn two_hundred_mixed_files_dropped_at_once_each_end_in_one_place() {
+    let _timed = support::timed(); // all 200 within 90 s
     let patch = shared_mesh!("patch-01.off");
     let alstom = shared_mesh!("ALSTOM_TEST4.off");
     let head = shared_mesh!("head.off");
@@ -274,6 +275,7 @@ fn files_that_arrive_while_the_service_is_down_are_processed_after_start() {
 
 #[test]
 fn two_instances_on_one_inbox_process_each_file_exactly_once() {
+    let _timed = support::timed(); // all 60 within 30 s
     let patch = shared_mesh!("patch-01.off");
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (Site::new(tmp.path(), "a"), Site::new(tmp.path(), "b"));

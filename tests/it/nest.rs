@@ -12,7 +12,7 @@ use std::time::Instant;
 use flatcut::export::nest::read_job_pieces;
 use flatcut::nest::check::{Violation, check, check_placements};
 use flatcut::nest::{
-    Fallback, Method, Nest, NestError, NestParams, Piece, Rotations, SearchStage, nest, shelf,
+    Fallback, Method, Nest, NestError, NestParams, Piece, Rotations, SearchStage, Stop, nest, shelf,
 };
 
 /// What a nest may take beyond its time limit: the step under way at the
@@ -42,7 +42,19 @@ fn nest_in_time(pieces: &[Piece], p: &NestParams) -> Nest {
     );
     assert!(n.ms <= wall);
     check(pieces, p, &n).unwrap_or_else(|v| panic!("{v}"));
+    assert_bound_holds(&n);
     n
+}
+
+/// No nest is shorter than its length bound.
+fn assert_bound_holds(n: &Nest) {
+    assert!(
+        n.length_mm >= n.length_bound_mm,
+        "{:?}: {} mm is below the bound {} mm",
+        n.method,
+        n.length_mm,
+        n.length_bound_mm
+    );
 }
 
 /// A star with `arms` arms between radii `r` and `0.45 r` (concave), many
@@ -128,6 +140,9 @@ fn every_nest_checks_in_each_rotation_mode() {
         check(&pieces, &p, &base).unwrap_or_else(|v| panic!("shelf {rotations:?}: {v}"));
         let n = nest(&pieces, &p).unwrap();
         check(&pieces, &p, &n).unwrap_or_else(|v| panic!("search {rotations:?} {mirror}: {v}"));
+        assert_bound_holds(&base);
+        assert_bound_holds(&n);
+        assert!(n.stop.is_some() && base.stop.is_none());
         assert_eq!(n.fallback, None, "{rotations:?} {mirror}");
         assert!(
             n.utilisation > base.utilisation,
@@ -212,6 +227,32 @@ fn the_check_catches_each_fault() {
         moved.is_some(),
         "no piece could be moved closer than the spacing"
     );
+}
+
+/// Pieces that fit side by side across a wide sheet: the search is done
+/// once its layout is within 1 % of the length bound, long before the time
+/// limit, and says so.
+#[test]
+fn a_nest_near_its_length_bound_stops_before_the_limit() {
+    let pieces: Vec<Piece> = (0..4)
+        .map(|k| piece(k, ell(60.0 + 10.0 * k as f64, 25.0, 8.0)))
+        .collect();
+    let p = NestParams {
+        sheet_width_mm: 1500.0,
+        time_limit_ms: 20_000,
+        ..params(Rotations::Free, false)
+    };
+    let t = Instant::now();
+    let n = nest_in_time(&pieces, &p);
+    let wall = t.elapsed().as_secs_f64();
+    assert_eq!(n.stop, Some(Stop::NearBound), "{n:?}");
+    assert!(
+        n.length_mm <= 1.01 * n.length_bound_mm + 0.1,
+        "{} mm for a bound of {} mm",
+        n.length_mm,
+        n.length_bound_mm
+    );
+    assert!(wall < 5.0, "{wall:.1} s of a 20 s limit");
 }
 
 #[test]
