@@ -13,6 +13,11 @@ use crate::support::daemon::{self, Site, wait_for};
 /// Triangle limit of the tests: head.off (2918 triangles) is over it,
 /// patch-01.off (1396) and ALSTOM_TEST4.off (2033) are under.
 const JOBS: &str = "workers = 2\nmax_triangles = 2500";
+/// [`JOBS`] with each nest capped at 50 ms: the floods are about where
+/// files end, not about the nest (ALSTOM_TEST4's runs to its 500 ms
+/// limit, two thirds of its job), and must end within their bound on a
+/// loaded 2-core CI machine.
+const FLOOD_JOBS: &str = "workers = 2\nmax_triangles = 2500\n[nest]\ntime_limit_ms = 50";
 
 /// A one-triangle ASCII STL.
 const TINY_STL: &[u8] = b"solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid t\n";
@@ -60,7 +65,7 @@ fn two_hundred_mixed_files_dropped_at_once_each_end_in_one_place() {
     let pig = shared_mesh!("pig.stl");
     let tmp = tempfile::tempdir().unwrap();
     let site = Site::new(tmp.path(), "a");
-    site.write_config(JOBS, "");
+    site.write_config(FLOOD_JOBS, "");
     let mut service = site.start(None);
 
     let truncated = fs::read(&pig).unwrap()[..20_000].to_vec();
@@ -279,8 +284,8 @@ fn two_instances_on_one_inbox_process_each_file_exactly_once() {
     let patch = shared_mesh!("patch-01.off");
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (Site::new(tmp.path(), "a"), Site::new(tmp.path(), "b"));
-    a.write_config(JOBS, "settle_ms = 100");
-    b.write_config(JOBS, "settle_ms = 100");
+    a.write_config(FLOOD_JOBS, "settle_ms = 100");
+    b.write_config(FLOOD_JOBS, "settle_ms = 100");
     let _sa = a.start(None);
     let _sb = b.start(None);
     let names: Vec<String> = (0..60).map(|i| format!("shared-{i:02}.off")).collect();
