@@ -2,12 +2,15 @@
 //! flatcut's distortion figures and time in the table format of
 //! `shared/bench/peer_flatten.py`, so the two can be set side by side.
 //!
-//! usage: cargo run --release --example flatten_table -- MESH... [--arap-iters N] [--obj DIR]
+//! usage: cargo run --release --example flatten_table -- MESH... [--arap-iters N] [--reweight-rounds N] [--obj DIR]
 //!
 //! Each mesh gets a `flatcut-arap` row (LSCM then ARAP, the fallback off,
 //! the method to set beside libigl's ARAP) and, when that pattern folds and
 //! flatcut's default flattening replaces it by the injective fallback, a
 //! `flatcut-fallback` row (Tutte + SLIM) with what a user actually gets.
+//!
+//! `--reweight-rounds N` sets the reweighted ARAP rounds (default 3; 0 is
+//! plain ARAP), for the reweighting's effect on the same pieces.
 //!
 //! With `--obj DIR`, each flattened mesh is written as `DIR/<stem>.obj` with
 //! its UVs (the default flattening), so `peer_flatten.py`'s `metrics()` can
@@ -53,6 +56,8 @@ fn main() -> anyhow::Result<()> {
     while let Some(a) = args.next() {
         if a == "--arap-iters" {
             params.arap_max_iterations = args.next().unwrap_or_default().parse()?;
+        } else if a == "--reweight-rounds" {
+            params.reweight_rounds = args.next().unwrap_or_default().parse()?;
         } else if a == "--obj" {
             obj_dir = args.next().map(Into::into);
         } else {
@@ -82,6 +87,15 @@ fn main() -> anyhow::Result<()> {
     for path in paths {
         let (mut mesh, _) = read(path.as_ref(), &ReadOptions::default())?;
         orient(&mut mesh);
+        // a segment read back welds along its darts (one mesh, its seams
+        // closed again): opened into a disk as the pipeline opens it
+        let mesh = match flatcut::surgery::make_disk(&mesh) {
+            Ok(disk) => disk.mesh,
+            Err(e) => {
+                eprintln!("{path}: {e}");
+                continue;
+            }
+        };
         let name = path.rsplit('/').next().unwrap_or(&path);
         let row = |peer: &str, p: &flatcut::flatten::Pattern, ms: f64| {
             let d = p.distortion;
