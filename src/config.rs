@@ -546,6 +546,15 @@ impl Config {
                 return Err(invalid(key, "must be at least 1"));
             }
         }
+        // a crossing snaps to the nearer end: beyond half the edge both
+        // ends would claim it
+        if !(0.0..=0.5).contains(&self.cut.snap) {
+            return Err(invalid("cut.snap", "must be in [0, 0.5]"));
+        }
+        // a triangle's smallest angle is at most 60°
+        if !(0.0..60.0).contains(&self.cut.min_angle_deg) {
+            return Err(invalid("cut.min_angle_deg", "must be in [0, 60)"));
+        }
         Ok(())
     }
 

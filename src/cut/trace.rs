@@ -177,6 +177,14 @@ pub fn pieces(cut: [bool; 3], pos: &[Vector3<f64>; 6]) -> ([[usize; 3]; 3], usiz
     }
 }
 
+/// The share by which an angle may fall short of the guard and still
+/// pass: a piece that keeps its parent's smallest corner computes that
+/// angle again from other vertices, equal up to rounding. Without it the
+/// tie falls either way with the input's last bits (the same part written
+/// in m and in mm was cut differently at a 20° guard, which most scan
+/// triangles are under).
+const ANGLE_ROUNDING: f64 = 1e-9;
+
 /// Smallest inner angle of a triangle.
 pub fn min_angle(a: &Vector3<f64>, b: &Vector3<f64>, c: &Vector3<f64>) -> f64 {
     angle_between(&(b - a), &(c - a))
@@ -311,7 +319,8 @@ impl LevelSet {
     /// crossing closest to an end.
     fn sliver_snap(&self, mesh: &Mesh, topo: &Topology, f: u32, min_angle_rad: f64) -> Option<u32> {
         let (cut, pos) = self.face_layout(mesh, topo, f);
-        let limit = min_angle_rad.min(min_angle(&pos[0], &pos[1], &pos[2]));
+        let limit =
+            min_angle_rad.min(min_angle(&pos[0], &pos[1], &pos[2])) * (1.0 - ANGLE_ROUNDING);
         let (tris, n) = pieces(cut, &pos);
         let ok = tris[..n]
             .iter()

@@ -108,6 +108,8 @@ fn check_config_refuses_what_would_break_the_service_naming_the_key() {
             "[refine] max_darts",
         ),
         ("", "[cut]\nmax_segments = 0\n", "cut.max_segments"),
+        ("", "[cut]\nsnap = 0.6\n", "cut.snap"),
+        ("", "[cut]\nmin_angle_deg = 60.0\n", "cut.min_angle_deg"),
         ("inbox = \"/proc/flatcut/inbox\"", "", "paths.inbox"),
         (file_as_outbox.as_str(), "", "paths.outbox"),
     ];
