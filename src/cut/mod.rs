@@ -85,7 +85,7 @@ impl Default for CutParams {
             min_cluster_size: 10,
             cluster_hops: 2,
             snap: 0.05,
-            min_angle_deg: 3.0,
+            min_angle_deg: 20.0,
             min_area_share: 0.02,
             max_offset: 6.0,
             max_strands: 4,

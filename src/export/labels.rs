@@ -1,9 +1,12 @@
 //! Where the SVG writes each seam's name: along the seam, inside the piece,
 //! never over another label, the piece's label or the outline. Each run of
 //! a seam gets one label, tried at the middle of the run and then nearer
-//! its ends, at full and at two-thirds size; a run too short or too
-//! crowded for any of them goes without (its notches still carry the
-//! seam's number in the DXF).
+//! its ends, just inside the run and then further in, at full and at
+//! two-thirds size. A label lies along the chord of the stretch of run it
+//! spans and clear of the run's bulge there, so a curved run or a small
+//! lobe of the piece still takes one. A run too short or too crowded for
+//! any of them goes without (its notches still carry the seam's number in
+//! the DXF).
 use super::piece::{CutPiece, NOTCH_DEPTH};
 use super::svg::{PatternView, seam_runs};
 
@@ -74,6 +77,22 @@ pub(crate) fn box_quad(b: [f64; 4]) -> [[f64; 2]; 4] {
     [[b[0], b[1]], [b[2], b[1]], [b[2], b[3]], [b[0], b[3]]]
 }
 
+/// The point at arc length `s` along the polyline `pts` (edge lengths
+/// `lens`).
+fn at_arc(pts: &[[f64; 2]], lens: &[f64], s: f64) -> [f64; 2] {
+    let (mut e, mut s) = (0, s);
+    while e + 1 < lens.len() && s > lens[e] {
+        s -= lens[e];
+        e += 1;
+    }
+    let (p, q) = (pts[e], pts[e + 1]);
+    let t = (s / lens[e].max(f64::MIN_POSITIVE)).clamp(0.0, 1.0);
+    [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]
+}
+
+/// Distances further in from the run tried in turn, in text heights.
+const STEPS: [f64; 3] = [0.0, 1.0, 2.5];
+
 /// Positions along a run tried in turn, as fractions of its length.
 const TRIES: [f64; 5] = [0.5, 0.3, 0.7, 0.15, 0.85];
 
@@ -98,28 +117,42 @@ pub fn place(view: &PatternView, piece: &CutPiece) -> Vec<SeamLabel> {
             .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
             .collect();
         let total: f64 = lens.iter().sum();
-        let candidates = [size, size * 2.0 / 3.0]
-            .into_iter()
-            .flat_map(|sz| TRIES.iter().map(move |&f| (sz, f)));
-        for (sz, f) in candidates {
-            // the edge at arc length f · total, and the point there
-            let (mut e, mut s) = (0, f * total);
-            while e + 1 < lens.len() && s > lens[e] {
-                s -= lens[e];
-                e += 1;
+        let candidates = [size, size * 2.0 / 3.0].into_iter().flat_map(|sz| {
+            STEPS
+                .iter()
+                .flat_map(move |&k| TRIES.iter().map(move |&f| (sz, k, f)))
+        });
+        for (sz, k, f) in candidates {
+            let half = 0.5 * CHAR_WIDTH * sz * text.chars().count() as f64;
+            let (a, b) = (
+                at_arc(&pts, &lens, (f * total - half).max(0.0)),
+                at_arc(&pts, &lens, (f * total + half).min(total)),
+            );
+            let on = at_arc(&pts, &lens, f * total);
+            // along the chord of the stretch the label spans, so that a
+            // curved run does not swing its ends across the sew line
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let l = dx.hypot(dy);
+            if l <= 0.0 {
+                continue;
             }
-            let (p, q) = (pts[e], pts[e + 1]);
-            let l = lens[e].max(f64::MIN_POSITIVE);
-            let d = [(q[0] - p[0]) / l, (q[1] - p[1]) / l];
-            let t = (s / l).clamp(0.0, 1.0);
-            let on = [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])];
+            let d = [dx / l, dy / l];
             let inward = if ccw { [-d[1], d[0]] } else { [d[1], -d[0]] };
+            // and clear of the run's bulge into the piece there
+            let bulge = pts
+                .iter()
+                .filter(|p| {
+                    let t = (p[0] - on[0]) * d[0] + (p[1] - on[1]) * d[1];
+                    t.abs() <= half
+                })
+                .map(|p| (p[0] - on[0]) * inward[0] + (p[1] - on[1]) * inward[1])
+                .fold(0.0, f64::max);
             let depth = if piece.allowance > 0.0 {
                 0.0
             } else {
                 NOTCH_DEPTH
             };
-            let off = depth + 0.8 * sz;
+            let off = depth.max(bulge) + (0.8 + k) * sz;
             let mut angle = d[1].atan2(d[0]);
             if angle > std::f64::consts::FRAC_PI_2 {
                 angle -= std::f64::consts::PI;

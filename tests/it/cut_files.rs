@@ -441,6 +441,29 @@ fn head_svg_labels_do_not_overlap_each_other_or_the_outline() {
         let partners: HashSet<String> = seams.iter().map(|(t, _)| t.clone()).collect();
         labelled += partners.len();
         seam_sides += s["neighbours"].as_array().unwrap().len();
+        // and every seam with room along it for its label: 20 mm is twice
+        // the widest label at the smallest size the labeller tries
+        for seam in r["seams"].as_array().unwrap() {
+            let pieces: Vec<u64> = seam["pieces"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|p| p.as_u64().unwrap())
+                .collect();
+            if seam["kind"] == "seam"
+                && seam["length_3d"].as_f64().unwrap() >= 20.0
+                && pieces.contains(&id)
+            {
+                let other = pieces.iter().find(|&&p| p != id).unwrap();
+                assert!(
+                    partners
+                        .iter()
+                        .any(|t| t.ends_with(&format!("to {other:02}"))),
+                    "piece {id}: its {:.1} mm seam to {other:02} has no label",
+                    seam["length_3d"].as_f64().unwrap()
+                );
+            }
+        }
     }
     eprintln!("head: {labelled} of {seam_sides} seam sides labelled");
     assert!(
