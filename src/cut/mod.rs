@@ -18,7 +18,7 @@
 //! [`Segmenter::cut_features`] returns them),
 //! when its strand reaches no boundary and does not close, passes too far
 //! from its cluster, does not separate the segment, or would leave a segment
-//! under `min_area_share` of the whole. Nothing is forced.
+//! under [`CutParams::min_share`] of the whole. Nothing is forced.
 pub mod blind;
 mod cluster;
 mod curve;
@@ -63,7 +63,8 @@ pub struct CutParams {
     /// the triangle it was cut from already had one.
     pub min_angle_deg: f64,
     /// A cut that would leave a segment with less than this share of the
-    /// whole area is refused.
+    /// whole area is refused, at up to 8 segments ([`Self::min_share`]
+    /// scales it for larger budgets).
     pub min_area_share: f64,
     /// The chosen strand must pass within this many mean edge lengths of
     /// its cluster (median over the cluster's vertices).
@@ -74,6 +75,24 @@ pub struct CutParams {
     /// Strands tried in turn as the start of a cut, nearest first, before
     /// the cluster is refused.
     pub tries: usize,
+}
+
+/// The budget of segments at which `min_area_share` holds as given
+/// ([`CutParams::min_share`]): the default `max_segments`.
+const SHARE_AT_SEGMENTS: usize = 8;
+
+impl CutParams {
+    /// The smallest share of the whole area a cut may leave a part with:
+    /// `min_area_share` up to [`SHARE_AT_SEGMENTS`] segments, scaled down
+    /// by `8 / max_segments` beyond, so a part may be as small beside an
+    /// even share of the whole as at 8. A fixed 2 % refused every cut the
+    /// refinement tried on the small pieces a large budget needs
+    /// (`--max-segments 64`: head stopped at 10 pieces with 14 % of its
+    /// area in target; at 0.25 % it reaches 28 pieces and 77 %).
+    pub fn min_share(&self) -> f64 {
+        let n = self.max_segments.max(SHARE_AT_SEGMENTS) as f64;
+        self.min_area_share * SHARE_AT_SEGMENTS as f64 / n
+    }
 }
 
 impl Default for CutParams {
@@ -653,7 +672,7 @@ impl<'a> Segmenter<'a> {
     /// [`Take::Whole`]: cuts `piece` along every strand of the level set,
     /// which parts the two sides by construction, less the strands
     /// [`Sides::absorb_small`] leaves uncut so that no part holds less than
-    /// `min_area_share`.
+    /// [`CutParams::min_share`].
     #[allow(clippy::type_complexity)]
     fn whole<'s>(
         &self,
@@ -661,7 +680,7 @@ impl<'a> Segmenter<'a> {
         topo: &Topology,
         chosen: Vec<&'s Strand>,
     ) -> Result<(Vec<Piece>, u32, Vec<&'s Strand>), CutProblem> {
-        let min_share = self.params.min_area_share;
+        let min_share = self.params.min_share();
         if chosen.is_empty() {
             return Err(if topo.boundary_loops.is_empty() {
                 CutProblem::NoClosedLoop
@@ -757,10 +776,10 @@ impl<'a> Segmenter<'a> {
             .iter()
             .map(|q| area(&q.mesh) / self.whole_area)
             .fold(f64::INFINITY, f64::min);
-        if small < p.min_area_share {
+        if small < p.min_share() {
             return Err(CutProblem::SmallPart {
                 share: small,
-                min_share: p.min_area_share,
+                min_share: p.min_share(),
             });
         }
         Ok((parts, added, chosen))

@@ -31,7 +31,7 @@ pub enum CutProblem {
     NoClosedLoop,
     /// Cutting along these strands leaves the segment in one piece.
     DoesNotSeparate { strands: usize },
-    /// A part would hold less than `min_area_share` of the whole.
+    /// A part would hold less than `CutParams::min_share` of the whole.
     SmallPart { share: f64, min_share: f64 },
     /// Each strand tried as the start failed, for these reasons.
     Tries { tries: Vec<CutProblem> },

@@ -266,6 +266,34 @@ fn cut_leaving_a_tiny_segment_is_refused() {
 }
 
 #[test]
+fn a_budget_beyond_eight_segments_scales_the_smallest_part_allowed() {
+    // The same 1/24 of the area: refused under 10 % at 8 segments, cut at
+    // 32, where the minimum is 10 % × 8 / 32 = 2.5 %.
+    let m = half_cylinder(6.0, 24, 8);
+    let f = flags(&m, |p| p[0] > 0.2 && p[0] < 0.3);
+    let params = CutParams {
+        min_area_share: 0.1,
+        min_cluster_size: 3,
+        max_segments: 32,
+        ..CutParams::default()
+    };
+    assert!((params.min_share() - 0.025).abs() < 1e-15);
+    let s = run(&m, &f, &params);
+    assert_eq!(s.segments.len(), 2, "{:?}", s.refused);
+    let small = s
+        .segments
+        .iter()
+        .map(|g| flatcut::cut::area(&g.mesh))
+        .fold(f64::INFINITY, f64::min);
+    let whole = flatcut::cut::area(&m);
+    assert!(
+        (small / whole - 1.0 / 24.0).abs() < 0.01,
+        "{}",
+        small / whole
+    );
+}
+
+#[test]
 fn several_clusters_make_several_cuts_up_to_max_segments() {
     // Three bands across the strip: three cuts, four segments; with
     // max_segments = 3 the smallest band is not cut.
