@@ -245,17 +245,23 @@ fn torus_needs_two_loops_and_one_loop_is_refused() {
     );
 }
 
-#[test]
-fn cut_leaving_a_tiny_segment_is_refused() {
-    // Features on the first ring of the strip: the cut would leave 1/24 of
-    // the area.
+/// A strip with features on its first ring, whose cut would leave 1/24 of
+/// the area, and cut parameters asking for parts of 10 % at `max_segments`.
+fn tiny_band(max_segments: usize) -> (Mesh, Vec<bool>, CutParams) {
     let m = half_cylinder(6.0, 24, 8);
     let f = flags(&m, |p| p[0] > 0.2 && p[0] < 0.3);
     let params = CutParams {
         min_area_share: 0.1,
         min_cluster_size: 3,
+        max_segments,
         ..CutParams::default()
     };
+    (m, f, params)
+}
+
+#[test]
+fn cut_leaving_a_tiny_segment_is_refused() {
+    let (m, f, params) = tiny_band(8);
     let s = run(&m, &f, &params);
     assert_eq!(s.segments.len(), 1);
     assert!(
@@ -269,23 +275,16 @@ fn cut_leaving_a_tiny_segment_is_refused() {
 fn a_budget_beyond_eight_segments_scales_the_smallest_part_allowed() {
     // The same 1/24 of the area: refused under 10 % at 8 segments, cut at
     // 32, where the minimum is 10 % × 8 / 32 = 2.5 %.
-    let m = half_cylinder(6.0, 24, 8);
-    let f = flags(&m, |p| p[0] > 0.2 && p[0] < 0.3);
-    let params = CutParams {
-        min_area_share: 0.1,
-        min_cluster_size: 3,
-        max_segments: 32,
-        ..CutParams::default()
-    };
+    let (m, f, params) = tiny_band(32);
     assert!((params.min_share() - 0.025).abs() < 1e-15);
     let s = run(&m, &f, &params);
     assert_eq!(s.segments.len(), 2, "{:?}", s.refused);
     let small = s
         .segments
         .iter()
-        .map(|g| flatcut::cut::area(&g.mesh))
+        .map(|g| area(&g.mesh))
         .fold(f64::INFINITY, f64::min);
-    let whole = flatcut::cut::area(&m);
+    let whole = area(&m);
     assert!(
         (small / whole - 1.0 / 24.0).abs() < 0.01,
         "{}",
