@@ -179,7 +179,24 @@ pub fn render(
         y0 + 0.5 * GLYPH,
         &ink,
     );
-    pix.encode_png().map_err(|e| e.to_string())
+    encode(&pix).map_err(|e| e.to_string())
+}
+
+/// The image as a PNG, deflated at png's `Fast` level: tiny-skia's own
+/// `encode_png` deflates at `Balanced`, which took a third of a small
+/// job's time (patch-01 at 20°: a 1600 × 2538 preview, 23 % of the job's
+/// samples in deflate). The pixmap is opaque (filled white first), so its
+/// premultiplied RGBA is the straight RGBA a PNG holds.
+fn encode(pix: &Pixmap) -> Result<Vec<u8>, png::EncodingError> {
+    let mut out = Vec::new();
+    let mut encoder = png::Encoder::new(&mut out, pix.width(), pix.height());
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::Fast);
+    let mut writer = encoder.write_header()?;
+    writer.write_image_data(pix.data())?;
+    writer.finish()?;
+    Ok(out)
 }
 
 /// Strokes of a glyph in a box 0.6 wide, 1 tall (y up from the baseline).
