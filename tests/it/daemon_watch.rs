@@ -472,8 +472,16 @@ fn a_panicking_job_and_an_over_limit_input_fail_with_reason_and_service_keeps_se
 #[test]
 fn an_overrunning_job_is_retried_then_failed_and_its_late_result_discarded() {
     let _timed = support::timed();
-    let patch = shared_mesh!("patch-01.off");
     let tmp = tempfile::tempdir().unwrap();
+    // A flat 8 × 8 grid: the quick job has to finish well within the 1 s
+    // limit on a loaded 2-core machine (patch-01 took 0.7-0.9 s alone in
+    // the test build, and overran in CI).
+    let patch = tmp.path().join("flat.off");
+    flatcut::mesh::write_off(
+        &patch,
+        &support::grid(8, 8, |u, v| [100.0 * u, 100.0 * v, 0.0]),
+    )
+    .unwrap();
     let site = Site::new(tmp.path(), "a");
     site.write_config("workers = 3\ntimeout_s = 1\nmax_attempts = 2", "");
     let mut service = site.start(Some("delay:2500:slow"));
