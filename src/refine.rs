@@ -41,7 +41,7 @@ use crate::cut::{
 };
 use crate::error::Result;
 use crate::features;
-use crate::flatten::{Pattern, flatten};
+use crate::flatten::{Abandon, Pattern, flatten, flatten_folding, unfold};
 use crate::geometry::Geometry;
 use crate::mesh::Mesh;
 use crate::params::{JobParams, RefineParams};
@@ -58,10 +58,26 @@ impl Flat {
     /// Opens `mesh` into a disk ([`make_disk`]) and flattens it, the
     /// reweighted rounds aimed at the refinement's target.
     pub fn of(mesh: &Mesh, params: &JobParams) -> Result<Self> {
+        Self::folding(mesh, params, Folding::Unfold)
+    }
+
+    fn folding(mesh: &Mesh, params: &JobParams, folding: Folding) -> Result<Self> {
         let disk = make_disk(mesh)?;
-        let pattern = flatten(&disk.mesh, &params.flatten, params.refine.edge_max_target)?;
+        let (fp, target) = (&params.flatten, params.refine.edge_max_target);
+        let pattern = match folding {
+            Folding::Unfold => flatten(&disk.mesh, fp, target)?,
+            Folding::Defer => flatten_folding(&disk.mesh, fp, target)?,
+        };
         Ok(Self { disk, pattern })
     }
+}
+
+/// Whether a pattern that folds goes through the injective fallback at
+/// once, or only when its result is asked for ([`State::unfold`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Folding {
+    Unfold,
+    Defer,
 }
 
 /// How far patterns are from usable: their flipped triangles and boundary
@@ -188,13 +204,21 @@ fn plan_refined(
 ) -> Result<Plan> {
     // The uncut flattening and the segmentation are worked out side by side:
     // most inputs that reach the cutting stage need both (the segmentation
-    // is thrown away when the uncut result already meets the target), and
-    // the uncut one alone can take seconds when it folds and goes through
-    // the injective fallback.
+    // is thrown away when the uncut result already meets the target). The
+    // injective fallback of an uncut surface that folds is most of some
+    // jobs (holes: 845 of 1132 ms) and is not needed once the cut result
+    // is known to be kept whatever the fallback gives ([`settles`]): it is
+    // skipped when the cut result is in first, and abandoned when the cut
+    // result comes in while it runs.
+    let meet = Meet::default();
     let (uncut, cut) = rayon::join(
         || -> Result<State<'_>> {
             let mut uncut = State::new(Segmenter::new(mesh, topo, &params.cut), params);
+            uncut.folding = Folding::Defer;
             uncut.flatten_new()?;
+            if meet.uncut(uncut.spared(), &params.refine) == Fallback::Run {
+                uncut.unfold(&meet.abandon)?;
+            }
             Ok(uncut)
         },
         || -> Result<State<'_>> {
@@ -202,6 +226,7 @@ fn plan_refined(
             cut.cut_features(topo, feature);
             cut.flatten_new()?;
             cut.refine()?;
+            meet.cut(cut.worst(), &params.refine);
             Ok(cut)
         },
     );
@@ -250,6 +275,70 @@ fn plan_refined(
     Ok(kept)
 }
 
+/// Whether the cut result `after` is kept over uncut patterns that fold
+/// (`folded`) without making those injective first: `after` has no flaw
+/// and improves on the folded patterns' distortion as if they had none.
+/// The injective fallback only ever adds distortion to ARAP's folded
+/// minimum (its edge_rms was no lower on 99 of 99 fallback runs over nine
+/// shared meshes, its edge_max on 98), so `after` then improves on the
+/// injective patterns too, and the decision is the one the fallback's
+/// result would have given.
+fn settles(after: Badness, folded: Badness, rp: &RefineParams) -> bool {
+    after.flaws == 0 && after.improves_on(Badness { flaws: 0, ..folded }, rp)
+}
+
+/// Whether the uncut surface's injective fallback runs (on the patterns
+/// that fold; on none, it does nothing).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Fallback {
+    Run,
+    Skip,
+}
+
+/// Where the two sides of [`plan_refined`]'s join tell each other their
+/// result, so that whichever comes second decides on the uncut surface's
+/// injective fallback by [`settles`].
+#[derive(Default)]
+struct Meet {
+    /// The uncut side's folded badness once known, when its fallback could
+    /// be spared ([`State::spared`]); the cut side's worst once known.
+    sides: std::sync::Mutex<(Option<Badness>, Option<Badness>)>,
+    abandon: Abandon,
+}
+
+impl Meet {
+    /// The uncut side, its patterns flattened and left folded, `spared`
+    /// from [`State::spared`]: whether their fallback runs (it may still be
+    /// abandoned).
+    fn uncut(&self, spared: Option<Badness>, rp: &RefineParams) -> Fallback {
+        let Some(folded) = spared else {
+            return Fallback::Run;
+        };
+        let mut sides = self.sides.lock().unwrap_or_else(|e| e.into_inner());
+        sides.0 = Some(folded);
+        match sides.1 {
+            Some(after) if settles(after, folded, rp) => {
+                tracing::debug!(uncut = %folded, cut = %after, "the cut result is better than the uncut surface's folded patterns: their injective fallback is not run");
+                Fallback::Skip
+            }
+            _ => Fallback::Run,
+        }
+    }
+
+    /// The cut side, done with `after`: abandons the uncut side's fallback
+    /// if it is running and no longer needed.
+    fn cut(&self, after: Badness, rp: &RefineParams) {
+        let mut sides = self.sides.lock().unwrap_or_else(|e| e.into_inner());
+        sides.1 = Some(after);
+        if let Some(folded) = sides.0
+            && settles(after, folded, rp)
+        {
+            tracing::debug!(uncut = %folded, cut = %after, "the cut result is better than the uncut surface's folded patterns: their injective fallback is abandoned");
+            self.abandon.set();
+        }
+    }
+}
+
 /// Whether refinement may split a piece (else only dart it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Split {
@@ -273,6 +362,7 @@ struct State<'a> {
     flatten_ms: f64,
     /// Bit `i` set when pool thread `i` flattened a piece (63: any beyond).
     threads: u64,
+    folding: Folding,
 }
 
 impl<'a> State<'a> {
@@ -287,6 +377,7 @@ impl<'a> State<'a> {
             cut_ms: 0.0,
             flatten_ms: 0.0,
             threads: 0,
+            folding: Folding::Unfold,
         }
     }
 
@@ -354,7 +445,7 @@ impl<'a> State<'a> {
             .map(|&i| {
                 let bit = rayon::current_thread_index().map_or(63, |t| t.min(63));
                 threads.fetch_or(1 << bit, std::sync::atomic::Ordering::Relaxed);
-                Flat::of(&pieces[i].mesh, self.params)
+                Flat::folding(&pieces[i].mesh, self.params, self.folding)
             })
             .collect::<Result<_>>()?;
         self.threads |= threads.into_inner();
@@ -365,12 +456,47 @@ impl<'a> State<'a> {
         Ok(())
     }
 
+    /// Every pattern left folded by [`Folding::Defer`] made injective, in
+    /// parallel; those whose fallback is abandoned stay folded.
+    fn unfold(&mut self, abandon: &Abandon) -> Result<()> {
+        let clock = Instant::now();
+        let fp = &self.params.flatten;
+        self.flats = std::mem::take(&mut self.flats)
+            .into_par_iter()
+            .map(|(uid, f)| -> Result<(u64, Flat)> {
+                if f.pattern.flaws() == 0 {
+                    return Ok((uid, f));
+                }
+                let pattern = unfold(&f.disk.mesh, fp, f.pattern, abandon)?;
+                Ok((uid, Flat { pattern, ..f }))
+            })
+            .collect::<Result<_>>()?;
+        self.folding = Folding::Unfold;
+        self.flatten_ms += ms(clock);
+        Ok(())
+    }
+
     fn flat(&self, i: usize) -> &Flat {
         &self.flats[&self.segmenter.uid(i)]
     }
 
     fn worst(&self) -> Badness {
         Badness::worst(self.flats.values().map(|f| &f.pattern))
+    }
+
+    /// The patterns' badness when some fold and their injective fallback
+    /// could be spared: none could meet the target by its edge_p99 (the
+    /// fallback only adds distortion, see [`settles`]), so none could be
+    /// `flat_but_slivers` in [`plan_refined`] after it.
+    fn spared(&self) -> Option<Badness> {
+        let folded = self.worst();
+        let target = self.params.refine.edge_max_target;
+        (folded.flaws > 0
+            && self
+                .flats
+                .values()
+                .all(|f| f.pattern.distortion.edge_p99 > target))
+        .then_some(folded)
     }
 
     /// Step 3 of the module documentation.
@@ -970,4 +1096,58 @@ fn dart_apex(flat: &Flat, worst: &[u32]) -> Option<u32> {
 
 fn ms(since: Instant) -> f64 {
     since.elapsed().as_secs_f64() * 1e3
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn badness(flaws: usize, edge_max: f64, edge_rms: f64) -> Badness {
+        Badness {
+            flaws,
+            edge_max,
+            edge_rms,
+        }
+    }
+
+    #[test]
+    fn a_cut_result_settles_only_without_flaws_and_better_than_the_folded_distortion() {
+        let rp = RefineParams::default();
+        let folded = badness(4, 0.26, 0.038);
+        assert!(settles(badness(0, 0.14, 0.012), folded, &rp));
+        // a flaw of its own: the injective uncut pattern might beat it
+        assert!(!settles(badness(1, 0.14, 0.012), folded, &rp));
+        // worse than the folded distortion: the fallback's answer is needed
+        assert!(!settles(badness(0, 0.30, 0.040), folded, &rp));
+    }
+
+    #[test]
+    fn whichever_side_meets_second_decides_on_the_fallback() {
+        let rp = RefineParams::default();
+        let (folded, good, poor) = (
+            badness(4, 0.26, 0.038),
+            badness(0, 0.14, 0.012),
+            badness(0, 0.30, 0.040),
+        );
+        // the cut side first: the uncut side skips its fallback
+        let meet = Meet::default();
+        meet.cut(good, &rp);
+        assert!(!meet.abandon.is_set());
+        assert_eq!(meet.uncut(Some(folded), &rp), Fallback::Skip);
+        // the uncut side first: it runs, and the cut side abandons it
+        let meet = Meet::default();
+        assert_eq!(meet.uncut(Some(folded), &rp), Fallback::Run);
+        meet.cut(good, &rp);
+        assert!(meet.abandon.is_set());
+        // a cut result that does not settle: the fallback runs to the end
+        let meet = Meet::default();
+        assert_eq!(meet.uncut(Some(folded), &rp), Fallback::Run);
+        meet.cut(poor, &rp);
+        assert!(!meet.abandon.is_set());
+        // nothing to spare: it runs whatever the cut side says
+        let meet = Meet::default();
+        meet.cut(good, &rp);
+        assert_eq!(meet.uncut(None, &rp), Fallback::Run);
+        assert!(!meet.abandon.is_set());
+    }
 }

@@ -91,6 +91,26 @@ pub enum FlattenError {
     NotADisk(String),
     #[error("linear solve failed: {0}")]
     Solver(String),
+    #[error("the injective fallback was abandoned: its result was no longer needed")]
+    Abandoned,
+}
+
+/// Set from another thread to end an injective fallback early, because its
+/// caller no longer needs the result (`refine::plan`: the uncut surface's
+/// fallback once the cut result is known to be kept whatever it gives).
+/// The fallback then ends with [`FlattenError::Abandoned`] at its next
+/// SLIM step, and the folded pattern stays.
+#[derive(Debug, Default)]
+pub struct Abandon(std::sync::atomic::AtomicBool);
+
+impl Abandon {
+    pub fn set(&self) {
+        self.0.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    pub fn is_set(&self) -> bool {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
 }
 
 /// The caller's conversion into the crate's error (the `?` in `refine`): the
@@ -193,152 +213,236 @@ const REWEIGHT_RMS_COST: f64 = 1.25;
 
 /// Flatten one segment, which must be a topological disk. `target` is the
 /// `edge_max` the reweighted rounds stop at (the refinement's target:
-/// flattening does not decide what is good enough, it is told).
+/// flattening does not decide what is good enough, it is told). A pattern
+/// that folds goes through the injective fallback ([`unfold`]).
 pub fn flatten(mesh: &Mesh, params: &FlattenParams, target: f64) -> Result<Pattern, FlattenError> {
-    let n = mesh.vertex_count();
-    if mesh.triangles.is_empty() {
-        return Err(FlattenError::Empty);
-    }
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        if let Some(&v) = tri.iter().find(|&&v| v as usize >= n) {
-            return Err(FlattenError::BadIndex {
-                triangle: t,
-                vertex: v,
-                vertices: n,
-            });
+    let disk = Prepared::of(mesh)?;
+    let pattern = disk.arap(mesh, params, target)?;
+    Ok(disk.unfold(mesh, params, pattern, &Abandon::default()))
+}
+
+/// [`flatten`] without the injective fallback: the pattern ARAP makes, which
+/// may fold. For a caller that may not need the pattern to be injective
+/// (the uncut surface beside the segmentation, `refine::plan`), and that
+/// calls [`unfold`] on it only when it does.
+pub fn flatten_folding(
+    mesh: &Mesh,
+    params: &FlattenParams,
+    target: f64,
+) -> Result<Pattern, FlattenError> {
+    Prepared::of(mesh)?.arap(mesh, params, target)
+}
+
+/// `pattern` of `mesh` (from [`flatten_folding`]) made injective where it
+/// folds: flattened again from Tutte's embedding by SLIM, the pattern with
+/// fewer flaws kept. As [`flatten`] would have given, unless `abandon` is
+/// set before it ends: `pattern` then stays as it is.
+pub fn unfold(
+    mesh: &Mesh,
+    params: &FlattenParams,
+    pattern: Pattern,
+    abandon: &Abandon,
+) -> Result<Pattern, FlattenError> {
+    Ok(Prepared::of(mesh)?.unfold(mesh, params, pattern, abandon))
+}
+
+/// A disk checked, with what every step of the flattening reads.
+struct Prepared {
+    topo: Topology,
+    frames: Vec<frames::Frame>,
+    min_area: f64,
+}
+
+impl Prepared {
+    fn of(mesh: &Mesh) -> Result<Self, FlattenError> {
+        let n = mesh.vertex_count();
+        if mesh.triangles.is_empty() {
+            return Err(FlattenError::Empty);
         }
-    }
-    let topo = Topology::build(mesh);
-    let disk = topo.components.len() == 1
-        && topo.components[0].genus == 0
-        && topo.boundary_loops.len() == 1
-        && topo.non_manifold_edges.is_empty()
-        && topo.non_manifold_vertices.is_empty();
-    if topo.boundary_loops.is_empty() && topo.components.len() == 1 {
-        return Err(FlattenError::NoBoundary);
-    }
-    if !disk {
-        return Err(FlattenError::NotADisk(format!(
-            "{} components, {} boundary loops, genus {}, {} non-manifold vertices (use make_disk first)",
-            topo.components.len(),
-            topo.boundary_loops.len(),
-            topo.genus(),
-            topo.non_manifold_vertices.len()
-        )));
-    }
-    let boundary = &topo.boundary_loops[0];
-    let frames = frames::of_mesh(mesh);
-    let min_area = frames::area_floor(&frames);
-    // The LSCM start and ARAP's factored Laplacian do not depend on each
-    // other: built side by side, one's sequential ordering overlaps the
-    // other's parallel factorisation (1M-triangle disk: 2.6 s instead of
-    // 4.7 s, at the price of both factors in memory at once).
-    let (uv, arap) = rayon::join(
-        || {
-            lscm::lscm(
-                &mesh.positions,
-                &mesh.triangles,
-                &frames,
-                min_area,
-                boundary,
-                &topo.vertex_neighbors,
-            )
-        },
-        || {
-            arap::Arap::new(
-                &topo.vertex_neighbors,
-                &mesh.triangles,
-                &frames,
-                min_area,
-                rim::Rim::none(),
-            )
-        },
-    );
-    let (mut uv, arap) = (uv?, arap?);
-    let finish = |uv, run, start| Pattern::measured(mesh, &topo, &frames, uv, run, start);
-    let mut arap = arap;
-    let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
-    let mut pattern = finish(uv, run, Start::Lscm);
-    // Beyond plain ARAP: reweighted rounds while the worst edge misses the
-    // target, within the same iteration budget; a round's pattern is kept
-    // only when it lowers edge_max without adding a flaw and without
-    // raising edge_rms by more than REWEIGHT_RMS_COST over plain ARAP's.
-    let plain_rms = pattern.distortion.edge_rms;
-    for _ in 0..params.reweight_rounds {
-        let left = params
-            .arap_max_iterations
-            .saturating_sub(pattern.arap_iterations);
-        if pattern.distortion.edge_max <= target || left == 0 {
-            break;
+        for (t, tri) in mesh.triangles.iter().enumerate() {
+            if let Some(&v) = tri.iter().find(|&&v| v as usize >= n) {
+                return Err(FlattenError::BadIndex {
+                    triangle: t,
+                    vertex: v,
+                    vertices: n,
+                });
+            }
         }
-        let mut uv = pattern.uv.clone();
-        if arap.reweight(&topo.vertex_neighbors, &uv).is_err() {
-            break;
+        let topo = Topology::build(mesh);
+        let disk = topo.components.len() == 1
+            && topo.components[0].genus == 0
+            && topo.boundary_loops.len() == 1
+            && topo.non_manifold_edges.is_empty()
+            && topo.non_manifold_vertices.is_empty();
+        if topo.boundary_loops.is_empty() && topo.components.len() == 1 {
+            return Err(FlattenError::NoBoundary);
         }
-        let run = arap.run(&mut uv, left, params.arap_tolerance);
-        let next = finish(uv, run, Start::Lscm);
-        if next.flaws() > pattern.flaws()
-            || next.distortion.edge_max >= pattern.distortion.edge_max
-            || next.distortion.edge_rms > REWEIGHT_RMS_COST * plain_rms
-        {
-            break;
+        if !disk {
+            return Err(FlattenError::NotADisk(format!(
+                "{} components, {} boundary loops, genus {}, {} non-manifold vertices (use make_disk first)",
+                topo.components.len(),
+                topo.boundary_loops.len(),
+                topo.genus(),
+                topo.non_manifold_vertices.len()
+            )));
         }
-        pattern = Pattern {
-            arap_iterations: pattern.arap_iterations + next.arap_iterations,
-            ..next
-        };
+        let frames = frames::of_mesh(mesh);
+        let min_area = frames::area_floor(&frames);
+        Ok(Self {
+            topo,
+            frames,
+            min_area,
+        })
     }
-    if pattern.flaws() > 0 && mesh.triangle_count() <= params.fallback_max_triangles {
-        let clock = std::time::Instant::now();
-        let area_3d = pattern.area_3d;
-        let injective = tutte::tutte(&mesh.positions, boundary, &topo.vertex_neighbors, area_3d)
-            .and_then(|mut uv| {
-                let mut slim = slim::Slim::new(
+
+    /// LSCM, ARAP and its reweighted rounds: the pattern before the fallback.
+    fn arap(
+        &self,
+        mesh: &Mesh,
+        params: &FlattenParams,
+        target: f64,
+    ) -> Result<Pattern, FlattenError> {
+        let (topo, frames, min_area) = (&self.topo, &self.frames[..], self.min_area);
+        let boundary = &topo.boundary_loops[0];
+        // The LSCM start and ARAP's factored Laplacian do not depend on each
+        // other: built side by side, one's sequential ordering overlaps the
+        // other's parallel factorisation (1M-triangle disk: 2.6 s instead of
+        // 4.7 s, at the price of both factors in memory at once).
+        let (uv, arap) = rayon::join(
+            || {
+                lscm::lscm(
+                    &mesh.positions,
+                    &mesh.triangles,
+                    frames,
+                    min_area,
+                    boundary,
+                    &topo.vertex_neighbors,
+                )
+            },
+            || {
+                arap::Arap::new(
                     &topo.vertex_neighbors,
                     &mesh.triangles,
-                    &frames,
+                    frames,
                     min_area,
                     rim::Rim::none(),
-                );
-                let run = slim.run(
-                    &mut uv,
-                    boundary,
-                    params.arap_max_iterations,
-                    params.fallback_tolerance,
-                )?;
-                Ok(finish(uv, run, Start::Tutte))
-            });
-        // The fallback only ever replaces a pattern that folds: when it
-        // cannot run, the folded pattern is kept, and measured as it is.
-        match injective {
-            Ok(injective) => {
-                tracing::debug!(
-                    triangles = mesh.triangle_count(),
-                    lscm_flaws = pattern.flaws(),
-                    tutte_flaws = injective.flaws(),
-                    iterations = injective.arap_iterations,
-                    ms = clock.elapsed().as_secs_f64() * 1e3,
-                    "pattern folded from the LSCM start; flattened again from Tutte's embedding"
-                );
-                if injective.flaws() < pattern.flaws() {
-                    pattern = injective;
-                }
+                )
+            },
+        );
+        let (mut uv, arap) = (uv?, arap?);
+        let finish = |uv, run, start| Pattern::measured(mesh, topo, frames, uv, run, start);
+        let mut arap = arap;
+        let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
+        let mut pattern = finish(uv, run, Start::Lscm);
+        // Beyond plain ARAP: reweighted rounds while the worst edge misses the
+        // target, within the same iteration budget; a round's pattern is kept
+        // only when it lowers edge_max without adding a flaw and without
+        // raising edge_rms by more than REWEIGHT_RMS_COST over plain ARAP's.
+        let plain_rms = pattern.distortion.edge_rms;
+        for _ in 0..params.reweight_rounds {
+            let left = params
+                .arap_max_iterations
+                .saturating_sub(pattern.arap_iterations);
+            if pattern.distortion.edge_max <= target || left == 0 {
+                break;
             }
-            Err(e) => tracing::warn!(
-                triangles = mesh.triangle_count(),
-                error = %e,
-                "the injective fallback failed; the folded pattern is kept"
-            ),
+            let mut uv = pattern.uv.clone();
+            if arap.reweight(&topo.vertex_neighbors, &uv).is_err() {
+                break;
+            }
+            let run = arap.run(&mut uv, left, params.arap_tolerance);
+            let next = finish(uv, run, Start::Lscm);
+            if next.flaws() > pattern.flaws()
+                || next.distortion.edge_max >= pattern.distortion.edge_max
+                || next.distortion.edge_rms > REWEIGHT_RMS_COST * plain_rms
+            {
+                break;
+            }
+            pattern = Pattern {
+                arap_iterations: pattern.arap_iterations + next.arap_iterations,
+                ..next
+            };
         }
+        Ok(pattern)
     }
-    tracing::debug!(
-        triangles = mesh.triangle_count(),
-        iterations = pattern.arap_iterations,
-        converged = pattern.arap_converged,
-        edge_rms = pattern.distortion.edge_rms,
-        "flattened segment"
-    );
-    Ok(pattern)
+
+    /// The injective fallback of a `pattern` that folds (within
+    /// `fallback_max_triangles`), logged; `pattern` itself otherwise, and
+    /// when `abandon` is set before the fallback ends.
+    fn unfold(
+        &self,
+        mesh: &Mesh,
+        params: &FlattenParams,
+        mut pattern: Pattern,
+        abandon: &Abandon,
+    ) -> Pattern {
+        let (topo, frames, min_area) = (&self.topo, &self.frames[..], self.min_area);
+        let boundary = &topo.boundary_loops[0];
+        let finish = |uv, run, start| Pattern::measured(mesh, topo, frames, uv, run, start);
+        if pattern.flaws() > 0 && mesh.triangle_count() <= params.fallback_max_triangles {
+            let clock = std::time::Instant::now();
+            let area_3d = pattern.area_3d;
+            let injective =
+                tutte::tutte(&mesh.positions, boundary, &topo.vertex_neighbors, area_3d).and_then(
+                    |mut uv| {
+                        let mut slim = slim::Slim::new(
+                            &topo.vertex_neighbors,
+                            &mesh.triangles,
+                            frames,
+                            min_area,
+                            rim::Rim::none(),
+                        );
+                        let run = slim.run(
+                            &mut uv,
+                            boundary,
+                            params.arap_max_iterations,
+                            params.fallback_tolerance,
+                            abandon,
+                        )?;
+                        Ok(finish(uv, run, Start::Tutte))
+                    },
+                );
+            // The fallback only ever replaces a pattern that folds: when it
+            // cannot run, the folded pattern is kept, and measured as it is.
+            match injective {
+                Ok(injective) => {
+                    tracing::debug!(
+                        triangles = mesh.triangle_count(),
+                        lscm_flaws = pattern.flaws(),
+                        tutte_flaws = injective.flaws(),
+                        lscm_edge_max = pattern.distortion.edge_max,
+                        lscm_edge_rms = pattern.distortion.edge_rms,
+                        tutte_edge_max = injective.distortion.edge_max,
+                        tutte_edge_rms = injective.distortion.edge_rms,
+                        iterations = injective.arap_iterations,
+                        ms = clock.elapsed().as_secs_f64() * 1e3,
+                        "pattern folded from the LSCM start; flattened again from Tutte's embedding"
+                    );
+                    if injective.flaws() < pattern.flaws() {
+                        pattern = injective;
+                    }
+                }
+                Err(FlattenError::Abandoned) => tracing::debug!(
+                    triangles = mesh.triangle_count(),
+                    ms = clock.elapsed().as_secs_f64() * 1e3,
+                    "the injective fallback was abandoned; the folded pattern is kept"
+                ),
+                Err(e) => tracing::warn!(
+                    triangles = mesh.triangle_count(),
+                    error = %e,
+                    "the injective fallback failed; the folded pattern is kept"
+                ),
+            }
+        }
+        tracing::debug!(
+            triangles = mesh.triangle_count(),
+            iterations = pattern.arap_iterations,
+            converged = pattern.arap_converged,
+            edge_rms = pattern.distortion.edge_rms,
+            "flattened segment"
+        );
+        pattern
+    }
 }
 
 /// A held pattern's `edge_max` may be at most this many times the
@@ -432,6 +536,7 @@ pub fn hold_seams(
                 boundary,
                 params.arap_max_iterations,
                 params.fallback_tolerance,
+                &Abandon::default(),
             ) {
                 found = Some(finish(uv, run, pattern.start)).filter(better);
             }

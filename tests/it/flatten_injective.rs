@@ -10,7 +10,7 @@ use flatcut::flatten::frames::{area_floor, of_mesh};
 use flatcut::flatten::overlap::crossing_pairs;
 use flatcut::flatten::slim::Slim;
 use flatcut::flatten::tutte::tutte;
-use flatcut::flatten::{FlattenParams, Start, flatten};
+use flatcut::flatten::{Abandon, FlattenParams, Start, flatten, flatten_folding, unfold};
 use flatcut::mesh::Mesh;
 use flatcut::topology::Topology;
 
@@ -67,7 +67,9 @@ fn slim_from_tutte_recovers_the_isometry_of_a_plane() {
         area_floor(&fr),
         flatcut::flatten::rim::Rim::none(),
     );
-    let run = slim.run(&mut uv, boundary, 200, 1e-12).unwrap();
+    let run = slim
+        .run(&mut uv, boundary, 200, 1e-12, &Abandon::default())
+        .unwrap();
     assert!(
         (run.energy - 4.0 * area).abs() < 1e-6 * area,
         "{run:?} against {}",
@@ -132,4 +134,25 @@ fn a_pattern_that_does_not_fold_keeps_the_lscm_start() {
     let p = flatten(&m, &FlattenParams::default(), target()).unwrap();
     assert_eq!(p.start, Start::Lscm);
     assert_eq!((p.distortion.flipped, p.distortion.overlaps), (0, 0));
+}
+
+#[test]
+fn the_deferred_fallback_gives_what_flatten_gives_unless_abandoned() {
+    // the deep cap folds under ARAP: flatten_folding leaves it folded,
+    // unfold then makes it injective as flatten does in one call, and an
+    // abandoned unfold keeps the folded pattern
+    let m = cap(0.95 * PI);
+    let params = FlattenParams::default();
+    let folded = flatten_folding(&m, &params, target()).unwrap();
+    assert_eq!(folded.start, Start::Lscm);
+    assert!(folded.flaws() > 0, "the case no longer folds");
+    let whole = flatten(&m, &params, target()).unwrap();
+    let deferred = unfold(&m, &params, folded.clone(), &Abandon::default()).unwrap();
+    assert_eq!(deferred.start, Start::Tutte);
+    assert_eq!(deferred.uv, whole.uv);
+    let abandon = Abandon::default();
+    abandon.set();
+    let kept = unfold(&m, &params, folded.clone(), &abandon).unwrap();
+    assert_eq!(kept.start, Start::Lscm);
+    assert_eq!(kept.uv, folded.uv);
 }
