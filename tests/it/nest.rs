@@ -18,10 +18,15 @@ use flatcut::nest::{
 /// What a nest may take beyond its time limit: the step under way at the
 /// deadline (one piece's preparation per thread, at most 100 vertices; or
 /// one placement's collision query) and, where the search ran out, the
-/// shelves' layout (`nest::search`'s module doc). Measured by
-/// `a_short_limit_falls_back_to_the_shelves` (spiky pieces, the slowest to
-/// prepare): 3..31 ms past a 30 ms limit.
-const OVERHEAD_MS: f64 = 50.0;
+/// shelves' layout (`nest::search`'s module doc), plus the time the test
+/// runner's other tests keep the nest's threads off the two cores.
+/// Measured by `a_short_limit_falls_back_to_the_shelves` (spiky pieces,
+/// the slowest to prepare): 3..31 ms past a 30 ms limit alone, 50.6 ms
+/// past it beside the rest of the suite in a fresh-clone `.ci/run` on a
+/// 2-core machine. A nest that did not keep its limit would prepare all
+/// 300 spiky pieces and search them; the daemon benchmark measures the
+/// limit without the suite's load.
+const OVERHEAD_MS: f64 = 200.0;
 
 /// Nests `pieces`, checks the nest and that it kept the limit plus
 /// [`OVERHEAD_MS`] (wall time of the call, and the nest's own `ms`).
@@ -115,12 +120,15 @@ fn pieces() -> Vec<Piece> {
         .collect()
 }
 
+/// The tests' sheet. The limit is long enough for the search to lay every
+/// piece out with the suite's other tests on both cores: at 150 ms it
+/// fell back to the shelves once there (fresh-clone `.ci/run` at 3726881).
 fn params(rotations: Rotations, mirror: bool) -> NestParams {
     NestParams {
         sheet_width_mm: 400.0,
         spacing_mm: 3.0,
         rotations,
-        time_limit_ms: 150,
+        time_limit_ms: 600,
         mirror,
     }
 }
