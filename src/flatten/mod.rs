@@ -243,7 +243,18 @@ pub fn unfold(
     pattern: Pattern,
     abandon: &Abandon,
 ) -> Result<Pattern, FlattenError> {
+    // the disk is checked and its frames built again only when the
+    // fallback runs (a whole scan above the size limit is left as it is)
+    if !falls_back(mesh, params, &pattern) {
+        return Ok(pattern);
+    }
     Ok(Prepared::of(mesh)?.unfold(mesh, params, pattern, abandon))
+}
+
+/// Whether `pattern` of `mesh` goes through the injective fallback: it
+/// folds, and `mesh` is within `fallback_max_triangles`.
+fn falls_back(mesh: &Mesh, params: &FlattenParams, pattern: &Pattern) -> bool {
+    pattern.flaws() > 0 && mesh.triangle_count() <= params.fallback_max_triangles
 }
 
 /// A disk checked, with what every step of the flattening reads.
@@ -379,7 +390,7 @@ impl Prepared {
         let (topo, frames, min_area) = (&self.topo, &self.frames[..], self.min_area);
         let boundary = &topo.boundary_loops[0];
         let finish = |uv, run, start| Pattern::measured(mesh, topo, frames, uv, run, start);
-        if pattern.flaws() > 0 && mesh.triangle_count() <= params.fallback_max_triangles {
+        if falls_back(mesh, params, &pattern) {
             let clock = std::time::Instant::now();
             let area_3d = pattern.area_3d;
             let injective =
