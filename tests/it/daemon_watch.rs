@@ -280,7 +280,10 @@ fn files_that_arrive_while_the_service_is_down_are_processed_after_start() {
 
 #[test]
 fn two_instances_on_one_inbox_process_each_file_exactly_once() {
-    let _timed = support::timed(); // all 60 within 30 s
+    // all 60 within 60 s: a deadline, not the throughput figure (the
+    // daemon benchmark's); at 30 s it ran out once beside the rest of the
+    // suite on this 2-core machine, now about 2x slower than in session 9
+    let _timed = support::timed();
     let patch = shared_mesh!("patch-01.off");
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (Site::new(tmp.path(), "a"), Site::new(tmp.path(), "b"));
@@ -293,7 +296,7 @@ fn two_instances_on_one_inbox_process_each_file_exactly_once() {
         a.drop_file(&patch, n);
     }
     assert!(
-        wait_for(Duration::from_secs(30), || a.jobs().len() >= names.len()
+        wait_for(Duration::from_secs(60), || a.jobs().len() >= names.len()
             && a.processing_count() + b.processing_count() == 0),
         "{}\n{}",
         a.stderr(),
