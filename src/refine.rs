@@ -275,16 +275,28 @@ fn plan_refined(
     Ok(kept)
 }
 
+/// How far below the folded patterns' `edge_max` and `edge_rms` the
+/// injective fallback's may come. Measured over 176 fallback runs on the
+/// shared meshes (default config, `slim::ARAP_WEIGHT` = 1000): the kept
+/// injective pattern's edge_max was at least 0.678 times the folded
+/// one's, its edge_rms at least 0.888 times. (With the pure symmetric
+/// Dirichlet energy it never came below on edge_rms, 99 of 99.) These
+/// bounds have a margin under those minima.
+const FALLBACK_GAIN: (f64, f64) = (0.6, 0.85);
+
 /// Whether the cut result `after` is kept over uncut patterns that fold
 /// (`folded`) without making those injective first: `after` has no flaw
-/// and improves on the folded patterns' distortion as if they had none.
-/// The injective fallback only ever adds distortion to ARAP's folded
-/// minimum (its edge_rms was no lower on 99 of 99 fallback runs over nine
-/// shared meshes, its edge_max on 98), so `after` then improves on the
-/// injective patterns too, and the decision is the one the fallback's
+/// and improves on the folded patterns' distortion as if they had none and
+/// the fallback had gained the most it was measured to gain
+/// ([`FALLBACK_GAIN`]), so that the decision is the one the fallback's
 /// result would have given.
 fn settles(after: Badness, folded: Badness, rp: &RefineParams) -> bool {
-    after.flaws == 0 && after.improves_on(Badness { flaws: 0, ..folded }, rp)
+    let best_injective = Badness {
+        flaws: 0,
+        edge_max: FALLBACK_GAIN.0 * folded.edge_max,
+        edge_rms: FALLBACK_GAIN.1 * folded.edge_rms,
+    };
+    after.flaws == 0 && after.improves_on(best_injective, rp)
 }
 
 /// Whether the uncut surface's injective fallback runs (on the patterns
@@ -1114,11 +1126,14 @@ mod tests {
     fn a_cut_result_settles_only_without_flaws_and_better_than_the_folded_distortion() {
         let rp = RefineParams::default();
         let folded = badness(4, 0.26, 0.038);
-        assert!(settles(badness(0, 0.14, 0.012), folded, &rp));
+        assert!(settles(badness(0, 0.12, 0.012), folded, &rp));
         // a flaw of its own: the injective uncut pattern might beat it
         assert!(!settles(badness(1, 0.14, 0.012), folded, &rp));
         // worse than the folded distortion: the fallback's answer is needed
         assert!(!settles(badness(0, 0.30, 0.040), folded, &rp));
+        // better than the folded distortion, but not than what the
+        // fallback may gain on it (0.6 × 0.26 = 0.156 in edge_max)
+        assert!(!settles(badness(0, 0.20, 0.033), folded, &rp));
     }
 
     #[test]

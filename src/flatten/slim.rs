@@ -1,21 +1,31 @@
-//! The injective fallback: the symmetric Dirichlet energy minimised by
-//! SLIM (Rabinovich, Poranne, Panozzo, Sorkine-Hornung 2017, "Scalable
-//! Locally Injective Mappings"), from an injective start (Tutte's
-//! embedding), every step kept injective.
+//! The injective fallback: a barrier-guarded ARAP energy minimised by SLIM
+//! (Rabinovich, Poranne, Panozzo, Sorkine-Hornung 2017, "Scalable Locally
+//! Injective Mappings"), from an injective start (Tutte's embedding, or a
+//! folded pattern repaired by [`super::repair`]), every step kept
+//! injective.
 //!
 //! ARAP from the LSCM start can fold a pattern where the surface is far
 //! from developable (a horn's tip): triangles flip, or the boundary runs
 //! over itself. ARAP cannot be made to stay injective by shortening its
 //! steps: it has no barrier, so a squashed triangle keeps pulling towards
 //! a flip and the steps shrink to nothing. The symmetric Dirichlet energy
-//! `E = Σ_t A_t (σ1² + σ2² + σ1⁻² + σ2⁻²)` (σ the singular values of the
+//! `Σ_t A_t (σ1² + σ2² + σ1⁻² + σ2⁻²)` (σ the singular values of the
 //! triangle's Jacobian `J`) grows without bound as a triangle degenerates,
 //! so a line search that never crosses a zero area descends it freely.
 //!
+//! Alone it is the wrong target for cutting: it punishes compression far
+//! more than stretch, and on scans with crumpled spots (mannequin-devil's
+//! pieces hold interior vertices whose angles add up to 580–720°) its
+//! minimum stretches a few edges 15–40×, where the folded ARAP pattern had
+//! 1–4. So the energy is ARAP's with the symmetric Dirichlet term as its
+//! barrier: per triangle `f(σ1) + f(σ2)`,
+//! `f(σ) = σ² + σ⁻² + κ (σ − 1)²`, κ = [`ARAP_WEIGHT`]. Near the identity
+//! the barrier is a small share of it; it only decides near a collapse.
+//!
 //! - Local step: per triangle, `J = U Σ Vᵀ`, the closest rotation
 //!   `R = U Vᵀ` and the weights `W = U diag(w1, w2) Uᵀ` with
-//!   `w² = f′(σ) / (2(σ − 1)) = (σ + 1)(σ² + 1) / σ³` for `f(σ) = σ² + σ⁻²`
-//!   (SLIM eq. 7, in closed form).
+//!   `w² = f′(σ) / (2(σ − 1)) = (σ + 1)(σ² + 1) / σ³ + κ` (SLIM eq. 7, in
+//!   closed form: `f′(σ) = 2(σ − 1) ((σ + 1)(σ² + 1) / σ³ + κ)`).
 //! - Global step: the quadratic proxy `Σ_t A_t |W_t (J_t − R_t)|²`; with
 //!   `∇φ_c` the gradients of the hat functions it is `zᵀ H z − 2 bᵀ z` with
 //!   `H = Σ_t A_t (WᵀW)_t ⊗ (∇φ_c · ∇φ_c′)` over the 2n unknowns (u then
@@ -34,8 +44,8 @@
 //!   boundary stays apart.
 //! - With a [`Rim`] (the sides of seams held to their 3D length), its term
 //!   joins the energy, the proxy (its stencils in the u and the v block)
-//!   and so the line search, at [`DIRICHLET_PER_ARAP`] times ARAP's weight,
-//!   so it keeps the share it has there.
+//!   and so the line search, at [`PER_ARAP`] times ARAP's weight, so it
+//!   keeps the share it has there.
 use faer::Mat;
 use rayon::prelude::*;
 
@@ -95,15 +105,30 @@ impl Gradients {
     }
 }
 
-/// `A (σ1² + σ2² + σ1⁻² + σ2⁻²)`, infinite for a flipped or collapsed map.
+/// κ, the weight of ARAP's term `(σ − 1)²` against the symmetric
+/// Dirichlet barrier `σ² + σ⁻²`. Measured on the 15 shared meshes at the
+/// default config (worst piece's edge_max, κ = 0 → 100 → 1000):
+/// mannequin-devil 16.5 → 6.28 → 5.22, man 14.4 → 3.82 → 3.28, elephant
+/// 1.88 → 0.90 → 1.60, pig 1.33 → 1.50 → 1.33; the other eleven
+/// unchanged (their patterns do not fold, or fold nowhere that matters).
+pub const ARAP_WEIGHT: f64 = 1000.0;
+
+/// Near the identity the energy is this many times ARAP's
+/// (`σ² + σ⁻² ≈ 2 + 4 (σ − 1)²`, plus κ `(σ − 1)²`): the rim's weight
+/// here, per unit of its ARAP weight.
+pub const PER_ARAP: f64 = 4.0 + ARAP_WEIGHT;
+
+/// `A (f(σ1) + f(σ2))`, `f(σ) = σ² + σ⁻² + κ (σ − 1)²`; infinite for a
+/// flipped or collapsed map.
 #[inline]
-fn symmetric_dirichlet(area: f64, j: [f64; 4]) -> f64 {
+fn energy_density(area: f64, j: [f64; 4]) -> f64 {
     let [a, b, c, d] = j;
     if a * d - b * c <= 0.0 {
         return f64::INFINITY;
     }
     let (s1, s2) = singular_values_2x2(a, b, c, d);
-    area * (s1 * s1 + s2 * s2 + 1.0 / (s1 * s1) + 1.0 / (s2 * s2))
+    let f = |s: f64| s * s + 1.0 / (s * s) + ARAP_WEIGHT * (s - 1.0) * (s - 1.0);
+    area * (f(s1) + f(s2))
 }
 
 /// Singular values below this are raised to it in the proxy's weights
@@ -125,7 +150,7 @@ fn local(j: [f64; 4]) -> ([f64; 3], [f64; 2]) {
     let (s1, s2) = singular_values_2x2(a, b, c, d);
     let weight_sq = |s: f64| {
         let s = s.max(WEIGHT_MIN_SIGMA);
-        (s + 1.0) * (s * s + 1.0) / (s * s * s)
+        (s + 1.0) * (s * s + 1.0) / (s * s * s) + ARAP_WEIGHT
     };
     let (q1, q2) = (weight_sq(s1), weight_sq(s2));
     // u1: the left singular vector of σ1, the leading eigenvector of J Jᵀ
@@ -142,11 +167,6 @@ fn local(j: [f64; 4]) -> ([f64; 3], [f64; 2]) {
     let r = if h > 0.0 { [x / h, y / h] } else { [1.0, 0.0] };
     (m, r)
 }
-
-/// Near the identity the symmetric Dirichlet energy is this many times
-/// ARAP's (`σ² + σ⁻² ≈ 2 + 4 (σ − 1)²` against `(σ − 1)²`): the rim's
-/// weight here, per unit of its ARAP weight.
-pub const DIRICHLET_PER_ARAP: f64 = 4.0;
 
 /// The SLIM solver of one mesh.
 pub struct Slim<'a> {
@@ -188,7 +208,7 @@ impl<'a> Slim<'a> {
             triangles,
             grads: frames.iter().map(|f| Gradients::of(f, min_area)).collect(),
             rim_targets: rim.targets(),
-            rim: rim.scaled(DIRICHLET_PER_ARAP),
+            rim: rim.scaled(PER_ARAP),
             system,
             n,
         }
@@ -198,11 +218,11 @@ impl<'a> Slim<'a> {
         self.triangles[t].map(|v| uv[v as usize])
     }
 
-    /// The symmetric Dirichlet energy of `uv`, with the rim term.
+    /// The energy of `uv` ([`energy_density`] summed), with the rim term.
     fn energy(&self, uv: &[[f64; 2]]) -> f64 {
         let term = |t: usize| {
             let g = &self.grads[t];
-            symmetric_dirichlet(g.area, g.jacobian(self.corners(t, uv)))
+            energy_density(g.area, g.jacobian(self.corners(t, uv)))
         };
         let triangles: f64 = if self.triangles.len() >= PAR_MIN_TRIANGLES {
             (0..self.triangles.len()).into_par_iter().map(term).sum()
@@ -463,23 +483,27 @@ mod tests {
     }
 
     #[test]
-    fn the_weights_of_an_isometry_and_of_a_stretch() {
-        // an isometry (rotation by 0.3): WᵀW = w(1)² I = 4 I, R the rotation
+    fn the_weights_and_the_energy_of_an_isometry_and_of_a_stretch() {
+        let k = ARAP_WEIGHT;
+        // an isometry (rotation by 0.3): WᵀW = w(1)² I = (4 + κ) I, R the
+        // rotation
         let (s, c) = 0.3f64.sin_cos();
         let (m, r) = local([c, -s, s, c]);
-        assert!((m[0] - 4.0).abs() < 1e-12 && m[1].abs() < 1e-12 && (m[2] - 4.0).abs() < 1e-12);
+        assert!((m[0] - (4.0 + k)).abs() < 1e-9 && m[1].abs() < 1e-9);
+        assert!((m[2] - (4.0 + k)).abs() < 1e-9, "{m:?}");
         assert!((r[0] - c).abs() < 1e-12 && (r[1] - s).abs() < 1e-12);
-        // diag(2, 1): σ1 = 2 along x gets w² = 3·5/8, σ2 = 1 along y gets 4
+        // diag(2, 1): σ1 = 2 along x gets w² = 3·5/8 + κ, σ2 = 1 along y
+        // gets 4 + κ
         let (m, r) = local([2.0, 0.0, 0.0, 1.0]);
-        assert!((m[0] - 15.0 / 8.0).abs() < 1e-12, "{m:?}");
-        assert!(m[1].abs() < 1e-12 && (m[2] - 4.0).abs() < 1e-12);
+        assert!((m[0] - (15.0 / 8.0 + k)).abs() < 1e-9, "{m:?}");
+        assert!(m[1].abs() < 1e-9 && (m[2] - (4.0 + k)).abs() < 1e-9);
         assert_eq!(r, [1.0, 0.0]);
-        // the energy: 4 A at an isometry, infinite when flipped
-        assert!((symmetric_dirichlet(0.5, [c, -s, s, c]) - 2.0).abs() < 1e-12);
-        assert_eq!(
-            symmetric_dirichlet(0.5, [1.0, 0.0, 0.0, -1.0]),
-            f64::INFINITY
-        );
+        // the energy: 4 A at an isometry (ARAP's term is zero there);
+        // diag(2, 1): A (4 + ¼ + κ + 1 + 1); infinite when flipped
+        assert!((energy_density(0.5, [c, -s, s, c]) - 2.0).abs() < 1e-9);
+        let stretched = 0.5 * (4.0 + 0.25 + k + 2.0);
+        assert!((energy_density(0.5, [2.0, 0.0, 0.0, 1.0]) - stretched).abs() < 1e-9);
+        assert_eq!(energy_density(0.5, [1.0, 0.0, 0.0, -1.0]), f64::INFINITY);
     }
 
     #[test]

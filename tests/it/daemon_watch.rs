@@ -58,7 +58,12 @@ fn assert_settled(site: &Site, valid: &[String], bad: &[String]) {
 
 #[test]
 fn two_hundred_mixed_files_dropped_at_once_each_end_in_one_place() {
-    let _timed = support::timed(); // all 200 within 90 s
+    // all 200 within 240 s: a deadline for "each ends in one place", not
+    // the throughput figure (the daemon benchmark's). It was 90 s until
+    // the injective fallback's energy took ARAP's term (slim::ARAP_WEIGHT):
+    // ALSTOM_TEST4's folding parts then cost 1.5 s a job instead of 0.9 s,
+    // and 156 of the 200 were done at 90 s beside the rest of the suite
+    let _timed = support::timed();
     let patch = shared_mesh!("patch-01.off");
     let alstom = shared_mesh!("ALSTOM_TEST4.off");
     let head = shared_mesh!("head.off");
@@ -112,7 +117,7 @@ fn two_hundred_mixed_files_dropped_at_once_each_end_in_one_place() {
     }
     let total = valid.len() + bad.len();
     assert!(
-        wait_for(Duration::from_secs(90), || site.jobs().len()
+        wait_for(Duration::from_secs(240), || site.jobs().len()
             + site.failed_inputs().len()
             >= total
             && site.processing_count() == 0),
