@@ -43,12 +43,7 @@ const RINGS: [u32; 5] = [1, 2, 4, 8, 16];
 pub fn unflip(triangles: &[[u32; 3]], topo: &Topology, uv: &[[f64; 2]]) -> Option<Vec<[f64; 2]>> {
     let (neighbours, boundary) = (&topo.vertex_neighbors, &topo.boundary_loops[0]);
     let n = uv.len();
-    let mut seeds: Vec<u32> = triangles
-        .iter()
-        .filter(|t| !positive(t, uv))
-        .flatten()
-        .copied()
-        .collect();
+    let mut seeds = flipped_vertices(triangles, uv);
     seeds.extend(crossing_edges(uv, boundary).into_iter().flatten().flatten());
     if seeds.is_empty() {
         return None;
@@ -87,17 +82,10 @@ fn untangle(triangles: &[[u32; 3]], vertex_faces: &Csr, uv: &mut [[f64; 2]]) {
     let mut clip = Vec::new();
     let mut next = Vec::new();
     for _ in 0..UNTANGLE_PASSES {
-        let mut bad: Vec<u32> = triangles
-            .iter()
-            .filter(|t| !positive(t, uv))
-            .flatten()
-            .copied()
-            .collect();
+        let bad = flipped_vertices(triangles, uv);
         if bad.is_empty() {
             return;
         }
-        bad.sort_unstable();
-        bad.dedup();
         let mut moved = false;
         for &v in &bad {
             let fan = vertex_faces.row(v as usize);
@@ -156,6 +144,20 @@ fn untangle(triangles: &[[u32; 3]], vertex_faces: &Csr, uv: &mut [[f64; 2]]) {
             return;
         }
     }
+}
+
+/// The vertices of the triangles not positively oriented in `uv`, sorted,
+/// each once.
+fn flipped_vertices(triangles: &[[u32; 3]], uv: &[[f64; 2]]) -> Vec<u32> {
+    let mut vertices: Vec<u32> = triangles
+        .iter()
+        .filter(|t| !positive(t, uv))
+        .flatten()
+        .copied()
+        .collect();
+    vertices.sort_unstable();
+    vertices.dedup();
+    vertices
 }
 
 /// Whether triangle `t` has a positive signed area in `uv`.
