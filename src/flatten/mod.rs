@@ -386,15 +386,6 @@ impl Prepared {
     /// The injective fallback of a `pattern` that folds (within
     /// `fallback_max_triangles`), logged; `pattern` itself otherwise, and
     /// when `abandon` is set before the fallback ends.
-    ///
-    /// SLIM runs from two injective starts side by side: Tutte's embedding
-    /// of the piece, and, where [`repair::unflip`] can make one, the folded
-    /// pattern with its flips laid out again. The one with fewer flaws is
-    /// kept, then the lower `edge_max`: neither start wins everywhere. On
-    /// the shared meshes at the default config the repaired start won on
-    /// 7 of pig's 8 folding parts where both ran, 6 of mannequin-devil's
-    /// 10, 4 of elephant's 10 and 1 of man's 3; without it pig's worst
-    /// piece is 1.48 instead of 1.33.
     fn unfold(
         &self,
         mesh: &Mesh,
@@ -419,6 +410,15 @@ impl Prepared {
     }
 
     /// [`Self::unfold`]'s fallback proper, for a pattern that folds.
+    ///
+    /// SLIM runs from two injective starts side by side: Tutte's embedding
+    /// of the piece, and, where [`repair::unflip`] can make one, the folded
+    /// pattern with its flips laid out again. The one with fewer flaws is
+    /// kept, then the lower `edge_max`: neither start wins everywhere. On
+    /// the shared meshes at the default config the repaired start won on
+    /// 7 of pig's 8 folding parts where both ran, 6 of mannequin-devil's
+    /// 10, 4 of elephant's 10 and 1 of man's 3; without it pig's worst
+    /// piece is 1.48 instead of 1.33.
     fn fallback(
         &self,
         mesh: &Mesh,
