@@ -276,12 +276,13 @@ fn plan_refined(
 }
 
 /// How far below the folded patterns' `edge_max` and `edge_rms` the
-/// injective fallback's may come. Measured over 176 fallback runs on the
-/// shared meshes (default config, `slim::ARAP_WEIGHT` = 1000): the kept
+/// injective fallback's may come. Measured over the fallback runs on the
+/// 15 shared meshes (default config, `slim::ARAP_WEIGHT` = 1000): the kept
 /// injective pattern's edge_max was at least 0.678 times the folded
-/// one's, its edge_rms at least 0.888 times. (With the pure symmetric
-/// Dirichlet energy it never came below on edge_rms, 99 of 99.) These
-/// bounds have a margin under those minima.
+/// one's, its edge_rms at least 0.888 times (104 runs, SLIM's 2n × 2n
+/// proxy); 0.681 and 0.891 with the isotropic proxy (101 runs). (With
+/// the pure symmetric Dirichlet energy it never came below on edge_rms,
+/// 99 of 99.) These bounds have a margin under those minima.
 const FALLBACK_GAIN: (f64, f64) = (0.6, 0.85);
 
 /// Whether the cut result `after` is kept over uncut patterns that fold

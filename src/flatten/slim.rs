@@ -23,14 +23,26 @@
 //! the barrier is a small share of it; it only decides near a collapse.
 //!
 //! - Local step: per triangle, `J = U Σ Vᵀ`, the closest rotation
-//!   `R = U Vᵀ` and the weights `W = U diag(w1, w2) Uᵀ` with
-//!   `w² = f′(σ) / (2(σ − 1)) = (σ + 1)(σ² + 1) / σ³ + κ` (SLIM eq. 7, in
-//!   closed form: `f′(σ) = 2(σ − 1) ((σ + 1)(σ² + 1) / σ³ + κ)`).
-//! - Global step: the quadratic proxy `Σ_t A_t |W_t (J_t − R_t)|²`; with
-//!   `∇φ_c` the gradients of the hat functions it is `zᵀ H z − 2 bᵀ z` with
-//!   `H = Σ_t A_t (WᵀW)_t ⊗ (∇φ_c · ∇φ_c′)` over the 2n unknowns (u then
-//!   v) and `b = Σ_t A_t (WᵀW R)_t ∇φ_c`. The pattern is fixed, the values
-//!   change: one symbolic analysis, a numeric factorisation per iteration.
+//!   `R = U Vᵀ` and SLIM's weights (eq. 7) `w² = f′(σ) / (2(σ − 1))
+//!   = (σ + 1)(σ² + 1) / σ³ + κ` of its two singular values (in closed
+//!   form: `f′(σ) = 2(σ − 1) ((σ + 1)(σ² + 1) / σ³ + κ)`).
+//! - Global step: SLIM's proxy `Σ_t A_t |W_t (J_t − R_t)|²`, with
+//!   `W = U diag(w1, w2) Uᵀ`, couples u and v wherever `w1 ≠ w2`: a
+//!   2n × 2n system, whose numeric factorisation per iteration was 39 % of
+//!   mannequin-devil's whole job. Here `W` is replaced by the isotropic
+//!   `w̄ I`, `w̄² = max(w1², w2²)`, which bounds `WᵀW` from above: the proxy
+//!   is never below SLIM's (its steps are at most as long, the line search
+//!   decides either way) and u and v decouple. The system is then one n × n
+//!   weighted cotangent Laplacian `H = Σ_t A_t w̄_t² (∇φ_c · ∇φ_c′)` with the
+//!   two right-hand sides `b = Σ_t A_t w̄_t² R_t ∇φ_c` (u and v). Measured
+//!   on the 15 shared meshes at the default config, against the 2n × 2n
+//!   proxy: the fallback's time on mannequin-devil 13.0 → 3.3 s, man 15.6 →
+//!   5.0 s, elephant 4.2 → 1.4 s, pig 1.9 → 0.5 s, and the worst piece's
+//!   edge_max 5.22 → 3.29, 2.99 (from 3.28) and 0.90 (from 1.60) on the
+//!   first three; the other meshes unchanged to four digits. The weights'
+//!   mean instead of their max gave no clear gain (mannequin-devil 2.63,
+//!   man 3.10 and slower). The pattern is fixed, the values change: one
+//!   symbolic analysis, a numeric factorisation per iteration.
 //! - Line search: at most 0.9 of the first step at which a triangle's
 //!   signed area reaches zero (Smith & Schaefer 2015, §4), halved until the
 //!   energy does not rise.
@@ -54,7 +66,7 @@ use super::frames::{Frame, cross2, sub2};
 use super::metrics::singular_values_2x2;
 use super::overlap::{crossing_edges, crossing_pairs};
 use super::rim::Rim;
-use super::solve::{Assembly, Factored, push_lower_column};
+use super::solve::{Assembly, Factored};
 use super::{Abandon, FlattenError};
 use crate::topology::Csr;
 
@@ -142,30 +154,20 @@ fn energy_density(area: f64, j: [f64; 4]) -> f64 {
 /// the proxy more cautious there: the line search still decides.
 const WEIGHT_MIN_SIGMA: f64 = 1e-3;
 
-/// The local step of one triangle: `WᵀW` (symmetric, as `[m00, m01, m11]`)
-/// and the closest rotation `R` (as `(cos, sin)`).
+/// The local step of one triangle: the proxy's isotropic weight `w̄²` (the
+/// larger of SLIM's two) and the closest rotation `R` (as `(cos, sin)`).
 #[inline]
-fn local(j: [f64; 4]) -> ([f64; 3], [f64; 2]) {
+fn local(j: [f64; 4]) -> (f64, [f64; 2]) {
     let [a, b, c, d] = j;
     let (s1, s2) = singular_values_2x2(a, b, c, d);
     let weight_sq = |s: f64| {
         let s = s.max(WEIGHT_MIN_SIGMA);
         (s + 1.0) * (s * s + 1.0) / (s * s * s) + ARAP_WEIGHT
     };
-    let (q1, q2) = (weight_sq(s1), weight_sq(s2));
-    // u1: the left singular vector of σ1, the leading eigenvector of J Jᵀ
-    let phi = 0.5 * (2.0 * (a * c + b * d)).atan2(a * a + b * b - c * c - d * d);
-    let (sin, cos) = phi.sin_cos();
-    // WᵀW = w2² I + (w1² − w2²) u1 u1ᵀ
-    let m = [
-        q2 + (q1 - q2) * cos * cos,
-        (q1 - q2) * cos * sin,
-        q2 + (q1 - q2) * sin * sin,
-    ];
     let (x, y) = (a + d, c - b);
     let h = x.hypot(y);
     let r = if h > 0.0 { [x / h, y / h] } else { [1.0, 0.0] };
-    (m, r)
+    (weight_sq(s1).max(weight_sq(s2)), r)
 }
 
 /// The SLIM solver of one mesh.
@@ -190,20 +192,7 @@ impl<'a> Slim<'a> {
         rim: Rim,
     ) -> Self {
         let n = neighbours.rows();
-        // Unknowns u of vertex a at a, v at n + a; u and v of neighbours are
-        // coupled (W mixes them), so column a also holds v of a and of every
-        // neighbour.
-        let system = Assembly::new(2 * n, |c, rows| {
-            if c < n {
-                push_lower_column(neighbours, c, 0, rows);
-                let start = rows.len();
-                rows.push(n + c);
-                rows.extend(neighbours.row(c).iter().map(|&b| n + b as usize));
-                rows[start..].sort_unstable();
-            } else {
-                push_lower_column(neighbours, c - n, n, rows);
-            }
-        });
+        let system = Assembly::on_mesh(neighbours);
         Self {
             triangles,
             grads: frames.iter().map(|f| Gradients::of(f, min_area)).collect(),
@@ -234,62 +223,43 @@ impl<'a> Slim<'a> {
 
     /// Assembles the global step's system at `uv` (the `frozen` vertices
     /// fixed where they are) into `self.system` and its right-hand side
-    /// into `rhs` (2n × 1).
+    /// into `rhs` (n × 2: u, v).
     fn assemble(&mut self, uv: &[[f64; 2]], frozen: &[bool], rhs: &mut Mat<f64>) {
-        let n = self.n;
         self.system.clear();
         rhs.fill(0.0);
         for (t, tri) in self.triangles.iter().enumerate() {
             let g = self.grads[t];
-            let ([m00, m01, m11], [cos, sin]) = local(g.jacobian(self.corners(t, uv)));
-            let m = [[m00, m01], [m01, m11]];
-            // M R, R = [[cos, −sin], [sin, cos]]
-            let mr = [
-                [m00 * cos + m01 * sin, -m00 * sin + m01 * cos],
-                [m01 * cos + m11 * sin, -m01 * sin + m11 * cos],
-            ];
+            let (w, [cos, sin]) = local(g.jacobian(self.corners(t, uv)));
+            let aw = g.area * w;
             for (c, &vc) in tri.iter().enumerate() {
                 let gc = g.g[c];
-                for (d, mr_d) in mr.iter().enumerate() {
-                    rhs[(d * n + vc as usize, 0)] += g.area * (mr_d[0] * gc[0] + mr_d[1] * gc[1]);
+                let rg = [cos * gc[0] - sin * gc[1], sin * gc[0] + cos * gc[1]];
+                for (d, r) in rg.iter().enumerate() {
+                    rhs[(vc as usize, d)] += aw * r;
                 }
                 for (c2, &vc2) in tri.iter().enumerate().skip(c) {
-                    let k = g.area * (gc[0] * g.g[c2][0] + gc[1] * g.g[c2][1]);
-                    for (d, m_d) in m.iter().enumerate() {
-                        for (d2, &m_dd2) in m_d.iter().enumerate() {
-                            let (i, j) = (d * n + vc as usize, d2 * n + vc2 as usize);
-                            // the pair (c, c2) once; (c2, c) is its transpose,
-                            // except on the diagonal block where d ≠ d2 has
-                            // both orders in this loop
-                            if c != c2 || d <= d2 {
-                                self.system.add(i, j, k * m_dd2);
-                            }
-                        }
-                    }
+                    let k = aw * (gc[0] * g.g[c2][0] + gc[1] * g.g[c2][1]);
+                    self.system.add(vc as usize, vc2 as usize, k);
                 }
             }
         }
         self.rim.local_step(uv, &mut self.rim_targets);
         for (a, b, w) in self.rim.stencils() {
-            for d in 0..2 {
-                let (i, j) = (d * n + a, d * n + b);
-                self.system.add(i, i, w);
-                self.system.add(j, j, w);
-                self.system.add(i, j, -w);
-            }
+            self.system.add(a, a, w);
+            self.system.add(b, b, w);
+            self.system.add(a, b, -w);
         }
         self.rim
-            .add_rhs(&self.rim_targets, |v, d, b| rhs[(d * n + v, 0)] += b);
-        let mut pinned = vec![false; 2 * n];
+            .add_rhs(&self.rim_targets, |v, d, b| rhs[(v, d)] += b);
         for (v, _) in frozen.iter().enumerate().filter(|f| *f.1) {
-            pinned[v] = true;
-            pinned[n + v] = true;
             rhs[(v, 0)] = uv[v][0];
-            rhs[(n + v, 0)] = uv[v][1];
+            rhs[(v, 1)] = uv[v][1];
         }
-        for (row, fixed, c) in self.system.pin(&pinned) {
-            let value = rhs[(fixed, 0)];
-            rhs[(row, 0)] -= c * value;
+        for (row, fixed, c) in self.system.pin(frozen) {
+            for d in 0..2 {
+                let value = rhs[(fixed, d)];
+                rhs[(row, d)] -= c * value;
+            }
         }
     }
 
@@ -360,7 +330,7 @@ impl<'a> Slim<'a> {
         abandon: &Abandon,
     ) -> Result<ArapRun, FlattenError> {
         let n = self.n;
-        let mut rhs = Mat::<f64>::zeros(2 * n, 1);
+        let mut rhs = Mat::<f64>::zeros(n, 2);
         let mut factor: Option<Factored> = None;
         let mut scratch = None;
         let mut target = vec![[0.0; 2]; n];
@@ -394,10 +364,10 @@ impl<'a> Slim<'a> {
                     None => factor = Some(Factored::new(&self.system)?),
                 }
                 let f = factor.as_ref().expect("factored above");
-                let scratch = scratch.get_or_insert_with(|| f.scratch(1));
+                let scratch = scratch.get_or_insert_with(|| f.scratch(2));
                 f.solve_in_place(&mut rhs, scratch);
                 for (v, p) in target.iter_mut().enumerate() {
-                    *p = [rhs[(v, 0)], rhs[(n + v, 0)]];
+                    *p = [rhs[(v, 0)], rhs[(v, 1)]];
                 }
                 run.iterations += 1;
                 let Some(e) = self.line_search(uv, &target, run.energy, None, &mut next) else {
@@ -485,19 +455,19 @@ mod tests {
     #[test]
     fn the_weights_and_the_energy_of_an_isometry_and_of_a_stretch() {
         let k = ARAP_WEIGHT;
-        // an isometry (rotation by 0.3): WᵀW = w(1)² I = (4 + κ) I, R the
+        // an isometry (rotation by 0.3): both weights w(1)² = 4 + κ, R the
         // rotation
         let (s, c) = 0.3f64.sin_cos();
-        let (m, r) = local([c, -s, s, c]);
-        assert!((m[0] - (4.0 + k)).abs() < 1e-9 && m[1].abs() < 1e-9);
-        assert!((m[2] - (4.0 + k)).abs() < 1e-9, "{m:?}");
+        let (w, r) = local([c, -s, s, c]);
+        assert!((w - (4.0 + k)).abs() < 1e-9, "{w}");
         assert!((r[0] - c).abs() < 1e-12 && (r[1] - s).abs() < 1e-12);
-        // diag(2, 1): σ1 = 2 along x gets w² = 3·5/8 + κ, σ2 = 1 along y
-        // gets 4 + κ
-        let (m, r) = local([2.0, 0.0, 0.0, 1.0]);
-        assert!((m[0] - (15.0 / 8.0 + k)).abs() < 1e-9, "{m:?}");
-        assert!(m[1].abs() < 1e-9 && (m[2] - (4.0 + k)).abs() < 1e-9);
+        // diag(2, 1): σ1 = 2 gets 3·5/8 + κ, σ2 = 1 gets 4 + κ, the larger
+        let (w, r) = local([2.0, 0.0, 0.0, 1.0]);
+        assert!((w - (4.0 + k)).abs() < 1e-9, "{w}");
         assert_eq!(r, [1.0, 0.0]);
+        // diag(1, ½): the compressed direction's 1.5·1.25/0.125 + κ = 15 + κ
+        let (w, _) = local([1.0, 0.0, 0.0, 0.5]);
+        assert!((w - (15.0 + k)).abs() < 1e-9, "{w}");
         // the energy: 4 A at an isometry (ARAP's term is zero there);
         // diag(2, 1): A (4 + ¼ + κ + 1 + 1); infinite when flipped
         assert!((energy_density(0.5, [c, -s, s, c]) - 2.0).abs() < 1e-9);

@@ -16,11 +16,11 @@
 //! sequential solve each. The factorisation uses faer's parallelism only
 //! from 100k unknowns on; below, the parallelism is a level up (LSCM and
 //! ARAP's factor side by side, segments side by side). Measured: SLIM on
-//! mannequin-devil whole (a 52k-unknown factorisation per iteration) took
-//! 5.0 s with faer's parallel factorisation against 2.3 s sequential (the
-//! threads spent their time handing off small supernodes), while the
-//! 100k-triangle disk (LSCM: 100k unknowns) took 402 ms with it and 509 ms
-//! without.
+//! mannequin-devil whole (with its 2n × 2n proxy of the time, a 52k-unknown
+//! factorisation per iteration) took 5.0 s with faer's parallel
+//! factorisation against 2.3 s sequential (the threads spent their time
+//! handing off small supernodes), while the 100k-triangle disk (LSCM: 100k
+//! unknowns) took 402 ms with it and 509 ms without.
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::cholesky::llt::factor::LltRegularization;
 use faer::sparse::linalg::cholesky::{SymbolicCholesky, factorize_symbolic_cholesky};
