@@ -8,8 +8,9 @@
 //! of CONTRACT.md "Distortion". When that pattern folds (flipped triangles
 //! or a boundary that crosses itself), it is flattened again from an
 //! injective start, [`tutte::tutte`]'s embedding or the folded pattern
-//! repaired ([`repair::unflip`]), by ARAP's energy with a symmetric
-//! Dirichlet barrier and steps that keep it injective ([`slim::Slim`]),
+//! repaired ([`repair::unflip`]), by ARAP reweighted with SLIM's weights,
+//! its steps kept injective by a symmetric Dirichlet barrier
+//! ([`slim::Slim`]),
 //! and the pattern with fewer flaws is kept; [`Pattern::start`] says which.
 //!
 //! [`flatten`] is a pure function of one mesh and [`FlattenParams`], so the

@@ -1,8 +1,8 @@
-//! The injective fallback: a barrier-guarded ARAP energy minimised by SLIM
+//! The injective fallback: ARAP reweighted by SLIM's weights
 //! (Rabinovich, Poranne, Panozzo, Sorkine-Hornung 2017, "Scalable Locally
-//! Injective Mappings"), from an injective start (Tutte's embedding, or a
-//! folded pattern repaired by [`super::repair`]), every step kept
-//! injective.
+//! Injective Mappings"), its steps guarded by a barrier energy, from an
+//! injective start (Tutte's embedding, or a folded pattern repaired by
+//! [`super::repair`]), every step kept injective.
 //!
 //! ARAP from the LSCM start can fold a pattern where the surface is far
 //! from developable (a horn's tip): triangles flip, or the boundary runs
@@ -30,19 +30,31 @@
 //!   `W = U diag(w1, w2) Uᵀ`, couples u and v wherever `w1 ≠ w2`: a
 //!   2n × 2n system, whose numeric factorisation per iteration was 39 % of
 //!   mannequin-devil's whole job. Here `W` is replaced by the isotropic
-//!   `w̄ I`, `w̄² = max(w1², w2²)`, which bounds `WᵀW` from above: the proxy
-//!   is never below SLIM's (its steps are at most as long, the line search
-//!   decides either way) and u and v decouple. The system is then one n × n
-//!   weighted cotangent Laplacian `H = Σ_t A_t w̄_t² (∇φ_c · ∇φ_c′)` with the
-//!   two right-hand sides `b = Σ_t A_t w̄_t² R_t ∇φ_c` (u and v). Measured
-//!   on the 15 shared meshes at the default config, against the 2n × 2n
-//!   proxy: the fallback's time on mannequin-devil 13.0 → 3.3 s, man 15.6 →
-//!   5.0 s, elephant 4.2 → 1.4 s, pig 1.9 → 0.5 s, and the worst piece's
-//!   edge_max 5.22 → 3.29, 2.99 (from 3.28) and 0.90 (from 1.60) on the
-//!   first three; the other meshes unchanged to four digits. The weights'
-//!   mean instead of their max gave no clear gain (mannequin-devil 2.63,
-//!   man 3.10 and slower). The pattern is fixed, the values change: one
-//!   symbolic analysis, a numeric factorisation per iteration.
+//!   `w̄ I`, `w̄² = max(w1², w2²)`: the step is ARAP's local-global step
+//!   reweighted per triangle by `w̄²` (which grows as σ⁻³ where a triangle
+//!   collapses), and u and v decouple. The system is one n × n weighted
+//!   cotangent Laplacian `H = Σ_t A_t w̄_t² (∇φ_c · ∇φ_c′)` with the two
+//!   right-hand sides `b = Σ_t A_t w̄_t² R_t ∇φ_c` (u and v).
+//!
+//!   This is not SLIM any more: its fixed points are those of the
+//!   reweighted ARAP, not the minimum of the energy `E` below, which only
+//!   guards the steps (the barrier, and the line search's judge). For
+//!   cutting that is the better target. Measured on the 15 shared meshes
+//!   at the default config (worst piece's edge_max; the fallback's time):
+//!   - against SLIM's 2n × 2n proxy: mannequin-devil 5.22 → 3.29
+//!     (13.0 → 3.3 s), man 3.28 → 2.99 (15.6 → 5.0 s), elephant 1.60 →
+//!     0.90 (4.2 → 1.4 s), pig 1.33 both (1.9 → 0.5 s); the other eleven
+//!     unchanged to four digits;
+//!   - against the same matrix with the right-hand side corrected so that
+//!     each step is `−H⁻¹ ∇E` (whose fixed point is `E`'s minimum):
+//!     mannequin-devil 5.37, man 10.16, elephant 1.60;
+//!   - the weights' mean instead of their max: mannequin-devil 2.63, man
+//!     3.10, and slower;
+//!   - reweighting (and refactoring) only every 4 or 8 iterations: man
+//!     38.8, mannequin-devil 5.49.
+//!
+//!   The pattern is fixed, the values change: one symbolic analysis, a
+//!   numeric factorisation per iteration.
 //! - Line search: at most 0.9 of the first step at which a triangle's
 //!   signed area reaches zero (Smith & Schaefer 2015, §4), halved until the
 //!   energy does not rise.
@@ -55,8 +67,8 @@
 //!   After a few rounds that still cross, the step is halved until the
 //!   boundary stays apart.
 //! - With a [`Rim`] (the sides of seams held to their 3D length), its term
-//!   joins the energy, the proxy (its stencils in the u and the v block)
-//!   and so the line search, at [`PER_ARAP`] times ARAP's weight, so it
+//!   joins the energy, the system (its stencils, shared by u and v) and so
+//!   the line search, at [`PER_ARAP`] times ARAP's weight, so it
 //!   keeps the share it has there.
 use faer::Mat;
 use rayon::prelude::*;
