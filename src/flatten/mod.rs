@@ -516,8 +516,16 @@ impl Prepared {
 /// 17.5 for seams within 0.5 %.
 const HOLD_EDGE_MAX_COST: f64 = 5.0;
 
-/// Each weaker hold tried is this much weaker.
+/// The weaker hold tried when the hold costs too much.
 const HOLD_WEAKER: f64 = 0.1;
+
+/// The stronger holds tried, in turn, while a held pattern's sides still
+/// miss their lengths and each stronger one brings them closer.
+const HOLD_STRONGER: [f64; 3] = [1.0, 10.0, 100.0];
+
+/// A stronger hold may cost at most this many times the `edge_max` of the
+/// one before it.
+const HOLD_STEP_COST: f64 = 2.0;
 
 /// `pattern` of the disk `mesh` relaxed again with the sides of its seams
 /// and darts (`chains`) held to their 3D lengths by the rim term at
@@ -526,11 +534,21 @@ const HOLD_WEAKER: f64 = 0.1;
 /// cannot fold an unfolded start). A held pattern is taken when it brings
 /// the worst side closer to its length without adding a flaw, keeps a
 /// pattern within `target` there, and costs at most
-/// [`HOLD_EDGE_MAX_COST`] in `edge_max`; else the same at a tenth of the
-/// weight, once. `None`: the pattern stays as it is, as it does when
-/// every side is within half of `tolerance` of its length already (both
-/// sides of a seam then agree within `tolerance`; patch-01's pieces are
-/// within 1e-5, and holding them cost a fifth of the job's flattening).
+/// [`HOLD_EDGE_MAX_COST`] in `edge_max`. While the taken pattern's worst
+/// side is still off by more than half of `tolerance`, the hold is tried
+/// again stronger ([`HOLD_STRONGER`]), each taken while it brings the
+/// sides closer at most [`HOLD_STEP_COST`] times the `edge_max` of the one
+/// before (measured on the 15 shared meshes, default config, against one
+/// hold: worst seam fandisk 3.22 → 0.17 %, elephant 2.74 → 0.23 %,
+/// mannequin-devil 4.14 → 0.41 %, mushroom 0.92 → 0.24 %, man 6.95 →
+/// 1.22 %; worst edge_max fandisk 0.459 → 0.430, elephant 0.895 → 0.611,
+/// mannequin-devil 3.29 → 3.19, man 2.99 → 3.27, three_peaks 0.288 →
+/// 0.305; without the step bound man went to 5.17). When the first hold
+/// costs too much, the same at a tenth of the weight, once. `None`: the
+/// pattern stays as it is, as it does when every side is within half of
+/// `tolerance` of its length already (both sides of a seam then agree
+/// within `tolerance`; patch-01's pieces are within 1e-5, and holding them
+/// cost a fifth of the job's flattening).
 pub fn hold_seams(
     mesh: &Mesh,
     pattern: &Pattern,
@@ -568,11 +586,18 @@ pub fn hold_seams(
     } else {
         HOLD_EDGE_MAX_COST * edge_max
     };
-    let better = |p: &Pattern| {
-        p.flaws() <= pattern.flaws() && worst(&p.uv) < before && p.distortion.edge_max <= bound
+    let judge = |p: Pattern| {
+        if p.flaws() > pattern.flaws() || p.distortion.edge_max > bound {
+            Held::Costly
+        } else if worst(&p.uv) >= before {
+            Held::NotCloser
+        } else {
+            Held::Taken(p)
+        }
     };
-    for rim in [held.clone(), held.scaled(HOLD_WEAKER)] {
-        let mut found = None;
+    // The held pattern at one strength of the rim term, judged.
+    let relax = |rim: rim::Rim| -> Result<Held, FlattenError> {
+        let mut held = Held::Costly;
         if pattern.start == Start::Lscm {
             let arap = arap::Arap::new(
                 &topo.vertex_neighbors,
@@ -583,9 +608,19 @@ pub fn hold_seams(
             )?;
             let mut uv = pattern.uv.clone();
             let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
-            found = Some(finish(uv, run, Start::Lscm)).filter(better);
+            let p = finish(uv, run, Start::Lscm);
+            tracing::debug!(
+                triangles = mesh.triangle_count(),
+                before,
+                after = worst(&p.uv),
+                flaws = p.flaws(),
+                edge_max = p.distortion.edge_max,
+                bound,
+                "held by ARAP"
+            );
+            held = judge(p);
         }
-        if found.is_none() && pattern.flaws() == 0 {
+        if !matches!(held, Held::Taken(_)) && pattern.flaws() == 0 {
             let mut slim = slim::Slim::new(
                 &topo.vertex_neighbors,
                 &mesh.triangles,
@@ -602,17 +637,66 @@ pub fn hold_seams(
                 params.fallback_tolerance,
                 &Abandon::default(),
             ) {
-                found = Some(finish(uv, run, pattern.start)).filter(better);
+                let p = finish(uv, run, pattern.start);
+                tracing::debug!(
+                    triangles = mesh.triangle_count(),
+                    before,
+                    after = worst(&p.uv),
+                    flaws = p.flaws(),
+                    edge_max = p.distortion.edge_max,
+                    bound,
+                    "held by SLIM"
+                );
+                held = judge(p);
             }
         }
-        if let Some(p) = found {
-            return Ok(Some(Pattern {
+        Ok(match held {
+            Held::Taken(p) => Held::Taken(Pattern {
                 arap_iterations: pattern.arap_iterations + p.arap_iterations,
                 ..p
-            }));
+            }),
+            other => other,
+        })
+    };
+    let mut kept: Option<Pattern> = None;
+    for scale in HOLD_STRONGER {
+        match relax(held.scaled(scale))? {
+            Held::Taken(p) => {
+                if kept.as_ref().is_some_and(|k| {
+                    worst(&k.uv) <= worst(&p.uv)
+                        || p.distortion.edge_max > HOLD_STEP_COST * k.distortion.edge_max
+                }) {
+                    break;
+                }
+                let done = worst(&p.uv) <= 0.5 * tolerance;
+                kept = Some(p);
+                if done {
+                    break;
+                }
+            }
+            // a stronger hold pulls the sides harder
+            Held::NotCloser => {}
+            Held::Costly if kept.is_none() && scale == HOLD_STRONGER[0] => {
+                if let Held::Taken(p) = relax(held.scaled(HOLD_WEAKER))? {
+                    kept = Some(p);
+                }
+                break;
+            }
+            Held::Costly => break,
         }
     }
-    Ok(None)
+    Ok(kept)
+}
+
+/// What became of one attempt of [`hold_seams`].
+enum Held {
+    /// Closer to the lengths, within the cost: taken.
+    Taken(Pattern),
+    /// No closer to the lengths than the pattern was (ARAP's minimum
+    /// without the hold pulls back harder than a weak hold).
+    NotCloser,
+    /// A flaw added, or `edge_max` over the bound.
+    Costly,
 }
 
 /// Move the pattern rigidly (no reflection, no scaling: the figures do not

@@ -372,20 +372,23 @@ fn a_job_missing_the_target_is_cuttable_and_refused_by_accept_target() {
 /// The report's seam figures are those of the written OBJs: for two pieces,
 /// the boundary edges of each whose ends lie (bit for bit) on a boundary
 /// edge of the other are the seam; their 2D lengths from the `vt`s are the
-/// sides.
+/// sides. head.off's sides are also within the default `seam_tolerance`
+/// (0.5 %) of each other and of the curve's 3D length (from the OBJs'
+/// `v`s).
 #[test]
 fn seam_sides_recomputed_from_the_objs_match_the_report() {
-    seams_from_the_objs("head.off", None);
+    seams_from_the_objs("head.off", Some(0.005));
 }
 
-/// The sides of every seam of holes.off, recomputed from the OBJs, are
-/// within the default `seam_tolerance` (0.5 %) of each other and of the
-/// curve's 3D length (from the OBJs' `v`s): `hold_seams` at the default
-/// weight. (head.off's worst seam is 1.9 % off at 8 pieces: the note of
-/// issue 12 has the table.)
+/// The sides of every seam of holes.off and of fandisk.off, recomputed
+/// from the OBJs, are within the default `seam_tolerance` (0.5 %) of each
+/// other and of the curve's 3D length: `hold_seams` at the default weight,
+/// made stronger where a piece still misses (fandisk's piece 5 was 3.2 %
+/// off held at the default weight alone).
 #[test]
-fn holes_seams_match_their_3d_length_within_the_tolerance() {
+fn holes_and_fandisk_seams_match_their_3d_length_within_the_tolerance() {
     seams_from_the_objs("holes.off", Some(0.005));
+    seams_from_the_objs("fandisk.off", Some(0.005));
 }
 
 /// Checks a job's seam figures against its OBJs; with `tolerance`, also
