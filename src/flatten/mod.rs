@@ -586,7 +586,17 @@ pub fn hold_seams(
     } else {
         HOLD_EDGE_MAX_COST * edge_max
     };
-    let judge = |p: Pattern| {
+    let judge = |p: Pattern, solver: &'static str| {
+        tracing::debug!(
+            triangles = mesh.triangle_count(),
+            before,
+            after = worst(&p.uv),
+            flaws = p.flaws(),
+            edge_max = p.distortion.edge_max,
+            bound,
+            solver,
+            "seams held"
+        );
         if p.flaws() > pattern.flaws() || p.distortion.edge_max > bound {
             Held::Costly
         } else if worst(&p.uv) >= before {
@@ -609,16 +619,7 @@ pub fn hold_seams(
             let mut uv = pattern.uv.clone();
             let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
             let p = finish(uv, run, Start::Lscm);
-            tracing::debug!(
-                triangles = mesh.triangle_count(),
-                before,
-                after = worst(&p.uv),
-                flaws = p.flaws(),
-                edge_max = p.distortion.edge_max,
-                bound,
-                "held by ARAP"
-            );
-            held = judge(p);
+            held = judge(p, "ARAP");
         }
         if !matches!(held, Held::Taken(_)) && pattern.flaws() == 0 {
             let mut slim = slim::Slim::new(
@@ -638,16 +639,7 @@ pub fn hold_seams(
                 &Abandon::default(),
             ) {
                 let p = finish(uv, run, pattern.start);
-                tracing::debug!(
-                    triangles = mesh.triangle_count(),
-                    before,
-                    after = worst(&p.uv),
-                    flaws = p.flaws(),
-                    edge_max = p.distortion.edge_max,
-                    bound,
-                    "held by SLIM"
-                );
-                held = judge(p);
+                held = judge(p, "SLIM");
             }
         }
         Ok(match held {

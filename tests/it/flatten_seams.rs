@@ -48,10 +48,16 @@ fn a_sphere_caps_rim_held_has_its_3d_length() {
         edges: rim.clone(),
         length,
     }];
-    let held = hold_seams(&mesh, &plain, &chains, &params, target(), 0.005)
-        .expect("relaxes")
-        .expect("holding the rim brings it closer");
-    let after = l2(&held.uv) / length - 1.0;
+    // the held pattern at `params`, and its rim's relative error
+    let hold = |params: &FlattenParams| {
+        let held = hold_seams(&mesh, &plain, &chains, params, target(), 0.005)
+            .expect("relaxes")
+            .expect("holding the rim brings it closer");
+        assert_eq!(held.flaws(), 0);
+        let after = l2(&held.uv) / length - 1.0;
+        (held, after)
+    };
+    let (held, after) = hold(&params);
     assert!(
         after.abs() <= 0.005,
         "held rim {after} off its 3D length (plain: {before})"
@@ -62,22 +68,16 @@ fn a_sphere_caps_rim_held_has_its_3d_length() {
         let e = (p[0] - q[0]).hypot(p[1] - q[1]) / chord - 1.0;
         assert!(e.abs() <= 0.01, "rim edge {a}-{b} is {e} off");
     }
-    assert_eq!(held.flaws(), 0);
     // a hundredth of the weight: the hold is made stronger in turn (10×,
     // 100×) until the rim is within half the tolerance
-    let weak = FlattenParams {
+    let (_, after) = hold(&FlattenParams {
         seam_weight: 1.0,
         ..params.clone()
-    };
-    let held = hold_seams(&mesh, &plain, &chains, &weak, target(), 0.005)
-        .expect("relaxes")
-        .expect("holding the rim brings it closer");
-    let after = l2(&held.uv) / length - 1.0;
+    });
     assert!(
         after.abs() <= 0.0025,
         "weakly held rim {after} off its 3D length (plain: {before})"
     );
-    assert_eq!(held.flaws(), 0);
     // a weight of 0 holds nothing
     let off = FlattenParams {
         seam_weight: 0.0,
