@@ -15,6 +15,8 @@ use std::time::{Duration, Instant};
 
 const SETTLE_MS: u64 = 100;
 const COPIES: usize = 100;
+/// How long the drop may take to be published.
+const LIMIT: Duration = Duration::from_secs(600);
 const LATENCY_RUNS: usize = 7;
 
 fn meshes_dir() -> Option<PathBuf> {
@@ -111,10 +113,20 @@ fn main() {
         count_jobs(&outbox) >= 1
     })
     .expect("first job published");
-    let last = wait_until(Duration::from_secs(600), Duration::from_millis(20), || {
+    // the rate over what was published, when the limit comes first
+    let (published, last) = match wait_until(LIMIT, Duration::from_millis(20), || {
         count_jobs(&outbox) >= COPIES
-    })
-    .expect("all jobs published");
+    }) {
+        Some(last) => (COPIES, last),
+        None => {
+            let published = count_jobs(&outbox);
+            println!(
+                "  only {published} of {COPIES} published within the {} s limit",
+                LIMIT.as_secs()
+            );
+            (published, Instant::now())
+        }
+    };
     let total = last - t0;
     let steady = last - first;
     let failed = fs::read_dir(r.join("failed")).unwrap().count();
@@ -149,9 +161,9 @@ fn main() {
     println!(
         "  drop to last publish: {:.2} s = {:.0} files/min; first to last publish: {:.2} s = {:.0} files/min; failed: {failed}",
         total.as_secs_f64(),
-        COPIES as f64 / total.as_secs_f64() * 60.0,
+        published as f64 / total.as_secs_f64() * 60.0,
         steady.as_secs_f64(),
-        (COPIES - 1) as f64 / steady.as_secs_f64() * 60.0,
+        published.saturating_sub(1) as f64 / steady.as_secs_f64() * 60.0,
     );
     if !pipeline_ms.is_empty() {
         println!(
