@@ -21,13 +21,18 @@
 //!    only when it also beats the dart); a piece nothing improves is left as
 //!    it is and the report says why. This repeats until every piece meets
 //!    the target or nothing improves any more; splits stop at
-//!    `max_segments` pieces, darts at `max_darts` per piece.
+//!    `max_segments` pieces, darts at `max_darts` per piece. A change may
+//!    raise the job's worst `edge_max` on the way to a better one; if
+//!    refinement ends above the worst it had before that change, the
+//!    change and all that followed are undone, and the piece is refined
+//!    again with no change allowed to raise it: refinement never ends
+//!    worse than the segmentation it started from.
 //!
 //! Finally, if the cut result is not better than the uncut one (a
 //! developable surface whose worst edge is a local defect of the mesh that
 //! no seam removes), the uncut result is kept: seams that buy nothing are
 //! not made.
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::f64::consts::TAU;
 use std::time::Instant;
 
@@ -36,8 +41,8 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::cut::{
-    ClusterRefusal, CutKind, CutLine, CutProblem, Method, Piece, Segment, Segmenter, blind,
-    clusters,
+    ClusterRefusal, CutKind, CutLine, CutProblem, Method, Piece, Proposal, Segment, Segmenter,
+    blind, clusters,
 };
 use crate::error::Result;
 use crate::features;
@@ -49,6 +54,7 @@ use crate::surgery::{Disk, dart, make_disk};
 use crate::topology::{NONE, Topology};
 
 /// One piece opened into a disk and flattened.
+#[derive(Clone)]
 pub struct Flat {
     pub disk: Disk,
     pub pattern: Pattern,
@@ -142,6 +148,20 @@ impl Badness {
                 && ((gain(self.edge_max, before.edge_max) && self.edge_rms <= before.edge_rms)
                     || (before.edge_rms > params.edge_max_target
                         && gain(self.edge_rms, before.edge_rms))))
+    }
+}
+
+impl Badness {
+    /// Whether `self`, in place of a piece that was `before`, raises the
+    /// worst `edge_max` above `ceiling` without removing a flaw.
+    pub fn raises(self, before: Self, ceiling: f64) -> bool {
+        self.flaws >= before.flaws && self.edge_max > ceiling
+    }
+
+    /// Whether `self` is nowhere worse than `other`: no more flaws, no
+    /// higher `edge_max`.
+    fn within(self, other: Self) -> bool {
+        self.flaws <= other.flaws && self.edge_max <= other.edge_max
     }
 }
 
@@ -352,6 +372,44 @@ impl Meet {
     }
 }
 
+/// What [`State::recut`] found for a piece.
+enum Recut {
+    Change(Change),
+    /// Nothing improves the piece: what was tried.
+    Stuck(Vec<Attempt>),
+}
+
+/// A change to one piece that improves it.
+enum Change {
+    /// A dart: the piece's new flattening.
+    Dart(Flat),
+    /// A separating cut and the flattenings of its parts.
+    Split {
+        kind: CutKind,
+        proposal: Proposal,
+        parts: Vec<Flat>,
+    },
+}
+
+impl Change {
+    /// The badness of what replaces the piece.
+    fn badness(&self) -> Badness {
+        match self {
+            Change::Dart(f) => Badness::of(&f.pattern),
+            Change::Split { parts, .. } => Badness::worst(parts.iter().map(|f| &f.pattern)),
+        }
+    }
+}
+
+/// The segmentation as it was before a change that raised the job's worst
+/// `edge_max` (`worst`, before the change to `piece`): see
+/// [`State::refine`].
+struct Excursion<'a> {
+    before: State<'a>,
+    worst: Badness,
+    piece: u64,
+}
+
 /// Whether refinement may split a piece (else only dart it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Split {
@@ -363,6 +421,7 @@ enum Split {
 }
 
 /// A segmentation under way, with the flattening of each piece by uid.
+#[derive(Clone)]
 struct State<'a> {
     segmenter: Segmenter<'a>,
     params: &'a JobParams,
@@ -512,10 +571,20 @@ impl<'a> State<'a> {
         .then_some(folded)
     }
 
-    /// Step 3 of the module documentation.
+    /// Step 3 of the module documentation. A change may raise the job's
+    /// worst `edge_max` on the way to a better segmentation (elephant: a
+    /// dart took a piece from 0.85 to 2.47, two cuts then brought it to
+    /// 0.53); the segmentation before such a change is kept as an
+    /// [`Excursion`], and restored if refinement ends without coming back
+    /// below it. The piece is then refined again with no change allowed to
+    /// raise the worst (`steady`). So refinement never ends with a worst
+    /// `edge_max` above one it had (mannequin-devil at `max_segments` 16:
+    /// 5.22 before this, against 3.19 at 8).
     fn refine(&mut self) -> Result<()> {
         let rp = &self.params.refine;
         let max = self.params.cut.max_segments;
+        let mut excursion: Option<Excursion<'a>> = None;
+        let mut steady: HashSet<u64> = HashSet::new();
         loop {
             let n = self.segmenter.pieces().len();
             let worst = (0..n)
@@ -530,7 +599,19 @@ impl<'a> State<'a> {
                         .unwrap_or(std::cmp::Ordering::Equal)
                         .then(b.cmp(&a))
                 });
-            let Some(w) = worst else { break };
+            let Some(w) = worst else {
+                let Some(e) = excursion.take() else { break };
+                tracing::info!(
+                    worst = %self.worst(),
+                    before = %e.worst,
+                    "refinement ended above the worst edge_max it had: its changes since undone"
+                );
+                let clocks = (self.cut_ms, self.flatten_ms, self.threads);
+                *self = e.before;
+                (self.cut_ms, self.flatten_ms, self.threads) = clocks;
+                steady.insert(e.piece);
+                continue;
+            };
             // a pattern that folds cannot be cut from one sheet, nor one
             // that misses by far on more than a sliver be formed back: it
             // may be split beyond the piece budget
@@ -546,8 +627,30 @@ impl<'a> State<'a> {
             } else {
                 Split::No
             };
-            if let Some(tried) = self.recut(w, split)? {
-                self.stuck.insert(self.segmenter.uid(w), tried);
+            let uid = self.segmenter.uid(w);
+            let job = self.worst();
+            let ceiling = steady.contains(&uid).then_some(job.edge_max);
+            match self.recut(w, split, ceiling)? {
+                Recut::Stuck(tried) => {
+                    self.stuck.insert(uid, tried);
+                }
+                Recut::Change(change) => {
+                    let before = Badness::of(&self.flat(w).pattern);
+                    if excursion.is_none() && change.badness().raises(before, job.edge_max) {
+                        excursion = Some(Excursion {
+                            before: self.clone(),
+                            worst: job,
+                            piece: uid,
+                        });
+                    }
+                    self.apply(w, change);
+                    if excursion
+                        .as_ref()
+                        .is_some_and(|e| self.worst().within(e.worst))
+                    {
+                        excursion = None;
+                    }
+                }
             }
         }
         let n = self.segmenter.pieces().len();
@@ -558,22 +661,30 @@ impl<'a> State<'a> {
         Ok(())
     }
 
-    /// Refines piece `w`: a dart first (it adds no piece), kept at once if
-    /// it meets the target; else the separating cuts in turn (as `split`
-    /// allows), the first that improves the piece taken unless the dart is
-    /// as good; else the dart if it improves the piece.
-    /// `Ok(Some(attempts))`, what was tried, when nothing does.
-    fn recut(&mut self, w: usize, split: Split) -> Result<Option<Vec<Attempt>>> {
+    /// Finds how to refine piece `w`: a dart first (it adds no piece),
+    /// taken at once if it meets the target; else the separating cuts in
+    /// turn (as `split` allows), the first that improves the piece taken
+    /// unless the dart is as good; else the dart if it improves the piece;
+    /// else [`Recut::Stuck`] with what was tried. With a `ceiling`, no
+    /// change may raise the worst `edge_max` above it; beyond the budget no
+    /// split may raise the piece's own.
+    fn recut(&mut self, w: usize, split: Split, ceiling: Option<f64>) -> Result<Recut> {
         let rp = &self.params.refine;
         let before = Badness::of(&self.flat(w).pattern);
         let mut reasons = Vec::new();
         let worst = worst_triangles(self.flat(w), rp.edge_max_target);
-        let darted = self.try_dart(w, &worst, before, &mut reasons);
-        if let Some(f) = darted.as_ref().filter(|f| rp.meets_target(&f.pattern)) {
-            tracing::info!(%before, after = %Badness::of(&f.pattern), "dart cut");
-            self.replace(w, darted);
-            return Ok(None);
-        }
+        let darted = self.try_dart(w, &worst, before, ceiling, &mut reasons);
+        let darted = match darted {
+            Some(f) if rp.meets_target(&f.pattern) => return Ok(Recut::Change(Change::Dart(f))),
+            darted => darted,
+        };
+        // beyond the budget a split must not raise the worst edge either,
+        // unless it removes flaws: a job's worst edge_max never rises
+        // because max_segments was passed
+        let split_ceiling = match split {
+            Split::BeyondBudget => Some(before.edge_max),
+            Split::WithinBudget | Split::No => ceiling,
+        };
         let clock = Instant::now();
         let candidates = if split != Split::No {
             candidates(
@@ -623,18 +734,21 @@ impl<'a> State<'a> {
                 }
             };
             let after = Badness::worst(parts.iter().map(|f| &f.pattern));
-            // beyond the budget a split must not raise the worst edge
-            // either, unless it removes flaws: the job's worst edge_max
-            // never rises because max_segments was passed
-            let raises = split == Split::BeyondBudget
-                && after.flaws >= before.flaws
-                && after.edge_max > before.edge_max;
-            if !after.improves_on(before, rp) || raises {
+            if !after.improves_on(before, rp) {
                 reasons.push(Attempt::PartsWorse {
                     cut: kind,
                     id,
                     after,
                     before,
+                });
+                continue;
+            }
+            if let Some(ceiling) = split_ceiling.filter(|&c| after.raises(before, c)) {
+                reasons.push(Attempt::PartsRaiseWorst {
+                    cut: kind,
+                    id,
+                    after,
+                    ceiling,
                 });
                 continue;
             }
@@ -650,30 +764,40 @@ impl<'a> State<'a> {
                     break;
                 }
             }
-            let old = self.segmenter.uid(w);
-            let count = parts.len();
-            let mut line = self.segmenter.apply(proposal);
-            line.kind = kind;
-            self.flats.remove(&old);
-            for (i, f) in (w..w + count).zip(parts) {
-                self.flats.insert(self.segmenter.uid(i), f);
-            }
-            tracing::info!(%kind, %before, %after, "segment re-cut");
-            self.cuts.push(line);
-            return Ok(None);
+            return Ok(Recut::Change(Change::Split {
+                kind,
+                proposal,
+                parts,
+            }));
         }
-        if let Some(f) = &darted {
-            tracing::info!(%before, after = %Badness::of(&f.pattern), "dart cut");
-            self.replace(w, darted);
-            return Ok(None);
-        }
-        Ok(Some(reasons))
+        Ok(darted.map_or(Recut::Stuck(reasons), |f| Recut::Change(Change::Dart(f))))
     }
 
-    /// Piece `w`'s flattening replaced by `flat` (when there is one).
-    fn replace(&mut self, w: usize, flat: Option<Flat>) {
-        if let Some(f) = flat {
-            self.flats.insert(self.segmenter.uid(w), f);
+    /// Makes the change [`Self::recut`] found for piece `w`.
+    fn apply(&mut self, w: usize, change: Change) {
+        let before = Badness::of(&self.flat(w).pattern);
+        let after = change.badness();
+        match change {
+            Change::Dart(f) => {
+                tracing::info!(%before, %after, "dart cut");
+                self.flats.insert(self.segmenter.uid(w), f);
+            }
+            Change::Split {
+                kind,
+                proposal,
+                parts,
+            } => {
+                let old = self.segmenter.uid(w);
+                let count = parts.len();
+                let mut line = self.segmenter.apply(proposal);
+                line.kind = kind;
+                self.flats.remove(&old);
+                for (i, f) in (w..w + count).zip(parts) {
+                    self.flats.insert(self.segmenter.uid(i), f);
+                }
+                tracing::info!(%kind, %before, %after, "segment re-cut");
+                self.cuts.push(line);
+            }
         }
     }
 
@@ -685,6 +809,7 @@ impl<'a> State<'a> {
         w: usize,
         worst: &[u32],
         before: Badness,
+        ceiling: Option<f64>,
         reasons: &mut Vec<Attempt>,
     ) -> Option<Flat> {
         let rp = &self.params.refine;
@@ -712,10 +837,13 @@ impl<'a> State<'a> {
         match darted {
             Ok(f) => {
                 let after = Badness::of(&f.pattern);
-                if after.improves_on(before, rp) {
+                if !after.improves_on(before, rp) {
+                    reasons.push(Attempt::DartWorse { after, before });
+                } else if let Some(ceiling) = ceiling.filter(|&c| after.raises(before, c)) {
+                    reasons.push(Attempt::DartRaisesWorst { after, ceiling });
+                } else {
                     return Some(f);
                 }
-                reasons.push(Attempt::DartWorse { after, before });
             }
             Err(why) => reasons.push(why),
         }
@@ -864,6 +992,17 @@ pub enum Attempt {
         after: Badness,
         before: Badness,
     },
+    /// The dart would raise the worst `edge_max` above `ceiling`
+    /// ([`Badness::raises`]).
+    DartRaisesWorst { after: Badness, ceiling: f64 },
+    /// The cut's parts would raise the worst `edge_max` above `ceiling`
+    /// ([`Badness::raises`]).
+    PartsRaiseWorst {
+        cut: CutKind,
+        id: usize,
+        after: Badness,
+        ceiling: f64,
+    },
     /// The cut's parts are no better than the dart.
     NoBetterThanDart {
         cut: CutKind,
@@ -897,6 +1036,19 @@ impl std::fmt::Display for Attempt {
                 after,
                 before,
             } => write!(f, "{cut} {id}: its parts have {after} against {before}"),
+            Attempt::DartRaisesWorst { after, ceiling } => write!(
+                f,
+                "dart: gives {after}, above the worst edge_max {ceiling:.4} it must not raise"
+            ),
+            Attempt::PartsRaiseWorst {
+                cut,
+                id,
+                after,
+                ceiling,
+            } => write!(
+                f,
+                "{cut} {id}: its parts have {after}, above the worst edge_max {ceiling:.4} they must not raise"
+            ),
             Attempt::NoBetterThanDart {
                 cut,
                 id,

@@ -262,6 +262,7 @@ pub struct Piece {
 /// caller asks for on one piece ([`Segmenter::propose`], then
 /// [`Segmenter::apply`] if the caller likes the result, e.g. the
 /// pipeline's refinement of pieces that flatten badly).
+#[derive(Clone)]
 pub struct Segmenter<'a> {
     pieces: Vec<Piece>,
     /// Topology of each piece, built when a cut first needs it and kept

@@ -338,3 +338,38 @@ fn an_unusable_piece_is_split_beyond_the_budget_without_raising_the_worst_edge()
         "{worst} against {one}"
     );
 }
+
+/// Refinement never ends above the worst `edge_max` of the segmentation it
+/// refines: a change may raise the job's worst on the way (an excursion),
+/// and is undone with all that followed if refinement ends above where it
+/// was. On mannequin-devil at 16 pieces a worst-region cut took the worst
+/// piece from 3.59 to 6.78, and the plan used to end at 6.78, above the
+/// paper's cuts' 5.10.
+#[test]
+fn refinement_never_ends_above_the_worst_edge_of_the_paper_segmentation() {
+    use flatcut::cut::Method;
+    use flatcut::features::{self, FeatureParams};
+    use flatcut::load::load;
+    use flatcut::mesh::ReadOptions;
+    let path = shared_mesh!("mannequin-devil.off");
+    let loaded = load(&path, &ReadOptions::default()).unwrap();
+    let f = features::compute(
+        &loaded.mesh,
+        &loaded.topo,
+        &loaded.geo,
+        &FeatureParams::default(),
+    );
+    let mut params = JobParams::default();
+    params.cut.max_segments = 16;
+    let worst = |params: &JobParams| {
+        let p = plan(&loaded.mesh, &loaded.topo, &f.feature, params).unwrap();
+        Badness::worst(p.flats.iter().map(|f| &f.pattern))
+    };
+    let refined = worst(&params);
+    params.cut.method = Method::Paper;
+    let paper = worst(&params);
+    assert!(
+        refined.flaws <= paper.flaws && refined.edge_max <= paper.edge_max,
+        "refined {refined} against the paper's cuts {paper}"
+    );
+}
