@@ -374,7 +374,7 @@ impl Meet {
 
 /// What [`State::recut`] found for a piece.
 enum Recut {
-    Change(Change),
+    Change(Box<Change>),
     /// Nothing improves the piece: what was tried.
     Stuck(Vec<Attempt>),
 }
@@ -643,7 +643,7 @@ impl<'a> State<'a> {
                             piece: uid,
                         });
                     }
-                    self.apply(w, change);
+                    self.apply(w, *change);
                     if excursion
                         .as_ref()
                         .is_some_and(|e| self.worst().within(e.worst))
@@ -675,7 +675,9 @@ impl<'a> State<'a> {
         let worst = worst_triangles(self.flat(w), rp.edge_max_target);
         let darted = self.try_dart(w, &worst, before, ceiling, &mut reasons);
         let darted = match darted {
-            Some(f) if rp.meets_target(&f.pattern) => return Ok(Recut::Change(Change::Dart(f))),
+            Some(f) if rp.meets_target(&f.pattern) => {
+                return Ok(Recut::Change(Box::new(Change::Dart(f))));
+            }
             darted => darted,
         };
         // beyond the budget a split must not raise the worst edge either,
@@ -764,13 +766,15 @@ impl<'a> State<'a> {
                     break;
                 }
             }
-            return Ok(Recut::Change(Change::Split {
+            return Ok(Recut::Change(Box::new(Change::Split {
                 kind,
                 proposal,
                 parts,
-            }));
+            })));
         }
-        Ok(darted.map_or(Recut::Stuck(reasons), |f| Recut::Change(Change::Dart(f))))
+        Ok(darted.map_or(Recut::Stuck(reasons), |f| {
+            Recut::Change(Box::new(Change::Dart(f)))
+        }))
     }
 
     /// Makes the change [`Self::recut`] found for piece `w`.
