@@ -543,8 +543,13 @@ const HOLD_STEP_COST: f64 = 2.0;
 /// mannequin-devil 4.14 → 0.41 %, mushroom 0.92 → 0.24 %, man 6.95 →
 /// 1.22 %; worst edge_max fandisk 0.459 → 0.430, elephant 0.895 → 0.611,
 /// mannequin-devil 3.29 → 3.19, man 2.99 → 3.27, three_peaks 0.288 →
-/// 0.305; without the step bound man went to 5.17). When the first hold
-/// costs too much, the same at a tenth of the weight, once. `None`: the
+/// 0.305; without the step bound man went to 5.17). A stronger hold is
+/// relaxed both from the unheld pattern and from the hold taken before
+/// it, and the better taken (against the unheld start alone: worst seam
+/// man 1.22 → 0.87 %, mannequin-devil 0.41 → 0.26 %; worst edge_max man
+/// 3.27 → 2.94, mannequin-devil 3.19 → 2.88, three_peaks 0.305 → 0.293).
+/// When the first hold costs too much, the same at a tenth of the weight,
+/// once. `None`: the
 /// pattern stays as it is, as it does when every side is within half of
 /// `tolerance` of its length already (both sides of a seam then agree
 /// within `tolerance`; patch-01's pieces are within 1e-5, and holding them
@@ -605,8 +610,9 @@ pub fn hold_seams(
             Held::Taken(p)
         }
     };
-    // The held pattern at one strength of the rim term, judged.
-    let relax = |rim: rim::Rim| -> Result<Held, FlattenError> {
+    // The held pattern at one strength of the rim term, relaxed from
+    // `from`, judged.
+    let relax = |rim: rim::Rim, from: &Pattern| -> Result<Held, FlattenError> {
         let mut held = Held::Costly;
         if pattern.start == Start::Lscm {
             let arap = arap::Arap::new(
@@ -616,12 +622,12 @@ pub fn hold_seams(
                 min_area,
                 rim.clone(),
             )?;
-            let mut uv = pattern.uv.clone();
+            let mut uv = from.uv.clone();
             let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
             let p = finish(uv, run, Start::Lscm);
             held = judge(p, "ARAP");
         }
-        if !matches!(held, Held::Taken(_)) && pattern.flaws() == 0 {
+        if !matches!(held, Held::Taken(_)) && from.flaws() == 0 {
             let mut slim = slim::Slim::new(
                 &topo.vertex_neighbors,
                 &mesh.triangles,
@@ -629,7 +635,7 @@ pub fn hold_seams(
                 min_area,
                 rim,
             );
-            let mut uv = pattern.uv.clone();
+            let mut uv = from.uv.clone();
             let boundary = &topo.boundary_loops[0];
             if let Ok(run) = slim.run(
                 &mut uv,
@@ -644,7 +650,7 @@ pub fn hold_seams(
         }
         Ok(match held {
             Held::Taken(p) => Held::Taken(Pattern {
-                arap_iterations: pattern.arap_iterations + p.arap_iterations,
+                arap_iterations: from.arap_iterations + p.arap_iterations,
                 ..p
             }),
             other => other,
@@ -652,7 +658,30 @@ pub fn hold_seams(
     };
     let mut kept: Option<Pattern> = None;
     for scale in HOLD_STRONGER {
-        match relax(held.scaled(scale))? {
+        // from the unheld pattern and from the hold taken before, the
+        // better kept: the lower edge_max of those that come closer than
+        // that hold. Either start alone did worse: from the unheld pattern
+        // man's 4798-triangle piece was 3.3 % off at 10× where 1× had
+        // 1.1 %; from the hold before, one of elephant's pieces kept 1×'s
+        // basin at 10× (edge_max 0.89 where the unheld start gave 0.60)
+        let rim = held.scaled(scale);
+        let mut attempt = relax(rim.clone(), pattern)?;
+        if let Some(k) = &kept {
+            let bar = worst(&k.uv);
+            let closer = |h: &Held| match h {
+                Held::Taken(p) if worst(&p.uv) < bar => Some(p.distortion.edge_max),
+                _ => None,
+            };
+            let again = relax(rim, k)?;
+            if match (closer(&attempt), closer(&again)) {
+                (Some(a), Some(b)) => b < a,
+                (None, Some(_)) => true,
+                _ => false,
+            } {
+                attempt = again;
+            }
+        }
+        match attempt {
             Held::Taken(p) => {
                 if kept.as_ref().is_some_and(|k| {
                     worst(&k.uv) <= worst(&p.uv)
@@ -669,7 +698,7 @@ pub fn hold_seams(
             // a stronger hold pulls the sides harder
             Held::NotCloser => {}
             Held::Costly if kept.is_none() && scale == HOLD_STRONGER[0] => {
-                if let Held::Taken(p) = relax(held.scaled(HOLD_WEAKER))? {
+                if let Held::Taken(p) = relax(held.scaled(HOLD_WEAKER), pattern)? {
                     kept = Some(p);
                 }
                 break;
