@@ -24,15 +24,15 @@
 //!    `max_segments` pieces, darts at `max_darts` per piece. A change may
 //!    raise the job's worst `edge_max` on the way to a better one; if
 //!    refinement ends above the worst it had before that change, the
-//!    change and all that followed are undone, and the piece is refined
-//!    again with no change allowed to raise it: refinement never ends
-//!    worse than the segmentation it started from.
+//!    change and all that followed are undone, and refinement goes on
+//!    from there with no change allowed to raise the worst: it never ends
+//!    above the worst `edge_max` of the segmentation it started from.
 //!
 //! Finally, if the cut result is not better than the uncut one (a
 //! developable surface whose worst edge is a local defect of the mesh that
 //! no seam removes), the uncut result is kept: seams that buy nothing are
 //! not made.
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use std::f64::consts::TAU;
 use std::time::Instant;
 
@@ -402,12 +402,10 @@ impl Change {
 }
 
 /// The segmentation as it was before a change that raised the job's worst
-/// `edge_max` (`worst`, before the change to `piece`): see
-/// [`State::refine`].
+/// `edge_max` (`worst`, before the change): see [`State::refine`].
 struct Excursion<'a> {
     before: State<'a>,
     worst: Badness,
-    piece: u64,
 }
 
 /// Whether refinement may split a piece (else only dart it).
@@ -576,15 +574,15 @@ impl<'a> State<'a> {
     /// dart took a piece from 0.85 to 2.47, two cuts then brought it to
     /// 0.53); the segmentation before such a change is kept as an
     /// [`Excursion`], and restored if refinement ends without coming back
-    /// below it. The piece is then refined again with no change allowed to
-    /// raise the worst (`steady`). So refinement never ends with a worst
-    /// `edge_max` above one it had (mannequin-devil at `max_segments` 16:
-    /// 5.22 before this, against 3.19 at 8).
+    /// below it. Refinement then goes on from there `steady`: no change may
+    /// raise the worst any more (so there is at most one restore). So it
+    /// never ends with a worst `edge_max` above one it had (mannequin-devil
+    /// at `max_segments` 16: 5.22 before this, against 3.19 at 8).
     fn refine(&mut self) -> Result<()> {
         let rp = &self.params.refine;
         let max = self.params.cut.max_segments;
         let mut excursion: Option<Excursion<'a>> = None;
-        let mut steady: HashSet<u64> = HashSet::new();
+        let mut steady = false;
         loop {
             let n = self.segmenter.pieces().len();
             let worst = (0..n)
@@ -609,7 +607,7 @@ impl<'a> State<'a> {
                 let clocks = (self.cut_ms, self.flatten_ms, self.threads);
                 *self = e.before;
                 (self.cut_ms, self.flatten_ms, self.threads) = clocks;
-                steady.insert(e.piece);
+                steady = true;
                 continue;
             };
             // a pattern that folds cannot be cut from one sheet, nor one
@@ -629,7 +627,7 @@ impl<'a> State<'a> {
             };
             let uid = self.segmenter.uid(w);
             let job = self.worst();
-            let ceiling = steady.contains(&uid).then_some(job.edge_max);
+            let ceiling = steady.then_some(job.edge_max);
             match self.recut(w, split, ceiling)? {
                 Recut::Stuck(tried) => {
                     self.stuck.insert(uid, tried);
@@ -640,7 +638,6 @@ impl<'a> State<'a> {
                         excursion = Some(Excursion {
                             before: self.clone(),
                             worst: job,
-                            piece: uid,
                         });
                     }
                     self.apply(w, *change);
