@@ -2,7 +2,7 @@
 //! beside its pieces' cut files (cut line, sew line, notches, labels,
 //! grain, stretch map) as `patterns/*.svg` draw them, rendered by resvg.
 //!
-//! usage: cargo run --release --example cut_sheet -- MESH CONFIG OUT.png
+//! usage: cargo run --release --example cut_sheet --features cut-sheet -- MESH CONFIG OUT.png
 //!
 //! The segmented view is an orthographic view along the scan's shortest
 //! bounding-box axis, each segment in its colour (`segmented.ply`'s),
