@@ -4,9 +4,7 @@
 
 use crate::support::cut_check::{check, sum_omega};
 use flatcut::cut::CutParams;
-use flatcut::features::{self, FeatureParams};
-use flatcut::load::load;
-use flatcut::mesh::ReadOptions;
+use flatcut::features;
 use flatcut::testing::{Segmentation, segment};
 use flatcut::topology::Topology;
 
@@ -17,13 +15,8 @@ struct Run {
 }
 
 fn run(path: std::path::PathBuf, params: &CutParams) -> Run {
-    let loaded = load(&path, &ReadOptions::default()).unwrap();
-    let f = features::compute(
-        &loaded.mesh,
-        &loaded.topo,
-        &loaded.geo,
-        &FeatureParams::default(),
-    );
+    let loaded = crate::support::loaded(&path);
+    let f = crate::support::features_of(&loaded);
     let seg = segment(&loaded.mesh, &loaded.topo, &f.feature, params);
     check(&loaded.mesh, &seg, params.min_angle_deg);
     Run {

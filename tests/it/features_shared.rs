@@ -2,23 +2,12 @@
 //! (an identity of the angle sums that no hand-picked figure can fake), and
 //! Σϖ / FLV unchanged when the same mesh is written in every format.
 
-use crate::support;
+use crate::support::{self, features_of, loaded};
 use std::f64::consts::{PI, TAU};
-use std::path::Path;
 
-use flatcut::features::{self, FeatureParams, Features};
-use flatcut::load::{Loaded, load};
-use flatcut::mesh::{
-    PlyColors, PlyEncoding, ReadOptions, write_obj, write_off, write_ply, write_stl,
-};
-
-fn loaded(path: &Path) -> Loaded {
-    load(path, &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn features_of(l: &Loaded) -> Features {
-    features::compute(&l.mesh, &l.topo, &l.geo, &FeatureParams::default())
-}
+use flatcut::features;
+use flatcut::load::Loaded;
+use flatcut::mesh::{PlyColors, PlyEncoding, write_obj, write_off, write_ply, write_stl};
 
 #[test]
 fn gauss_bonnet_holds_on_every_shared_mesh() {

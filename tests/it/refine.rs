@@ -348,17 +348,8 @@ fn an_unusable_piece_is_split_beyond_the_budget_without_raising_the_worst_edge()
 #[test]
 fn refinement_never_ends_above_the_worst_edge_of_the_paper_segmentation() {
     use flatcut::cut::Method;
-    use flatcut::features::{self, FeatureParams};
-    use flatcut::load::load;
-    use flatcut::mesh::ReadOptions;
-    let path = shared_mesh!("mannequin-devil.off");
-    let loaded = load(&path, &ReadOptions::default()).unwrap();
-    let f = features::compute(
-        &loaded.mesh,
-        &loaded.topo,
-        &loaded.geo,
-        &FeatureParams::default(),
-    );
+    let loaded = crate::support::loaded(&shared_mesh!("mannequin-devil.off"));
+    let f = crate::support::features_of(&loaded);
     let mut params = JobParams::default();
     params.cut.max_segments = 16;
     let worst = |params: &JobParams| {

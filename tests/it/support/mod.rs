@@ -8,7 +8,9 @@ use std::f64::consts::TAU;
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
 
-use flatcut::mesh::Mesh;
+use flatcut::features::{FeatureParams, Features};
+use flatcut::load::{Loaded, load};
+use flatcut::mesh::{Mesh, ReadOptions};
 
 /// The default `[refine] edge_max_target`, which flattening's reweighted
 /// rounds aim at.
@@ -190,4 +192,14 @@ pub fn flatcut_ok<S: AsRef<std::ffi::OsStr>>(
 pub fn report(dir: &std::path::Path) -> serde_json::Value {
     let text = std::fs::read(dir.join("report.json")).expect("report.json exists");
     serde_json::from_slice(&text).expect("report.json is JSON")
+}
+
+/// A mesh file loaded at the default read options, or a panic naming it.
+pub fn loaded(path: &std::path::Path) -> Loaded {
+    load(path, &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The paper's features of a loaded mesh at the default parameters.
+pub fn features_of(l: &Loaded) -> Features {
+    flatcut::features::compute(&l.mesh, &l.topo, &l.geo, &FeatureParams::default())
 }
