@@ -149,12 +149,10 @@ impl Badness {
                     || (before.edge_rms > params.edge_max_target
                         && gain(self.edge_rms, before.edge_rms))))
     }
-}
 
-impl Badness {
     /// Whether `self`, in place of a piece that was `before`, raises the
     /// worst `edge_max` above `ceiling` without removing a flaw.
-    pub fn raises(self, before: Self, ceiling: f64) -> bool {
+    fn raises(self, before: Self, ceiling: f64) -> bool {
         self.flaws >= before.flaws && self.edge_max > ceiling
     }
 
