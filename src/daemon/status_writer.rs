@@ -171,10 +171,12 @@ impl StatusWriter {
         }
     }
 
-    /// Whether a write is due: `force`d, or something changed and the
-    /// last write is `STATUS_EVERY` old.
-    pub fn due(&self, force: bool) -> bool {
-        force || self.dirty && self.written.elapsed() >= STATUS_EVERY
+    /// Whether a write is due at `now`: `force`d, or the moment
+    /// [`Self::next_write`] names for `busy` has come. One rule for both, so
+    /// the supervisor never wakes for a write this then refuses (it woke
+    /// again at once and spun a core while jobs ran).
+    pub fn due(&self, force: bool, busy: bool, now: Instant) -> bool {
+        force || self.next_write(busy).is_some_and(|t| now >= t)
     }
 
     /// When the next write is due without an event; `busy` while jobs wait
@@ -211,5 +213,35 @@ impl StatusWriter {
         }
         self.dirty = false;
         self.written = Instant::now();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Whatever the writer's state, a write is due at the moment
+    /// `next_write` names (the supervisor sleeps until then; a refusal
+    /// there woke it again at once, and it spun a core while jobs ran),
+    /// and not before.
+    #[test]
+    fn a_write_is_due_when_next_write_says() {
+        let dir = tempfile::tempdir().expect("temp dir");
+        let mut w = StatusWriter::new(1, dir.path().join("status.json"), None);
+        for dirty in [false, true] {
+            w.dirty = dirty;
+            for busy in [false, true] {
+                match w.next_write(busy) {
+                    Some(t) => {
+                        assert!(w.due(false, busy, t), "dirty {dirty}, busy {busy}");
+                        let before = t - Duration::from_millis(1);
+                        assert!(!w.due(false, busy, before), "dirty {dirty}, busy {busy}");
+                    }
+                    None => assert!(!w.due(false, busy, Instant::now() + WAITING_EVERY)),
+                }
+                assert!(w.due(true, busy, w.written));
+            }
+        }
+        assert!(w.next_write(true).is_some(), "the waiting age stays fresh");
     }
 }

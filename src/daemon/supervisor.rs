@@ -425,10 +425,10 @@ impl Supervisor {
 
     /// Rewrites the status files when due (always when `force`d).
     fn write_status(&mut self, force: bool) {
-        if !self.status.due(force) {
+        let now = Instant::now();
+        if !self.status.due(force, self.busy(), now) {
             return;
         }
-        let now = Instant::now();
         let live = Live {
             running: self.queue.running_jobs(now),
             queue_depth: self.intake.waiting() + self.queue.waiting(),
@@ -441,9 +441,16 @@ impl Supervisor {
 
     /// The next moment something is due without an event.
     fn next_wake(&self) -> Instant {
-        let busy = !self.queue.is_empty() || self.intake.waiting() > 0;
-        self.schedule
-            .next_wake([self.queue.next_backoff(), self.status.next_write(busy)])
+        self.schedule.next_wake([
+            self.queue.next_backoff(),
+            self.status.next_write(self.busy()),
+        ])
+    }
+
+    /// Whether jobs wait or run (the status file's waiting age is then kept
+    /// fresh).
+    fn busy(&self) -> bool {
+        !self.queue.is_empty() || self.intake.waiting() > 0
     }
 
     /// Leaves the attempts still running for the next start, uncounted.

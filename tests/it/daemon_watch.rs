@@ -1036,3 +1036,49 @@ fn a_deleted_and_recreated_inbox_is_watched_again() {
     );
     assert!(site.stderr().contains("watching the new one"));
 }
+
+/// The service's CPU time (all its threads, user + system) in seconds,
+/// from `/proc/PID/stat` (fields 14 and 15, in the kernel's fixed USER_HZ
+/// of 100 ticks a second).
+fn cpu_seconds(pid: u32) -> f64 {
+    let stat = fs::read_to_string(format!("/proc/{pid}/stat")).expect("/proc/PID/stat");
+    // the fields after the command name, which may itself hold spaces
+    let after = &stat[stat.rfind(')').expect("comm") + 2..];
+    let f: Vec<&str> = after.split_whitespace().collect();
+    let ticks = |k: usize| f[k - 3].parse::<f64>().expect("ticks");
+    (ticks(14) + ticks(15)) / 100.0
+}
+
+/// While a job runs (here it sleeps, by fault injection) the service itself
+/// waits: the status writer once named a moment to wake that it then
+/// refused to write at, and the supervisor spun a whole core for as long
+/// as any job ran and nothing changed, which made every job of the daemon
+/// benchmark on a 2-core machine 1.6× slower.
+#[test]
+fn the_service_sleeps_while_its_jobs_run() {
+    let _timed = support::timed();
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    // no rescan in the window: one listing would hide the spin for a second
+    site.write_config(JOBS, "rescan_s = 60");
+    let mut service = site.start(Some("delay:6000:slow"));
+    site.drop_file(&patch, "slow.off");
+    assert!(
+        wait_for(Duration::from_secs(10), || site.status()["in_flight"] == 1),
+        "{}",
+        site.stderr()
+    );
+    let (t, before) = (Instant::now(), cpu_seconds(service.pid()));
+    std::thread::sleep(Duration::from_secs(3));
+    let (wall, used) = (
+        t.elapsed().as_secs_f64(),
+        cpu_seconds(service.pid()) - before,
+    );
+    assert_eq!(site.status()["in_flight"], 1, "the job still sleeps");
+    assert!(
+        used < 0.1 * wall,
+        "the service used {used:.2} s of CPU in {wall:.2} s while its one job slept"
+    );
+    assert_eq!(service.stop().code(), Some(0));
+}
