@@ -24,7 +24,7 @@ use faer::Mat;
 use rayon::prelude::*;
 
 use super::FlattenError;
-use super::frames::{Frame, sub2};
+use super::frames::{Frame, norm2, sub2};
 use super::rim::Rim;
 use super::solve::{Assembly, Factored, Scratch};
 use crate::topology::Csr;
@@ -106,7 +106,7 @@ impl<'a> Arap<'a> {
                         let (i, j) = ((k + 1) % 3, (k + 2) % 3);
                         let d = sub2(uv[t[i] as usize], uv[t[j] as usize]);
                         let e = sub2(f.corners[i], f.corners[j]);
-                        let (l2, l3) = (d[0].hypot(d[1]), e[0].hypot(e[1]));
+                        let (l2, l3) = (norm2(d[0], d[1]), norm2(e[0], e[1]));
                         ((l2 - l3) / l3).abs()
                     })
                     .fold(0.0, f64::max)
@@ -173,9 +173,7 @@ impl<'a> Arap<'a> {
         // (cos θ, sin θ) ∝ (S₀₀ + S₁₁, S₁₀ − S₀₁); identity when S has no
         // rotational part (a collapsed triangle)
         let (x, y) = (s[0] + s[3], s[2] - s[1]);
-        // (not hypot: libm's hypot guards against an overflow these sums of
-        // products of lengths cannot reach, and cost a quarter of the step)
-        let h = (x * x + y * y).sqrt();
+        let h = norm2(x, y);
         let (cos, sin) = if h > 0.0 { (x / h, y / h) } else { (1.0, 0.0) };
         *r = [cos, sin];
         let mut energy = 0.0;

@@ -115,6 +115,14 @@ pub(crate) fn sub2(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
 pub(crate) fn dot2(a: [f64; 2], b: [f64; 2]) -> f64 {
     a[0] * b[0] + a[1] * b[1]
 }
+/// `|(x, y)|`. Not libm's `hypot`: it guards against an overflow and
+/// underflow that lengths, Jacobian entries and rotation sums of a pattern
+/// cannot reach, at a cost measured at 8 % of a mannequin-devil job (SLIM's
+/// and ARAP's local steps call it per triangle per iteration).
+#[inline]
+pub(crate) fn norm2(x: f64, y: f64) -> f64 {
+    (x * x + y * y).sqrt()
+}
 /// z component of the 2D cross product: twice the signed area of (0, a, b).
 #[inline]
 pub(crate) fn cross2(a: [f64; 2], b: [f64; 2]) -> f64 {

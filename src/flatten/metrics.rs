@@ -6,7 +6,7 @@
 //! rescaling, so shrinking or growing a pattern cannot improve them.
 use serde::{Deserialize, Serialize};
 
-use super::frames::{Frame, cross2, sub2};
+use super::frames::{Frame, cross2, norm2, sub2};
 use super::overlap;
 use crate::geometry::dist3;
 
@@ -40,8 +40,8 @@ pub struct Distortion {
 /// textbook `√(E ± √(E² − det²))` loses half the digits.
 #[inline]
 pub fn singular_values_2x2(a: f64, b: f64, c: f64, d: f64) -> (f64, f64) {
-    let p = (a + d).hypot(c - b);
-    let q = (a - d).hypot(c + b);
+    let p = norm2(a + d, c - b);
+    let q = norm2(a - d, c + b);
     (0.5 * (p + q), 0.5 * (p - q).abs())
 }
 

@@ -74,7 +74,7 @@ use faer::Mat;
 use rayon::prelude::*;
 
 use super::arap::ArapRun;
-use super::frames::{Frame, cross2, sub2};
+use super::frames::{Frame, cross2, norm2, sub2};
 use super::metrics::singular_values_2x2;
 use super::overlap::{crossing_edges, crossing_pairs};
 use super::rim::Rim;
@@ -177,7 +177,7 @@ fn local(j: [f64; 4]) -> (f64, [f64; 2]) {
         (s + 1.0) * (s * s + 1.0) / (s * s * s) + ARAP_WEIGHT
     };
     let (x, y) = (a + d, c - b);
-    let h = x.hypot(y);
+    let h = norm2(x, y);
     let r = if h > 0.0 { [x / h, y / h] } else { [1.0, 0.0] };
     (weight_sq(s1).max(weight_sq(s2)), r)
 }
