@@ -68,11 +68,14 @@ fn main() {
     let root = tempfile::tempdir().unwrap();
     let r = root.path();
     let config = r.join("flatcut.toml");
+    // accept = "any": mannequin-devil's job keeps an unusable piece and is
+    // defective; the throughput counts published jobs
+
     fs::write(
         &config,
         format!(
             "[paths]\ninbox = {:?}\noutbox = {:?}\nstate = {:?}\nfailed = {:?}\nlogs = {:?}\nstatus = {:?}\n\
-             [watch]\nsettle_ms = {SETTLE_MS}\nrescan_s = 5\n[jobs]\nworkers = 2\nqueue = 4\n[log]\nlevel = \"warn\"\n",
+             [watch]\nsettle_ms = {SETTLE_MS}\nrescan_s = 5\n[jobs]\nworkers = 2\nqueue = 4\naccept = \"any\"\n[log]\nlevel = \"warn\"\n",
             r.join("inbox"),
             r.join("outbox"),
             r.join("state"),

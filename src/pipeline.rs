@@ -186,6 +186,7 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             id: p.id,
             distortion: Some(p.pattern.distortion),
             meets_target: params.refine.meets_target(&p.pattern),
+            unusable: params.refine.unusable(&p.pattern),
             edges: p.edges,
             area_3d: p.pattern.area_3d,
         })
@@ -198,6 +199,23 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         units,
         params.refine.edge_max_target,
     );
+    let unusable: Vec<String> = figures
+        .iter()
+        .filter(|f| f.unusable)
+        .map(|f| {
+            let p99 = f.distortion.map_or(f64::NAN, |d| d.edge_p99);
+            format!("{} (edge_p99 {p99:.3})", f.id)
+        })
+        .collect();
+    if !unusable.is_empty() {
+        summary.warnings.push(format!(
+            "{} of {} pieces are unusable, over [refine] unusable_edge_p99 = {}: {}; refinement could not split them within max_segments + extra_segments, so the job is defective",
+            unusable.len(),
+            figures.len(),
+            params.refine.unusable_edge_p99,
+            unusable.join(", ")
+        ));
+    }
     let off: Vec<&SeamReport> = seams
         .iter()
         .filter(|s| s.mismatch > params.refine.seam_tolerance)

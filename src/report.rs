@@ -21,11 +21,13 @@ use crate::topology::Component;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Verdict {
-    /// A piece is flipped, overlaps itself or could not be flattened: it
-    /// cannot be cut from one sheet as it is.
+    /// A piece is flipped, overlaps itself, could not be flattened, or is
+    /// unusable (`[refine] unusable_edge_p99`: 1 % of its edge length off
+    /// by more than that share, a pattern nobody can form back, which the
+    /// refinement could not split away): it cannot be cut as it is.
     Defective,
-    /// Every piece can be cut (no flips, no overlaps), some miss
-    /// `edge_max_target`.
+    /// Every piece can be cut (no flips, no overlaps) and formed back (none
+    /// unusable), some miss `edge_max_target`.
     Cuttable,
     /// Every piece meets `edge_max_target`, with no flips and no overlaps.
     Target,
@@ -78,6 +80,8 @@ pub struct PieceFigures {
     /// `None` for a piece that could not be flattened.
     pub distortion: Option<Distortion>,
     pub meets_target: bool,
+    /// [`crate::params::RefineParams::unusable`].
+    pub unusable: bool,
     pub edges: usize,
     pub area_3d: f64,
 }
@@ -105,6 +109,8 @@ pub struct Summary {
     pub overlaps: usize,
     /// Pieces that could not be flattened.
     pub unflattened: usize,
+    /// Pieces whose `edge_p99` is above `[refine] unusable_edge_p99`.
+    pub unusable: usize,
     pub edge_max_target: f64,
     pub units: Units,
     pub mm_per_unit: f64,
@@ -185,6 +191,7 @@ impl Summary {
         let (mut worst_edge_max, mut worst_piece, mut worst_edge_p99) = (0.0f64, None, 0.0f64);
         let (mut sum_sq, mut edges, mut flipped, mut overlaps, mut unflattened) = (0.0, 0, 0, 0, 0);
         let (mut in_target, mut area_in, mut area) = (0, 0.0, 0.0);
+        let unusable = pieces.iter().filter(|p| p.unusable).count();
         for p in pieces {
             area += p.area_3d;
             if p.meets_target {
@@ -205,7 +212,12 @@ impl Summary {
             flipped += d.flipped;
             overlaps += d.overlaps;
         }
-        let verdict = if unflattened > 0 || flipped > 0 || overlaps > 0 || pieces.is_empty() {
+        let verdict = if unflattened > 0
+            || flipped > 0
+            || overlaps > 0
+            || unusable > 0
+            || pieces.is_empty()
+        {
             Verdict::Defective
         } else if in_target == pieces.len() {
             Verdict::Target
@@ -228,6 +240,7 @@ impl Summary {
             flipped,
             overlaps,
             unflattened,
+            unusable,
             edge_max_target,
             units,
             mm_per_unit: k,

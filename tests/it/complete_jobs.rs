@@ -38,25 +38,48 @@ fn large_mesh(name: &str) -> Option<PathBuf> {
     }
 }
 
-/// The job in `dir` is complete and cuttable: exit 0, the verdict is
-/// `target` or `cuttable`, no piece flips or overlaps, the summary agrees
-/// with the segments, and no piece is debris-sized.
+/// The job in `dir` is complete, with the verdict its pieces' figures give:
+/// no piece flips or overlaps; `defective` exactly when a piece is unusable
+/// (`edge_p99` over `[refine] unusable_edge_p99`, each named in the
+/// warnings), and then exit 1 (below the default `accept`), else exit 0;
+/// the summary agrees with the segments, and no piece is debris-sized.
 fn assert_complete(run: &Output, dir: &Path) {
-    assert!(
-        run.status.success(),
+    let r = report(dir);
+    let s = &r["summary"];
+    let verdict = s["verdict"].as_str().expect("verdict");
+    let segments = r["segments"].as_array().expect("segments");
+    let limit = f(&r["params"]["refine"]["unusable_edge_p99"]);
+    let unusable: Vec<u64> = segments
+        .iter()
+        .filter(|seg| f(&seg["distortion"]["edge_p99"]) > limit)
+        .map(|seg| u(&seg["id"]))
+        .collect();
+    assert_eq!(u(&s["unusable"]) as usize, unusable.len(), "{s}");
+    let defective = !unusable.is_empty();
+    assert_eq!(verdict == "defective", defective, "{}: {s}", dir.display());
+    assert_eq!(
+        run.status.code(),
+        Some(i32::from(defective)),
         "{}: {}",
         dir.display(),
         String::from_utf8_lossy(&run.stderr)
     );
-    let r = report(dir);
-    let s = &r["summary"];
-    let verdict = s["verdict"].as_str().expect("verdict");
-    assert!(
-        matches!(verdict, "target" | "cuttable"),
-        "{}: {s}",
-        dir.display()
-    );
-    let segments = r["segments"].as_array().expect("segments");
+    if defective {
+        let warnings = s["warnings"].as_array().expect("warnings");
+        let named = warnings
+            .iter()
+            .filter_map(|w| w.as_str())
+            .find(|w| w.contains("unusable"))
+            .unwrap_or_else(|| {
+                panic!(
+                    "{}: no warning names the unusable pieces: {s}",
+                    dir.display()
+                )
+            });
+        for id in &unusable {
+            assert!(named.contains(&format!("{id} (edge_p99")), "{named}");
+        }
+    }
     assert_eq!(u(&s["pieces"]) as usize, segments.len());
     let (mut worst, mut area) = (0.0f64, 0.0);
     for seg in segments {
@@ -154,7 +177,8 @@ fn the_large_dragons_give_complete_jobs() {
 
 /// The report describes the files beside it: every segment's counts, Σϖ
 /// and area are those of its OBJ, and the stage timings add up to the
-/// job's wall time.
+/// job's wall time. (Both jobs are defective, each with an unusable piece:
+/// `accept = "any"` lets the one-shot command exit 0 for them.)
 #[test]
 fn report_counts_are_those_of_the_written_files() {
     let inputs = [
@@ -163,7 +187,9 @@ fn report_counts_are_those_of_the_written_files() {
     ];
     let out = tempfile::tempdir().expect("temp dir");
     let refs: Vec<&Path> = inputs.iter().map(|p| p.as_path()).collect();
-    let run = segment(&refs, out.path(), None);
+    let any = out.path().join("any.toml");
+    std::fs::write(&any, "[jobs]\naccept = \"any\"\n").expect("write");
+    let run = segment(&refs, out.path(), Some(&any));
     assert!(
         run.status.success(),
         "{}",
@@ -347,11 +373,11 @@ fn units_convert_to_millimetres_and_implausible_sizes_are_flagged() {
 /// still written, for a person to look at).
 #[test]
 fn a_job_missing_the_target_is_cuttable_and_refused_by_accept_target() {
-    let input = shared_mesh!("mannequin-devil.off");
+    let input = shared_mesh!("head.off");
     let dir = tempfile::tempdir().expect("temp dir");
     let run = segment(&[&input], &dir.path().join("a"), None);
     assert!(run.status.success());
-    let r = report(&dir.path().join("a/mannequin-devil"));
+    let r = report(&dir.path().join("a/head"));
     assert_eq!(r["summary"]["verdict"], "cuttable");
     assert!(f(&r["summary"]["worst_edge_max"]) > f(&r["summary"]["edge_max_target"]));
     let log = String::from_utf8_lossy(&run.stderr);
@@ -366,7 +392,7 @@ fn a_job_missing_the_target_is_cuttable_and_refused_by_accept_target() {
     assert_eq!(run.status.code(), Some(1));
     let err = String::from_utf8_lossy(&run.stderr);
     assert!(err.contains("below jobs.accept"), "{err}");
-    assert!(dir.path().join("b/mannequin-devil/report.json").is_file());
+    assert!(dir.path().join("b/head/report.json").is_file());
 }
 
 /// The report's seam figures are those of the written OBJs: for two pieces,
