@@ -416,6 +416,26 @@ enum Split {
     No,
 }
 
+/// Beyond the budget, a split across an unusable piece's pattern may leave
+/// parts down to this share of the piece, when that is below
+/// [`crate::cut::CutParams::min_share`] of the whole: the worst pieces are
+/// often small (mannequin-devil's horn, 3.7 % of the area, `edge_p99`
+/// 0.82), and halving one under twice the whole's minimum left halves
+/// that were all refused as small, so it could never be split.
+const UNUSABLE_PART_SHARE: f64 = 0.25;
+
+impl Split {
+    /// The smallest share of the whole area a level-set split of piece `w`
+    /// may leave.
+    fn min_share(self, segmenter: &Segmenter, w: usize, params: &JobParams) -> f64 {
+        let share = params.cut.min_share();
+        match self {
+            Split::BeyondBudget => share.min(UNUSABLE_PART_SHARE * segmenter.share(w)),
+            Split::WithinBudget | Split::No => share,
+        }
+    }
+}
+
 /// A segmentation under way, with the flattening of each piece by uid.
 #[derive(Clone)]
 struct State<'a> {
@@ -475,7 +495,8 @@ impl<'a> State<'a> {
                 let Some(phi) = blind::two_means(mesh, &Topology::build(mesh)) else {
                     continue;
                 };
-                match self.segmenter.propose_split(w, &phi, 0.0, id) {
+                let min_share = self.params.cut.min_share();
+                match self.segmenter.propose_split(w, &phi, 0.0, min_share, id) {
                     // a level set can part a piece in more than two: not
                     // past the budget
                     Ok(proposal) if n + proposal.parts().len() - 1 > max => {
@@ -698,7 +719,10 @@ impl<'a> State<'a> {
             let clock = Instant::now();
             let proposal = match through {
                 Through::Seeds(seeds) => self.segmenter.propose(w, &seeds, id),
-                Through::Level(phi, level) => self.segmenter.propose_split(w, &phi, level, id),
+                Through::Level(phi, level) => {
+                    let min_share = split.min_share(&self.segmenter, w, self.params);
+                    self.segmenter.propose_split(w, &phi, level, min_share, id)
+                }
             };
             self.cut_ms += ms(clock);
             let proposal = match proposal {

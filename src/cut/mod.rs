@@ -281,15 +281,16 @@ pub struct Segmenter<'a> {
 }
 
 /// Which strands of the level set a cut takes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 enum Take {
     /// A cluster's cut (section 5.1): the strand nearest the cluster,
     /// continued by others until it separates the piece.
     Nearest,
     /// A split along a level set of values over the whole piece: all of it
     /// (one strand near a "seed" means nothing when the seeds are the whole
-    /// level set), less the strands that only bound slivers.
-    Whole,
+    /// level set), less the strands that only bound parts under
+    /// `min_share` of the whole area.
+    Whole { min_share: f64 },
 }
 
 /// A cut worked out on one piece but not applied: the pieces it would make.
@@ -330,6 +331,11 @@ impl<'a> Segmenter<'a> {
     /// The pieces so far.
     pub fn pieces(&self) -> &[Piece] {
         &self.pieces
+    }
+
+    /// Piece `i`'s share of the whole area.
+    pub fn share(&self, i: usize) -> f64 {
+        area(&self.pieces[i].mesh) / self.whole_area
     }
 
     /// Piece `i`'s number, unique over the segmenter's life.
@@ -452,14 +458,17 @@ impl<'a> Segmenter<'a> {
 
     /// Works out a cut of piece `which` along the level set `phi = level` of
     /// a value per vertex (the refinement's split across a pattern: `phi`
-    /// the pattern's coordinate along its long axis). The report gives it
-    /// degree 0, `coeffs = [level]`, and the TLS frame of the vertices next
-    /// to the level; its S is not a surface in space.
+    /// the pattern's coordinate along its long axis). No part may hold less
+    /// than `min_share` of the whole area ([`CutParams::min_share`] within
+    /// the budget). The report gives it degree 0, `coeffs = [level]`, and
+    /// the TLS frame of the vertices next to the level; its S is not a
+    /// surface in space.
     pub fn propose_split(
         &mut self,
         which: usize,
         phi: &[f64],
         level: f64,
+        min_share: f64,
         id: usize,
     ) -> Result<Proposal, CutProblem> {
         if self.topos[which].is_none() {
@@ -493,7 +502,15 @@ impl<'a> Segmenter<'a> {
             x_center: 0.0,
             x_scale: 1.0,
         };
-        self.propose_level(which, &local, &curve, frame, &seeds, id, Take::Whole)
+        self.propose_level(
+            which,
+            &local,
+            &curve,
+            frame,
+            &seeds,
+            id,
+            Take::Whole { min_share },
+        )
     }
 
     /// Works out one cut of piece `which` through its vertices `seeds`:
@@ -544,13 +561,13 @@ impl<'a> Segmenter<'a> {
             }
             // every piece of the level set, even one a walk left open on a
             // closed surface: together they part the two sides
-            Take::Whole => {
+            Take::Whole { min_share } => {
                 stripped = strands
                     .iter()
                     .map(Strand::without_pockets)
                     .filter(|s| s.points.len() >= 2)
                     .collect();
-                self.whole(piece, topo, stripped.iter().collect())?
+                self.whole(piece, topo, stripped.iter().collect(), min_share)?
             }
         };
 
@@ -673,15 +690,15 @@ impl<'a> Segmenter<'a> {
     /// [`Take::Whole`]: cuts `piece` along every strand of the level set,
     /// which parts the two sides by construction, less the strands
     /// [`Sides::absorb_small`] leaves uncut so that no part holds less than
-    /// [`CutParams::min_share`].
+    /// `min_share`.
     #[allow(clippy::type_complexity)]
     fn whole<'s>(
         &self,
         piece: &Piece,
         topo: &Topology,
         chosen: Vec<&'s Strand>,
+        min_share: f64,
     ) -> Result<(Vec<Piece>, u32, Vec<&'s Strand>), CutProblem> {
-        let min_share = self.params.min_share();
         if chosen.is_empty() {
             return Err(if topo.boundary_loops.is_empty() {
                 CutProblem::NoClosedLoop

@@ -173,7 +173,9 @@ fn a_pattern_split_halves_a_flat_disk_along_its_level() {
     let params = JobParams::default();
     let mut seg = flatcut::cut::Segmenter::new(&m, &topo, &params.cut);
     let x: Vec<f64> = m.positions.iter().map(|p| p[0]).collect();
-    let proposal = seg.propose_split(0, &x, 0.0, 0).unwrap();
+    let proposal = seg
+        .propose_split(0, &x, 0.0, params.cut.min_share(), 0)
+        .unwrap();
     let parts = proposal.parts();
     assert_eq!(parts.len(), 2);
     let whole = flatcut::cut::area(&m);
@@ -190,7 +192,13 @@ fn a_pattern_split_halves_a_flat_disk_along_its_level() {
     assert!((line.length - 2.0).abs() < 1e-12, "{}", line.length);
     // a level outside the piece is refused with the reason
     assert!(matches!(
-        seg.propose_split(0, &vec![5.0; seg.pieces()[0].mesh.vertex_count()], 0.0, 1),
+        seg.propose_split(
+            0,
+            &vec![5.0; seg.pieces()[0].mesh.vertex_count()],
+            0.0,
+            params.cut.min_share(),
+            1
+        ),
         Err(flatcut::cut::CutProblem::LevelMisses { .. })
     ));
 }
@@ -200,7 +208,9 @@ fn a_pattern_split_halves_a_flat_disk_along_its_level() {
 /// cells), and a small island where the value is raised round the centre
 /// adds a loop of its own. The cut runs along both lines (three strips of
 /// 0.26, 0.48, 0.26 of the area); the island, under `min_area_share`, is
-/// left joined to its strip.
+/// left joined to its strip. Given a smaller `min_share` (as refinement
+/// gives an unusable piece's split), the island is cut out of the middle
+/// strip too.
 #[test]
 fn a_split_takes_the_whole_level_set_and_leaves_islands_joined() {
     let m = grid(40, 40, |u, v| [u, v, 0.0]);
@@ -221,13 +231,29 @@ fn a_split_takes_the_whole_level_set_and_leaves_islands_joined() {
             }
         })
         .collect();
-    let proposal = seg.propose_split(0, &phi, 0.0, 0).unwrap();
-    let mut shares: Vec<f64> = proposal
-        .parts()
-        .iter()
-        .map(|p| flatcut::cut::area(&p.mesh))
-        .collect();
-    shares.sort_by(f64::total_cmp);
+    let shares_of = |proposal: &flatcut::cut::Proposal| {
+        let mut shares: Vec<f64> = proposal
+            .parts()
+            .iter()
+            .map(|p| flatcut::cut::area(&p.mesh))
+            .collect();
+        shares.sort_by(f64::total_cmp);
+        shares
+    };
+    let island = seg.propose_split(0, &phi, 0.0, 1e-3, 0).unwrap();
+    let shares = shares_of(&island);
+    assert_eq!(shares.len(), 4, "{shares:?}");
+    // the island, cut out of the middle strip: under the default minimum
+    assert!(
+        shares[0] > 1e-3 && shares[0] < params.cut.min_share(),
+        "{shares:?}"
+    );
+    assert!((shares[1] - 0.26).abs() < 1e-9 && (shares[2] - 0.26).abs() < 1e-9);
+    assert!((shares[0] + shares[3] - 0.48).abs() < 1e-9, "{shares:?}");
+    let proposal = seg
+        .propose_split(0, &phi, 0.0, params.cut.min_share(), 0)
+        .unwrap();
+    let shares = shares_of(&proposal);
     assert_eq!(shares.len(), 3, "{shares:?}");
     for (got, want) in shares.iter().zip([0.26, 0.26, 0.48]) {
         assert!((got - want).abs() < 1e-9, "{shares:?}");
