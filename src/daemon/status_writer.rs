@@ -187,7 +187,10 @@ impl StatusWriter {
         changed.into_iter().chain(waiting).min()
     }
 
-    /// Rewrites status.json and the metrics file with `live`.
+    /// Rewrites the metrics file, then status.json, with `live`: in that
+    /// order, so whatever status.json shows the metrics file shows too (a
+    /// reader that saw a job counted in status.json and read the metrics
+    /// file at once found it not yet counted there).
     pub fn write(&mut self, live: Live) {
         let s = &mut self.status;
         s.in_flight = live.running.len();
@@ -197,10 +200,6 @@ impl StatusWriter {
         s.overrunning = live.overrunning;
         s.queue_depth = live.queue_depth;
         s.updated_at = now_rfc3339();
-        let text = serde_json::to_vec_pretty(&self.status).unwrap_or_default();
-        if let Err(e) = crate::fsutil::write_atomic(&self.status_file, &text) {
-            tracing::warn!(error = %e, "cannot write status.json");
-        }
         if let Some(path) = &self.metrics_file {
             let last_success = self.status.last_success.as_ref().and_then(|l| {
                 let t = humantime::parse_rfc3339(&l.time).ok()?;
@@ -210,6 +209,10 @@ impl StatusWriter {
             if let Err(e) = crate::fsutil::write_atomic(path, text.as_bytes()) {
                 tracing::warn!(error = %e, metrics = %path.display(), "cannot write the metrics file");
             }
+        }
+        let text = serde_json::to_vec_pretty(&self.status).unwrap_or_default();
+        if let Err(e) = crate::fsutil::write_atomic(&self.status_file, &text) {
+            tracing::warn!(error = %e, "cannot write status.json");
         }
         self.dirty = false;
         self.written = Instant::now();
