@@ -419,7 +419,7 @@ enum Split {
 /// Beyond the budget, a split across an unusable piece's pattern may leave
 /// parts down to this share of the piece, when that is below
 /// [`crate::cut::CutParams::min_share`] of the whole: the worst pieces are
-/// often small (mannequin-devil's horn, 3.7 % of the area, `edge_p99`
+/// often small (mannequin-devil's piece 8: 3.7 % of the area, `edge_p99`
 /// 0.82), and halving one under twice the whole's minimum left halves
 /// that were all refused as small, so it could never be split.
 const UNUSABLE_PART_SHARE: f64 = 0.25;

@@ -335,7 +335,12 @@ impl<'a> Segmenter<'a> {
 
     /// Piece `i`'s share of the whole area.
     pub fn share(&self, i: usize) -> f64 {
-        area(&self.pieces[i].mesh) / self.whole_area
+        self.share_of(&self.pieces[i])
+    }
+
+    /// A piece's (or a proposed part's) share of the whole area.
+    fn share_of(&self, piece: &Piece) -> f64 {
+        area(&piece.mesh) / self.whole_area
     }
 
     /// Piece `i`'s number, unique over the segmenter's life.
@@ -706,12 +711,8 @@ impl<'a> Segmenter<'a> {
                 CutProblem::NoStrand
             });
         }
-        let share = |parts: &[Piece]| -> Vec<f64> {
-            parts
-                .iter()
-                .map(|q| area(&q.mesh) / self.whole_area)
-                .collect()
-        };
+        let share =
+            |parts: &[Piece]| -> Vec<f64> { parts.iter().map(|q| self.share_of(q)).collect() };
         let opened = split::cut_along(piece, topo, &chosen, self.next_point);
         if opened.parts.len() < 2 {
             return Err(CutProblem::DoesNotSeparate {
@@ -792,7 +793,7 @@ impl<'a> Segmenter<'a> {
         };
         let small = parts
             .iter()
-            .map(|q| area(&q.mesh) / self.whole_area)
+            .map(|q| self.share_of(q))
             .fold(f64::INFINITY, f64::min);
         if small < p.min_share() {
             return Err(CutProblem::SmallPart {
