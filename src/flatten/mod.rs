@@ -509,6 +509,14 @@ impl Prepared {
     }
 }
 
+/// Rounds of [`rim::Rim::aimed_past`] after the strongest hold taken,
+/// while its worst side is still off by more than half the tolerance.
+const HOLD_AIM_ROUNDS: usize = 3;
+
+/// The rounds aimed past the lengths may cost at most this many times the
+/// `edge_max` of the hold they start from.
+const HOLD_AIM_COST: f64 = 1.05;
+
 /// A held pattern's `edge_max` may be at most this many times the
 /// pattern's: the price of seams that match (head at 8 pieces: up to
 /// 4.7×). Beyond it, a weaker hold is tried. Measured without the bound:
@@ -549,7 +557,15 @@ const HOLD_STEP_COST: f64 = 2.0;
 /// man 1.22 → 0.87 %, mannequin-devil 0.41 → 0.26 %; worst edge_max man
 /// 3.27 → 2.94, mannequin-devil 3.19 → 2.88, three_peaks 0.305 → 0.293).
 /// When the first hold costs too much, the same at a tenth of the weight,
-/// once. `None`: the
+/// once. Then, while the worst side is still off by more than half of
+/// `tolerance`, up to [`HOLD_AIM_ROUNDS`] rounds at the taken hold's
+/// weight aimed past the lengths by what each side missed
+/// ([`rim::Rim::aimed_past`]), each kept while it brings the sides closer
+/// within [`HOLD_AIM_COST`] of the hold's `edge_max` (man: worst seam 0.80
+/// → 0.46 %, its piece 2 from 0.80 to 0.02 % at edge_max 1.181 → 1.226;
+/// no worst edge_max of the 15 shared meshes moved. At a 1.25× bound man's
+/// worst piece went 5.20 → 5.97 and mannequin-devil's 2.88 → 3.05 for
+/// sides already within the tolerance). `None`: the
 /// pattern stays as it is, as it does when every side is within half of
 /// `tolerance` of its length already (both sides of a seam then agree
 /// within `tolerance`; patch-01's pieces are within 1e-5, and holding them
@@ -657,6 +673,8 @@ pub fn hold_seams(
         })
     };
     let mut kept: Option<Pattern> = None;
+    // the rim term the kept pattern was held by
+    let mut aim = held.clone();
     for scale in HOLD_STRONGER {
         // from the unheld pattern and from the hold taken before, the
         // better kept: the lower edge_max of those that come closer than
@@ -691,6 +709,7 @@ pub fn hold_seams(
                 }
                 let done = worst(&p.uv) <= 0.5 * tolerance;
                 kept = Some(p);
+                aim = held.scaled(scale);
                 if done {
                     break;
                 }
@@ -700,13 +719,32 @@ pub fn hold_seams(
             Held::Costly if kept.is_none() && scale == HOLD_STRONGER[0] => {
                 if let Held::Taken(p) = relax(held.scaled(HOLD_WEAKER), pattern)? {
                     kept = Some(p);
+                    aim = held.scaled(HOLD_WEAKER);
                 }
                 break;
             }
             Held::Costly => break,
         }
     }
-    Ok(kept)
+    let Some(mut kept) = kept else {
+        return Ok(None);
+    };
+    let aim_bound = HOLD_AIM_COST * kept.distortion.edge_max;
+    for _ in 0..HOLD_AIM_ROUNDS {
+        if worst(&kept.uv) <= 0.5 * tolerance {
+            break;
+        }
+        aim = aim.aimed_past(&held, &kept.uv);
+        match relax(aim.clone(), &kept)? {
+            Held::Taken(p)
+                if worst(&p.uv) < worst(&kept.uv) && p.distortion.edge_max <= aim_bound =>
+            {
+                kept = p;
+            }
+            _ => break,
+        }
+    }
+    Ok(Some(kept))
 }
 
 /// What became of one attempt of [`hold_seams`].

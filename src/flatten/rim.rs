@@ -95,6 +95,27 @@ impl Rim {
         }
     }
 
+    /// The same term aimed past where a solve left each side, so that the
+    /// next solve lands on the lengths: chain `c`'s shares divided by
+    /// `1 + m_c`, its mismatch at `uv` against `truth` (the term at the
+    /// chains' 3D lengths). A penalty of finite weight stops short of its
+    /// targets wherever the rest of the energy pulls back; moving the
+    /// targets by what each side missed (the multiplier update of an
+    /// augmented Lagrangian) closes that gap without raising the weight,
+    /// whose price in `edge_max` [`super::hold_seams`] bounds.
+    pub fn aimed_past(&self, truth: &Rim, uv: &[[f64; 2]]) -> Self {
+        let mut aimed = self.clone();
+        for (c, m) in truth.mismatches(uv).into_iter().enumerate() {
+            let factor = 1.0 / (1.0 + m);
+            if factor.is_finite() && factor > 0.0 {
+                aimed.rest[self.starts[c]..self.starts[c + 1]]
+                    .iter_mut()
+                    .for_each(|r| *r *= factor);
+            }
+        }
+        aimed
+    }
+
     /// Edges of all chains: the stencils `(a, b, w)` a Laplacian adds.
     pub fn stencils(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
         let w = self.weight;
@@ -211,6 +232,48 @@ mod tests {
         let at_length = [[0.0, 0.0], [0.5, 0.0], [1.0, 0.0], [2.0, 0.0]];
         assert_eq!(rim.local_step(&at_length, &mut t), 0.0);
         assert_eq!(rim.mismatches(&at_length), vec![0.0]);
+    }
+
+    /// Two sides, one laid out 10 % long and one 20 % short: aimed past,
+    /// the first's shares shrink by 1/1.1 and the second's grow by 1/0.8,
+    /// so a layout at the aimed shares is off by the opposite amounts; and
+    /// at the lengths already, the aim does not move.
+    #[test]
+    fn aiming_past_moves_each_sides_shares_by_what_it_missed() {
+        let positions = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [3.0, 0.0, 0.0]];
+        let sides = [
+            Chain {
+                edges: vec![[0, 1]],
+                length: 1.0,
+            },
+            Chain {
+                edges: vec![[1, 2]],
+                length: 2.0,
+            },
+        ];
+        let truth = Rim::new(&sides, 10.0, &positions);
+        let uv = [[0.0, 0.0], [1.1, 0.0], [2.7, 0.0]];
+        let m = truth.mismatches(&uv);
+        assert!(
+            (m[0] - 0.1).abs() < 1e-12 && (m[1] + 0.2).abs() < 1e-12,
+            "{m:?}"
+        );
+        let aimed = truth.scaled(3.0).aimed_past(&truth, &uv);
+        assert_eq!(aimed.weight, 30.0);
+        let expected = [1.0 / 1.1, 2.0 / 0.8];
+        for (r, e) in aimed.rest.iter().zip(expected) {
+            assert!((r - e).abs() < 1e-12, "{r} against {e}");
+        }
+        let at_aim = [
+            [0.0, 0.0],
+            [expected[0], 0.0],
+            [expected[0] + expected[1], 0.0],
+        ];
+        let off = truth.mismatches(&at_aim);
+        assert!((off[0] - (1.0 / 1.1 - 1.0)).abs() < 1e-12, "{off:?}");
+        assert!((off[1] - (1.0 / 0.8 - 1.0)).abs() < 1e-12, "{off:?}");
+        let at_length = [[0.0, 0.0], [1.0, 0.0], [3.0, 0.0]];
+        assert_eq!(truth.aimed_past(&truth, &at_length).rest, truth.rest);
     }
 
     #[test]

@@ -118,20 +118,29 @@ fn assert_complete(run: &Output, dir: &Path) {
     }
 }
 
+/// Closed, handle-rich and messy scans give complete jobs; those cut into
+/// pieces have every seam within the default `seam_tolerance` (0.5 %),
+/// recomputed from the OBJs (man's worst was 0.80 % before the hold's
+/// rounds aimed past the lengths). cheese stays one piece, and pig's
+/// pieces are its 17 components: neither has a seam between pieces.
 #[test]
 fn closed_handle_rich_and_messy_scans_give_complete_jobs() {
     let inputs = [
-        shared_mesh!("man.off"),
-        shared_mesh!("cheese.off"),
-        shared_mesh!("elephant.off"),
-        shared_mesh!("fandisk.off"),
-        shared_mesh!("pig.stl"),
+        (shared_mesh!("man.off"), true),
+        (shared_mesh!("cheese.off"), false),
+        (shared_mesh!("elephant.off"), true),
+        (shared_mesh!("fandisk.off"), true),
+        (shared_mesh!("pig.stl"), false),
     ];
     let out = tempfile::tempdir().expect("temp dir");
-    for input in &inputs {
+    for (input, cut) in &inputs {
         let run = segment(&[input], out.path(), None);
         let stem = input.file_stem().expect("stem");
-        assert_complete(&run, &out.path().join(stem));
+        let dir = out.path().join(stem);
+        assert_complete(&run, &dir);
+        if *cut {
+            seams_match_the_objs(&dir, Some(0.005));
+        }
     }
 }
 
@@ -406,26 +415,31 @@ fn seam_sides_recomputed_from_the_objs_match_the_report() {
     seams_from_the_objs("head.off", Some(0.005));
 }
 
-/// The sides of every seam of holes.off and of fandisk.off, recomputed
-/// from the OBJs, are within the default `seam_tolerance` (0.5 %) of each
-/// other and of the curve's 3D length: `hold_seams` at the default weight,
-/// made stronger where a piece still misses (fandisk's piece 5 was 3.2 %
-/// off held at the default weight alone).
+/// The sides of every seam of holes.off, recomputed from the OBJs, are
+/// within the default `seam_tolerance` (0.5 %) of each other and of the
+/// curve's 3D length: `hold_seams` at the default weight, made stronger
+/// where a piece still misses (fandisk's piece 5 was 3.2 % off held at the
+/// default weight alone; fandisk is checked with the closed scans).
 #[test]
-fn holes_and_fandisk_seams_match_their_3d_length_within_the_tolerance() {
+fn holes_seams_match_their_3d_length_within_the_tolerance() {
     seams_from_the_objs("holes.off", Some(0.005));
-    seams_from_the_objs("fandisk.off", Some(0.005));
 }
 
-/// Checks a job's seam figures against its OBJs; with `tolerance`, also
-/// that every seam's sides and 3D length agree within it.
+/// Segments the shared mesh `name` and checks its seams
+/// ([`seams_match_the_objs`]).
 fn seams_from_the_objs(name: &str, tolerance: Option<f64>) {
     let input = shared_mesh!(name);
     let out = tempfile::tempdir().expect("temp dir");
     let run = segment(&[&input], out.path(), None);
     assert!(run.status.success());
-    let dir = out.path().join(name.trim_end_matches(".off"));
-    let r = report(&dir);
+    seams_match_the_objs(&out.path().join(name.trim_end_matches(".off")), tolerance);
+}
+
+/// Checks the seam figures of the job in `dir` against its OBJs; with
+/// `tolerance`, also that every seam's sides and 3D length agree within it.
+fn seams_match_the_objs(dir: &Path, tolerance: Option<f64>) {
+    let name = dir.display();
+    let r = report(dir);
     type Edge = ([u64; 3], [u64; 3]);
     let key = |p: [f64; 3]| p.map(f64::to_bits);
     // per piece: boundary edges (3D ends, as bits) → 2D length
