@@ -509,8 +509,8 @@ impl Prepared {
     }
 }
 
-/// Rounds of [`rim::Rim::aimed_past`] after the strongest hold taken,
-/// while its worst side is still off by more than half the tolerance.
+/// Rounds of [`rim::Rim::aimed_past`] after each hold taken, while its
+/// worst side is still off by more than half the tolerance.
 const HOLD_AIM_ROUNDS: usize = 3;
 
 /// The rounds aimed past the lengths may cost at most this many times the
@@ -557,15 +557,18 @@ const HOLD_STEP_COST: f64 = 2.0;
 /// man 1.22 → 0.87 %, mannequin-devil 0.41 → 0.26 %; worst edge_max man
 /// 3.27 → 2.94, mannequin-devil 3.19 → 2.88, three_peaks 0.305 → 0.293).
 /// When the first hold costs too much, the same at a tenth of the weight,
-/// once. Then, while the worst side is still off by more than half of
-/// `tolerance`, up to [`HOLD_AIM_ROUNDS`] rounds at the taken hold's
-/// weight aimed past the lengths by what each side missed
-/// ([`rim::Rim::aimed_past`]), each kept while it brings the sides closer
-/// within [`HOLD_AIM_COST`] of the hold's `edge_max` (man: worst seam 0.80
-/// → 0.46 %, its piece 2 from 0.80 to 0.02 % at edge_max 1.181 → 1.226;
-/// no worst edge_max of the 15 shared meshes moved. At a 1.25× bound man's
-/// worst piece went 5.20 → 5.97 and mannequin-devil's 2.88 → 3.05 for
-/// sides already within the tolerance). `None`: the
+/// once. Every hold taken whose worst side is still off by more than half
+/// of `tolerance` goes on, before any stronger one, in up to
+/// [`HOLD_AIM_ROUNDS`] rounds at its own weight aimed past the lengths by
+/// what each side missed ([`rim::Rim::aimed_past`]), each kept while it
+/// brings the sides closer within [`HOLD_AIM_COST`] of that hold's
+/// `edge_max`; a stronger hold is then judged against the aimed one.
+/// Against the ladder alone (15 shared meshes, default config): worst
+/// seam man 0.80 → 0.32 %; worst edge_max man 5.20 → 3.00 (its piece 10
+/// took 100× at 5.20 for sides 0.8 → 0.4 % off), mannequin-devil 2.876 →
+/// 2.830, elephant 0.570 → 0.567, fandisk 0.460 → 0.458, none higher.
+/// Aiming only after the ladder, man's seam reached 0.46 % with its worst
+/// at 5.20, and at a 1.25× bound 5.97. `None`: the
 /// pattern stays as it is, as it does when every side is within half of
 /// `tolerance` of its length already (both sides of a seam then agree
 /// within `tolerance`; patch-01's pieces are within 1e-5, and holding them
@@ -672,9 +675,24 @@ pub fn hold_seams(
             other => other,
         })
     };
+    // `k`, held by `rim`, in rounds aimed past the lengths
+    let aim_past = |mut rim: rim::Rim, mut k: Pattern| -> Result<Pattern, FlattenError> {
+        let bound = HOLD_AIM_COST * k.distortion.edge_max;
+        for _ in 0..HOLD_AIM_ROUNDS {
+            if worst(&k.uv) <= 0.5 * tolerance {
+                break;
+            }
+            rim = rim.aimed_past(&held, &k.uv);
+            match relax(rim.clone(), &k)? {
+                Held::Taken(p) if worst(&p.uv) < worst(&k.uv) && p.distortion.edge_max <= bound => {
+                    k = p;
+                }
+                _ => break,
+            }
+        }
+        Ok(k)
+    };
     let mut kept: Option<Pattern> = None;
-    // the rim term the kept pattern was held by
-    let mut aim = held.clone();
     for scale in HOLD_STRONGER {
         // from the unheld pattern and from the hold taken before, the
         // better kept: the lower edge_max of those that come closer than
@@ -707,9 +725,9 @@ pub fn hold_seams(
                 }) {
                     break;
                 }
+                let p = aim_past(held.scaled(scale), p)?;
                 let done = worst(&p.uv) <= 0.5 * tolerance;
                 kept = Some(p);
-                aim = held.scaled(scale);
                 if done {
                     break;
                 }
@@ -718,33 +736,14 @@ pub fn hold_seams(
             Held::NotCloser => {}
             Held::Costly if kept.is_none() && scale == HOLD_STRONGER[0] => {
                 if let Held::Taken(p) = relax(held.scaled(HOLD_WEAKER), pattern)? {
-                    kept = Some(p);
-                    aim = held.scaled(HOLD_WEAKER);
+                    kept = Some(aim_past(held.scaled(HOLD_WEAKER), p)?);
                 }
                 break;
             }
             Held::Costly => break,
         }
     }
-    let Some(mut kept) = kept else {
-        return Ok(None);
-    };
-    let aim_bound = HOLD_AIM_COST * kept.distortion.edge_max;
-    for _ in 0..HOLD_AIM_ROUNDS {
-        if worst(&kept.uv) <= 0.5 * tolerance {
-            break;
-        }
-        aim = aim.aimed_past(&held, &kept.uv);
-        match relax(aim.clone(), &kept)? {
-            Held::Taken(p)
-                if worst(&p.uv) < worst(&kept.uv) && p.distortion.edge_max <= aim_bound =>
-            {
-                kept = p;
-            }
-            _ => break,
-        }
-    }
-    Ok(Some(kept))
+    Ok(kept)
 }
 
 /// What became of one attempt of [`hold_seams`].

@@ -120,8 +120,8 @@ fn assert_complete(run: &Output, dir: &Path) {
 
 /// Closed, handle-rich and messy scans give complete jobs; those cut into
 /// pieces have every seam within the default `seam_tolerance` (0.5 %),
-/// recomputed from the OBJs (man's worst was 0.80 % before the hold's
-/// rounds aimed past the lengths). cheese stays one piece, and pig's
+/// recomputed from the OBJs (man's worst was 0.80 % before each hold went
+/// on in rounds aimed past the lengths). cheese stays one piece, and pig's
 /// pieces are its 17 components: neither has a seam between pieces.
 #[test]
 fn closed_handle_rich_and_messy_scans_give_complete_jobs() {
