@@ -564,11 +564,13 @@ const HOLD_STEP_COST: f64 = 2.0;
 /// brings the sides closer within [`HOLD_AIM_COST`] of that hold's
 /// `edge_max`; a stronger hold is then judged against the aimed one.
 /// Against the ladder alone (15 shared meshes, default config): worst
-/// seam man 0.80 → 0.32 %; worst edge_max man 5.20 → 3.00 (its piece 10
+/// seam man 0.80 → 0.32 %; worst edge_max man 5.20 → 2.97 (its piece 10
 /// took 100× at 5.20 for sides 0.8 → 0.4 % off), mannequin-devil 2.876 →
-/// 2.830, elephant 0.570 → 0.567, fandisk 0.460 → 0.458, none higher.
+/// 2.830, elephant 0.570 → 0.567, fandisk 0.460 → 0.458, three_peaks
+/// 0.293 → 0.292, none higher (at `max_segments` 4, holes 0.207 → 0.211).
 /// Aiming only after the ladder, man's seam reached 0.46 % with its worst
-/// at 5.20, and at a 1.25× bound 5.97. `None`: the
+/// at 5.20; at a 1.25× bound 5.97; at 1× (no rise) man kept 0.80 %.
+/// `None`: the
 /// pattern stays as it is, as it does when every side is within half of
 /// `tolerance` of its length already (both sides of a seam then agree
 /// within `tolerance`; patch-01's pieces are within 1e-5, and holding them
@@ -675,11 +677,12 @@ pub fn hold_seams(
             other => other,
         })
     };
+    let done = |p: &Pattern| worst(&p.uv) <= 0.5 * tolerance;
     // `k`, held by `rim`, in rounds aimed past the lengths
     let aim_past = |mut rim: rim::Rim, mut k: Pattern| -> Result<Pattern, FlattenError> {
         let bound = HOLD_AIM_COST * k.distortion.edge_max;
         for _ in 0..HOLD_AIM_ROUNDS {
-            if worst(&k.uv) <= 0.5 * tolerance {
+            if done(&k) {
                 break;
             }
             rim = rim.aimed_past(&held, &k.uv);
@@ -693,6 +696,11 @@ pub fn hold_seams(
         Ok(k)
     };
     let mut kept: Option<Pattern> = None;
+    // whether the kept hold is within the tolerance only by aiming past:
+    // the next stronger hold is still tried once, and taken when it is
+    // within it too at a lower edge_max (mannequin-devil at 16 pieces, a
+    // 4273-triangle piece: 1× aimed past 4.36, 10× 3.35)
+    let mut aimed_within = false;
     for scale in HOLD_STRONGER {
         // from the unheld pattern and from the hold taken before, the
         // better kept: the lower edge_max of those that come closer than
@@ -703,12 +711,30 @@ pub fn hold_seams(
         let rim = held.scaled(scale);
         let mut attempt = relax(rim.clone(), pattern)?;
         if let Some(k) = &kept {
+            let again = relax(rim, k)?;
+            if aimed_within {
+                let lower = |h: &Held| match h {
+                    Held::Taken(p) if done(p) && p.distortion.edge_max < k.distortion.edge_max => {
+                        Some(p.distortion.edge_max)
+                    }
+                    _ => None,
+                };
+                let pick = match (lower(&attempt), lower(&again)) {
+                    (Some(a), Some(b)) if b < a => again,
+                    (Some(_), _) => attempt,
+                    (None, Some(_)) => again,
+                    (None, None) => break,
+                };
+                if let Held::Taken(p) = pick {
+                    kept = Some(p);
+                }
+                break;
+            }
             let bar = worst(&k.uv);
             let closer = |h: &Held| match h {
                 Held::Taken(p) if worst(&p.uv) < bar => Some(p.distortion.edge_max),
                 _ => None,
             };
-            let again = relax(rim, k)?;
             if match (closer(&attempt), closer(&again)) {
                 (Some(a), Some(b)) => b < a,
                 (None, Some(_)) => true,
@@ -725,12 +751,13 @@ pub fn hold_seams(
                 }) {
                     break;
                 }
-                let p = aim_past(held.scaled(scale), p)?;
-                let done = worst(&p.uv) <= 0.5 * tolerance;
-                kept = Some(p);
-                if done {
+                if done(&p) {
+                    kept = Some(p);
                     break;
                 }
+                let p = aim_past(held.scaled(scale), p)?;
+                aimed_within = done(&p);
+                kept = Some(p);
             }
             // a stronger hold pulls the sides harder
             Held::NotCloser => {}
