@@ -715,12 +715,14 @@ impl<'a> State<'a> {
             Vec::new()
         };
         self.cut_ms += ms(clock);
+        // the smallest part a level-set candidate may leave (piece `w`'s
+        // share is the same for every candidate)
+        let min_share = split.min_share(&self.segmenter, w, self.params);
         for (kind, id, through) in candidates {
             let clock = Instant::now();
             let proposal = match through {
                 Through::Seeds(seeds) => self.segmenter.propose(w, &seeds, id),
                 Through::Level(phi, level) => {
-                    let min_share = split.min_share(&self.segmenter, w, self.params);
                     self.segmenter.propose_split(w, &phi, level, min_share, id)
                 }
             };
