@@ -61,3 +61,17 @@ pub fn flatten_all(
         .map(|m| flatten(m, params, target))
         .collect()
 }
+
+/// [`crate::flatten::hold_seams`] by its ladder of ever stronger holds
+/// alone, without the retry of SLIM's holds where the ladder's raised
+/// `edge_max`: what the retry is measured against.
+pub fn hold_seams_by_ladder(
+    mesh: &Mesh,
+    pattern: &Pattern,
+    chains: &[crate::flatten::rim::Chain],
+    params: &FlattenParams,
+    target: f64,
+    tolerance: f64,
+) -> Result<Option<Pattern>, FlattenError> {
+    crate::flatten::hold::ladder_only(mesh, pattern, chains, params, target, tolerance)
+}

@@ -3,7 +3,8 @@
 use std::f64::consts::PI;
 
 use flatcut::flatten::rim::Chain;
-use flatcut::flatten::{FlattenParams, Start, flatten, hold_seams};
+use flatcut::flatten::{FlattenParams, Pattern, Start, flatten, hold_seams};
+use flatcut::testing::hold_seams_by_ladder;
 
 use crate::support::{polar, target};
 
@@ -88,4 +89,74 @@ fn a_sphere_caps_rim_held_has_its_3d_length() {
             .expect("runs")
             .is_none()
     );
+}
+
+/// Sphere caps with part of the rim held as one side, where ARAP's hold
+/// raises `edge_max` (the rim must shrink by 7–30 %): `hold_seams` then
+/// tries SLIM's holds too. Its result is within the tolerance, flip-free,
+/// never above the ladder of ARAP holds alone, and on the 45° cap with a
+/// quarter of its rim held, below it (0.156 against 0.164 when written).
+#[test]
+fn a_costly_hold_tries_slims_and_never_ends_above_the_ladder() {
+    let params = FlattenParams::default();
+    for (degrees, share, lower) in [(45.0, 0.25, true), (60.0, 0.5, false), (75.0, 1.0, false)] {
+        let theta: f64 = degrees * PI / 180.0;
+        let mesh = polar(12, 36, |s, a| {
+            let t = s * theta;
+            [t.sin() * a.cos(), t.sin() * a.sin(), t.cos()]
+        });
+        let plain = flatten(&mesh, &params, target()).expect("flattens");
+        assert_eq!((plain.start, plain.flaws()), (Start::Lscm, 0));
+        let n = plain.outline.len();
+        let side: Vec<[u32; 2]> = (0..(n as f64 * share) as usize)
+            .map(|i| [plain.outline[i], plain.outline[(i + 1) % n]])
+            .collect();
+        let length = |l: &dyn Fn(u32, u32) -> f64| side.iter().map(|&[a, b]| l(a, b)).sum::<f64>();
+        let l3 = length(&|a, b| {
+            let (p, q) = (mesh.positions[a as usize], mesh.positions[b as usize]);
+            (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>().sqrt()
+        });
+        let off = |uv: &[[f64; 2]]| {
+            let l2 = length(&|a, b| {
+                let (p, q) = (uv[a as usize], uv[b as usize]);
+                (p[0] - q[0]).hypot(p[1] - q[1])
+            });
+            l2 / l3 - 1.0
+        };
+        let chains = [Chain {
+            edges: side.clone(),
+            length: l3,
+        }];
+        let tolerance = 0.005;
+        let held = |hold: &dyn Fn() -> Option<Pattern>| {
+            let p = hold().expect("holding the side brings it closer");
+            assert_eq!(p.flaws(), 0, "{degrees}° cap");
+            assert!(
+                off(&p.uv).abs() <= 0.5 * tolerance,
+                "{degrees}° cap: {} off",
+                off(&p.uv)
+            );
+            p.distortion.edge_max
+        };
+        let ladder = held(&|| {
+            hold_seams_by_ladder(&mesh, &plain, &chains, &params, target(), tolerance).unwrap()
+        });
+        let kept =
+            held(&|| hold_seams(&mesh, &plain, &chains, &params, target(), tolerance).unwrap());
+        assert!(
+            ladder > plain.distortion.edge_max,
+            "{degrees}° cap: the ladder's hold costs nothing ({ladder} against {})",
+            plain.distortion.edge_max
+        );
+        assert!(
+            kept <= ladder,
+            "{degrees}° cap: {kept} above the ladder's {ladder}"
+        );
+        if lower {
+            assert!(
+                kept < ladder,
+                "{degrees}° cap: SLIM's holds did not beat the ladder's {ladder}"
+            );
+        }
+    }
 }

@@ -1,0 +1,460 @@
+//! [`hold_seams`]: a final pattern relaxed again with the sides of its
+//! seams and darts held to their 3D lengths ([`rim`]), so they can be
+//! sewn. Only then are a piece's seams known for good (a neighbour cut
+//! later splits them), so it runs once the segments are final.
+use super::{Abandon, FlattenError, FlattenParams, Pattern, Start, arap, frames, rim, slim};
+use crate::mesh::Mesh;
+use crate::topology::Topology;
+
+/// Rounds of [`rim::Rim::aimed_past`] after each hold taken, while its
+/// worst side is still off by more than half the tolerance.
+const HOLD_AIM_ROUNDS: usize = 3;
+
+/// The rounds aimed past the lengths may cost at most this many times the
+/// `edge_max` of the hold they start from.
+const HOLD_AIM_COST: f64 = 1.05;
+
+/// A held pattern's `edge_max` may be at most this many times the
+/// pattern's: the price of seams that match (head at 8 pieces: up to
+/// 4.7×). Beyond it, a weaker hold is tried. Measured without the bound:
+/// one of elephant's pieces, from the injective fallback, went from 0.78 to
+/// 17.5 for seams within 0.5 %.
+const HOLD_EDGE_MAX_COST: f64 = 5.0;
+
+/// The weaker hold tried when the hold costs too much.
+const HOLD_WEAKER: f64 = 0.1;
+
+/// The stronger holds tried, in turn, while a held pattern's sides still
+/// miss their lengths and each stronger one brings them closer.
+const HOLD_STRONGER: [f64; 3] = [1.0, 10.0, 100.0];
+
+/// A stronger hold may cost at most this many times the `edge_max` of the
+/// one before it.
+const HOLD_STEP_COST: f64 = 2.0;
+
+/// Where the kept hold raised a pattern's `edge_max` (or the target, if
+/// higher) by more than this factor, [`Hold::retry`] tries SLIM's holds.
+const HOLD_RETRY_COST: f64 = 1.0;
+
+/// The holds [`Hold::retry`] tries, each then aimed past the lengths:
+/// SLIM at the hold's weight and at [`HOLD_WEAKER`], and ARAP at the
+/// weaker weight (the ladder tries it only when the first hold costs too
+/// much).
+const HOLD_RETRIES: [(f64, Solver); 3] = [
+    (1.0, Solver::Slim),
+    (HOLD_WEAKER, Solver::Slim),
+    (HOLD_WEAKER, Solver::ArapFirst),
+];
+
+/// `pattern` of the disk `mesh` relaxed again with the sides of its seams
+/// and darts (`chains`) held to their 3D lengths by the rim term at
+/// `params.seam_weight`: ARAP from the pattern, or, where that folds or
+/// the pattern came from the injective fallback, SLIM from it (which
+/// cannot fold an unfolded start). A held pattern is taken when it brings
+/// the worst side closer to its length without adding a flaw, keeps a
+/// pattern within `target` there, and costs at most
+/// [`HOLD_EDGE_MAX_COST`] in `edge_max`. While the taken pattern's worst
+/// side is still off by more than half of `tolerance`, the hold is tried
+/// again stronger ([`HOLD_STRONGER`]), each taken while it brings the
+/// sides closer at most [`HOLD_STEP_COST`] times the `edge_max` of the one
+/// before (measured on the 15 shared meshes, default config, against one
+/// hold: worst seam fandisk 3.22 → 0.17 %, elephant 2.74 → 0.23 %,
+/// mannequin-devil 4.14 → 0.41 %, mushroom 0.92 → 0.24 %, man 6.95 →
+/// 1.22 %; worst edge_max fandisk 0.459 → 0.430, elephant 0.895 → 0.611,
+/// mannequin-devil 3.29 → 3.19, man 2.99 → 3.27, three_peaks 0.288 →
+/// 0.305; without the step bound man went to 5.17). A stronger hold is
+/// relaxed both from the unheld pattern and from the hold taken before
+/// it, and the better taken (against the unheld start alone: worst seam
+/// man 1.22 → 0.87 %, mannequin-devil 0.41 → 0.26 %; worst edge_max man
+/// 3.27 → 2.94, mannequin-devil 3.19 → 2.88, three_peaks 0.305 → 0.293).
+/// When the first hold costs too much, the same at a tenth of the weight,
+/// once. Every hold taken whose worst side is still off by more than half
+/// of `tolerance` goes on, before any stronger one, in up to
+/// [`HOLD_AIM_ROUNDS`] rounds at its own weight aimed past the lengths by
+/// what each side missed ([`rim::Rim::aimed_past`]), each kept while it
+/// brings the sides closer within [`HOLD_AIM_COST`] of that hold's
+/// `edge_max`; a stronger hold is then judged against the aimed one.
+/// Against the ladder alone (15 shared meshes, default config): worst
+/// seam man 0.80 → 0.32 %; worst edge_max man 5.20 → 2.97 (its piece 10
+/// took 100× at 5.20 for sides 0.8 → 0.4 % off), mannequin-devil 2.876 →
+/// 2.830, elephant 0.570 → 0.567, fandisk 0.460 → 0.458, three_peaks
+/// 0.293 → 0.292, none higher (at `max_segments` 4, holes 0.207 → 0.211).
+/// Aiming only after the ladder, man's seam reached 0.46 % with its worst
+/// at 5.20; at a 1.25× bound 5.97; at 1× (no rise) man kept 0.80 %.
+/// Where the kept hold raised `edge_max` (over the pattern's, or the
+/// target), SLIM's holds are tried too ([`Hold::retry`]). `None`: the
+/// pattern stays as it is, as it does when every side is within half of
+/// `tolerance` of its length already (both sides of a seam then agree
+/// within `tolerance`; patch-01's pieces are within 1e-5, and holding them
+/// cost a fifth of the job's flattening).
+pub fn hold_seams(
+    mesh: &Mesh,
+    pattern: &Pattern,
+    chains: &[rim::Chain],
+    params: &FlattenParams,
+    target: f64,
+    tolerance: f64,
+) -> Result<Option<Pattern>, FlattenError> {
+    let Some(hold) = Hold::new(mesh, pattern, chains, params, target, tolerance)? else {
+        return Ok(None);
+    };
+    let kept = hold.ladder()?;
+    hold.retry(kept)
+}
+
+/// [`hold_seams`] without [`Hold::retry`]: the ladder alone, for the test
+/// that the retry never ends above it (`crate::testing`).
+pub(crate) fn ladder_only(
+    mesh: &Mesh,
+    pattern: &Pattern,
+    chains: &[rim::Chain],
+    params: &FlattenParams,
+    target: f64,
+    tolerance: f64,
+) -> Result<Option<Pattern>, FlattenError> {
+    match Hold::new(mesh, pattern, chains, params, target, tolerance)? {
+        Some(hold) => hold.ladder(),
+        None => Ok(None),
+    }
+}
+
+/// What became of one attempt of [`hold_seams`].
+enum Held {
+    /// Closer to the lengths, within the cost: taken.
+    Taken(Pattern),
+    /// No closer to the lengths than the pattern was (ARAP's minimum
+    /// without the hold pulls back harder than a weak hold).
+    NotCloser,
+    /// A flaw added, or `edge_max` over the bound.
+    Costly,
+}
+
+/// Which solver relaxes a held pattern.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Solver {
+    /// ARAP from a pattern ARAP made, SLIM where ARAP's is not taken (or
+    /// the pattern came from the injective fallback).
+    ArapFirst,
+    /// SLIM alone: its barrier spreads the change a hold asks for, where
+    /// ARAP may buy it with a few badly stretched edges.
+    Slim,
+}
+
+/// One pattern's hold: the disk, the pattern, the term at its 3D lengths,
+/// and the rules every attempt is judged by.
+struct Hold<'a> {
+    mesh: &'a Mesh,
+    pattern: &'a Pattern,
+    params: &'a FlattenParams,
+    topo: Topology,
+    frames: Vec<frames::Frame>,
+    min_area: f64,
+    /// The chains at `params.seam_weight` and their 3D lengths.
+    held: rim::Rim,
+    target: f64,
+    tolerance: f64,
+    /// The pattern's worst side mismatch.
+    before: f64,
+    /// The `edge_max` no attempt may exceed.
+    bound: f64,
+}
+
+impl<'a> Hold<'a> {
+    /// `None` when there is nothing to hold, or every side is within half
+    /// of `tolerance` already.
+    fn new(
+        mesh: &'a Mesh,
+        pattern: &'a Pattern,
+        chains: &[rim::Chain],
+        params: &'a FlattenParams,
+        target: f64,
+        tolerance: f64,
+    ) -> Result<Option<Self>, FlattenError> {
+        let held = rim::Rim::new(chains, params.seam_weight, &mesh.positions);
+        if held.is_empty() || pattern.uv.len() != mesh.vertex_count() {
+            return Ok(None);
+        }
+        let before = worst(&held, &pattern.uv);
+        if before <= 0.5 * tolerance {
+            return Ok(None);
+        }
+        let topo = Topology::build(mesh);
+        if topo.boundary_loops.len() != 1 {
+            return Err(FlattenError::NotADisk(format!(
+                "{} boundary loops",
+                topo.boundary_loops.len()
+            )));
+        }
+        let frames = frames::of_mesh(mesh);
+        let min_area = frames::area_floor(&frames);
+        let edge_max = pattern.distortion.edge_max;
+        let bound = if edge_max <= target {
+            target
+        } else {
+            HOLD_EDGE_MAX_COST * edge_max
+        };
+        Ok(Some(Self {
+            mesh,
+            pattern,
+            params,
+            topo,
+            frames,
+            min_area,
+            held,
+            target,
+            tolerance,
+            before,
+            bound,
+        }))
+    }
+
+    /// The worst side's mismatch at `uv`.
+    fn worst(&self, uv: &[[f64; 2]]) -> f64 {
+        worst(&self.held, uv)
+    }
+
+    /// Whether every side of `p` is within half of the tolerance.
+    fn done(&self, p: &Pattern) -> bool {
+        self.worst(&p.uv) <= 0.5 * self.tolerance
+    }
+
+    fn finish(&self, uv: Vec<[f64; 2]>, run: arap::ArapRun, start: Start) -> Pattern {
+        Pattern::measured(self.mesh, &self.topo, &self.frames, uv, run, start)
+    }
+
+    fn judge(&self, p: Pattern, solver: &'static str) -> Held {
+        tracing::debug!(
+            triangles = self.mesh.triangle_count(),
+            before = self.before,
+            after = self.worst(&p.uv),
+            flaws = p.flaws(),
+            edge_max = p.distortion.edge_max,
+            bound = self.bound,
+            solver,
+            "seams held"
+        );
+        if p.flaws() > self.pattern.flaws() || p.distortion.edge_max > self.bound {
+            Held::Costly
+        } else if self.worst(&p.uv) >= self.before {
+            Held::NotCloser
+        } else {
+            Held::Taken(p)
+        }
+    }
+
+    /// The held pattern at one strength of the rim term, relaxed from
+    /// `from` by `solver`, judged.
+    fn relax(&self, rim: rim::Rim, from: &Pattern, solver: Solver) -> Result<Held, FlattenError> {
+        let (topo, mesh, params) = (&self.topo, self.mesh, self.params);
+        let mut held = Held::Costly;
+        if self.pattern.start == Start::Lscm && solver == Solver::ArapFirst {
+            let arap = arap::Arap::new(
+                &topo.vertex_neighbors,
+                &mesh.triangles,
+                &self.frames,
+                self.min_area,
+                rim.clone(),
+            )?;
+            let mut uv = from.uv.clone();
+            let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
+            held = self.judge(self.finish(uv, run, Start::Lscm), "ARAP");
+        }
+        if !matches!(held, Held::Taken(_)) && from.flaws() == 0 {
+            let mut slim = slim::Slim::new(
+                &topo.vertex_neighbors,
+                &mesh.triangles,
+                &self.frames,
+                self.min_area,
+                rim,
+            );
+            let mut uv = from.uv.clone();
+            let boundary = &topo.boundary_loops[0];
+            if let Ok(run) = slim.run(
+                &mut uv,
+                boundary,
+                params.arap_max_iterations,
+                params.fallback_tolerance,
+                &Abandon::default(),
+            ) {
+                held = self.judge(self.finish(uv, run, self.pattern.start), "SLIM");
+            }
+        }
+        Ok(match held {
+            Held::Taken(p) => Held::Taken(Pattern {
+                arap_iterations: from.arap_iterations + p.arap_iterations,
+                ..p
+            }),
+            other => other,
+        })
+    }
+
+    /// `k`, held by `rim`, in rounds aimed past the lengths, each kept
+    /// while it brings the sides closer at an `edge_max` within `bound`.
+    fn aim_past(
+        &self,
+        mut rim: rim::Rim,
+        mut k: Pattern,
+        solver: Solver,
+        bound: f64,
+    ) -> Result<Pattern, FlattenError> {
+        for _ in 0..HOLD_AIM_ROUNDS {
+            if self.done(&k) {
+                break;
+            }
+            rim = rim.aimed_past(&self.held, &k.uv);
+            match self.relax(rim.clone(), &k, solver)? {
+                Held::Taken(p)
+                    if self.worst(&p.uv) < self.worst(&k.uv) && p.distortion.edge_max <= bound =>
+                {
+                    k = p;
+                }
+                _ => break,
+            }
+        }
+        Ok(k)
+    }
+
+    /// The hold made stronger in turn ([`HOLD_STRONGER`]), see
+    /// [`hold_seams`].
+    fn ladder(&self) -> Result<Option<Pattern>, FlattenError> {
+        let (held, pattern) = (&self.held, self.pattern);
+        let mut kept: Option<Pattern> = None;
+        // whether the kept hold is within the tolerance only by aiming past:
+        // the next stronger hold is still tried once, and taken when it is
+        // within it too at a lower edge_max (mannequin-devil at 16 pieces, a
+        // 4273-triangle piece: 1× aimed past 4.36, 10× 3.35)
+        let mut aimed_within = false;
+        for scale in HOLD_STRONGER {
+            // from the unheld pattern and from the hold taken before, the
+            // better kept: the lower edge_max of those that come closer than
+            // that hold. Either start alone did worse: from the unheld pattern
+            // man's 4798-triangle piece was 3.3 % off at 10× where 1× had
+            // 1.1 %; from the hold before, one of elephant's pieces kept 1×'s
+            // basin at 10× (edge_max 0.89 where the unheld start gave 0.60)
+            let rim = held.scaled(scale);
+            let mut attempt = self.relax(rim.clone(), pattern, Solver::ArapFirst)?;
+            if let Some(k) = &kept {
+                let again = self.relax(rim, k, Solver::ArapFirst)?;
+                if aimed_within {
+                    let lower = |h: &Held| match h {
+                        Held::Taken(p)
+                            if self.done(p) && p.distortion.edge_max < k.distortion.edge_max =>
+                        {
+                            Some(p.distortion.edge_max)
+                        }
+                        _ => None,
+                    };
+                    let pick = match (lower(&attempt), lower(&again)) {
+                        (Some(a), Some(b)) if b < a => again,
+                        (Some(_), _) => attempt,
+                        (None, Some(_)) => again,
+                        (None, None) => break,
+                    };
+                    if let Held::Taken(p) = pick {
+                        kept = Some(p);
+                    }
+                    break;
+                }
+                let bar = self.worst(&k.uv);
+                let closer = |h: &Held| match h {
+                    Held::Taken(p) if self.worst(&p.uv) < bar => Some(p.distortion.edge_max),
+                    _ => None,
+                };
+                if match (closer(&attempt), closer(&again)) {
+                    (Some(a), Some(b)) => b < a,
+                    (None, Some(_)) => true,
+                    _ => false,
+                } {
+                    attempt = again;
+                }
+            }
+            match attempt {
+                Held::Taken(p) => {
+                    if kept.as_ref().is_some_and(|k| {
+                        self.worst(&k.uv) <= self.worst(&p.uv)
+                            || p.distortion.edge_max > HOLD_STEP_COST * k.distortion.edge_max
+                    }) {
+                        break;
+                    }
+                    if self.done(&p) {
+                        kept = Some(p);
+                        break;
+                    }
+                    let bound = HOLD_AIM_COST * p.distortion.edge_max;
+                    let p = self.aim_past(held.scaled(scale), p, Solver::ArapFirst, bound)?;
+                    aimed_within = self.done(&p);
+                    kept = Some(p);
+                }
+                // a stronger hold pulls the sides harder
+                Held::NotCloser => {}
+                Held::Costly if kept.is_none() && scale == HOLD_STRONGER[0] => {
+                    let weaker = held.scaled(HOLD_WEAKER);
+                    if let Held::Taken(p) =
+                        self.relax(weaker.clone(), pattern, Solver::ArapFirst)?
+                    {
+                        let bound = HOLD_AIM_COST * p.distortion.edge_max;
+                        kept = Some(self.aim_past(weaker, p, Solver::ArapFirst, bound)?);
+                    }
+                    break;
+                }
+                Held::Costly => break,
+            }
+        }
+
+        Ok(kept)
+    }
+
+    /// The ladder's result `kept`, or the better of SLIM's holds
+    /// ([`HOLD_RETRIES`]) where it raised `edge_max` by more than
+    /// [`HOLD_RETRY_COST`]: a retry is taken when the ladder's is not
+    /// within half the tolerance and it comes closer, or when it is
+    /// within it at a lower `edge_max`. ARAP's hold may buy the lengths
+    /// with a few badly stretched edges; SLIM's barrier spreads the same
+    /// change. A retry's rounds aimed past the lengths may go up to the
+    /// `edge_max` it must beat (at the ladder's 1.05×, SLIM's hold at 0.1×
+    /// of a 1582-triangle piece of mannequin-devil stopped 0.44 % off at
+    /// 1.55, against the ladder's 2.04). Shared meshes, default config,
+    /// against the ladder alone: worst edge_max ALSTOM_TEST4 0.1086 →
+    /// 0.0859, fandisk 0.4575 → 0.4410, holes 0.1417 → 0.1353,
+    /// three_peaks 0.2918 → 0.2869, that mannequin-devil piece 2.04 →
+    /// 1.52, 31 pieces lower in all and none higher. So it never ends
+    /// above the ladder's.
+    fn retry(&self, mut kept: Option<Pattern>) -> Result<Option<Pattern>, FlattenError> {
+        let pattern = self.pattern;
+        let costly = |k: &Pattern| {
+            k.distortion.edge_max > HOLD_RETRY_COST * pattern.distortion.edge_max.max(self.target)
+        };
+        if pattern.start != Start::Lscm || pattern.flaws() > 0 || !kept.as_ref().is_some_and(costly)
+        {
+            return Ok(kept);
+        }
+        for (scale, solver) in HOLD_RETRIES {
+            let rim = self.held.scaled(scale);
+            let Held::Taken(p) = self.relax(rim.clone(), pattern, solver)? else {
+                continue;
+            };
+            // aimed past up to the edge_max to beat: that of the hold
+            // kept, once one is within the tolerance
+            let bound = kept
+                .as_ref()
+                .filter(|k| self.done(k))
+                .map_or(self.bound, |k| k.distortion.edge_max);
+            let p = self.aim_past(rim, p, solver, bound)?;
+            let better = kept.as_ref().is_none_or(|k| {
+                (!self.done(k) && self.worst(&p.uv) < self.worst(&k.uv))
+                    || (self.done(&p) && p.distortion.edge_max < k.distortion.edge_max)
+            });
+            if better {
+                kept = Some(p);
+            }
+        }
+        Ok(kept)
+    }
+}
+
+/// The worst side's mismatch of `held` at `uv`.
+fn worst(held: &rim::Rim, uv: &[[f64; 2]]) -> f64 {
+    held.mismatches(uv)
+        .into_iter()
+        .fold(0.0f64, |w, m| w.max(m.abs()))
+}
