@@ -2,6 +2,8 @@
 //! seams and darts held to their 3D lengths ([`rim`]), so they can be
 //! sewn. Only then are a piece's seams known for good (a neighbour cut
 //! later splits them), so it runs once the segments are final.
+use std::cell::RefCell;
+
 use super::{Abandon, FlattenError, FlattenParams, Pattern, Start, arap, frames, rim, slim};
 use crate::mesh::Mesh;
 use crate::topology::Topology;
@@ -119,6 +121,7 @@ pub(crate) fn ladder_only(
 }
 
 /// What became of one attempt of [`hold_seams`].
+#[derive(Clone)]
 enum Held {
     /// Closer to the lengths, within the cost: taken.
     Taken(Pattern),
@@ -140,6 +143,13 @@ enum Solver {
     Slim,
 }
 
+/// The solver of one attempt.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Run {
+    Arap,
+    Slim,
+}
+
 /// One pattern's hold: the disk, the pattern, the term at its 3D lengths,
 /// and the rules every attempt is judged by.
 struct Hold<'a> {
@@ -157,6 +167,12 @@ struct Hold<'a> {
     before: f64,
     /// The `edge_max` no attempt may exceed.
     bound: f64,
+    /// The attempts relaxed from the unheld pattern, by rim term and
+    /// solver (`None`: SLIM failed). The ladder and the retry ask for
+    /// some of the same ones, SLIM at 1× where ARAP's first hold is not
+    /// taken and ARAP at [`HOLD_WEAKER`] where it costs too much: each is
+    /// solved once.
+    solved: RefCell<Vec<(rim::Rim, Run, Option<Held>)>>,
 }
 
 impl<'a> Hold<'a> {
@@ -205,6 +221,7 @@ impl<'a> Hold<'a> {
             tolerance,
             before,
             bound,
+            solved: RefCell::new(Vec::new()),
         }))
     }
 
@@ -245,39 +262,15 @@ impl<'a> Hold<'a> {
     /// The held pattern at one strength of the rim term, relaxed from
     /// `from` by `solver`, judged.
     fn relax(&self, rim: rim::Rim, from: &Pattern, solver: Solver) -> Result<Held, FlattenError> {
-        let (topo, mesh, params) = (&self.topo, self.mesh, self.params);
         let mut held = Held::Costly;
         if self.pattern.start == Start::Lscm && solver == Solver::ArapFirst {
-            let arap = arap::Arap::new(
-                &topo.vertex_neighbors,
-                &mesh.triangles,
-                &self.frames,
-                self.min_area,
-                rim.clone(),
-            )?;
-            let mut uv = from.uv.clone();
-            let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
-            held = self.judge(self.finish(uv, run, Start::Lscm), "ARAP");
+            held = self.attempt(&rim, from, Run::Arap)?.unwrap_or(Held::Costly);
         }
-        if !matches!(held, Held::Taken(_)) && from.flaws() == 0 {
-            let mut slim = slim::Slim::new(
-                &topo.vertex_neighbors,
-                &mesh.triangles,
-                &self.frames,
-                self.min_area,
-                rim,
-            );
-            let mut uv = from.uv.clone();
-            let boundary = &topo.boundary_loops[0];
-            if let Ok(run) = slim.run(
-                &mut uv,
-                boundary,
-                params.arap_max_iterations,
-                params.fallback_tolerance,
-                &Abandon::default(),
-            ) {
-                held = self.judge(self.finish(uv, run, self.pattern.start), "SLIM");
-            }
+        if !matches!(held, Held::Taken(_))
+            && from.flaws() == 0
+            && let Some(h) = self.attempt(&rim, from, Run::Slim)?
+        {
+            held = h;
         }
         Ok(match held {
             Held::Taken(p) => Held::Taken(Pattern {
@@ -286,6 +279,69 @@ impl<'a> Hold<'a> {
             }),
             other => other,
         })
+    }
+
+    /// One solver's pattern held by `rim`, relaxed from `from`, judged;
+    /// `None` where SLIM fails. From the unheld pattern, each is solved
+    /// once (`solved`).
+    fn attempt(
+        &self,
+        rim: &rim::Rim,
+        from: &Pattern,
+        run: Run,
+    ) -> Result<Option<Held>, FlattenError> {
+        let unheld = std::ptr::eq(from, self.pattern);
+        if unheld
+            && let Some((_, _, held)) = self
+                .solved
+                .borrow()
+                .iter()
+                .find(|(r, k, _)| *k == run && r == rim)
+        {
+            tracing::debug!(
+                triangles = self.mesh.triangle_count(),
+                slim = run == Run::Slim,
+                "seams held: attempt solved before"
+            );
+            return Ok(held.clone());
+        }
+        let (topo, mesh, params) = (&self.topo, self.mesh, self.params);
+        let mut uv = from.uv.clone();
+        let held = match run {
+            Run::Arap => {
+                let arap = arap::Arap::new(
+                    &topo.vertex_neighbors,
+                    &mesh.triangles,
+                    &self.frames,
+                    self.min_area,
+                    rim.clone(),
+                )?;
+                let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
+                Some(self.judge(self.finish(uv, run, Start::Lscm), "ARAP"))
+            }
+            Run::Slim => slim::Slim::new(
+                &topo.vertex_neighbors,
+                &mesh.triangles,
+                &self.frames,
+                self.min_area,
+                rim.clone(),
+            )
+            .run(
+                &mut uv,
+                &topo.boundary_loops[0],
+                params.arap_max_iterations,
+                params.fallback_tolerance,
+                &Abandon::default(),
+            )
+            .ok()
+            .map(|run| self.judge(self.finish(uv, run, self.pattern.start), "SLIM")),
+        };
+        if unheld {
+            self.solved
+                .borrow_mut()
+                .push((rim.clone(), run, held.clone()));
+        }
+        Ok(held)
     }
 
     /// `k`, held by `rim`, in rounds aimed past the lengths, each kept

@@ -37,7 +37,7 @@ pub struct Chain {
 
 /// The chains of one piece, flattened into edge arrays, with the term's
 /// weight.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct Rim {
     edges: Vec<[u32; 2]>,
     /// Chain `c`'s edges are `edges[starts[c]..starts[c + 1]]`.
