@@ -475,15 +475,15 @@ impl<'a> Hold<'a> {
     /// three_peaks 0.2918 → 0.2869, that mannequin-devil piece 2.04 →
     /// 1.52, 31 pieces lower in all and none higher. So it never ends
     /// above the ladder's.
-    fn retry(&self, mut kept: Option<Pattern>) -> Result<Option<Pattern>, FlattenError> {
+    fn retry(&self, kept: Option<Pattern>) -> Result<Option<Pattern>, FlattenError> {
         let pattern = self.pattern;
         let costly = |k: &Pattern| {
             k.distortion.edge_max > HOLD_RETRY_COST * pattern.distortion.edge_max.max(self.target)
         };
-        if pattern.start != Start::Lscm || pattern.flaws() > 0 || !kept.as_ref().is_some_and(costly)
-        {
-            return Ok(kept);
-        }
+        let mut kept = match kept {
+            Some(k) if pattern.start == Start::Lscm && pattern.flaws() == 0 && costly(&k) => k,
+            other => return Ok(other),
+        };
         for (scale, solver) in HOLD_RETRIES {
             let rim = self.held.scaled(scale);
             let Held::Taken(p) = self.relax(rim.clone(), pattern, solver)? else {
@@ -491,20 +491,19 @@ impl<'a> Hold<'a> {
             };
             // aimed past up to the edge_max to beat: that of the hold
             // kept, once one is within the tolerance
-            let bound = kept
-                .as_ref()
-                .filter(|k| self.done(k))
-                .map_or(self.bound, |k| k.distortion.edge_max);
+            let bound = if self.done(&kept) {
+                kept.distortion.edge_max
+            } else {
+                self.bound
+            };
             let p = self.aim_past(rim, p, solver, bound)?;
-            let better = kept.as_ref().is_none_or(|k| {
-                (!self.done(k) && self.worst(&p.uv) < self.worst(&k.uv))
-                    || (self.done(&p) && p.distortion.edge_max < k.distortion.edge_max)
-            });
-            if better {
-                kept = Some(p);
+            if (!self.done(&kept) && self.worst(&p.uv) < self.worst(&kept.uv))
+                || (self.done(&p) && p.distortion.edge_max < kept.distortion.edge_max)
+            {
+                kept = p;
             }
         }
-        Ok(kept)
+        Ok(Some(kept))
     }
 }
 
