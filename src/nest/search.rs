@@ -58,9 +58,13 @@ const SURROGATE: SPSurrogateConfig = SPSurrogateConfig {
 /// The most vertices a shape handed to jagua-rs may have: its fail-fast
 /// poles and its check of a new polygon for crossings grow with them, and
 /// one piece's preparation is what may run past the deadline (measured up
-/// to 31 ms for spiky pieces: `tests/it/nest.rs`,
-/// `a_short_limit_falls_back_to_the_shelves`).
-const MAX_VERTICES: usize = 100;
+/// to 31 ms for spiky pieces at 100: `tests/it/nest.rs`,
+/// `a_short_limit_falls_back_to_the_shelves`). Fewer vertices mean a
+/// coarser, grown shape: issue 16's five jobs at 500 ms, mean utilisation
+/// over 8 seeds, 50: 56.1 %, 100: 59.3 %, 200: 60.0 % (and 60.4 % against
+/// 59.4 % at 100 on 8 other seeds), 300: 59.4 % (the preparation took up
+/// to 144 ms of the 475).
+const MAX_VERTICES: usize = 200;
 /// Random placements sampled per insertion: until [`ENOUGH`] fit, at most
 /// [`SAMPLES`] (a tight strip has few places left).
 const SAMPLES: usize = 800;
