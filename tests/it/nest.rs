@@ -16,7 +16,7 @@ use flatcut::nest::{
 };
 
 /// What a nest may take beyond its time limit: the step under way at the
-/// deadline (one piece's preparation per thread, at most 100 vertices; or
+/// deadline (one piece's preparation per thread, at most 200 vertices; or
 /// one placement's collision query) and, where the search ran out, the
 /// shelves' layout (`nest::search`'s module doc), plus the time the test
 /// runner's other tests keep the nest's threads off the two cores.
