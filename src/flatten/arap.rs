@@ -26,7 +26,7 @@ use rayon::prelude::*;
 use super::FlattenError;
 use super::frames::{Frame, norm2, sub2};
 use super::rim::Rim;
-use super::solve::{Assembly, Factored, Scratch};
+use super::solve::{Analysis, Assembly, Factored, Scratch};
 use crate::topology::Csr;
 
 /// Work per triangle below which the local step runs serially.
@@ -62,13 +62,16 @@ impl<'a> Arap<'a> {
     /// Assemble and factor the cotangent Laplacian on the pattern of
     /// `neighbours` (the vertex adjacency, sorted rows). `min_area` floors
     /// the triangle areas in the cotangents (see [`Frame::cotangents`]);
-    /// `rim` is the seams' term ([`Rim::none`] for plain ARAP).
+    /// `rim` is the seams' term ([`Rim::none`] for plain ARAP); `analysis`
+    /// the symbolic analysis of the pattern, shared with the piece's other
+    /// solvers.
     pub fn new(
         neighbours: &Csr,
         triangles: &'a [[u32; 3]],
         frames: &'a [Frame],
         min_area: f64,
         rim: Rim,
+        analysis: &Analysis,
     ) -> Result<Self, FlattenError> {
         let weights: Vec<[f64; 3]> = frames
             .iter()
@@ -76,7 +79,7 @@ impl<'a> Arap<'a> {
             .collect();
         let pin = 0;
         let (assembly, pin_terms) = assemble(neighbours, triangles, &weights, &rim, pin);
-        let laplacian = Factored::new(&assembly)?;
+        let laplacian = Factored::analysed(analysis, &assembly)?;
         Ok(Self {
             triangles,
             frames,

@@ -4,7 +4,9 @@
 //! later splits them), so it runs once the segments are final.
 use std::cell::RefCell;
 
-use super::{Abandon, FlattenError, FlattenParams, Pattern, Start, arap, frames, rim, slim};
+use super::{
+    Abandon, Analysis, FlattenError, FlattenParams, Pattern, Start, arap, frames, rim, slim,
+};
 use crate::mesh::Mesh;
 use crate::topology::Topology;
 
@@ -159,6 +161,8 @@ struct Hold<'a> {
     topo: Topology,
     frames: Vec<frames::Frame>,
     min_area: f64,
+    /// Of the mesh Laplacian's pattern, shared by every attempt.
+    analysis: Analysis,
     /// The chains at `params.seam_weight` and their 3D lengths.
     held: rim::Rim,
     target: f64,
@@ -216,6 +220,7 @@ impl<'a> Hold<'a> {
             topo,
             frames,
             min_area,
+            analysis: Analysis::default(),
             held,
             target,
             tolerance,
@@ -315,6 +320,7 @@ impl<'a> Hold<'a> {
                     &self.frames,
                     self.min_area,
                     rim.clone(),
+                    &self.analysis,
                 )?;
                 let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
                 Some(self.judge(self.finish(uv, run, Start::Lscm), "ARAP"))
@@ -325,6 +331,7 @@ impl<'a> Hold<'a> {
                 &self.frames,
                 self.min_area,
                 rim.clone(),
+                &self.analysis,
             )
             .run(
                 &mut uv,

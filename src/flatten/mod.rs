@@ -28,6 +28,7 @@ pub mod repair;
 pub mod rim;
 pub mod slim;
 mod solve;
+pub use solve::Analysis;
 pub mod tutte;
 
 use serde::{Deserialize, Serialize};
@@ -271,6 +272,8 @@ struct Prepared {
     topo: Topology,
     frames: Vec<frames::Frame>,
     min_area: f64,
+    /// Of the mesh Laplacian's pattern: ARAP's, Tutte's and SLIM's.
+    analysis: Analysis,
 }
 
 impl Prepared {
@@ -312,6 +315,7 @@ impl Prepared {
             topo,
             frames,
             min_area,
+            analysis: Analysis::default(),
         })
     }
 
@@ -346,6 +350,7 @@ impl Prepared {
                     frames,
                     min_area,
                     rim::Rim::none(),
+                    &self.analysis,
                 )
             },
         );
@@ -440,6 +445,7 @@ impl Prepared {
                 frames,
                 min_area,
                 rim::Rim::none(),
+                &self.analysis,
             );
             let run = slim.run(
                 &mut uv,
@@ -457,6 +463,7 @@ impl Prepared {
                     boundary,
                     &topo.vertex_neighbors,
                     pattern.area_3d,
+                    &self.analysis,
                 )
                 .and_then(|uv| descend(uv, Start::Tutte))
             },

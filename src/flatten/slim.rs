@@ -78,7 +78,7 @@ use super::frames::{Frame, cross2, norm2, sub2};
 use super::metrics::singular_values_2x2;
 use super::overlap::{crossing_edges, crossing_pairs};
 use super::rim::Rim;
-use super::solve::{Assembly, Factored};
+use super::solve::{Analysis, Assembly, Factored};
 use super::{Abandon, FlattenError};
 use crate::topology::Csr;
 
@@ -190,18 +190,22 @@ pub struct Slim<'a> {
     /// The rim's targets at the last assembly.
     rim_targets: Vec<[f64; 2]>,
     system: Assembly,
+    analysis: &'a Analysis,
     n: usize,
 }
 
 impl<'a> Slim<'a> {
     /// `neighbours` is the vertex adjacency (sorted rows), the pattern;
-    /// `rim` the seams' term at its ARAP weight ([`Rim::none`]: plain SLIM).
+    /// `rim` the seams' term at its ARAP weight ([`Rim::none`]: plain SLIM);
+    /// `analysis` the symbolic analysis of the pattern, shared with the
+    /// piece's other solvers.
     pub fn new(
         neighbours: &Csr,
         triangles: &'a [[u32; 3]],
         frames: &[Frame],
         min_area: f64,
         rim: Rim,
+        analysis: &'a Analysis,
     ) -> Self {
         let n = neighbours.rows();
         let system = Assembly::on_mesh(neighbours);
@@ -211,6 +215,7 @@ impl<'a> Slim<'a> {
             rim_targets: rim.targets(),
             rim: rim.scaled(PER_ARAP),
             system,
+            analysis,
             n,
         }
     }
@@ -373,7 +378,7 @@ impl<'a> Slim<'a> {
                 self.assemble(uv, &frozen, &mut rhs);
                 match factor.as_mut() {
                     Some(f) => f.refactor(&self.system)?,
-                    None => factor = Some(Factored::new(&self.system)?),
+                    None => factor = Some(Factored::analysed(self.analysis, &self.system)?),
                 }
                 let f = factor.as_ref().expect("factored above");
                 let scratch = scratch.get_or_insert_with(|| f.scratch(2));

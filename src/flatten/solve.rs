@@ -27,6 +27,7 @@ use faer::sparse::linalg::cholesky::{SymbolicCholesky, factorize_symbolic_choles
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, Mat, Par, Side};
 use rayon::prelude::*;
+use std::sync::{Arc, OnceLock};
 
 use super::FlattenError;
 use crate::topology::Csr;
@@ -155,9 +156,43 @@ pub fn push_lower_column(neighbours: &Csr, a: usize, offset: usize, rows: &mut V
     rows.extend(row[higher..].iter().map(|&b| offset + b as usize));
 }
 
+/// The symbolic analysis of one sparsity pattern (its AMD ordering, the
+/// elimination tree, the factor's pattern), made by the first
+/// factorisation on it and shared by every later one. A piece's ARAP,
+/// Tutte and SLIM systems and every seam hold's all have the pattern of
+/// [`Assembly::on_mesh`] on its vertex adjacency. Measured on
+/// mannequin-devil (`perf`, release): symbolic analyses were 8.3 % of the
+/// job's samples with one per solver, 4.4 % shared (what is left is
+/// LSCM's 2n × 2n system and each piece's first); the job's CPU time moved
+/// less than its run-to-run noise. AMD is deterministic, so the factors
+/// are the same bit for bit.
+#[derive(Default)]
+pub struct Analysis(OnceLock<Arc<SymbolicCholesky<usize>>>);
+
+impl Analysis {
+    /// The analysis of `assembly`'s pattern: made now if this has none,
+    /// else the one made before, which must be of the same pattern.
+    fn of(&self, assembly: &Assembly) -> Result<Arc<SymbolicCholesky<usize>>, FlattenError> {
+        if let Some(symbolic) = self.0.get() {
+            debug_assert_eq!(symbolic.nrows(), assembly.n());
+            return Ok(Arc::clone(symbolic));
+        }
+        let n = assembly.n();
+        let symbolic = factorize_symbolic_cholesky(
+            assembly.matrix().symbolic(),
+            Side::Lower,
+            Default::default(),
+            Default::default(),
+        )
+        .map_err(|e| solver_error(n, "symbolic Cholesky", &e))?;
+        // Two threads may both have analysed it: the same result, one kept.
+        Ok(Arc::clone(self.0.get_or_init(|| Arc::new(symbolic))))
+    }
+}
+
 /// A factored sparse SPD matrix.
 pub struct Factored {
-    symbolic: SymbolicCholesky<usize>,
+    symbolic: Arc<SymbolicCholesky<usize>>,
     values: Vec<f64>,
     n: usize,
 }
@@ -167,14 +202,14 @@ impl Factored {
     /// positive definite (a disconnected mesh, or a kernel the pins did not
     /// remove).
     pub fn new(assembly: &Assembly) -> Result<Self, FlattenError> {
+        Self::analysed(&Analysis::default(), assembly)
+    }
+
+    /// [`Self::new`] on the symbolic `analysis` of the assembly's pattern
+    /// (made on the first call, reused after).
+    pub fn analysed(analysis: &Analysis, assembly: &Assembly) -> Result<Self, FlattenError> {
         let n = assembly.n();
-        let symbolic = factorize_symbolic_cholesky(
-            assembly.matrix().symbolic(),
-            Side::Lower,
-            Default::default(),
-            Default::default(),
-        )
-        .map_err(|e| solver_error(n, "symbolic Cholesky", &e))?;
+        let symbolic = analysis.of(assembly)?;
         let mut values = Vec::new();
         values
             .try_reserve_exact(symbolic.len_val())
@@ -313,5 +348,36 @@ mod tests {
         f.solve_in_place(&mut b, &mut f.scratch(1));
         assert_eq!(b[(0, 0)], 3.0);
         assert!((b[(1, 0)] - 3.0).abs() < 1e-14);
+    }
+
+    #[test]
+    fn matrices_of_one_pattern_factored_on_one_analysis_solve_exactly() {
+        // [[4,1],[1,3]] x = [1,2] -> [1/11, 7/11]; [[2,-1],[-1,2]] x = [1,1]
+        // -> [1, 1]: the second is factored on the first one's analysis
+        let analysis = Analysis::default();
+        let matrix = |d0: f64, off: f64, d1: f64| {
+            let mut a = Assembly::new(2, |c, rows| rows.extend(c..2));
+            a.add(0, 0, d0);
+            a.add(0, 1, off);
+            a.add(1, 1, d1);
+            a
+        };
+        let solve = |a: &Assembly, b: [f64; 2]| {
+            let f = Factored::analysed(&analysis, a).unwrap();
+            let mut b = Mat::from_fn(2, 1, |i, _| b[i]);
+            f.solve_in_place(&mut b, &mut f.scratch(1));
+            [b[(0, 0)], b[(1, 0)]]
+        };
+        let x = solve(&matrix(4.0, 1.0, 3.0), [1.0, 2.0]);
+        assert!(
+            analysis.0.get().is_some(),
+            "the first factorisation analyses"
+        );
+        assert!((x[0] - 1.0 / 11.0).abs() < 1e-14 && (x[1] - 7.0 / 11.0).abs() < 1e-14);
+        let y = solve(&matrix(2.0, -1.0, 2.0), [1.0, 1.0]);
+        assert!(
+            (y[0] - 1.0).abs() < 1e-14 && (y[1] - 1.0).abs() < 1e-14,
+            "{y:?}"
+        );
     }
 }

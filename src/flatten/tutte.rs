@@ -7,18 +7,21 @@
 use faer::Mat;
 
 use super::FlattenError;
-use super::solve::{Assembly, Factored};
+use super::solve::{Analysis, Assembly, Factored};
 use crate::geometry::dist3;
 use crate::topology::Csr;
 
 /// Tutte's embedding with uniform weights, the circle's area equal to
 /// `area` (the scale ARAP then starts from). `boundary` runs with the
 /// interior on its left, so the circle is walked counter-clockwise.
+/// `analysis`: the symbolic analysis of the mesh's pattern, shared with
+/// the piece's other solvers.
 pub fn tutte(
     positions: &[[f64; 3]],
     boundary: &[u32],
     neighbours: &Csr,
     area: f64,
+    analysis: &Analysis,
 ) -> Result<Vec<[f64; 2]>, FlattenError> {
     let n = positions.len();
     if boundary.len() < 3 {
@@ -59,7 +62,7 @@ pub fn tutte(
             x[(row, d)] -= c * value;
         }
     }
-    let system = Factored::new(&system)?;
+    let system = Factored::analysed(analysis, &system)?;
     system.solve_in_place(&mut x, &mut system.scratch(2));
     Ok((0..n).map(|v| [x[(v, 0)], x[(v, 1)]]).collect())
 }

@@ -10,7 +10,7 @@ use flatcut::flatten::frames::{area_floor, of_mesh};
 use flatcut::flatten::overlap::crossing_pairs;
 use flatcut::flatten::slim::Slim;
 use flatcut::flatten::tutte::tutte;
-use flatcut::flatten::{Abandon, FlattenParams, Start, flatten, flatten_folding, unfold};
+use flatcut::flatten::{Abandon, Analysis, FlattenParams, Start, flatten, flatten_folding, unfold};
 use flatcut::mesh::Mesh;
 use flatcut::topology::Topology;
 
@@ -38,7 +38,14 @@ fn tutte_puts_the_boundary_on_the_circle_of_the_area_and_flips_nothing() {
     let m = cap(PI / 2.0);
     let topo = Topology::build(&m);
     let boundary = &topo.boundary_loops[0];
-    let uv = tutte(&m.positions, boundary, &topo.vertex_neighbors, 2.0).unwrap();
+    let uv = tutte(
+        &m.positions,
+        boundary,
+        &topo.vertex_neighbors,
+        2.0,
+        &Analysis::default(),
+    )
+    .unwrap();
     let radius = (2.0 / PI).sqrt();
     for &v in boundary {
         let p = uv[v as usize];
@@ -59,13 +66,23 @@ fn slim_from_tutte_recovers_the_isometry_of_a_plane() {
     let boundary = &topo.boundary_loops[0];
     let fr = of_mesh(&m);
     let area: f64 = fr.iter().map(|f| f.area).sum();
-    let mut uv = tutte(&m.positions, boundary, &topo.vertex_neighbors, area).unwrap();
+    // Tutte's system and SLIM's have the same pattern: one analysis
+    let analysis = Analysis::default();
+    let mut uv = tutte(
+        &m.positions,
+        boundary,
+        &topo.vertex_neighbors,
+        area,
+        &analysis,
+    )
+    .unwrap();
     let mut slim = Slim::new(
         &topo.vertex_neighbors,
         &m.triangles,
         &fr,
         area_floor(&fr),
         flatcut::flatten::rim::Rim::none(),
+        &analysis,
     );
     let run = slim
         .run(&mut uv, boundary, 200, 1e-12, &Abandon::default())
@@ -115,6 +132,7 @@ fn a_deep_sphere_cap_that_arap_folds_comes_out_without_flips_or_overlaps() {
         &fr,
         min_area,
         flatcut::flatten::rim::Rim::none(),
+        &Analysis::default(),
     )
     .unwrap();
     arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
