@@ -46,7 +46,7 @@ use crate::cut::{
 };
 use crate::error::Result;
 use crate::features;
-use crate::flatten::{Abandon, Pattern, flatten, flatten_folding, unfold};
+use crate::flatten::{Pattern, flatten, flatten_folding, unfold};
 use crate::geometry::Geometry;
 use crate::mesh::Mesh;
 use crate::params::{JobParams, RefineParams};
@@ -225,17 +225,23 @@ fn plan_refined(
     // is thrown away when the uncut result already meets the target). The
     // injective fallback of an uncut surface that folds is most of some
     // jobs (holes: 845 of 1132 ms) and is not needed once the cut result
-    // is known to be kept whatever the fallback gives ([`settles`]): it is
-    // skipped when the cut result is in first, and abandoned when the cut
-    // result comes in while it runs.
-    let meet = Meet::default();
+    // is known to be kept whatever the fallback gives ([`settles`]): where
+    // [`State::spared`] says it could be spared, it is left until the cut
+    // result is in, and runs only if that does not settle. Run beside the
+    // segmentation instead (and abandoned once it settled), it finished
+    // before the cut result on every shared mesh where it ran, its work
+    // thrown away on all but cheese: measured over three runs each,
+    // waiting took the job's CPU time from 0.73 to 0.54 s on holes, 1.37
+    // to 1.27 s on elephant, 3.77 to 3.51 s on mannequin-devil and 5.22 to
+    // 4.96 s on man, the wall times the same within noise (cheese 1.55
+    // against 1.58 s), the reports identical.
     let (uncut, cut) = rayon::join(
         || -> Result<State<'_>> {
             let mut uncut = State::new(Segmenter::new(mesh, topo, &params.cut), params);
             uncut.folding = Folding::Defer;
             uncut.flatten_new()?;
-            if meet.uncut(uncut.spared(), &params.refine) == Fallback::Run {
-                uncut.unfold(&meet.abandon)?;
+            if uncut.spared().is_none() {
+                uncut.unfold()?;
             }
             Ok(uncut)
         },
@@ -244,7 +250,6 @@ fn plan_refined(
             cut.cut_features(topo, feature);
             cut.flatten_new()?;
             cut.refine()?;
-            meet.cut(cut.worst(), &params.refine);
             Ok(cut)
         },
     );
@@ -264,6 +269,13 @@ fn plan_refined(
         return Ok(uncut.finish());
     }
     let cut = cut?;
+    if let Some(folded) = uncut.spared() {
+        if settles(cut.worst(), folded, &params.refine) {
+            tracing::debug!(uncut = %folded, cut = %cut.worst(), "the cut result is better than the uncut surface's folded patterns: their injective fallback is not run");
+        } else {
+            uncut.unfold()?;
+        }
+    }
 
     let (before, after) = (uncut.worst(), cut.worst());
     let (mut uncut, mut cut) = (uncut.finish(), cut.finish());
@@ -316,58 +328,6 @@ fn settles(after: Badness, folded: Badness, rp: &RefineParams) -> bool {
         edge_rms: FALLBACK_GAIN.1 * folded.edge_rms,
     };
     after.flaws == 0 && after.improves_on(best_injective, rp)
-}
-
-/// Whether the uncut surface's injective fallback runs (on the patterns
-/// that fold; on none, it does nothing).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Fallback {
-    Run,
-    Skip,
-}
-
-/// Where the two sides of [`plan_refined`]'s join tell each other their
-/// result, so that whichever comes second decides on the uncut surface's
-/// injective fallback by [`settles`].
-#[derive(Default)]
-struct Meet {
-    /// The uncut side's folded badness once known, when its fallback could
-    /// be spared ([`State::spared`]); the cut side's worst once known.
-    sides: std::sync::Mutex<(Option<Badness>, Option<Badness>)>,
-    abandon: Abandon,
-}
-
-impl Meet {
-    /// The uncut side, its patterns flattened and left folded, `spared`
-    /// from [`State::spared`]: whether their fallback runs (it may still be
-    /// abandoned).
-    fn uncut(&self, spared: Option<Badness>, rp: &RefineParams) -> Fallback {
-        let Some(folded) = spared else {
-            return Fallback::Run;
-        };
-        let mut sides = self.sides.lock().unwrap_or_else(|e| e.into_inner());
-        sides.0 = Some(folded);
-        match sides.1 {
-            Some(after) if settles(after, folded, rp) => {
-                tracing::debug!(uncut = %folded, cut = %after, "the cut result is better than the uncut surface's folded patterns: their injective fallback is not run");
-                Fallback::Skip
-            }
-            _ => Fallback::Run,
-        }
-    }
-
-    /// The cut side, done with `after`: abandons the uncut side's fallback
-    /// if it is running and no longer needed.
-    fn cut(&self, after: Badness, rp: &RefineParams) {
-        let mut sides = self.sides.lock().unwrap_or_else(|e| e.into_inner());
-        sides.1 = Some(after);
-        if let Some(folded) = sides.0
-            && settles(after, folded, rp)
-        {
-            tracing::debug!(uncut = %folded, cut = %after, "the cut result is better than the uncut surface's folded patterns: their injective fallback is abandoned");
-            self.abandon.set();
-        }
-    }
 }
 
 /// What [`State::recut`] found for a piece.
@@ -546,8 +506,8 @@ impl<'a> State<'a> {
     }
 
     /// Every pattern left folded by [`Folding::Defer`] made injective, in
-    /// parallel; those whose fallback is abandoned stay folded.
-    fn unfold(&mut self, abandon: &Abandon) -> Result<()> {
+    /// parallel.
+    fn unfold(&mut self) -> Result<()> {
         let clock = Instant::now();
         let fp = &self.params.flatten;
         self.flats = std::mem::take(&mut self.flats)
@@ -556,7 +516,7 @@ impl<'a> State<'a> {
                 if f.pattern.flaws() == 0 {
                     return Ok((uid, f));
                 }
-                let pattern = unfold(&f.disk.mesh, fp, f.pattern, abandon)?;
+                let pattern = unfold(&f.disk.mesh, fp, f.pattern)?;
                 Ok((uid, Flat { pattern, ..f }))
             })
             .collect::<Result<_>>()?;
@@ -1312,35 +1272,5 @@ mod tests {
         // better than the folded distortion, but not than what the
         // fallback may gain on it (0.6 × 0.26 = 0.156 in edge_max)
         assert!(!settles(badness(0, 0.20, 0.033), folded, &rp));
-    }
-
-    #[test]
-    fn whichever_side_meets_second_decides_on_the_fallback() {
-        let rp = RefineParams::default();
-        let (folded, good, poor) = (
-            badness(4, 0.26, 0.038),
-            badness(0, 0.14, 0.012),
-            badness(0, 0.30, 0.040),
-        );
-        // the cut side first: the uncut side skips its fallback
-        let meet = Meet::default();
-        meet.cut(good, &rp);
-        assert!(!meet.abandon.is_set());
-        assert_eq!(meet.uncut(Some(folded), &rp), Fallback::Skip);
-        // the uncut side first: it runs, and the cut side abandons it
-        let meet = Meet::default();
-        assert_eq!(meet.uncut(Some(folded), &rp), Fallback::Run);
-        meet.cut(good, &rp);
-        assert!(meet.abandon.is_set());
-        // a cut result that does not settle: the fallback runs to the end
-        let meet = Meet::default();
-        assert_eq!(meet.uncut(Some(folded), &rp), Fallback::Run);
-        meet.cut(poor, &rp);
-        assert!(!meet.abandon.is_set());
-        // nothing to spare: it runs whatever the cut side says
-        let meet = Meet::default();
-        meet.cut(good, &rp);
-        assert_eq!(meet.uncut(None, &rp), Fallback::Run);
-        assert!(!meet.abandon.is_set());
     }
 }

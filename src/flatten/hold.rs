@@ -4,9 +4,7 @@
 //! later splits them), so it runs once the segments are final.
 use std::cell::RefCell;
 
-use super::{
-    Abandon, Analysis, FlattenError, FlattenParams, Pattern, Start, arap, frames, rim, slim,
-};
+use super::{Analysis, FlattenError, FlattenParams, Pattern, Start, arap, frames, rim, slim};
 use crate::mesh::Mesh;
 use crate::topology::Topology;
 
@@ -338,7 +336,6 @@ impl<'a> Hold<'a> {
                 &topo.boundary_loops[0],
                 params.arap_max_iterations,
                 params.fallback_tolerance,
-                &Abandon::default(),
             )
             .ok()
             .map(|run| self.judge(self.finish(uv, run, self.pattern.start), "SLIM")),

@@ -97,26 +97,6 @@ pub enum FlattenError {
     NotADisk(String),
     #[error("linear solve failed: {0}")]
     Solver(String),
-    #[error("the injective fallback was abandoned: its result was no longer needed")]
-    Abandoned,
-}
-
-/// Set from another thread to end an injective fallback early, because its
-/// caller no longer needs the result (`refine::plan`: the uncut surface's
-/// fallback once the cut result is known to be kept whatever it gives).
-/// The fallback then ends with [`FlattenError::Abandoned`] at its next
-/// SLIM step, and the folded pattern stays.
-#[derive(Debug, Default)]
-pub struct Abandon(std::sync::atomic::AtomicBool);
-
-impl Abandon {
-    pub fn set(&self) {
-        self.0.store(true, std::sync::atomic::Ordering::Relaxed);
-    }
-
-    pub fn is_set(&self) -> bool {
-        self.0.load(std::sync::atomic::Ordering::Relaxed)
-    }
 }
 
 /// The caller's conversion into the crate's error (the `?` in `refine`): the
@@ -228,7 +208,7 @@ const REWEIGHT_RMS_COST: f64 = 1.25;
 pub fn flatten(mesh: &Mesh, params: &FlattenParams, target: f64) -> Result<Pattern, FlattenError> {
     let disk = Prepared::of(mesh)?;
     let pattern = disk.arap(mesh, params, target)?;
-    Ok(disk.unfold(mesh, params, pattern, &Abandon::default()))
+    Ok(disk.unfold(mesh, params, pattern))
 }
 
 /// [`flatten`] without the injective fallback: the pattern ARAP makes, which
@@ -245,20 +225,18 @@ pub fn flatten_folding(
 
 /// `pattern` of `mesh` (from [`flatten_folding`]) made injective where it
 /// folds: flattened again from Tutte's embedding by SLIM, the pattern with
-/// fewer flaws kept. As [`flatten`] would have given, unless `abandon` is
-/// set before it ends: `pattern` then stays as it is.
+/// fewer flaws kept: what [`flatten`] would have given.
 pub fn unfold(
     mesh: &Mesh,
     params: &FlattenParams,
     pattern: Pattern,
-    abandon: &Abandon,
 ) -> Result<Pattern, FlattenError> {
     // the disk is checked and its frames built again only when the
     // fallback runs (a whole scan above the size limit is left as it is)
     if !falls_back(mesh, params, &pattern) {
         return Ok(pattern);
     }
-    Ok(Prepared::of(mesh)?.unfold(mesh, params, pattern, abandon))
+    Ok(Prepared::of(mesh)?.unfold(mesh, params, pattern))
 }
 
 /// Whether `pattern` of `mesh` goes through the injective fallback: it
@@ -392,17 +370,10 @@ impl Prepared {
     }
 
     /// The injective fallback of a `pattern` that folds (within
-    /// `fallback_max_triangles`), logged; `pattern` itself otherwise, and
-    /// when `abandon` is set before the fallback ends.
-    fn unfold(
-        &self,
-        mesh: &Mesh,
-        params: &FlattenParams,
-        pattern: Pattern,
-        abandon: &Abandon,
-    ) -> Pattern {
+    /// `fallback_max_triangles`), logged; `pattern` itself otherwise.
+    fn unfold(&self, mesh: &Mesh, params: &FlattenParams, pattern: Pattern) -> Pattern {
         let pattern = if falls_back(mesh, params, &pattern) {
-            self.fallback(mesh, params, pattern, abandon)
+            self.fallback(mesh, params, pattern)
         } else {
             pattern
         };
@@ -427,13 +398,7 @@ impl Prepared {
     /// 7 of pig's 8 folding parts where both ran, 6 of mannequin-devil's
     /// 10, 4 of elephant's 10 and 1 of man's 3; without it pig's worst
     /// piece is 1.48 instead of 1.33.
-    fn fallback(
-        &self,
-        mesh: &Mesh,
-        params: &FlattenParams,
-        pattern: Pattern,
-        abandon: &Abandon,
-    ) -> Pattern {
+    fn fallback(&self, mesh: &Mesh, params: &FlattenParams, pattern: Pattern) -> Pattern {
         let (topo, frames, min_area) = (&self.topo, &self.frames[..], self.min_area);
         let boundary = &topo.boundary_loops[0];
         let finish = |uv, run, start| Pattern::measured(mesh, topo, frames, uv, run, start);
@@ -452,7 +417,6 @@ impl Prepared {
                 boundary,
                 params.arap_max_iterations,
                 params.fallback_tolerance,
-                abandon,
             )?;
             Ok::<_, FlattenError>(finish(uv, run, start))
         };
@@ -489,14 +453,6 @@ impl Prepared {
             (a.flaws(), a.distortion.edge_max) < (b.flaws(), b.distortion.edge_max)
         };
         let injective = match (tutte, repaired) {
-            (Err(FlattenError::Abandoned), _) | (_, Some(Err(FlattenError::Abandoned))) => {
-                tracing::debug!(
-                    triangles = mesh.triangle_count(),
-                    ms = clock.elapsed().as_secs_f64() * 1e3,
-                    "the injective fallback was abandoned; the folded pattern is kept"
-                );
-                return pattern;
-            }
             (Ok(t), Some(Ok(r))) => Ok(if better(&r, &t) { r } else { t }),
             (Ok(p), _) | (Err(_), Some(Ok(p))) => Ok(p),
             (Err(e), _) => Err(e),

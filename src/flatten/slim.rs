@@ -73,13 +73,13 @@
 use faer::Mat;
 use rayon::prelude::*;
 
+use super::FlattenError;
 use super::arap::ArapRun;
 use super::frames::{Frame, cross2, norm2, sub2};
 use super::metrics::singular_values_2x2;
 use super::overlap::{crossing_edges, crossing_pairs};
 use super::rim::Rim;
 use super::solve::{Analysis, Assembly, Factored};
-use super::{Abandon, FlattenError};
 use crate::topology::Csr;
 
 /// Work per triangle below which the per-triangle loops run serially.
@@ -336,15 +336,13 @@ impl<'a> Slim<'a> {
     /// Descends from `uv` (in place), which must have no flipped triangle
     /// and a `boundary` loop that does not cross itself, until the relative
     /// energy change is below `tolerance` or `max_iterations` steps were
-    /// made. `uv` stays flip-free and free of boundary crossings. Ends with
-    /// [`FlattenError::Abandoned`] at the first step after `abandon` is set.
+    /// made. `uv` stays flip-free and free of boundary crossings.
     pub fn run(
         &mut self,
         uv: &mut [[f64; 2]],
         boundary: &[u32],
         max_iterations: usize,
         tolerance: f64,
-        abandon: &Abandon,
     ) -> Result<ArapRun, FlattenError> {
         let n = self.n;
         let mut rhs = Mat::<f64>::zeros(n, 2);
@@ -367,9 +365,6 @@ impl<'a> Slim<'a> {
         let mut frozen = vec![false; n];
         frozen[0] = true;
         'descent: while run.iterations < max_iterations {
-            if abandon.is_set() {
-                return Err(FlattenError::Abandoned);
-            }
             let mut accepted = None;
             for _ in 0..=MAX_FREEZES {
                 if run.iterations >= max_iterations {

@@ -10,7 +10,7 @@ use flatcut::flatten::frames::{area_floor, of_mesh};
 use flatcut::flatten::overlap::crossing_pairs;
 use flatcut::flatten::slim::Slim;
 use flatcut::flatten::tutte::tutte;
-use flatcut::flatten::{Abandon, Analysis, FlattenParams, Start, flatten, flatten_folding, unfold};
+use flatcut::flatten::{Analysis, FlattenParams, Start, flatten, flatten_folding, unfold};
 use flatcut::mesh::Mesh;
 use flatcut::topology::Topology;
 
@@ -84,9 +84,7 @@ fn slim_from_tutte_recovers_the_isometry_of_a_plane() {
         flatcut::flatten::rim::Rim::none(),
         &analysis,
     );
-    let run = slim
-        .run(&mut uv, boundary, 200, 1e-12, &Abandon::default())
-        .unwrap();
+    let run = slim.run(&mut uv, boundary, 200, 1e-12).unwrap();
     assert!(
         (run.energy - 4.0 * area).abs() < 1e-6 * area,
         "{run:?} against {}",
@@ -155,22 +153,16 @@ fn a_pattern_that_does_not_fold_keeps_the_lscm_start() {
 }
 
 #[test]
-fn the_deferred_fallback_gives_what_flatten_gives_unless_abandoned() {
+fn the_deferred_fallback_gives_what_flatten_gives() {
     // the deep cap folds under ARAP: flatten_folding leaves it folded,
-    // unfold then makes it injective as flatten does in one call, and an
-    // abandoned unfold keeps the folded pattern
+    // unfold then makes it injective as flatten does in one call
     let m = cap(0.95 * PI);
     let params = FlattenParams::default();
     let folded = flatten_folding(&m, &params, target()).unwrap();
     assert_eq!(folded.start, Start::Lscm);
     assert!(folded.flaws() > 0, "the case no longer folds");
     let whole = flatten(&m, &params, target()).unwrap();
-    let deferred = unfold(&m, &params, folded.clone(), &Abandon::default()).unwrap();
+    let deferred = unfold(&m, &params, folded).unwrap();
     assert_eq!(deferred.start, Start::Tutte);
     assert_eq!(deferred.uv, whole.uv);
-    let abandon = Abandon::default();
-    abandon.set();
-    let kept = unfold(&m, &params, folded.clone(), &abandon).unwrap();
-    assert_eq!(kept.start, Start::Lscm);
-    assert_eq!(kept.uv, folded.uv);
 }
