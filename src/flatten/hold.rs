@@ -4,9 +4,8 @@
 //! later splits them), so it runs once the segments are final.
 use std::cell::RefCell;
 
-use super::{Analysis, FlattenError, FlattenParams, Pattern, Start, arap, frames, rim, slim};
+use super::{FlattenError, FlattenParams, Pattern, Prepared, Start, arap, rim};
 use crate::mesh::Mesh;
-use crate::topology::Topology;
 
 /// Rounds of [`rim::Rim::aimed_past`] after each hold taken, while its
 /// worst side is still off by more than half the tolerance.
@@ -156,11 +155,8 @@ struct Hold<'a> {
     mesh: &'a Mesh,
     pattern: &'a Pattern,
     params: &'a FlattenParams,
-    topo: Topology,
-    frames: Vec<frames::Frame>,
-    min_area: f64,
-    /// Of the mesh Laplacian's pattern, shared by every attempt.
-    analysis: Analysis,
+    /// The disk every attempt relaxes (one symbolic analysis for all).
+    disk: Prepared,
     /// The chains at `params.seam_weight` and their 3D lengths.
     held: rim::Rim,
     target: f64,
@@ -196,15 +192,7 @@ impl<'a> Hold<'a> {
         if before <= 0.5 * tolerance {
             return Ok(None);
         }
-        let topo = Topology::build(mesh);
-        if topo.boundary_loops.len() != 1 {
-            return Err(FlattenError::NotADisk(format!(
-                "{} boundary loops",
-                topo.boundary_loops.len()
-            )));
-        }
-        let frames = frames::of_mesh(mesh);
-        let min_area = frames::area_floor(&frames);
+        let disk = Prepared::of(mesh)?;
         let edge_max = pattern.distortion.edge_max;
         let bound = if edge_max <= target {
             target
@@ -215,10 +203,7 @@ impl<'a> Hold<'a> {
             mesh,
             pattern,
             params,
-            topo,
-            frames,
-            min_area,
-            analysis: Analysis::default(),
+            disk,
             held,
             target,
             tolerance,
@@ -239,7 +224,7 @@ impl<'a> Hold<'a> {
     }
 
     fn finish(&self, uv: Vec<[f64; 2]>, run: arap::ArapRun, start: Start) -> Pattern {
-        Pattern::measured(self.mesh, &self.topo, &self.frames, uv, run, start)
+        self.disk.measure(self.mesh, uv, run, start)
     }
 
     fn judge(&self, p: Pattern, solver: &'static str) -> Held {
@@ -308,37 +293,24 @@ impl<'a> Hold<'a> {
             );
             return Ok(held.clone());
         }
-        let (topo, mesh, params) = (&self.topo, self.mesh, self.params);
+        let (disk, mesh, params) = (&self.disk, self.mesh, self.params);
         let mut uv = from.uv.clone();
         let held = match run {
             Run::Arap => {
-                let arap = arap::Arap::new(
-                    &topo.vertex_neighbors,
-                    &mesh.triangles,
-                    &self.frames,
-                    self.min_area,
-                    rim.clone(),
-                    &self.analysis,
-                )?;
+                let arap = disk.arap_with(mesh, rim.clone())?;
                 let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
                 Some(self.judge(self.finish(uv, run, Start::Lscm), "ARAP"))
             }
-            Run::Slim => slim::Slim::new(
-                &topo.vertex_neighbors,
-                &mesh.triangles,
-                &self.frames,
-                self.min_area,
-                rim.clone(),
-                &self.analysis,
-            )
-            .run(
-                &mut uv,
-                &topo.boundary_loops[0],
-                params.arap_max_iterations,
-                params.fallback_tolerance,
-            )
-            .ok()
-            .map(|run| self.judge(self.finish(uv, run, self.pattern.start), "SLIM")),
+            Run::Slim => disk
+                .slim_with(mesh, rim.clone())
+                .run(
+                    &mut uv,
+                    &disk.topo.boundary_loops[0],
+                    params.arap_max_iterations,
+                    params.fallback_tolerance,
+                )
+                .ok()
+                .map(|run| self.judge(self.finish(uv, run, self.pattern.start), "SLIM")),
         };
         if unheld {
             self.solved

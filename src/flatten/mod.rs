@@ -297,6 +297,39 @@ impl Prepared {
         })
     }
 
+    /// ARAP on this disk, with the seam term `rim`.
+    fn arap_with<'a>(
+        &'a self,
+        mesh: &'a Mesh,
+        rim: rim::Rim,
+    ) -> Result<arap::Arap<'a>, FlattenError> {
+        arap::Arap::new(
+            &self.topo.vertex_neighbors,
+            &mesh.triangles,
+            &self.frames,
+            self.min_area,
+            rim,
+            &self.analysis,
+        )
+    }
+
+    /// SLIM on this disk, with the seam term `rim`.
+    fn slim_with<'a>(&'a self, mesh: &'a Mesh, rim: rim::Rim) -> slim::Slim<'a> {
+        slim::Slim::new(
+            &self.topo.vertex_neighbors,
+            &mesh.triangles,
+            &self.frames,
+            self.min_area,
+            rim,
+            &self.analysis,
+        )
+    }
+
+    /// The pattern `uv` of this disk, placed and measured.
+    fn measure(&self, mesh: &Mesh, uv: Vec<[f64; 2]>, run: arap::ArapRun, start: Start) -> Pattern {
+        Pattern::measured(mesh, &self.topo, &self.frames, uv, run, start)
+    }
+
     /// LSCM, ARAP and its reweighted rounds: the pattern before the fallback.
     fn arap(
         &self,
@@ -321,19 +354,10 @@ impl Prepared {
                     &topo.vertex_neighbors,
                 )
             },
-            || {
-                arap::Arap::new(
-                    &topo.vertex_neighbors,
-                    &mesh.triangles,
-                    frames,
-                    min_area,
-                    rim::Rim::none(),
-                    &self.analysis,
-                )
-            },
+            || self.arap_with(mesh, rim::Rim::none()),
         );
         let (mut uv, arap) = (uv?, arap?);
-        let finish = |uv, run, start| Pattern::measured(mesh, topo, frames, uv, run, start);
+        let finish = |uv, run, start| self.measure(mesh, uv, run, start);
         let mut arap = arap;
         let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
         let mut pattern = finish(uv, run, Start::Lscm);
@@ -399,26 +423,17 @@ impl Prepared {
     /// 10, 4 of elephant's 10 and 1 of man's 3; without it pig's worst
     /// piece is 1.48 instead of 1.33.
     fn fallback(&self, mesh: &Mesh, params: &FlattenParams, pattern: Pattern) -> Pattern {
-        let (topo, frames, min_area) = (&self.topo, &self.frames[..], self.min_area);
+        let topo = &self.topo;
         let boundary = &topo.boundary_loops[0];
-        let finish = |uv, run, start| Pattern::measured(mesh, topo, frames, uv, run, start);
         let clock = std::time::Instant::now();
         let descend = |mut uv: Vec<[f64; 2]>, start| {
-            let mut slim = slim::Slim::new(
-                &topo.vertex_neighbors,
-                &mesh.triangles,
-                frames,
-                min_area,
-                rim::Rim::none(),
-                &self.analysis,
-            );
-            let run = slim.run(
+            let run = self.slim_with(mesh, rim::Rim::none()).run(
                 &mut uv,
                 boundary,
                 params.arap_max_iterations,
                 params.fallback_tolerance,
             )?;
-            Ok::<_, FlattenError>(finish(uv, run, start))
+            Ok::<_, FlattenError>(self.measure(mesh, uv, run, start))
         };
         let (tutte, repaired) = rayon::join(
             || {
