@@ -235,6 +235,18 @@ fn plan_refined(
     // to 1.27 s on elephant, 3.77 to 3.51 s on mannequin-devil and 5.22 to
     // 4.96 s on man, the wall times the same within noise (cheese 1.55
     // against 1.58 s), the reports identical.
+    //
+    // When the uncut result meets the target (but for slivers), the
+    // segmentation is thrown away: the cut side stops at its next step
+    // (a refinement round or a candidate cut, [`UncutMeets`]). Run to its
+    // end, it was most of such a job: cylinder_locally_refined took 2.11 s
+    // of CPU and 1.50 s of wall time, 1.05 and 0.66 s with the stop (three
+    // runs each; blade unchanged, its cut side done first), the reports
+    // the same.
+    let target = params.refine.edge_max_target;
+    let flat_but_slivers =
+        |f: &Flat| f.pattern.flaws() == 0 && f.pattern.distortion.edge_p99 <= target;
+    let meets = UncutMeets::default();
     let (uncut, cut) = rayon::join(
         || -> Result<State<'_>> {
             let mut uncut = State::new(Segmenter::new(mesh, topo, &params.cut), params);
@@ -243,21 +255,24 @@ fn plan_refined(
             if uncut.spared().is_none() {
                 uncut.unfold()?;
             }
+            if uncut.flats.values().all(flat_but_slivers) {
+                meets.set();
+            }
             Ok(uncut)
         },
         || -> Result<State<'_>> {
             let mut cut = State::new(Segmenter::new(mesh, topo, &params.cut), params);
+            cut.uncut_meets = Some(&meets);
             cut.cut_features(topo, feature);
-            cut.flatten_new()?;
-            cut.refine()?;
+            if !cut.needless() {
+                cut.flatten_new()?;
+                cut.refine()?;
+            }
             Ok(cut)
         },
     );
     let mut uncut = uncut?;
-    let target = params.refine.edge_max_target;
-    let flat_but_slivers =
-        |f: &Flat| f.pattern.flaws() == 0 && f.pattern.distortion.edge_p99 <= target;
-    if uncut.flats.values().all(flat_but_slivers) {
+    if meets.is_set() {
         let all_edges = uncut
             .flats
             .values()
@@ -303,6 +318,23 @@ fn plan_refined(
     kept.refused.shrink_to_fit();
     kept.flatten_threads = threads;
     Ok(kept)
+}
+
+/// Set by [`plan_refined`]'s uncut side when its patterns meet the target
+/// (but for slivers): the segmentation beside it is then thrown away, so
+/// the cut side stops at the next step where it looks
+/// ([`State::needless`]).
+#[derive(Default)]
+struct UncutMeets(std::sync::atomic::AtomicBool);
+
+impl UncutMeets {
+    fn set(&self) {
+        self.0.store(true, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    fn is_set(&self) -> bool {
+        self.0.load(std::sync::atomic::Ordering::Relaxed)
+    }
 }
 
 /// How far below the folded patterns' `edge_max` and `edge_rms` the
@@ -411,6 +443,8 @@ struct State<'a> {
     /// Bit `i` set when pool thread `i` flattened a piece (63: any beyond).
     threads: u64,
     folding: Folding,
+    /// The cut side's signal that its work will be thrown away.
+    uncut_meets: Option<&'a UncutMeets>,
 }
 
 impl<'a> State<'a> {
@@ -426,7 +460,14 @@ impl<'a> State<'a> {
             flatten_ms: 0.0,
             threads: 0,
             folding: Folding::Unfold,
+            uncut_meets: None,
         }
+    }
+
+    /// Whether this segmentation will be thrown away, the uncut surface
+    /// meeting the target ([`UncutMeets`]).
+    fn needless(&self) -> bool {
+        self.uncut_meets.is_some_and(UncutMeets::is_set)
     }
 
     /// The paper's cuts (section 5) of the input's feature clusters.
@@ -562,7 +603,7 @@ impl<'a> State<'a> {
         let max = self.params.cut.max_segments;
         let mut excursion: Option<Excursion<'a>> = None;
         let mut steady = false;
-        loop {
+        while !self.needless() {
             let n = self.segmenter.pieces().len();
             let worst = (0..n)
                 .filter(|&i| !self.stuck.contains_key(&self.segmenter.uid(i)))
@@ -679,6 +720,10 @@ impl<'a> State<'a> {
         // share is the same for every candidate)
         let min_share = split.min_share(&self.segmenter, w, self.params);
         for (kind, id, through) in candidates {
+            // (the segmentation is thrown away: what is left is not tried)
+            if self.needless() {
+                break;
+            }
             let clock = Instant::now();
             let proposal = match through {
                 Through::Seeds(seeds) => self.segmenter.propose(w, &seeds, id),
