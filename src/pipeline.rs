@@ -20,8 +20,8 @@ use crate::nest;
 pub use crate::params::JobParams;
 use crate::refine;
 use crate::report::{
-    Compute, FeatureReport, InputInfo, PatternReport, PieceFigures, RefusalRecord, Report,
-    SeamReport, Summary, WholeReport,
+    Compute, FeatureReport, InputInfo, PatternReport, PieceFigures, RefusalRecord, Report, Summary,
+    WholeReport,
 };
 use crate::surface::{SurfaceReport, offset_to_mid};
 use tracing::info;
@@ -198,6 +198,7 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         &loaded.whole,
         units,
         params.refine.edge_max_target,
+        params.refine.seam_tolerance,
     );
     let unusable: Vec<String> = figures
         .iter()
@@ -216,14 +217,13 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             unusable.join(", ")
         ));
     }
-    let off: Vec<&SeamReport> = seams
+    let worst_seam = seams
         .iter()
-        .filter(|s| s.mismatch > params.refine.seam_tolerance)
-        .collect();
-    if let Some(worst) = off.iter().max_by(|a, b| a.mismatch.total_cmp(&b.mismatch)) {
+        .max_by(|a, b| a.mismatch.total_cmp(&b.mismatch));
+    if let Some(worst) = worst_seam.filter(|_| summary.seams_over_tolerance > 0) {
         summary.warnings.push(format!(
-            "{} of {} seams and darts differ from their 3D length by more than seam_tolerance ({:.2} %): worst {:.2} % ({:?} of pieces {:?}, {:.1} mm)",
-            off.len(),
+            "{} of {} seams and darts differ from their 3D length by more than seam_tolerance ({:.2} %), so the job is not `target`: worst {:.2} % ({:?} of pieces {:?}, {:.1} mm)",
+            summary.seams_over_tolerance,
             seams.len(),
             100.0 * params.refine.seam_tolerance,
             100.0 * worst.mismatch,

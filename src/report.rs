@@ -27,9 +27,16 @@ pub enum Verdict {
     /// refinement could not split away): it cannot be cut as it is.
     Defective,
     /// Every piece can be cut (no flips, no overlaps) and formed back (none
-    /// unusable), some miss `edge_max_target`.
+    /// unusable), but some miss `edge_max_target`, or some seam or dart has
+    /// sides off its 3D length by more than `[refine] seam_tolerance`.
     Cuttable,
-    /// Every piece meets `edge_max_target`, with no flips and no overlaps.
+    /// Every piece meets `edge_max_target`, with no flips and no overlaps,
+    /// and the sides of every seam and dart match their 3D length within
+    /// `seam_tolerance`: pieces that cannot be sewn edge to edge are not
+    /// what the target promises, however flat each is (head at
+    /// `max_segments` 32: 20 of 27 pieces within the target, 27 of 78
+    /// seams off by up to 1.56 %, their holds refused because they would
+    /// have taken in-target pieces over it).
     Target,
 }
 
@@ -101,6 +108,8 @@ pub struct Summary {
     pub worst_piece: Option<usize>,
     /// The largest seam `mismatch` (0 without seams).
     pub worst_seam_mismatch: f64,
+    /// Seams and darts whose `mismatch` is above `seam_tolerance`.
+    pub seams_over_tolerance: usize,
     /// The largest `edge_p99` of any piece.
     pub worst_edge_p99: f64,
     /// RMS of the relative edge errors of all pieces' edges together.
@@ -112,6 +121,8 @@ pub struct Summary {
     /// Pieces whose `edge_p99` is above `[refine] unusable_edge_p99`.
     pub unusable: usize,
     pub edge_max_target: f64,
+    /// `[refine] seam_tolerance`, the mismatch a seam may have.
+    pub seam_tolerance: f64,
     pub units: Units,
     pub mm_per_unit: f64,
     pub bbox_mm: [[f64; 3]; 2],
@@ -178,20 +189,22 @@ pub struct DebrisReport {
 }
 
 impl Summary {
-    /// The verdict and figures of `pieces`; `whole` gives the bounding box
-    /// and the debris, `units` the conversion to mm.
+    /// The verdict and figures of `pieces` and `seams`; `whole` gives the
+    /// bounding box and the debris, `units` the conversion to mm.
     pub fn of(
         pieces: &[PieceFigures],
         seams: &[SeamReport],
         whole: &Whole,
         units: Units,
         edge_max_target: f64,
+        seam_tolerance: f64,
     ) -> Self {
         let k = units.mm_per_unit();
         let (mut worst_edge_max, mut worst_piece, mut worst_edge_p99) = (0.0f64, None, 0.0f64);
         let (mut sum_sq, mut edges, mut flipped, mut overlaps, mut unflattened) = (0.0, 0, 0, 0, 0);
         let (mut in_target, mut area_in, mut area) = (0, 0.0, 0.0);
         let unusable = pieces.iter().filter(|p| p.unusable).count();
+        let seams_over_tolerance = seams.iter().filter(|s| s.mismatch > seam_tolerance).count();
         for p in pieces {
             area += p.area_3d;
             if p.meets_target {
@@ -219,7 +232,7 @@ impl Summary {
             || pieces.is_empty()
         {
             Verdict::Defective
-        } else if in_target == pieces.len() {
+        } else if in_target == pieces.len() && seams_over_tolerance == 0 {
             Verdict::Target
         } else {
             Verdict::Cuttable
@@ -235,6 +248,7 @@ impl Summary {
             worst_edge_max,
             worst_piece,
             worst_seam_mismatch: seams.iter().map(|s| s.mismatch).fold(0.0, f64::max),
+            seams_over_tolerance,
             worst_edge_p99,
             edge_rms: (sum_sq / edges.max(1) as f64).sqrt(),
             flipped,
@@ -242,6 +256,7 @@ impl Summary {
             unflattened,
             unusable,
             edge_max_target,
+            seam_tolerance,
             units,
             mm_per_unit: k,
             bbox_mm: [lo, hi],
@@ -404,4 +419,77 @@ pub struct SegmentReport {
     /// the pattern and the injective fallback did better.
     pub start: crate::flatten::Start,
     pub files: BTreeMap<&'static str, String>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mesh::{Mesh, ReadReport};
+
+    /// A unit square of two triangles, as the job's whole input.
+    fn whole() -> Whole {
+        let mesh = Mesh {
+            positions: vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [1.0, 1.0, 0.0],
+                [0.0, 1.0, 0.0],
+            ],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+        };
+        crate::load::prepare(mesh, ReadReport::default(), 0.0).whole
+    }
+
+    fn piece(id: usize, edge_max: f64, flipped: usize, target: f64) -> PieceFigures {
+        PieceFigures {
+            id,
+            distortion: Some(Distortion {
+                edge_rms: edge_max / 4.0,
+                edge_max,
+                edge_p99: edge_max / 2.0,
+                area_ratio: 1.0,
+                stretch_max: 1.0 + edge_max,
+                flipped,
+                overlaps: 0,
+            }),
+            meets_target: edge_max <= target && flipped == 0,
+            unusable: false,
+            edges: 5,
+            area_3d: 0.5,
+        }
+    }
+
+    /// A seam of 3D length 10 between pieces 0 and 1, one side `off`
+    /// (relative) longer.
+    fn seam(off: f64) -> SeamReport {
+        SeamReport::new(SeamKind::Seam, vec![0, 1], 10.0, [10.0, 10.0 * (1.0 + off)])
+    }
+
+    #[test]
+    fn the_target_verdict_needs_every_piece_within_the_target_and_every_seam_within_its_tolerance()
+    {
+        let (target, tolerance) = (0.02, 0.005);
+        let summary = |pieces: &[PieceFigures], seams: &[SeamReport]| {
+            Summary::of(pieces, seams, &whole(), Units::Mm, target, tolerance)
+        };
+        let flat = [piece(0, 0.01, 0, target), piece(1, 0.019, 0, target)];
+        // every seam within the tolerance: target
+        let s = summary(&flat, &[seam(0.001), seam(0.004)]);
+        assert_eq!((s.verdict, s.seams_over_tolerance), (Verdict::Target, 0));
+        // one seam 0.6 % off: both pieces are flat enough, the job is not
+        // `target`, and says how many seams are off
+        let s = summary(&flat, &[seam(0.001), seam(0.006), seam(0.0049)]);
+        assert_eq!((s.verdict, s.seams_over_tolerance), (Verdict::Cuttable, 1));
+        assert_eq!(s.pieces_in_target, 2);
+        assert!((s.worst_seam_mismatch - 0.006).abs() < 1e-12);
+        // a piece over the target with matching seams: cuttable
+        let over = [piece(0, 0.01, 0, target), piece(1, 0.03, 0, target)];
+        assert_eq!(summary(&over, &[seam(0.001)]).verdict, Verdict::Cuttable);
+        // a flipped triangle: defective, whatever the seams
+        let flipped = [piece(0, 0.01, 1, target), piece(1, 0.01, 0, target)];
+        assert_eq!(summary(&flipped, &[seam(0.0)]).verdict, Verdict::Defective);
+        // no seams (one uncut piece within the target): target
+        let one = [piece(0, 0.01, 0, target)];
+        assert_eq!(summary(&one, &[]).verdict, Verdict::Target);
+    }
 }

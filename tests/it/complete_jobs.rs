@@ -42,7 +42,9 @@ fn large_mesh(name: &str) -> Option<PathBuf> {
 /// no piece flips or overlaps; `defective` exactly when a piece is unusable
 /// (`edge_p99` over `[refine] unusable_edge_p99`, each named in the
 /// warnings), and then exit 1 (below the default `accept`), else exit 0;
-/// the summary agrees with the segments, and no piece is debris-sized.
+/// the summary agrees with the segments and seams (`target` exactly when
+/// every piece meets the target and every seam its tolerance), and no
+/// piece is debris-sized.
 fn assert_complete(run: &Output, dir: &Path) {
     let r = report(dir);
     let s = &r["summary"];
@@ -92,9 +94,18 @@ fn assert_complete(run: &Output, dir: &Path) {
         }
     }
     assert_eq!(f(&s["worst_edge_max"]), worst);
+    // `target` needs every seam and dart within the tolerance, too
+    let tolerance = f(&r["params"]["refine"]["seam_tolerance"]);
+    let seams_off = r["seams"]
+        .as_array()
+        .expect("seams")
+        .iter()
+        .filter(|seam| f(&seam["mismatch"]) > tolerance)
+        .count();
+    assert_eq!(u(&s["seams_over_tolerance"]) as usize, seams_off, "{s}");
     assert_eq!(
         verdict == "target",
-        segments.iter().all(|s| s["meets_target"] == true)
+        segments.iter().all(|s| s["meets_target"] == true) && seams_off == 0
     );
     // Segments and debris make up the whole area.
     let whole = f(&r["whole"]["area"]);
