@@ -34,9 +34,9 @@ pub enum Verdict {
     /// and the sides of every seam and dart match their 3D length within
     /// `seam_tolerance`: pieces that cannot be sewn edge to edge are not
     /// what the target promises, however flat each is (head at
-    /// `max_segments` 32: 20 of 27 pieces within the target, 27 of 78
-    /// seams off by up to 1.56 %, their holds refused because they would
-    /// have taken in-target pieces over it).
+    /// `max_segments` 32, when the hold spared pieces within the target:
+    /// 20 of 27 pieces within it, 27 of 78 seams off by up to 1.56 %; see
+    /// [`crate::flatten::hold_seams`]).
     Target,
 }
 

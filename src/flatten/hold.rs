@@ -52,9 +52,19 @@ const HOLD_RETRIES: [(f64, Solver); 3] = [
 /// `params.seam_weight`: ARAP from the pattern, or, where that folds or
 /// the pattern came from the injective fallback, SLIM from it (which
 /// cannot fold an unfolded start). A held pattern is taken when it brings
-/// the worst side closer to its length without adding a flaw, keeps a
-/// pattern within `target` there, and costs at most
-/// [`HOLD_EDGE_MAX_COST`] in `edge_max`. While the taken pattern's worst
+/// the worst side closer to its length without adding a flaw and costs at
+/// most [`HOLD_EDGE_MAX_COST`] in `edge_max` (or takes it up to `target`,
+/// if that is more). A piece within the target is held like any other,
+/// even where that takes it over: seams that cannot be sewn cost the job
+/// its `target` verdict anyway, and the pieces counted in target are then
+/// those that are flat enough with their seams matched. Measured against
+/// holding such pieces only within the target (head, holes, mushroom;
+/// every job's worst edge_max the same to four digits): head at
+/// `max_segments` 32 from 27 of 78 seams over `seam_tolerance` (worst
+/// 1.56 %) to none (0.24 %), its pieces in target 20 → 7 of 27; holes at
+/// 16 from 11 of 40 (1.43 %) to none (0.41 %), 11 → 5 of 16; mushroom at
+/// 64 from 20 of 74 (1.76 %) to none (0.25 %), 29 → 25 of 30; the 15
+/// shared meshes at the default config unchanged. While the taken pattern's worst
 /// side is still off by more than half of `tolerance`, the hold is tried
 /// again stronger ([`HOLD_STRONGER`]), each taken while it brings the
 /// sides closer at most [`HOLD_STEP_COST`] times the `edge_max` of the one
@@ -194,11 +204,7 @@ impl<'a> Hold<'a> {
         }
         let disk = Prepared::of(mesh)?;
         let edge_max = pattern.distortion.edge_max;
-        let bound = if edge_max <= target {
-            target
-        } else {
-            HOLD_EDGE_MAX_COST * edge_max
-        };
+        let bound = (HOLD_EDGE_MAX_COST * edge_max).max(target);
         Ok(Some(Self {
             mesh,
             pattern,

@@ -4,6 +4,7 @@ use std::f64::consts::PI;
 
 use flatcut::flatten::rim::Chain;
 use flatcut::flatten::{FlattenParams, Pattern, Start, flatten, hold_seams};
+use flatcut::mesh::Mesh;
 use flatcut::testing::hold_seams_by_ladder;
 
 use crate::support::{polar, target};
@@ -91,6 +92,56 @@ fn a_sphere_caps_rim_held_has_its_3d_length() {
     );
 }
 
+/// A sphere cap of `degrees` (12 rings of 36) flattened by plain ARAP, with
+/// the first `share` of its outline as one side to hold at its 3D length.
+struct CapSide {
+    mesh: Mesh,
+    plain: Pattern,
+    chains: [Chain; 1],
+}
+
+impl CapSide {
+    fn new(degrees: f64, share: f64, params: &FlattenParams) -> Self {
+        let theta: f64 = degrees * PI / 180.0;
+        let mesh = polar(12, 36, |s, a| {
+            let t = s * theta;
+            [t.sin() * a.cos(), t.sin() * a.sin(), t.cos()]
+        });
+        let plain = flatten(&mesh, params, target()).expect("flattens");
+        assert_eq!((plain.start, plain.flaws()), (Start::Lscm, 0));
+        let n = plain.outline.len();
+        let edges: Vec<[u32; 2]> = (0..(n as f64 * share) as usize)
+            .map(|i| [plain.outline[i], plain.outline[(i + 1) % n]])
+            .collect();
+        let length = edges
+            .iter()
+            .map(|&[a, b]| {
+                let (p, q) = (mesh.positions[a as usize], mesh.positions[b as usize]);
+                (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>().sqrt()
+            })
+            .sum();
+        Self {
+            mesh,
+            plain,
+            chains: [Chain { edges, length }],
+        }
+    }
+
+    /// The side's 2D length at `uv` over its 3D length, minus one.
+    fn off(&self, uv: &[[f64; 2]]) -> f64 {
+        let [side] = &self.chains;
+        let l2: f64 = side
+            .edges
+            .iter()
+            .map(|&[a, b]| {
+                let (p, q) = (uv[a as usize], uv[b as usize]);
+                (p[0] - q[0]).hypot(p[1] - q[1])
+            })
+            .sum();
+        l2 / side.length - 1.0
+    }
+}
+
 /// Sphere caps with part of the rim held as one side, where ARAP's hold
 /// raises `edge_max` (the rim must shrink by 7–30 %): `hold_seams` then
 /// tries SLIM's holds too. Its result is within the tolerance, flip-free,
@@ -100,49 +151,23 @@ fn a_sphere_caps_rim_held_has_its_3d_length() {
 fn a_costly_hold_tries_slims_and_never_ends_above_the_ladder() {
     let params = FlattenParams::default();
     for (degrees, share, lower) in [(45.0, 0.25, true), (60.0, 0.5, false), (75.0, 1.0, false)] {
-        let theta: f64 = degrees * PI / 180.0;
-        let mesh = polar(12, 36, |s, a| {
-            let t = s * theta;
-            [t.sin() * a.cos(), t.sin() * a.sin(), t.cos()]
-        });
-        let plain = flatten(&mesh, &params, target()).expect("flattens");
-        assert_eq!((plain.start, plain.flaws()), (Start::Lscm, 0));
-        let n = plain.outline.len();
-        let side: Vec<[u32; 2]> = (0..(n as f64 * share) as usize)
-            .map(|i| [plain.outline[i], plain.outline[(i + 1) % n]])
-            .collect();
-        let length = |l: &dyn Fn(u32, u32) -> f64| side.iter().map(|&[a, b]| l(a, b)).sum::<f64>();
-        let l3 = length(&|a, b| {
-            let (p, q) = (mesh.positions[a as usize], mesh.positions[b as usize]);
-            (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>().sqrt()
-        });
-        let off = |uv: &[[f64; 2]]| {
-            let l2 = length(&|a, b| {
-                let (p, q) = (uv[a as usize], uv[b as usize]);
-                (p[0] - q[0]).hypot(p[1] - q[1])
-            });
-            l2 / l3 - 1.0
-        };
-        let chains = [Chain {
-            edges: side.clone(),
-            length: l3,
-        }];
+        let cap = CapSide::new(degrees, share, &params);
+        let (mesh, plain, chains) = (&cap.mesh, &cap.plain, &cap.chains);
         let tolerance = 0.005;
         let held = |hold: &dyn Fn() -> Option<Pattern>| {
             let p = hold().expect("holding the side brings it closer");
             assert_eq!(p.flaws(), 0, "{degrees}° cap");
             assert!(
-                off(&p.uv).abs() <= 0.5 * tolerance,
+                cap.off(&p.uv).abs() <= 0.5 * tolerance,
                 "{degrees}° cap: {} off",
-                off(&p.uv)
+                cap.off(&p.uv)
             );
             p.distortion.edge_max
         };
         let ladder = held(&|| {
-            hold_seams_by_ladder(&mesh, &plain, &chains, &params, target(), tolerance).unwrap()
+            hold_seams_by_ladder(mesh, plain, chains, &params, target(), tolerance).unwrap()
         });
-        let kept =
-            held(&|| hold_seams(&mesh, &plain, &chains, &params, target(), tolerance).unwrap());
+        let kept = held(&|| hold_seams(mesh, plain, chains, &params, target(), tolerance).unwrap());
         assert!(
             ladder > plain.distortion.edge_max,
             "{degrees}° cap: the ladder's hold costs nothing ({ladder} against {})",
@@ -159,4 +184,40 @@ fn a_costly_hold_tries_slims_and_never_ends_above_the_ladder() {
             );
         }
     }
+}
+
+/// A pattern within the target whose side is off its 3D length is held
+/// all the same, even where that takes it over the target: seams that
+/// cannot be sewn are no piece within the target. The 45° cap with a
+/// quarter of its rim as one side, its target just above its plain
+/// `edge_max`: held, the side is within the tolerance and the pattern over
+/// that target (within 5× its plain `edge_max`, the hold's bound).
+#[test]
+fn a_pattern_within_the_target_is_held_even_over_it() {
+    let params = FlattenParams::default();
+    let cap = CapSide::new(45.0, 0.25, &params);
+    let within = 1.01 * cap.plain.distortion.edge_max;
+    let tolerance = 0.005;
+    assert!(cap.off(&cap.plain.uv).abs() > tolerance, "nothing to hold");
+    let held = hold_seams(
+        &cap.mesh,
+        &cap.plain,
+        &cap.chains,
+        &params,
+        within,
+        tolerance,
+    )
+    .unwrap()
+    .expect("a pattern within the target is held too");
+    assert_eq!(held.flaws(), 0);
+    assert!(
+        cap.off(&held.uv).abs() <= tolerance,
+        "held side {} off",
+        cap.off(&held.uv)
+    );
+    let edge_max = held.distortion.edge_max;
+    assert!(
+        edge_max > within && edge_max <= 5.0 * cap.plain.distortion.edge_max,
+        "held edge_max {edge_max} against the target {within}"
+    );
 }
