@@ -900,6 +900,7 @@ impl<'a> State<'a> {
                     flipped: d.flipped,
                     overlaps: d.overlaps,
                     tried: self.stuck.remove(&uid).unwrap_or_default(),
+                    held_over: false,
                 });
             }
             flats.push(f);
@@ -957,6 +958,9 @@ pub enum Refusal {
         flipped: usize,
         overlaps: usize,
         tried: Vec<Attempt>,
+        /// It met the target until its seams were held to their 3D length
+        /// ([`restate_misses`]), so refinement tried nothing on it.
+        held_over: bool,
     },
 }
 
@@ -979,13 +983,15 @@ pub fn restate_misses(refused: &mut Vec<Refusal>, patterns: &[&Pattern], rp: &Re
     for (segment, p) in patterns.iter().enumerate() {
         if !rp.meets_target(p) {
             let d = &p.distortion;
+            let before = tried.remove(&segment);
             refused.push(Refusal::MissesTarget {
                 segment,
                 edge_max: d.edge_max,
                 edge_max_target: rp.edge_max_target,
                 flipped: d.flipped,
                 overlaps: d.overlaps,
-                tried: tried.remove(&segment).unwrap_or_default(),
+                held_over: before.is_none(),
+                tried: before.unwrap_or_default(),
             });
         }
     }
@@ -1135,11 +1141,17 @@ impl std::fmt::Display for Refusal {
                 flipped,
                 overlaps,
                 tried,
+                held_over,
             } => {
                 write!(
                     f,
                     "segment {segment} misses the target: edge_max {edge_max:.4} (target {edge_max_target}), {flipped} flipped, {overlaps} overlaps"
                 )?;
+                if *held_over {
+                    f.write_str(
+                        "; it met the target until its seams were held to their 3D length, so refinement did not cut it further",
+                    )?;
+                }
                 for (i, t) in tried.iter().enumerate() {
                     f.write_str(if i == 0 {
                         "; no re-cut improved it: "
@@ -1317,5 +1329,65 @@ mod tests {
         // better than the folded distortion, but not than what the
         // fallback may gain on it (0.6 × 0.26 = 0.156 in edge_max)
         assert!(!settles(badness(0, 0.20, 0.033), folded, &rp));
+    }
+
+    /// A pattern with only the figures [`restate_misses`] reads.
+    fn pattern(edge_max: f64) -> Pattern {
+        Pattern {
+            uv: Vec::new(),
+            distortion: crate::flatten::Distortion {
+                edge_rms: edge_max / 4.0,
+                edge_max,
+                edge_p99: edge_max / 2.0,
+                area_ratio: 1.0,
+                stretch_max: 1.0 + edge_max,
+                flipped: 0,
+                overlaps: 0,
+            },
+            stretch: Vec::new(),
+            arap_iterations: 0,
+            arap_converged: true,
+            start: crate::flatten::Start::Lscm,
+            outline: Vec::new(),
+            area_3d: 1.0,
+            area_2d: 1.0,
+        }
+    }
+
+    /// Segment 0 missed the target before the hold and still does, with
+    /// what was tried on it; segment 1 met it and the hold took it over
+    /// (held over: nothing was tried, and its message says why); segment 2
+    /// missed it and the hold brought it within (its refusal goes).
+    #[test]
+    fn misses_said_again_after_the_hold_name_the_pieces_it_took_over() {
+        let rp = RefineParams::default();
+        let missed = |segment: usize, edge_max: f64| Refusal::MissesTarget {
+            segment,
+            edge_max,
+            edge_max_target: rp.edge_max_target,
+            flipped: 0,
+            overlaps: 0,
+            tried: vec![Attempt::NoDartApex],
+            held_over: false,
+        };
+        let mut refused = vec![missed(0, 0.05), missed(2, 0.03)];
+        let held = [pattern(0.06), pattern(0.03), pattern(0.01)];
+        restate_misses(&mut refused, &held.iter().collect::<Vec<_>>(), &rp);
+        let said: Vec<(usize, f64, bool, usize)> = refused
+            .iter()
+            .map(|r| match r {
+                Refusal::MissesTarget {
+                    segment,
+                    edge_max,
+                    held_over,
+                    tried,
+                    ..
+                } => (*segment, *edge_max, *held_over, tried.len()),
+                other => panic!("{other:?}"),
+            })
+            .collect();
+        assert_eq!(said, vec![(0, 0.06, false, 1), (1, 0.03, true, 0)]);
+        assert!(refused[1].to_string().contains("until its seams were held"));
+        assert!(!refused[0].to_string().contains("until its seams were held"));
     }
 }
