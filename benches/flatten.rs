@@ -1,6 +1,8 @@
 //! Flattening a synthetic disk of 100k and of 1M triangles (targets: 1 s
 //! and 10 s on the 2-core machine): a wavy height field over a square, so
 //! ARAP has real work (it is not developable) and no mesh file is needed.
+//! Each is timed from the coarse copy's pattern (the default) and from
+//! LSCM (`_lscm`).
 //!
 //! The injective fallback is timed on mannequin-devil.off as one piece
 //! (25 888 triangles; ARAP from LSCM folds it, so it is flattened again from
@@ -44,20 +46,28 @@ fn bench(c: &mut Criterion) {
     if std::env::var("FLATCUT_BENCH_1M").map_or(true, |v| v != "0") {
         sizes.push(("1M", 707));
     }
+    // each size from the coarse copy's pattern (the default from
+    // `coarse_from_triangles` on) and from LSCM, side by side
+    let lscm = FlattenParams {
+        coarse_from_triangles: 0,
+        ..params.clone()
+    };
     for (name, n) in sizes {
         let mesh = wavy_disk(n);
-        let p = flatten(&mesh, &params, target).expect("the synthetic disk flattens");
-        eprintln!(
-            "{name}: {} triangles, {} ARAP iterations (converged: {}), {:?}",
-            mesh.triangle_count(),
-            p.arap_iterations,
-            p.arap_converged,
-            p.distortion
-        );
         g.measurement_time(Duration::from_secs(if n > 500 { 60 } else { 10 }));
-        g.bench_function(name, |b| {
-            b.iter(|| flatten(black_box(&mesh), &params, target))
-        });
+        for (start, p) in [("", &params), ("_lscm", &lscm)] {
+            let name = format!("{name}{start}");
+            let pattern = flatten(&mesh, p, target).expect("the synthetic disk flattens");
+            eprintln!(
+                "{name}: {} triangles, start {:?}, {} ARAP iterations (converged: {}), {:?}",
+                mesh.triangle_count(),
+                pattern.start,
+                pattern.arap_iterations,
+                pattern.arap_converged,
+                pattern.distortion
+            );
+            g.bench_function(name, |b| b.iter(|| flatten(black_box(&mesh), p, target)));
+        }
     }
     let devil = std::env::var_os("FLATCUT_MESHES")
         .map(std::path::PathBuf::from)

@@ -413,9 +413,11 @@ pub struct SegmentReport {
     /// the refinement).
     pub darts: usize,
     /// Global solves of the pattern kept: ARAP's (with its reweighted
-    /// rounds) from the LSCM start, SLIM's from the Tutte start.
+    /// rounds) from the LSCM or coarse start, SLIM's from the Tutte or
+    /// repaired start.
     pub arap_iterations: usize,
-    /// Where ARAP started: "lscm", or "tutte" when the LSCM start folded
+    /// Where ARAP started: "lscm", "coarse" (a large piece, from its
+    /// coarse copy's pattern), or "tutte" / "repair" when that start folded
     /// the pattern and the injective fallback did better.
     pub start: crate::flatten::Start,
     pub files: BTreeMap<&'static str, String>,

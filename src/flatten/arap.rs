@@ -73,12 +73,9 @@ impl<'a> Arap<'a> {
         rim: Rim,
         analysis: &Analysis,
     ) -> Result<Self, FlattenError> {
-        let weights: Vec<[f64; 3]> = frames
-            .iter()
-            .map(|f| f.cotangents(min_area).map(|c| 0.5 * c))
-            .collect();
+        let weights = cotangent_weights(frames, min_area);
         let pin = 0;
-        let (assembly, pin_terms) = assemble(neighbours, triangles, &weights, &rim, pin);
+        let (assembly, pin_terms) = assemble(neighbours, triangles, &weights, &rim, &[pin]);
         let laplacian = Factored::analysed(analysis, &assembly)?;
         Ok(Self {
             triangles,
@@ -128,7 +125,7 @@ impl<'a> Arap<'a> {
             self.triangles,
             &self.weights,
             &self.rim,
-            self.pin,
+            &[self.pin],
         );
         self.laplacian.refactor(&assembly)?;
         self.pin_terms = pin_terms;
@@ -269,15 +266,33 @@ impl<'a> Arap<'a> {
 }
 
 /// The Laplacian `Σ_t w ⊗ (edge stencil)` plus the rim's edge stencils on
-/// the pattern of `neighbours`, with vertex `pin`'s row and column made the
-/// identity; the couplings the pinning took out, `(row, coefficient)`.
+/// the pattern of `neighbours`, with the rows and columns of the vertices
+/// `pins` made the identity; the couplings the pinning took out, `(row,
+/// coefficient)` (the pinned vertex is implied when there is one, as in
+/// ARAP; the coarse start's harmonic map takes many).
 fn assemble(
     neighbours: &Csr,
     triangles: &[[u32; 3]],
     weights: &[[f64; 3]],
     rim: &Rim,
-    pin: usize,
+    pins: &[usize],
 ) -> (Assembly, Vec<(usize, f64)>) {
+    let (laplacian, taken) = assemble_pinned(neighbours, triangles, weights, rim, pins);
+    (
+        laplacian,
+        taken.into_iter().map(|(row, _, c)| (row, c)).collect(),
+    )
+}
+
+/// [`assemble`] keeping, per coupling taken out, which pinned vertex it
+/// couples to: `(free row, pinned vertex, coefficient)`.
+pub(super) fn assemble_pinned(
+    neighbours: &Csr,
+    triangles: &[[u32; 3]],
+    weights: &[[f64; 3]],
+    rim: &Rim,
+    pins: &[usize],
+) -> (Assembly, Vec<(usize, usize, f64)>) {
     let mut laplacian = Assembly::on_mesh(neighbours);
     let mut stencil = |i: usize, j: usize, w: f64| {
         laplacian.add(i, i, w);
@@ -293,11 +308,17 @@ fn assemble(
         stencil(i, j, w);
     }
     let mut pinned = vec![false; neighbours.rows()];
-    pinned[pin] = true;
-    let pin_terms = laplacian
-        .pin(&pinned)
-        .into_iter()
-        .map(|(row, _, c)| (row, c))
-        .collect();
-    (laplacian, pin_terms)
+    pins.iter().for_each(|&v| pinned[v] = true);
+    let taken = laplacian.pin(&pinned);
+    (laplacian, taken)
+}
+
+/// Per triangle `½ cot` of the angle opposite each edge (k = corner index),
+/// the areas floored by `min_area`: the weights of ARAP's energy and of
+/// the Dirichlet energy.
+pub(super) fn cotangent_weights(frames: &[Frame], min_area: f64) -> Vec<[f64; 3]> {
+    frames
+        .iter()
+        .map(|f| f.cotangents(min_area).map(|c| 0.5 * c))
+        .collect()
 }

@@ -257,7 +257,7 @@ impl<'a> Hold<'a> {
     /// `from` by `solver`, judged.
     fn relax(&self, rim: rim::Rim, from: &Pattern, solver: Solver) -> Result<Held, FlattenError> {
         let mut held = Held::Costly;
-        if self.pattern.start == Start::Lscm && solver == Solver::ArapFirst {
+        if self.pattern.start.by_arap() && solver == Solver::ArapFirst {
             held = self.attempt(&rim, from, Run::Arap)?.unwrap_or(Held::Costly);
         }
         if !matches!(held, Held::Taken(_))
@@ -305,7 +305,7 @@ impl<'a> Hold<'a> {
             Run::Arap => {
                 let arap = disk.arap_with(mesh, rim.clone())?;
                 let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
-                Some(self.judge(self.finish(uv, run, Start::Lscm), "ARAP"))
+                Some(self.judge(self.finish(uv, run, self.pattern.start), "ARAP"))
             }
             Run::Slim => disk
                 .slim_with(mesh, rim.clone())
@@ -463,7 +463,7 @@ impl<'a> Hold<'a> {
             k.distortion.edge_max > HOLD_RETRY_COST * pattern.distortion.edge_max.max(self.target)
         };
         let mut kept = match kept {
-            Some(k) if pattern.start == Start::Lscm && pattern.flaws() == 0 && costly(&k) => k,
+            Some(k) if pattern.start.by_arap() && pattern.flaws() == 0 && costly(&k) => k,
             other => return Ok(other),
         };
         for (scale, solver) in HOLD_RETRIES {

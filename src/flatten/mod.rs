@@ -19,6 +19,7 @@
 //! the sides of its seams held to their 3D lengths ([`rim`]): only then
 //! are a piece's seams known for good (a neighbour cut later splits them).
 pub mod arap;
+pub mod coarse;
 pub mod frames;
 pub(crate) mod hold;
 pub mod lscm;
@@ -63,6 +64,10 @@ pub struct FlattenParams {
     /// be sewn; dimensionless, against the triangles' cotangent weights.
     /// 0 leaves the patterns as flattened.
     pub seam_weight: f64,
+    /// Disks of this many triangles and more start ARAP from the pattern
+    /// of a coarse copy ([`coarse`]: simplified, flattened, carried over)
+    /// instead of LSCM. 0 turns it off.
+    pub coarse_from_triangles: usize,
 }
 
 impl Default for FlattenParams {
@@ -74,6 +79,7 @@ impl Default for FlattenParams {
             fallback_tolerance: 1e-3,
             reweight_rounds: 3,
             seam_weight: 100.0,
+            coarse_from_triangles: 50_000,
         }
     }
 }
@@ -113,6 +119,9 @@ impl From<FlattenError> for crate::error::Error {
 pub enum Start {
     /// LSCM, free boundary, then ARAP (the default).
     Lscm,
+    /// The pattern of a coarse copy of the disk carried over to it
+    /// ([`coarse`]), then ARAP: large disks.
+    Coarse,
     /// Tutte's embedding, then SLIM's injective descent of the symmetric
     /// Dirichlet energy (the fallback for a pattern that folds from the
     /// LSCM start).
@@ -121,6 +130,14 @@ pub enum Start {
     /// ([`repair::unflip`]), then SLIM's descent: the fallback where the
     /// pattern folds in a few places only.
     Repair,
+}
+
+impl Start {
+    /// Whether ARAP made the pattern from this start (not the injective
+    /// fallback's SLIM).
+    pub fn by_arap(self) -> bool {
+        matches!(self, Self::Lscm | Self::Coarse)
+    }
 }
 
 /// A flattened segment.
@@ -343,9 +360,11 @@ impl Prepared {
         // other: built side by side, one's sequential ordering overlaps the
         // other's parallel factorisation (1M-triangle disk: 2.6 s instead of
         // 4.7 s, at the price of both factors in memory at once).
+        // A large disk starts from its coarse copy's pattern instead.
         let (uv, arap) = rayon::join(
-            || {
-                lscm::lscm(
+            || match coarse::start(mesh, self, params) {
+                Some(uv) => Ok((uv, Start::Coarse)),
+                None => lscm::lscm(
                     &mesh.positions,
                     &mesh.triangles,
                     frames,
@@ -353,14 +372,15 @@ impl Prepared {
                     boundary,
                     &topo.vertex_neighbors,
                 )
+                .map(|uv| (uv, Start::Lscm)),
             },
             || self.arap_with(mesh, rim::Rim::none()),
         );
-        let (mut uv, arap) = (uv?, arap?);
-        let finish = |uv, run, start| self.measure(mesh, uv, run, start);
+        let ((mut uv, start), arap) = (uv?, arap?);
+        let finish = |uv, run| self.measure(mesh, uv, run, start);
         let mut arap = arap;
         let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
-        let mut pattern = finish(uv, run, Start::Lscm);
+        let mut pattern = finish(uv, run);
         // Beyond plain ARAP: reweighted rounds while the worst edge misses the
         // target, within the same iteration budget; a round's pattern is kept
         // only when it lowers edge_max without adding a flaw and without
@@ -378,7 +398,7 @@ impl Prepared {
                 break;
             }
             let run = arap.run(&mut uv, left, params.arap_tolerance);
-            let next = finish(uv, run, Start::Lscm);
+            let next = finish(uv, run);
             if next.flaws() > pattern.flaws()
                 || next.distortion.edge_max >= pattern.distortion.edge_max
                 || next.distortion.edge_rms > REWEIGHT_RMS_COST * plain_rms

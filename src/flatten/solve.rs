@@ -156,6 +156,27 @@ pub fn push_lower_column(neighbours: &Csr, a: usize, offset: usize, rows: &mut V
     rows.extend(row[higher..].iter().map(|&b| offset + b as usize));
 }
 
+/// Solves the pinned 2-column system `assembly` (pinned by
+/// [`Assembly::pin`], which took out the couplings `taken`) for a map
+/// into the plane: `x` holds the pinned unknowns' positions (its other
+/// rows are not read); the result is every unknown's position.
+pub fn solve_pinned(
+    analysis: &Analysis,
+    assembly: &Assembly,
+    taken: &[(usize, usize, f64)],
+    mut x: Mat<f64>,
+) -> Result<Vec<[f64; 2]>, FlattenError> {
+    for &(row, fixed, c) in taken {
+        for d in 0..2 {
+            let value = x[(fixed, d)];
+            x[(row, d)] -= c * value;
+        }
+    }
+    let system = Factored::analysed(analysis, assembly)?;
+    system.solve_in_place(&mut x, &mut system.scratch(2));
+    Ok((0..x.nrows()).map(|v| [x[(v, 0)], x[(v, 1)]]).collect())
+}
+
 /// The symbolic analysis of one sparsity pattern (its AMD ordering, the
 /// elimination tree, the factor's pattern), made by the first
 /// factorisation on it and shared by every later one. A piece's ARAP,

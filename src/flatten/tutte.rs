@@ -7,7 +7,7 @@
 use faer::Mat;
 
 use super::FlattenError;
-use super::solve::{Analysis, Assembly, Factored};
+use super::solve::{Analysis, Assembly, solve_pinned};
 use crate::geometry::dist3;
 use crate::topology::Csr;
 
@@ -56,13 +56,6 @@ pub fn tutte(
             }
         }
     }
-    for (row, fixed, c) in system.pin(&pinned) {
-        for d in 0..2 {
-            let value = x[(fixed, d)];
-            x[(row, d)] -= c * value;
-        }
-    }
-    let system = Factored::analysed(analysis, &system)?;
-    system.solve_in_place(&mut x, &mut system.scratch(2));
-    Ok((0..n).map(|v| [x[(v, 0)], x[(v, 1)]]).collect())
+    let taken = system.pin(&pinned);
+    solve_pinned(analysis, &system, &taken, x)
 }

@@ -20,6 +20,7 @@ mod evaluate;
 mod export_patterns;
 mod features_cli;
 mod features_shared;
+mod flatten_coarse;
 mod flatten_disk;
 mod flatten_injective;
 mod flatten_seams;
