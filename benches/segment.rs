@@ -5,42 +5,14 @@
 //! midpoints: 103 552 triangles of the same surface. The 202k-triangle
 //! dragon (`dragon_vrip_res2.ply` from `fetch-large.sh`) runs too when
 //! present. Each is skipped with a message when its file is missing.
-use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use flatcut::cut::CutParams;
 use flatcut::features::{self, FeatureParams};
 use flatcut::load::{Loaded, load};
-use flatcut::mesh::{Mesh, ReadOptions, write_obj_to};
-use flatcut::testing::segment;
-
-/// Each triangle into four through its edge midpoints (shared per edge).
-fn refine(m: &Mesh) -> Mesh {
-    let mut positions = m.positions.clone();
-    let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
-    let mut at = |a: u32, b: u32, positions: &mut Vec<[f64; 3]>| {
-        *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
-            let (p, q) = (positions[a as usize], positions[b as usize]);
-            positions.push([
-                (p[0] + q[0]) / 2.0,
-                (p[1] + q[1]) / 2.0,
-                (p[2] + q[2]) / 2.0,
-            ]);
-            (positions.len() - 1) as u32
-        })
-    };
-    let mut triangles = Vec::with_capacity(4 * m.triangles.len());
-    for &[a, b, c] in &m.triangles {
-        let (ab, bc, ca) = (
-            at(a, b, &mut positions),
-            at(b, c, &mut positions),
-            at(c, a, &mut positions),
-        );
-        triangles.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
-    }
-    Mesh::new(positions, triangles)
-}
+use flatcut::mesh::{ReadOptions, write_obj_to};
+use flatcut::testing::{segment, subdivide};
 
 fn segment_and_write(l: &Loaded, write: bool) -> usize {
     let f = features::compute(&l.mesh, &l.topo, &l.geo, &FeatureParams::default());
@@ -74,7 +46,7 @@ fn bench(c: &mut Criterion) {
     let devil = shared.join("mannequin-devil.off");
     if devil.is_file() {
         let l = load(&devil, &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
-        let fine = flatcut::load::prepare(refine(&l.mesh), Default::default(), 0.0);
+        let fine = flatcut::load::prepare(subdivide(&l.mesh), Default::default(), 0.0);
         bench_one(c, "mannequin_devil_x4_103k", &fine);
     } else {
         eprintln!("SKIPPED: {} missing", devil.display());

@@ -2,6 +2,8 @@
 //! call and the pipeline does not (it decides segments and flattenings in
 //! `refine::plan`). Public only because the tests and benches are separate
 //! crates; not part of the API a caller should build on.
+use std::collections::HashMap;
+
 use rayon::prelude::*;
 
 use crate::cut::{ClusterRefusal, CutLine, CutParams, CutProblem, Segment, Segmenter};
@@ -74,4 +76,33 @@ pub fn hold_seams_by_ladder(
     tolerance: f64,
 ) -> Result<Option<Pattern>, FlattenError> {
     crate::flatten::hold::ladder_only(mesh, pattern, chains, params, target, tolerance)
+}
+
+/// Each triangle of `m` into four through its edge midpoints (shared per
+/// edge): the same surface at four times the triangles, for the benches'
+/// large inputs.
+pub fn subdivide(m: &Mesh) -> Mesh {
+    let mut positions = m.positions.clone();
+    let mut mid: HashMap<(u32, u32), u32> = HashMap::new();
+    let mut at = |a: u32, b: u32, positions: &mut Vec<[f64; 3]>| {
+        *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
+            let (p, q) = (positions[a as usize], positions[b as usize]);
+            positions.push([
+                (p[0] + q[0]) / 2.0,
+                (p[1] + q[1]) / 2.0,
+                (p[2] + q[2]) / 2.0,
+            ]);
+            (positions.len() - 1) as u32
+        })
+    };
+    let mut triangles = Vec::with_capacity(4 * m.triangles.len());
+    for &[a, b, c] in &m.triangles {
+        let (ab, bc, ca) = (
+            at(a, b, &mut positions),
+            at(b, c, &mut positions),
+            at(c, a, &mut positions),
+        );
+        triangles.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
+    }
+    Mesh::new(positions, triangles)
 }

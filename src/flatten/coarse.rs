@@ -35,8 +35,11 @@ use crate::topology::{Csr, NONE};
 use faer::Mat;
 
 /// The coarse copy has about this share (one in `COARSE_RATIO`) of the
-/// piece's triangles.
-const COARSE_RATIO: usize = 8;
+/// piece's triangles. Measured on benches/flatten's wavy disks against the
+/// LSCM start (same run): 100k triangles 1.38 -> 0.93 s at 16 (1.32 s at
+/// 8, 1.31 s at 32, another run), 1M 18.1 -> 10.7 s at 16 (12.5 s at 8,
+/// 12.8 s at 32); edge_rms the same to 5 digits, edge_max 0.2 % higher.
+const COARSE_RATIO: usize = 16;
 
 /// A copy that keeps more than this share of the triangles saves too
 /// little to be worth its flattening.

@@ -52,7 +52,10 @@ fn the_harmonic_map_reproduces_a_linear_map_of_a_plane() {
 
 /// Developable surfaces flatten exactly from the coarse start too: a plane
 /// and 3/4 of a cylinder (its chords are exact edges), started from their
-/// coarse copies' patterns.
+/// coarse copies' patterns. (LSCM is exact on them, so ARAP starts where
+/// it ends; from the coarse start it has a way to go, so it runs to a
+/// tighter energy tolerance than the default, at which the cylinder stops
+/// at edge_max 6e-6.)
 #[test]
 fn developable_disks_flatten_exactly_from_the_coarse_start() {
     let plane = grid(60, 40, |u, v| [6.0 * u, 4.0 * v, 0.0]);
@@ -61,7 +64,12 @@ fn developable_disks_flatten_exactly_from_the_coarse_start() {
         [2.0 * a.cos(), 2.0 * a.sin(), 3.0 * v]
     });
     for (name, m) in [("plane", plane), ("cylinder", cylinder)] {
-        let p = flatten(&m, &coarse_from(1000), target()).unwrap();
+        let params = FlattenParams {
+            arap_tolerance: 1e-12,
+            arap_max_iterations: 500,
+            ..coarse_from(1000)
+        };
+        let p = flatten(&m, &params, target()).unwrap();
         assert_eq!(p.start, Start::Coarse, "{name}");
         let d = p.distortion;
         assert!(d.edge_max < 1e-6, "{name}: {d:?}");
