@@ -101,9 +101,29 @@ pub(super) fn start(
 /// vertex of `mesh` it is; `None` where the simplifier returns nothing.
 fn copy(mesh: &Mesh) -> Option<(Mesh, Vec<usize>)> {
     let indices: Vec<u32> = mesh.triangles.iter().flatten().copied().collect();
-    // positions in f32 for the simplifier's error metric only: the copy
-    // takes its vertices' f64 positions from `mesh`
-    let positions: Vec<[f32; 3]> = mesh.positions.iter().map(|p| p.map(|c| c as f32)).collect();
+    // positions in f32 for the simplifier's error metric only (the copy
+    // takes its vertices' f64 positions from `mesh`), moved and scaled
+    // into the unit cube first: coordinates read as far as ±1e75 would
+    // be infinite in f32, and far from the origin they would lose their
+    // digits
+    let (lo, hi) = mesh.positions.iter().fold(
+        ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+        |(lo, hi), p| {
+            (
+                [0, 1, 2].map(|k| lo[k].min(p[k])),
+                [0, 1, 2].map(|k| hi[k].max(p[k])),
+            )
+        },
+    );
+    let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+    if !(extent.is_finite() && extent > 0.0) {
+        return None;
+    }
+    let positions: Vec<[f32; 3]> = mesh
+        .positions
+        .iter()
+        .map(|p| [0, 1, 2].map(|k| ((p[k] - lo[k]) / extent) as f32))
+        .collect();
     let simplified = simplify_decoder(
         &indices,
         &positions,

@@ -106,3 +106,28 @@ fn a_sphere_cap_flattens_from_the_coarse_start_as_well_as_from_lscm() {
     assert_eq!(small.start, Start::Lscm);
     assert_eq!(small.distortion, l);
 }
+
+/// The simplifier works in f32: a piece whose coordinates are beyond f32's
+/// range (the reader takes them up to ±1e75) or far from the origin is
+/// moved and scaled into the unit cube for it, so it still gets its
+/// coarse start, and flattens as the same piece at scale 1 does.
+#[test]
+fn a_piece_beyond_f32s_range_gets_its_coarse_start() {
+    let cap = |scale: f64, shift: f64| {
+        polar(40, 160, move |s, a| {
+            let t = s * std::f64::consts::FRAC_PI_4;
+            [t.sin() * a.cos(), t.sin() * a.sin(), t.cos()].map(|c| scale * c + shift)
+        })
+    };
+    let unit = flatten(&cap(1.0, 0.0), &coarse_from(1000), target()).unwrap();
+    for (scale, shift) in [(1e60, 0.0), (1.0, 1e9)] {
+        let p = flatten(&cap(scale, shift), &coarse_from(1000), target()).unwrap();
+        assert_eq!(p.start, Start::Coarse, "scale {scale}, shift {shift}");
+        let (d, u) = (p.distortion, unit.distortion);
+        assert!(
+            (d.edge_max - u.edge_max).abs() <= 0.05 * u.edge_max,
+            "scale {scale}, shift {shift}: {d:?} against {u:?}"
+        );
+        assert_eq!((d.flipped, d.overlaps), (0, 0), "{d:?}");
+    }
+}
