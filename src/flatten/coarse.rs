@@ -30,6 +30,7 @@ use super::frames::Frame;
 use super::rim::Rim;
 use super::solve::{Analysis, solve_pinned};
 use super::{FlattenError, FlattenParams, Prepared};
+use crate::geometry::bounding_box;
 use crate::mesh::Mesh;
 use crate::topology::{Csr, NONE};
 use faer::Mat;
@@ -106,15 +107,7 @@ fn copy(mesh: &Mesh) -> Option<(Mesh, Vec<usize>)> {
     // into the unit cube first: coordinates read as far as ±1e75 would
     // be infinite in f32, and far from the origin they would lose their
     // digits
-    let (lo, hi) = mesh.positions.iter().fold(
-        ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
-        |(lo, hi), p| {
-            (
-                [0, 1, 2].map(|k| lo[k].min(p[k])),
-                [0, 1, 2].map(|k| hi[k].max(p[k])),
-            )
-        },
-    );
+    let (lo, hi) = bounding_box(mesh)?;
     let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
     if !(extent.is_finite() && extent > 0.0) {
         return None;
