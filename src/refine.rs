@@ -28,6 +28,13 @@
 //!    from there with no change allowed to raise the worst: it never ends
 //!    above the worst `edge_max` of the segmentation it started from.
 //!
+//! Beyond the default budget ([`BASE_SEGMENTS`]) refinement climbs a
+//! [`ladder`] of budgets, doubling: at each rung the one below's result
+//! refined further is kept unless the job worked out anew at that budget
+//! improves on it ([`climb`]), so doubling `max_segments` does not make
+//! the patterns it decides on worse (the seams' hold comes after, see
+//! `crate::pipeline`, and may: mannequin-devil 2.83 at 16, 3.33 at 32).
+//!
 //! Finally, if the cut result is not better than the uncut one (a
 //! developable surface whose worst edge is a local defect of the mesh that
 //! no seam removes), the uncut result is kept: seams that buy nothing are
@@ -41,8 +48,8 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::cut::{
-    ClusterRefusal, CutKind, CutLine, CutProblem, Method, Piece, Proposal, Segment, Segmenter,
-    blind, clusters,
+    BASE_SEGMENTS, ClusterRefusal, CutKind, CutLine, CutProblem, Method, Piece, Proposal, Segment,
+    Segmenter, blind, clusters,
 };
 use crate::error::Result;
 use crate::features;
@@ -208,6 +215,7 @@ pub fn plan(mesh: &Mesh, topo: &Topology, feature: &[bool], params: &JobParams) 
             blind.split_blind();
             blind.flatten_new()?;
             blind.refine()?;
+            blind.budget_spent();
             Ok(blind.finish())
         }
     }
@@ -243,6 +251,7 @@ fn plan_refined(
     // of CPU and 1.50 s of wall time, 1.05 and 0.66 s with the stop (three
     // runs each; blade unchanged, its cut side done first), the reports
     // the same.
+    let ladder = ladder(params);
     let target = params.refine.edge_max_target;
     let flat_but_slivers =
         |f: &Flat| f.pattern.flaws() == 0 && f.pattern.distortion.edge_p99 <= target;
@@ -260,16 +269,7 @@ fn plan_refined(
             }
             Ok(uncut)
         },
-        || -> Result<State<'_>> {
-            let mut cut = State::new(Segmenter::new(mesh, topo, &params.cut), params);
-            cut.uncut_meets = Some(&meets);
-            cut.cut_features(topo, feature);
-            if !cut.needless() {
-                cut.flatten_new()?;
-                cut.refine()?;
-            }
-            Ok(cut)
-        },
+        || climb(mesh, topo, feature, &ladder, &meets),
     );
     let mut uncut = uncut?;
     if meets.is_set() {
@@ -318,6 +318,76 @@ fn plan_refined(
     kept.refused.shrink_to_fit();
     kept.flatten_threads = threads;
     Ok(kept)
+}
+
+/// The budgets [`climb`] works at, in turn: `max_segments` up to
+/// [`BASE_SEGMENTS`] (the default) in one rung; beyond, [`BASE_SEGMENTS`]
+/// doubled until `max_segments`, which ends it. (A rung per doubling, not
+/// per piece: each rung works the job out anew once more, so a budget
+/// of N costs about twice the work of N alone.)
+fn ladder(params: &JobParams) -> Vec<JobParams> {
+    let top = params.cut.max_segments;
+    let mut rungs = vec![top.min(BASE_SEGMENTS)];
+    while let Some(&r) = rungs.last().filter(|&&r| r < top) {
+        rungs.push((2 * r).min(top));
+    }
+    rungs
+        .into_iter()
+        .map(|max_segments| {
+            let mut rung = params.clone();
+            rung.cut.max_segments = max_segments;
+            rung
+        })
+        .collect()
+}
+
+/// The cut side of [`plan_refined`] at the job's `max_segments`, climbing
+/// the [`ladder`]: at its first rung (the budget, or [`BASE_SEGMENTS`] if
+/// that is larger) the paper's cuts then refinement; at each rung after,
+/// side by side, the rung below's result refined further at this budget
+/// ([`State::go_on`], which never ends above the worst it started from)
+/// and the job worked out anew at this budget ([`State::fresh`]: the
+/// paper's cuts it allows, then refinement), the first kept unless the
+/// second improves on it ([`State::or_better`]). So a result at a larger
+/// rung is never above the one below in worst `edge_max`, unless the one
+/// worked out anew improves on it by [`Badness::improves_on`] (which, by
+/// its pooled `edge_rms` while that is above the target, may take a
+/// slightly higher worst: fandisk at 64, 0.358 against 0.345 refined
+/// further, at half the `edge_rms`, and after the seams' hold 0.355
+/// against 0.598). Worked out at its budget alone, refinement took
+/// another path at each: mannequin-devil 2.83 at 8 and 3.32 at 16 (after
+/// the hold), elephant 0.52 at 16 and 0.71 at 32; refined further alone,
+/// the paper's cuts stopped at 8 (fandisk at 64: 0.598 against 0.355).
+fn climb<'a>(
+    mesh: &'a Mesh,
+    topo: &'a Topology,
+    feature: &[bool],
+    ladder: &'a [JobParams],
+    meets: &'a UncutMeets,
+) -> Result<State<'a>> {
+    let mut best = State::fresh(mesh, topo, feature, &ladder[0], meets)?;
+    for rung in &ladder[1..] {
+        if best.needless() {
+            break;
+        }
+        let (on, anew) = rayon::join(
+            || best.go_on(rung),
+            || State::fresh(mesh, topo, feature, rung, meets),
+        );
+        let (on, anew) = (on?, anew?);
+        tracing::info!(
+            max_segments = rung.cut.max_segments,
+            refined_further = %on.worst(),
+            anew = %anew.worst(),
+            "a larger budget: the lower rung's segmentation refined further, and the job worked out anew"
+        );
+        best = on.or_better(anew);
+    }
+    if let Some(top) = ladder.last() {
+        best.paper_stops(top.cut.max_segments);
+    }
+    best.budget_spent();
+    Ok(best)
 }
 
 /// Set by [`plan_refined`]'s uncut side when its patterns meet the target
@@ -398,14 +468,63 @@ struct Excursion<'a> {
     worst: Badness,
 }
 
-/// Whether refinement may split a piece (else only dart it).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// Whether refinement may split a piece (else only dart it), in the
+/// order of what they allow: a piece stuck under one is tried again under
+/// a later one ([`Stuck`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 enum Split {
-    /// Fewer than `max_segments` pieces.
-    WithinBudget,
+    No,
     /// At `max_segments`, but the piece is [`RefineParams::unusable`].
     BeyondBudget,
-    No,
+    /// Fewer than `max_segments` pieces.
+    WithinBudget,
+}
+
+/// A piece no change improved, with what was tried and the [`Split`] it
+/// was tried under. On a higher rung of the [`ladder`] it is tried again
+/// where that could end otherwise ([`Self::may_change`]); its dart, if
+/// that failed for a reason no ceiling changes, not again
+/// ([`Attempt::dart_settled`]).
+#[derive(Clone)]
+struct Stuck {
+    split: Split,
+    /// The smallest part the cuts tried were allowed ([`Split::min_share`]).
+    min_share: f64,
+    tried: Vec<Attempt>,
+    /// The largest part a cut tried was refused for being too small (0 if
+    /// none was).
+    small: f64,
+}
+
+impl Stuck {
+    fn new(split: Split, min_share: f64, tried: Vec<Attempt>) -> Self {
+        let small = tried
+            .iter()
+            .filter_map(|a| match a {
+                Attempt::CutRefused { problem, .. } => problem.small_part(),
+                _ => None,
+            })
+            .fold(0.0, f64::max);
+        Self {
+            split,
+            min_share,
+            tried,
+            small,
+        }
+    }
+
+    /// Whether trying the piece again under `split`, whose parts may be
+    /// down to `min_share`, could end otherwise: a split is allowed where
+    /// it was not, or parts may be smaller and one refused as too small
+    /// would now be taken. (Each retry needs a smaller `min_share` or a
+    /// freer `split` than the last, so a piece is retried a bounded number
+    /// of times.)
+    fn may_change(&self, split: Split, min_share: f64) -> bool {
+        split > self.split
+            || (split != Split::No
+                && min_share < self.min_share
+                && (self.small >= min_share || min_share <= 0.5 * self.min_share))
+    }
 }
 
 /// Beyond the budget, a split across an unusable piece's pattern may leave
@@ -437,7 +556,7 @@ struct State<'a> {
     cuts: Vec<CutLine>,
     refused: Vec<Refusal>,
     /// Pieces that no re-cut improved, with what was tried.
-    stuck: HashMap<u64, Vec<Attempt>>,
+    stuck: HashMap<u64, Stuck>,
     cut_ms: f64,
     flatten_ms: f64,
     /// Bit `i` set when pool thread `i` flattened a piece (63: any beyond).
@@ -477,6 +596,26 @@ impl<'a> State<'a> {
         self.cut_ms += ms(clock);
         self.cuts = lines;
         self.refused = refused.into_iter().map(Refusal::Cluster).collect();
+    }
+
+    /// The paper's clusters left uncut at a smaller budget than the job's
+    /// `max_segments` (this segmentation refined further from a lower
+    /// rung of the [`ladder`]), refused as [`CutProblem::PaperBudget`]:
+    /// refinement spent the budget beyond.
+    fn paper_stops(&mut self, max_segments: usize) {
+        for r in &mut self.refused {
+            if let Refusal::Cluster(c) = r
+                && let CutProblem::MaxSegments {
+                    max_segments: pieces,
+                } = c.problem
+                && pieces < max_segments
+            {
+                c.problem = CutProblem::PaperBudget {
+                    pieces,
+                    max_segments,
+                };
+            }
+        }
     }
 
     /// [`Method::Blind`]: the largest piece that can be split is halved by
@@ -589,24 +728,102 @@ impl<'a> State<'a> {
         .then_some(folded)
     }
 
-    /// Step 3 of the module documentation. A change may raise the job's
-    /// worst `edge_max` on the way to a better segmentation (elephant: a
-    /// dart took a piece from 0.85 to 2.47, two cuts then brought it to
-    /// 0.53); the segmentation before such a change is kept as an
-    /// [`Excursion`], and restored if refinement ends without coming back
-    /// below it. Refinement then goes on from there `steady`: no change may
-    /// raise the worst any more (so there is at most one restore). So it
-    /// never ends with a worst `edge_max` above one it had (mannequin-devil
-    /// at `max_segments` 16: 5.22 before this, against 3.19 at 8).
+    /// The cut side at one budget from the start: the paper's cuts within
+    /// `rung`'s `max_segments`, their pieces flattened, then refinement
+    /// (step 3 of the module documentation).
+    fn fresh(
+        mesh: &'a Mesh,
+        topo: &'a Topology,
+        feature: &[bool],
+        rung: &'a JobParams,
+        meets: &'a UncutMeets,
+    ) -> Result<Self> {
+        let mut cut = State::new(Segmenter::new(mesh, topo, &rung.cut), rung);
+        cut.uncut_meets = Some(meets);
+        cut.cut_features(topo, feature);
+        if !cut.needless() {
+            cut.flatten_new()?;
+            cut.refine()?;
+        }
+        Ok(cut)
+    }
+
+    /// This segmentation refined further at `rung`'s larger budget.
+    fn go_on(mut self, rung: &'a JobParams) -> Result<Self> {
+        self.params = rung;
+        self.segmenter.set_params(&rung.cut);
+        self.refine()?;
+        Ok(self)
+    }
+
+    /// This segmentation, or `other` if that improves on it
+    /// ([`Badness::improves_on`]), the other's time added to it.
+    fn or_better(self, other: Self) -> Self {
+        let (mut kept, dropped) = if other.worst().improves_on(self.worst(), &self.params.refine) {
+            (other, self)
+        } else {
+            (self, other)
+        };
+        kept.cut_ms += dropped.cut_ms;
+        kept.flatten_ms += dropped.flatten_ms;
+        kept.threads |= dropped.threads;
+        kept
+    }
+
+    /// A refusal saying `max_segments` was reached while a piece misses
+    /// the target.
+    fn budget_spent(&mut self) {
+        let (rp, max) = (&self.params.refine, self.params.cut.max_segments);
+        let n = self.segmenter.pieces().len();
+        if n >= max && (0..n).any(|i| !rp.meets_target(&self.flat(i).pattern)) {
+            self.refused
+                .push(Refusal::RefinementBudget { max_segments: max });
+        }
+    }
+
+    /// What piece `i` may be given while there are `n` pieces.
+    fn split_for(&self, i: usize, n: usize) -> Split {
+        let (rp, max) = (&self.params.refine, self.params.cut.max_segments);
+        // a pattern that folds cannot be cut from one sheet, nor one
+        // that misses by far on more than a sliver be formed back: it
+        // may be split beyond the piece budget
+        if n < max {
+            Split::WithinBudget
+        } else if self.params.cut.method == Method::Refined
+            && n < max + rp.extra_segments
+            && rp.unusable(&self.flat(i).pattern)
+        {
+            // (the baseline keeps to its budget: evaluations compare it
+            // with flatcut at equal piece counts)
+            Split::BeyondBudget
+        } else {
+            Split::No
+        }
+    }
+
+    /// Refinement at one budget, `max_segments`. A change may raise the
+    /// job's worst `edge_max` on the way to a better segmentation
+    /// (elephant: a dart took a piece from 0.85 to 2.47, two cuts then
+    /// brought it to 0.53); the segmentation before such a change is kept
+    /// as an [`Excursion`], and restored if refinement ends without coming
+    /// back below it. Refinement then goes on from there `steady`: no
+    /// change may raise the worst any more (so there is at most one
+    /// restore). So it never ends with a worst `edge_max` above one it had
+    /// (mannequin-devil at `max_segments` 16: 5.22 before this, against
+    /// 3.19 at 8).
     fn refine(&mut self) -> Result<()> {
         let rp = &self.params.refine;
-        let max = self.params.cut.max_segments;
         let mut excursion: Option<Excursion<'a>> = None;
         let mut steady = false;
         while !self.needless() {
             let n = self.segmenter.pieces().len();
             let worst = (0..n)
-                .filter(|&i| !self.stuck.contains_key(&self.segmenter.uid(i)))
+                .filter(|&i| {
+                    self.stuck.get(&self.segmenter.uid(i)).is_none_or(|s| {
+                        let split = self.split_for(i, n);
+                        s.may_change(split, split.min_share(&self.segmenter, i, self.params))
+                    })
+                })
                 .filter(|&i| !rp.meets_target(&self.flat(i).pattern))
                 .max_by(|&a, &b| {
                     let (ba, bb) = (
@@ -630,27 +847,15 @@ impl<'a> State<'a> {
                 steady = true;
                 continue;
             };
-            // a pattern that folds cannot be cut from one sheet, nor one
-            // that misses by far on more than a sliver be formed back: it
-            // may be split beyond the piece budget
-            let split = if n < max {
-                Split::WithinBudget
-            } else if self.params.cut.method == Method::Refined
-                && n < max + rp.extra_segments
-                && rp.unusable(&self.flat(w).pattern)
-            {
-                // (the baseline keeps to its budget: evaluations compare it
-                // with flatcut at equal piece counts)
-                Split::BeyondBudget
-            } else {
-                Split::No
-            };
+            let split = self.split_for(w, n);
             let uid = self.segmenter.uid(w);
             let job = self.worst();
             let ceiling = steady.then_some(job.edge_max);
-            match self.recut(w, split, ceiling)? {
+            let earlier = self.stuck.remove(&uid).map(|s| s.tried);
+            match self.recut(w, split, ceiling, earlier.as_deref())? {
                 Recut::Stuck(tried) => {
-                    self.stuck.insert(uid, tried);
+                    let min_share = split.min_share(&self.segmenter, w, self.params);
+                    self.stuck.insert(uid, Stuck::new(split, min_share, tried));
                 }
                 Recut::Change(change) => {
                     let before = Badness::of(&self.flat(w).pattern);
@@ -670,11 +875,6 @@ impl<'a> State<'a> {
                 }
             }
         }
-        let n = self.segmenter.pieces().len();
-        if n >= max && (0..n).any(|i| !rp.meets_target(&self.flat(i).pattern)) {
-            self.refused
-                .push(Refusal::RefinementBudget { max_segments: max });
-        }
         Ok(())
     }
 
@@ -684,13 +884,31 @@ impl<'a> State<'a> {
     /// unless the dart is as good; else the dart if it improves the piece;
     /// else [`Recut::Stuck`] with what was tried. With a `ceiling`, no
     /// change may raise the worst `edge_max` above it; beyond the budget no
-    /// split may raise the piece's own.
-    fn recut(&mut self, w: usize, split: Split, ceiling: Option<f64>) -> Result<Recut> {
+    /// split may raise the piece's own. A dart `earlier` attempts settled
+    /// is not tried again.
+    fn recut(
+        &mut self,
+        w: usize,
+        split: Split,
+        ceiling: Option<f64>,
+        earlier: Option<&[Attempt]>,
+    ) -> Result<Recut> {
         let rp = &self.params.refine;
         let before = Badness::of(&self.flat(w).pattern);
         let mut reasons = Vec::new();
         let worst = worst_triangles(self.flat(w), rp.edge_max_target);
-        let darted = self.try_dart(w, &worst, before, ceiling, &mut reasons);
+        let settled = earlier
+            .into_iter()
+            .flatten()
+            .find(|a| a.dart_settled())
+            .cloned();
+        let darted = match settled {
+            Some(attempt) => {
+                reasons.push(attempt);
+                None
+            }
+            None => self.try_dart(w, &worst, before, ceiling, &mut reasons),
+        };
         let darted = match darted {
             Some(f) if rp.meets_target(&f.pattern) => {
                 return Ok(Recut::Change(Box::new(Change::Dart(f))));
@@ -899,7 +1117,7 @@ impl<'a> State<'a> {
                     edge_max_target: rp.edge_max_target,
                     flipped: d.flipped,
                     overlaps: d.overlaps,
-                    tried: self.stuck.remove(&uid).unwrap_or_default(),
+                    tried: self.stuck.remove(&uid).map(|s| s.tried).unwrap_or_default(),
                     held_over: false,
                 });
             }
@@ -1046,6 +1264,20 @@ pub enum Attempt {
         after: Badness,
         dart: Badness,
     },
+}
+
+impl Attempt {
+    /// Whether this is a dart's attempt whose outcome the same piece would
+    /// have again at any budget or ceiling.
+    fn dart_settled(&self) -> bool {
+        matches!(
+            self,
+            Attempt::DartLimit { .. }
+                | Attempt::NoDartApex
+                | Attempt::DartFailed { .. }
+                | Attempt::DartWorse { .. }
+        )
+    }
 }
 
 impl std::fmt::Display for Attempt {

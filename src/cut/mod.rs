@@ -77,21 +77,23 @@ pub struct CutParams {
     pub tries: usize,
 }
 
-/// The budget of segments at which `min_area_share` holds as given
-/// ([`CutParams::min_share`]): the default `max_segments`.
-const SHARE_AT_SEGMENTS: usize = 8;
+/// The default `max_segments`: the budget up to which `min_area_share`
+/// holds as given ([`CutParams::min_share`]), and at which the paper's
+/// cuts stop when refinement climbs to a larger one
+/// (`crate::refine`'s ladder).
+pub const BASE_SEGMENTS: usize = 8;
 
 impl CutParams {
     /// The smallest share of the whole area a cut may leave a part with:
-    /// `min_area_share` up to [`SHARE_AT_SEGMENTS`] segments, scaled down
+    /// `min_area_share` up to [`BASE_SEGMENTS`] segments, scaled down
     /// by `8 / max_segments` beyond, so a part may be as small beside an
     /// even share of the whole as at 8. A fixed 2 % refused every cut the
     /// refinement tried on the small pieces a large budget needs
     /// (`--max-segments 64`: head stopped at 10 pieces with 14 % of its
     /// area in target; at 0.25 % it reaches 28 pieces and 77 %).
     pub fn min_share(&self) -> f64 {
-        let n = self.max_segments.max(SHARE_AT_SEGMENTS) as f64;
-        self.min_area_share * SHARE_AT_SEGMENTS as f64 / n
+        let n = self.max_segments.max(BASE_SEGMENTS) as f64;
+        self.min_area_share * BASE_SEGMENTS as f64 / n
     }
 }
 
@@ -99,7 +101,7 @@ impl Default for CutParams {
     fn default() -> Self {
         Self {
             method: Method::Refined,
-            max_segments: 8,
+            max_segments: BASE_SEGMENTS,
             degree: 3,
             min_cluster_size: 10,
             cluster_hops: 2,
@@ -341,6 +343,12 @@ impl<'a> Segmenter<'a> {
     /// A piece's (or a proposed part's) share of the whole area.
     fn share_of(&self, piece: &Piece) -> f64 {
         area(&piece.mesh) / self.whole_area
+    }
+
+    /// Cuts from here on follow `params` (a larger budget's
+    /// [`CutParams::min_share`]).
+    pub fn set_params(&mut self, params: &'a CutParams) {
+        self.params = params;
     }
 
     /// Piece `i`'s number, unique over the segmenter's life.

@@ -9,6 +9,9 @@ use serde::Serialize;
 pub enum CutProblem {
     /// The segmentation has `max_segments` pieces already.
     MaxSegments { max_segments: usize },
+    /// The paper's loop stopped at `pieces` ([`crate::cut::BASE_SEGMENTS`]):
+    /// refinement spends the budget beyond it, up to `max_segments`.
+    PaperBudget { pieces: usize, max_segments: usize },
     /// None of the cluster's vertices is in a segment any more.
     NotInASegment,
     /// Earlier cuts left too few of its vertices together in one segment.
@@ -37,12 +40,34 @@ pub enum CutProblem {
     Tries { tries: Vec<CutProblem> },
 }
 
+impl CutProblem {
+    /// The largest share of a part refused as too small, here or in a
+    /// strand tried.
+    pub fn small_part(&self) -> Option<f64> {
+        match self {
+            CutProblem::SmallPart { share, .. } => Some(*share),
+            CutProblem::Tries { tries } => tries
+                .iter()
+                .filter_map(CutProblem::small_part)
+                .max_by(f64::total_cmp),
+            _ => None,
+        }
+    }
+}
+
 impl std::fmt::Display for CutProblem {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             CutProblem::MaxSegments { max_segments } => {
                 write!(f, "not cut, max_segments = {max_segments} reached")
             }
+            CutProblem::PaperBudget {
+                pieces,
+                max_segments,
+            } => write!(
+                f,
+                "not cut: the paper's cuts stop at {pieces} pieces, and refinement spends max_segments = {max_segments} beyond on the pieces whose patterns miss the target"
+            ),
             CutProblem::NotInASegment => write!(f, "none of its vertices is in a segment"),
             CutProblem::Scattered { left } => {
                 write!(f, "only {left} of its vertices are left in one segment")

@@ -370,23 +370,61 @@ fn an_unusable_piece_is_split_beyond_the_budget_without_raising_the_worst_edge()
 /// and is undone with all that followed if refinement ends above where it
 /// was. On mannequin-devil at 16 pieces a worst-region cut took the worst
 /// piece from 3.59 to 6.78, and the plan used to end at 6.78, above the
-/// paper's cuts' 5.10.
+/// paper's cuts' 5.10. At 16 the plan is the one at 8 refined further
+/// (the paper's clusters left uncut at 8 refused as such) or the job
+/// worked out anew at 16: it is no worse than the paper's cuts it started
+/// from.
 #[test]
 fn refinement_never_ends_above_the_worst_edge_of_the_paper_segmentation() {
-    use flatcut::cut::Method;
+    use flatcut::cut::{BASE_SEGMENTS, CutProblem, Method};
+    let loaded = crate::support::loaded(&shared_mesh!("mannequin-devil.off"));
+    let f = crate::support::features_of(&loaded);
+    let plan_of = |method, max_segments| {
+        let mut params = JobParams::default();
+        params.cut.method = method;
+        params.cut.max_segments = max_segments;
+        plan(&loaded.mesh, &loaded.topo, &f.feature, &params).unwrap()
+    };
+    let worst = |p: &flatcut::refine::Plan| Badness::worst(p.flats.iter().map(|f| &f.pattern));
+    let refined = plan_of(Method::Refined, 16);
+    let from_8 = refined.refused.iter().any(|r| {
+        matches!(r, Refusal::Cluster(c) if c.problem == CutProblem::PaperBudget { pieces: BASE_SEGMENTS, max_segments: 16 })
+    });
+    let paper = worst(&plan_of(
+        Method::Paper,
+        if from_8 { BASE_SEGMENTS } else { 16 },
+    ));
+    let refined = worst(&refined);
+    assert!(
+        refined.flaws <= paper.flaws && refined.edge_max <= paper.edge_max,
+        "refined {refined} against the paper's cuts {paper} (from 8: {from_8})"
+    );
+}
+
+/// Doubling `max_segments` does not raise the worst `edge_max` of the
+/// patterns refinement decides on: at 16 the plan at 8 refined further
+/// is kept unless the job worked out anew at 16 improves on it. Worked
+/// out at 16 alone, mannequin-devil took another path and ended at 3.32
+/// (after the seams' hold) against 2.83 at 8; the plan at 16 has no more
+/// flaws than at 8, and no higher `edge_max` unless it has fewer.
+#[test]
+fn doubling_max_segments_does_not_raise_the_worst_edge_max() {
     let loaded = crate::support::loaded(&shared_mesh!("mannequin-devil.off"));
     let f = crate::support::features_of(&loaded);
     let mut params = JobParams::default();
-    params.cut.max_segments = 16;
-    let worst = |params: &JobParams| {
-        let p = plan(&loaded.mesh, &loaded.topo, &f.feature, params).unwrap();
-        Badness::worst(p.flats.iter().map(|f| &f.pattern))
-    };
-    let refined = worst(&params);
-    params.cut.method = Method::Paper;
-    let paper = worst(&params);
-    assert!(
-        refined.flaws <= paper.flaws && refined.edge_max <= paper.edge_max,
-        "refined {refined} against the paper's cuts {paper}"
-    );
+    let mut before: Option<(usize, Badness)> = None;
+    for max_segments in [8, 16] {
+        params.cut.max_segments = max_segments;
+        let p = plan(&loaded.mesh, &loaded.topo, &f.feature, &params).unwrap();
+        let worst = Badness::worst(p.flats.iter().map(|f| &f.pattern));
+        if let Some((at, was)) = before {
+            // (a change that removes a flip or an overlap may raise it)
+            assert!(
+                worst.flaws < was.flaws
+                    || (worst.flaws == was.flaws && worst.edge_max <= was.edge_max),
+                "max_segments {max_segments}: {worst}, against {was} at {at}"
+            );
+        }
+        before = Some((max_segments, worst));
+    }
 }
