@@ -8,7 +8,6 @@ use std::fmt;
 use std::path::Path;
 use std::time::Instant;
 
-use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::error::{Error, InputProblem};
@@ -129,7 +128,8 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
 
     // Beyond the paper: the segments are chosen by the patterns they give
     // (uncut if that meets the target, else the paper's cuts, refined).
-    let mut plan = refine::plan(&loaded.mesh, &loaded.topo, &feats.feature, params)
+    let judge = export::seams::Held(params);
+    let mut plan = refine::plan(&loaded.mesh, &loaded.topo, &feats.feature, params, &judge)
         .map_err(stage(Stage::Flatten))?;
     // Cutting and flattening interleave on several threads: their wall
     // time is shared between the two in proportion to their CPU time, so
@@ -144,29 +144,19 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         .map(|(id, (s, flat))| SegmentPattern::of(id, s, flat))
         .collect();
     // The segments are final, and so are their seams: every pattern is
-    // relaxed again with its seams' sides held to their 3D lengths.
-    let seam_sides = export::seams::sides(&patterns);
-    let chains = export::seams::chains(&patterns, &seam_sides);
+    // relaxed again with its seams' sides held to their 3D lengths (by
+    // refinement already, where it judged segmentations so).
+    let held = match plan.held.take() {
+        Some(held) => held,
+        None => {
+            export::seams::hold(&patterns, params).map_err(|e| stage(Stage::Flatten)(e.into()))?
+        }
+    };
     let held = patterns
-        .par_iter_mut()
-        .zip(chains)
-        .map(|(p, chains)| {
-            let held = crate::flatten::hold_seams(
-                &p.disk.mesh,
-                &p.pattern,
-                &chains,
-                &params.flatten,
-                params.refine.edge_max_target,
-                params.refine.seam_tolerance,
-            )?;
-            let was_held = held.is_some();
-            if let Some(held) = held {
-                p.pattern = held;
-            }
-            Ok::<_, crate::flatten::FlattenError>(usize::from(was_held))
-        })
-        .try_reduce(|| 0, |a, b| Ok(a + b))
-        .map_err(|e| stage(Stage::Flatten)(e.into()))?;
+        .iter_mut()
+        .zip(held)
+        .filter_map(|(p, h)| h.map(|h| p.pattern = h))
+        .count();
     info!(file = %input.display(), stage = "flatten", held, pieces = patterns.len(),
         "seams held to their 3D length");
     let finals: Vec<&crate::flatten::Pattern> = patterns.iter().map(|p| &p.pattern).collect();
@@ -191,6 +181,7 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             area_3d: p.pattern.area_3d,
         })
         .collect();
+    let seam_sides = export::seams::sides(&patterns);
     let seams = export::seams::measure(&patterns, &seam_sides, k);
     let mut summary = Summary::of(
         &figures,

@@ -29,11 +29,11 @@
 //!    above the worst `edge_max` of the segmentation it started from.
 //!
 //! Beyond the default budget ([`BASE_SEGMENTS`]) refinement climbs a
-//! [`ladder`] of budgets, doubling: at each rung the one below's result
-//! refined further is kept unless the job worked out anew at that budget
-//! improves on it ([`climb`]), so doubling `max_segments` does not make
-//! the patterns it decides on worse (the seams' hold comes after, see
-//! `crate::pipeline`, and may: mannequin-devil 2.83 at 16, 3.33 at 32).
+//! [`ladder`] of budgets, doubling: at each rung the one below's result,
+//! the same refined further and the job worked out anew at that budget
+//! are weighed by their patterns as published, the seams held
+//! ([`Judge`]), and the best kept ([`climb`]), so doubling `max_segments`
+//! never makes the published patterns worse.
 //!
 //! Finally, if the cut result is not better than the uncut one (a
 //! developable surface whose worst edge is a local defect of the mesh that
@@ -184,10 +184,26 @@ impl std::fmt::Display for Badness {
     }
 }
 
+/// How whole segmentations are compared where refinement weighs one
+/// against another ([`climb`]): by their patterns as they will be
+/// published, each relaxed again with the sides of its seams held
+/// (`crate::export::seams::Held`, above this module: the seams are
+/// matched on the segments). The hold can raise a piece's `edge_max`
+/// several times over or lower it (mannequin-devil at 32: 2.45 before,
+/// 3.33 after; head's piece 0 at 8: 0.259 before, 0.146 after), so the
+/// patterns before it say little of what the job will publish.
+pub trait Judge: Sync {
+    /// Per segment, its pattern held (`None`: it stays as flattened).
+    fn held(&self, segments: &[Segment], flats: Vec<Flat>) -> Result<Vec<Option<Pattern>>>;
+}
+
 /// The segments decided on, each with its flattening, and the cuts made.
 pub struct Plan {
     pub segments: Vec<Segment>,
     pub flats: Vec<Flat>,
+    /// The patterns held by the [`Judge`], per segment, where refinement
+    /// judged this plan so (`None`: not held yet).
+    pub held: Option<Vec<Option<Pattern>>>,
     pub cuts: Vec<CutLine>,
     /// Cuts tried and not made, and segments left missing the target.
     pub refused: Vec<Refusal>,
@@ -201,9 +217,15 @@ pub struct Plan {
 
 /// Decides the segments of `mesh` (see the module documentation).
 /// `feature` flags the input's feature vertices for the paper's cuts.
-pub fn plan(mesh: &Mesh, topo: &Topology, feature: &[bool], params: &JobParams) -> Result<Plan> {
+pub fn plan(
+    mesh: &Mesh,
+    topo: &Topology,
+    feature: &[bool],
+    params: &JobParams,
+    judge: &dyn Judge,
+) -> Result<Plan> {
     match params.cut.method {
-        Method::Refined => plan_refined(mesh, topo, feature, params),
+        Method::Refined => plan_refined(mesh, topo, feature, params, judge),
         Method::Paper => {
             let mut paper = State::new(Segmenter::new(mesh, topo, &params.cut), params);
             paper.cut_features(topo, feature);
@@ -227,6 +249,7 @@ fn plan_refined(
     topo: &Topology,
     feature: &[bool],
     params: &JobParams,
+    judge: &dyn Judge,
 ) -> Result<Plan> {
     // The uncut flattening and the segmentation are worked out side by side:
     // most inputs that reach the cutting stage need both (the segmentation
@@ -269,7 +292,7 @@ fn plan_refined(
             }
             Ok(uncut)
         },
-        || climb(mesh, topo, feature, &ladder, &meets),
+        || climb(mesh, topo, feature, &ladder, &meets, judge),
     );
     let mut uncut = uncut?;
     if meets.is_set() {
@@ -343,49 +366,80 @@ fn ladder(params: &JobParams) -> Vec<JobParams> {
 
 /// The cut side of [`plan_refined`] at the job's `max_segments`, climbing
 /// the [`ladder`]: at its first rung (the budget, or [`BASE_SEGMENTS`] if
-/// that is larger) the paper's cuts then refinement; at each rung after,
-/// side by side, the rung below's result refined further at this budget
-/// ([`State::go_on`], which never ends above the worst it started from)
-/// and the job worked out anew at this budget ([`State::fresh`]: the
-/// paper's cuts it allows, then refinement), the first kept unless the
-/// second improves on it ([`State::or_better`]). So a result at a larger
-/// rung is never above the one below in worst `edge_max`, unless the one
-/// worked out anew improves on it by [`Badness::improves_on`] (which, by
-/// its pooled `edge_rms` while that is above the target, may take a
-/// slightly higher worst: fandisk at 64, 0.358 against 0.345 refined
-/// further, at half the `edge_rms`, and after the seams' hold 0.355
-/// against 0.598). Worked out at its budget alone, refinement took
-/// another path at each: mannequin-devil 2.83 at 8 and 3.32 at 16 (after
-/// the hold), elephant 0.52 at 16 and 0.71 at 32; refined further alone,
-/// the paper's cuts stopped at 8 (fandisk at 64: 0.598 against 0.355).
+/// that is larger) the paper's cuts then refinement. At each rung after,
+/// three segmentations are weighed by their patterns as published, the
+/// seams held ([`Judge`]): the rung below's result as it is; the same
+/// refined further at this budget ([`State::go_on`]); and the job worked
+/// out anew at this budget ([`State::fresh`]: the paper's cuts it allows,
+/// then refinement), the last two worked out side by side. The one of
+/// lowest [`Badness`] is kept (on a tie the one refined further, then the
+/// one worked out anew). So the published worst `edge_max` at each rung
+/// is no higher than at the one below (no more flaws, and no higher
+/// `edge_max` unless it has fewer): doubling `max_segments` from 8, or
+/// raising it to any budget from the power of two below it, never makes
+/// the published patterns worse. Worked out at its budget alone,
+/// refinement took another path at each: mannequin-devil 2.83 at 8 and
+/// 3.32 at 16, elephant 0.52 at 16 and 0.71 at 32. Refined further
+/// alone, the paper's cuts stopped at 8: fandisk at 64 0.598 against
+/// 0.355. Judged before the hold, mannequin-devil at 32 kept 2.45 against
+/// 3.22 refined further, which the hold took to 3.33 against 2.83.
 fn climb<'a>(
     mesh: &'a Mesh,
     topo: &'a Topology,
     feature: &[bool],
     ladder: &'a [JobParams],
     meets: &'a UncutMeets,
+    judge: &dyn Judge,
 ) -> Result<State<'a>> {
     let mut best = State::fresh(mesh, topo, feature, &ladder[0], meets)?;
+    let top = ladder.last().map_or(BASE_SEGMENTS, |r| r.cut.max_segments);
+    if ladder.len() > 1 && !best.needless() {
+        best.judge(judge)?;
+    }
     for rung in &ladder[1..] {
         if best.needless() {
             break;
         }
+        let below = best.clone();
         let (on, anew) = rayon::join(
             || best.go_on(rung),
             || State::fresh(mesh, topo, feature, rung, meets),
         );
-        let (on, anew) = (on?, anew?);
+        let (mut on, mut anew) = (on?, anew?);
+        if on.needless() || anew.needless() {
+            best = on;
+            break;
+        }
+        let (a, b) = rayon::join(|| on.judge(judge), || anew.judge(judge));
+        a?;
+        b?;
         tracing::info!(
             max_segments = rung.cut.max_segments,
-            refined_further = %on.worst(),
-            anew = %anew.worst(),
-            "a larger budget: the lower rung's segmentation refined further, and the job worked out anew"
+            below = %below.held_badness(),
+            refined_further = %on.held_badness(),
+            anew = %anew.held_badness(),
+            "a larger budget: the segmentation below, the same refined further and the job worked out anew, their seams held"
         );
-        best = on.or_better(anew);
+        // the work of this rung is the two worked out (the one below is
+        // part of the one refined further)
+        let clocks = (
+            on.cut_ms + anew.cut_ms,
+            on.flatten_ms + anew.flatten_ms,
+            on.threads | anew.threads,
+        );
+        let mut weighed = vec![on, anew, below];
+        let kept = (0..weighed.len())
+            .min_by(|&x, &y| {
+                let (bx, by) = (weighed[x].held_badness(), weighed[y].held_badness());
+                bx.partial_cmp(&by)
+                    .unwrap_or(std::cmp::Ordering::Equal)
+                    .then(x.cmp(&y))
+            })
+            .unwrap_or(0);
+        best = weighed.swap_remove(kept);
+        (best.cut_ms, best.flatten_ms, best.threads) = clocks;
     }
-    if let Some(top) = ladder.last() {
-        best.paper_stops(top.cut.max_segments);
-    }
+    best.paper_stops(top);
     best.budget_spent();
     Ok(best)
 }
@@ -564,6 +618,9 @@ struct State<'a> {
     folding: Folding,
     /// The cut side's signal that its work will be thrown away.
     uncut_meets: Option<&'a UncutMeets>,
+    /// The patterns with their seams held ([`Self::judge`]), per segment,
+    /// while nothing changed since.
+    held: Option<Vec<Option<Pattern>>>,
 }
 
 impl<'a> State<'a> {
@@ -580,6 +637,7 @@ impl<'a> State<'a> {
             threads: 0,
             folding: Folding::Unfold,
             uncut_meets: None,
+            held: None,
         }
     }
 
@@ -750,24 +808,35 @@ impl<'a> State<'a> {
 
     /// This segmentation refined further at `rung`'s larger budget.
     fn go_on(mut self, rung: &'a JobParams) -> Result<Self> {
+        self.held = None;
         self.params = rung;
         self.segmenter.set_params(&rung.cut);
         self.refine()?;
         Ok(self)
     }
 
-    /// This segmentation, or `other` if that improves on it
-    /// ([`Badness::improves_on`]), the other's time added to it.
-    fn or_better(self, other: Self) -> Self {
-        let (mut kept, dropped) = if other.worst().improves_on(self.worst(), &self.params.refine) {
-            (other, self)
-        } else {
-            (self, other)
-        };
-        kept.cut_ms += dropped.cut_ms;
-        kept.flatten_ms += dropped.flatten_ms;
-        kept.threads |= dropped.threads;
-        kept
+    /// Holds the seams of every pattern by `judge` (see [`Judge`]), and
+    /// keeps the held patterns: the segmentation is weighed by them, and
+    /// published with them if kept.
+    fn judge(&mut self, judge: &dyn Judge) -> Result<()> {
+        let clock = Instant::now();
+        let segments = self.segmenter.segments();
+        let flats = (0..segments.len()).map(|i| self.flat(i).clone()).collect();
+        self.held = Some(judge.held(&segments, flats)?);
+        self.flatten_ms += ms(clock);
+        Ok(())
+    }
+
+    /// The badness of the patterns as published: held where
+    /// [`Self::judge`] held them.
+    fn held_badness(&self) -> Badness {
+        let n = self.segmenter.pieces().len();
+        let held = self.held.as_deref().unwrap_or_default();
+        Badness::worst((0..n).map(|i| {
+            held.get(i)
+                .and_then(Option::as_ref)
+                .unwrap_or(&self.flat(i).pattern)
+        }))
     }
 
     /// A refusal saying `max_segments` was reached while a piece misses
@@ -1126,6 +1195,7 @@ impl<'a> State<'a> {
         Plan {
             segments,
             flats,
+            held: self.held,
             cuts: self.cuts,
             refused: self.refused,
             cut_ms: self.cut_ms,

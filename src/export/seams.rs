@@ -5,9 +5,16 @@
 //! the curve.
 use std::collections::HashMap;
 
+use rayon::prelude::*;
+
 use super::SegmentPattern;
+use crate::cut::Segment;
+use crate::error::Result;
 use crate::flatten::rim::Chain;
+use crate::flatten::{FlattenError, Pattern, hold_seams};
 use crate::geometry::dist3;
+use crate::params::JobParams;
+use crate::refine::{Flat, Judge};
 use crate::report::{SeamKind, SeamReport};
 
 /// One side of a seam: a piece and its outline edges `(u, v)` (disk
@@ -165,4 +172,44 @@ pub fn chains(patterns: &[SegmentPattern], seams: &[Seam]) -> Vec<Vec<Chain>> {
         }
     }
     out
+}
+
+/// Every pattern relaxed again with the sides of its seams held to their
+/// 3D length ([`hold_seams`], in parallel): per piece its held pattern,
+/// or `None` where none was needed or none was better.
+pub fn hold(
+    patterns: &[SegmentPattern],
+    params: &JobParams,
+) -> std::result::Result<Vec<Option<Pattern>>, FlattenError> {
+    let seams = sides(patterns);
+    patterns
+        .par_iter()
+        .zip(chains(patterns, &seams))
+        .map(|(p, chains)| {
+            hold_seams(
+                &p.disk.mesh,
+                &p.pattern,
+                &chains,
+                &params.flatten,
+                params.refine.edge_max_target,
+                params.refine.seam_tolerance,
+            )
+        })
+        .collect()
+}
+
+/// Judges segmentations by their patterns as they are published: with
+/// the seams held ([`hold`]).
+pub struct Held<'p>(pub &'p JobParams);
+
+impl Judge for Held<'_> {
+    fn held(&self, segments: &[Segment], flats: Vec<Flat>) -> Result<Vec<Option<Pattern>>> {
+        let patterns: Vec<SegmentPattern> = segments
+            .iter()
+            .zip(flats)
+            .enumerate()
+            .map(|(id, (s, flat))| SegmentPattern::of(id, s, flat))
+            .collect();
+        Ok(hold(&patterns, self.0)?)
+    }
 }

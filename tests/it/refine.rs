@@ -5,15 +5,39 @@
 //! a plane (nothing to refine).
 use std::f64::consts::PI;
 
+use flatcut::export::seams::Held;
 use flatcut::flatten::{FlattenParams, flatten};
 use flatcut::mesh::Mesh;
 use flatcut::params::RefineParams;
 use flatcut::pipeline::JobParams;
-use flatcut::refine::{Badness, Refusal, plan};
+use flatcut::refine::{Badness, Judge, Plan, Refusal};
 use flatcut::surgery::{dart, make_disk};
 use flatcut::topology::Topology;
 
 use crate::support::{grid, polar, target};
+
+/// `refine::plan` judging segmentations as the pipeline does.
+fn plan(
+    m: &Mesh,
+    topo: &Topology,
+    feature: &[bool],
+    params: &JobParams,
+) -> flatcut::error::Result<Plan> {
+    flatcut::refine::plan(m, topo, feature, params, &Held(params))
+}
+
+/// The badness of a plan's patterns as published, their seams held.
+fn published(p: &Plan, params: &JobParams) -> Badness {
+    let held = match &p.held {
+        Some(held) => held.clone(),
+        None => Held(params).held(&p.segments, p.flats.clone()).unwrap(),
+    };
+    Badness::worst(
+        held.iter()
+            .zip(&p.flats)
+            .map(|(h, f)| h.as_ref().unwrap_or(&f.pattern)),
+    )
+}
 
 /// A cone of half-angle `alpha` with its apex as vertex 0, slant length 1.
 /// Every quad between two rulings is planar (two rulings through the apex
@@ -365,66 +389,59 @@ fn an_unusable_piece_is_split_beyond_the_budget_without_raising_the_worst_edge()
     );
 }
 
-/// Refinement never ends above the worst `edge_max` of the segmentation it
-/// refines: a change may raise the job's worst on the way (an excursion),
-/// and is undone with all that followed if refinement ends above where it
-/// was. On mannequin-devil at 16 pieces a worst-region cut took the worst
-/// piece from 3.59 to 6.78, and the plan used to end at 6.78, above the
-/// paper's cuts' 5.10. At 16 the plan is the one at 8 refined further
-/// (the paper's clusters left uncut at 8 refused as such) or the job
-/// worked out anew at 16: it is no worse than the paper's cuts it started
-/// from.
+/// On mannequin-devil at `max_segments` 16, against 8:
+/// - refinement never ends above the worst `edge_max` of the
+///   segmentation it refines: a change may raise the job's worst on the
+///   way (an excursion), and is undone with all that followed if
+///   refinement ends above where it was (a worst-region cut took the
+///   worst piece from 3.59 to 6.78, and the plan used to end at 6.78,
+///   above the paper's cuts' 5.10). The plan at 16 is the one at 8 (as it
+///   is, or refined further: the paper's clusters left uncut at 8 refused
+///   as such) or the job worked out anew at 16, and no worse than the
+///   paper's cuts it started from;
+/// - doubling `max_segments` does not raise the worst `edge_max` of the
+///   patterns published (their seams held): the plan at 8, the same
+///   refined further and the job worked out anew at 16 are weighed so,
+///   and the lowest kept. Worked out at 16 alone, the job took another
+///   path and ended at 3.32 against 2.83 at 8. No more flaws than at 8,
+///   and no higher `edge_max` unless it has fewer.
 #[test]
-fn refinement_never_ends_above_the_worst_edge_of_the_paper_segmentation() {
+fn sixteen_pieces_are_no_worse_than_eight_nor_than_the_paper_cuts_refined() {
     use flatcut::cut::{BASE_SEGMENTS, CutProblem, Method};
     let loaded = crate::support::loaded(&shared_mesh!("mannequin-devil.off"));
     let f = crate::support::features_of(&loaded);
-    let plan_of = |method, max_segments| {
+    let params_of = |method, max_segments| {
         let mut params = JobParams::default();
         params.cut.method = method;
         params.cut.max_segments = max_segments;
-        plan(&loaded.mesh, &loaded.topo, &f.feature, &params).unwrap()
+        params
     };
-    let worst = |p: &flatcut::refine::Plan| Badness::worst(p.flats.iter().map(|f| &f.pattern));
-    let refined = plan_of(Method::Refined, 16);
-    let from_8 = refined.refused.iter().any(|r| {
+    let plan_of =
+        |params: &JobParams| plan(&loaded.mesh, &loaded.topo, &f.feature, params).unwrap();
+    let unheld = |p: &Plan| Badness::worst(p.flats.iter().map(|f| &f.pattern));
+    let (at_8, at_16) = (
+        params_of(Method::Refined, 8),
+        params_of(Method::Refined, 16),
+    );
+    let (eight, sixteen) = (plan_of(&at_8), plan_of(&at_16));
+
+    let from_8 = sixteen.refused.iter().any(|r| {
         matches!(r, Refusal::Cluster(c) if c.problem == CutProblem::PaperBudget { pieces: BASE_SEGMENTS, max_segments: 16 })
     });
-    let paper = worst(&plan_of(
+    let paper = unheld(&plan_of(&params_of(
         Method::Paper,
         if from_8 { BASE_SEGMENTS } else { 16 },
-    ));
-    let refined = worst(&refined);
+    )));
+    let refined = unheld(&sixteen);
     assert!(
         refined.flaws <= paper.flaws && refined.edge_max <= paper.edge_max,
         "refined {refined} against the paper's cuts {paper} (from 8: {from_8})"
     );
-}
 
-/// Doubling `max_segments` does not raise the worst `edge_max` of the
-/// patterns refinement decides on: at 16 the plan at 8 refined further
-/// is kept unless the job worked out anew at 16 improves on it. Worked
-/// out at 16 alone, mannequin-devil took another path and ended at 3.32
-/// (after the seams' hold) against 2.83 at 8; the plan at 16 has no more
-/// flaws than at 8, and no higher `edge_max` unless it has fewer.
-#[test]
-fn doubling_max_segments_does_not_raise_the_worst_edge_max() {
-    let loaded = crate::support::loaded(&shared_mesh!("mannequin-devil.off"));
-    let f = crate::support::features_of(&loaded);
-    let mut params = JobParams::default();
-    let mut before: Option<(usize, Badness)> = None;
-    for max_segments in [8, 16] {
-        params.cut.max_segments = max_segments;
-        let p = plan(&loaded.mesh, &loaded.topo, &f.feature, &params).unwrap();
-        let worst = Badness::worst(p.flats.iter().map(|f| &f.pattern));
-        if let Some((at, was)) = before {
-            // (a change that removes a flip or an overlap may raise it)
-            assert!(
-                worst.flaws < was.flaws
-                    || (worst.flaws == was.flaws && worst.edge_max <= was.edge_max),
-                "max_segments {max_segments}: {worst}, against {was} at {at}"
-            );
-        }
-        before = Some((max_segments, worst));
-    }
+    let (was, now) = (published(&eight, &at_8), published(&sixteen, &at_16));
+    // (a change that removes a flip or an overlap may raise it)
+    assert!(
+        now.flaws < was.flaws || (now.flaws == was.flaws && now.edge_max <= was.edge_max),
+        "max_segments 16: {now}, against {was} at 8"
+    );
 }
