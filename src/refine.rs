@@ -193,8 +193,18 @@ impl std::fmt::Display for Badness {
 /// 3.33 after; head's piece 0 at 8: 0.259 before, 0.146 after), so the
 /// patterns before it say little of what the job will publish.
 pub trait Judge: Sync {
+    /// The segmentation's patterns as they will be published.
+    fn held(&self, segments: &[Segment], flats: Vec<Flat>) -> Result<Judged>;
+}
+
+/// A segmentation's patterns as a [`Judge`] found them.
+#[derive(Clone, Debug)]
+pub struct Judged {
     /// Per segment, its pattern held (`None`: it stays as flattened).
-    fn held(&self, segments: &[Segment], flats: Vec<Flat>) -> Result<Vec<Option<Pattern>>>;
+    pub held: Vec<Option<Pattern>>,
+    /// Seams and darts whose sides miss their 3D length by more than
+    /// `[refine] seam_tolerance` once held: they cannot be sewn.
+    pub seams_over: usize,
 }
 
 /// The segments decided on, each with its flattening, and the cuts made.
@@ -371,13 +381,13 @@ fn ladder(params: &JobParams) -> Vec<JobParams> {
 /// seams held ([`Judge`]): the rung below's result as it is; the same
 /// refined further at this budget ([`State::go_on`]); and the job worked
 /// out anew at this budget ([`State::fresh`]: the paper's cuts it allows,
-/// then refinement), the last two worked out side by side. The one of
-/// lowest [`Badness`] is kept (on a tie the one refined further, then the
-/// one worked out anew). So the published worst `edge_max` at each rung
-/// is no higher than at the one below (no more flaws, and no higher
-/// `edge_max` unless it has fewer): doubling `max_segments` from 8, or
-/// raising it to any budget from the power of two below it, never makes
-/// the published patterns worse. Worked out at its budget alone,
+/// then refinement), the last two worked out side by side. The lowest by
+/// [`Published`] is kept (on a tie the one refined further, then the one
+/// worked out anew). So the published patterns at each rung are no worse
+/// than at the one below (no more flips or overlaps, then no more seams
+/// over the tolerance, then no higher worst `edge_max`): doubling
+/// `max_segments` from 8, or raising it to any budget from the power of
+/// two below it, never makes the published patterns worse. Worked out at its budget alone,
 /// refinement took another path at each: mannequin-devil 2.83 at 8 and
 /// 3.32 at 16, elephant 0.52 at 16 and 0.71 at 32. Refined further
 /// alone, the paper's cuts stopped at 8: fandisk at 64 0.598 against
@@ -415,9 +425,9 @@ fn climb<'a>(
         b?;
         tracing::info!(
             max_segments = rung.cut.max_segments,
-            below = %below.held_badness(),
-            refined_further = %on.held_badness(),
-            anew = %anew.held_badness(),
+            below = %below.published(),
+            refined_further = %on.published(),
+            anew = %anew.published(),
             "a larger budget: the segmentation below, the same refined further and the job worked out anew, their seams held"
         );
         // the work of this rung is the two worked out (the one below is
@@ -430,7 +440,7 @@ fn climb<'a>(
         let mut weighed = vec![on, anew, below];
         let kept = (0..weighed.len())
             .min_by(|&x, &y| {
-                let (bx, by) = (weighed[x].held_badness(), weighed[y].held_badness());
+                let (bx, by) = (weighed[x].published(), weighed[y].published());
                 bx.partial_cmp(&by)
                     .unwrap_or(std::cmp::Ordering::Equal)
                     .then(x.cmp(&y))
@@ -442,6 +452,28 @@ fn climb<'a>(
     best.paper_stops(top);
     best.budget_spent();
     Ok(best)
+}
+
+/// How a segmentation's published patterns compare ([`climb`]): by their
+/// flips and overlaps (they cannot be cut), then by their seams over
+/// `seam_tolerance` (they cannot be sewn: man at 833 kept a result of
+/// 1.42 whose darts missed by 26 %, against 1.95 with its seams within
+/// 2 %), then by their [`Badness`].
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
+struct Published {
+    flaws: usize,
+    seams_over: usize,
+    badness: Badness,
+}
+
+impl std::fmt::Display for Published {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}, {} seams over tolerance",
+            self.badness, self.seams_over
+        )
+    }
 }
 
 /// Set by [`plan_refined`]'s uncut side when its patterns meet the target
@@ -618,9 +650,9 @@ struct State<'a> {
     folding: Folding,
     /// The cut side's signal that its work will be thrown away.
     uncut_meets: Option<&'a UncutMeets>,
-    /// The patterns with their seams held ([`Self::judge`]), per segment,
-    /// while nothing changed since.
-    held: Option<Vec<Option<Pattern>>>,
+    /// The patterns with their seams held ([`Self::judge`]), while
+    /// nothing changed since.
+    judged: Option<Judged>,
 }
 
 impl<'a> State<'a> {
@@ -637,7 +669,7 @@ impl<'a> State<'a> {
             threads: 0,
             folding: Folding::Unfold,
             uncut_meets: None,
-            held: None,
+            judged: None,
         }
     }
 
@@ -808,7 +840,7 @@ impl<'a> State<'a> {
 
     /// This segmentation refined further at `rung`'s larger budget.
     fn go_on(mut self, rung: &'a JobParams) -> Result<Self> {
-        self.held = None;
+        self.judged = None;
         self.params = rung;
         self.segmenter.set_params(&rung.cut);
         self.refine()?;
@@ -822,21 +854,29 @@ impl<'a> State<'a> {
         let clock = Instant::now();
         let segments = self.segmenter.segments();
         let flats = (0..segments.len()).map(|i| self.flat(i).clone()).collect();
-        self.held = Some(judge.held(&segments, flats)?);
+        self.judged = Some(judge.held(&segments, flats)?);
         self.flatten_ms += ms(clock);
         Ok(())
     }
 
-    /// The badness of the patterns as published: held where
-    /// [`Self::judge`] held them.
-    fn held_badness(&self) -> Badness {
+    /// The patterns as published, held where [`Self::judge`] held them:
+    /// their seams over the tolerance, and their [`Badness`].
+    fn published(&self) -> Published {
         let n = self.segmenter.pieces().len();
-        let held = self.held.as_deref().unwrap_or_default();
-        Badness::worst((0..n).map(|i| {
+        let (held, seams_over) = self
+            .judged
+            .as_ref()
+            .map_or((&[][..], 0), |j| (&j.held[..], j.seams_over));
+        let badness = Badness::worst((0..n).map(|i| {
             held.get(i)
                 .and_then(Option::as_ref)
                 .unwrap_or(&self.flat(i).pattern)
-        }))
+        }));
+        Published {
+            flaws: badness.flaws,
+            seams_over,
+            badness,
+        }
     }
 
     /// A refusal saying `max_segments` was reached while a piece misses
@@ -1195,7 +1235,7 @@ impl<'a> State<'a> {
         Plan {
             segments,
             flats,
-            held: self.held,
+            held: self.judged.map(|j| j.held),
             cuts: self.cuts,
             refused: self.refused,
             cut_ms: self.cut_ms,

@@ -14,7 +14,7 @@ use crate::flatten::rim::Chain;
 use crate::flatten::{FlattenError, Pattern, hold_seams};
 use crate::geometry::dist3;
 use crate::params::JobParams;
-use crate::refine::{Flat, Judge};
+use crate::refine::{Flat, Judge, Judged};
 use crate::report::{SeamKind, SeamReport};
 
 /// One side of a seam: a piece and its outline edges `(u, v)` (disk
@@ -203,13 +203,24 @@ pub fn hold(
 pub struct Held<'p>(pub &'p JobParams);
 
 impl Judge for Held<'_> {
-    fn held(&self, segments: &[Segment], flats: Vec<Flat>) -> Result<Vec<Option<Pattern>>> {
-        let patterns: Vec<SegmentPattern> = segments
+    fn held(&self, segments: &[Segment], flats: Vec<Flat>) -> Result<Judged> {
+        let mut patterns: Vec<SegmentPattern> = segments
             .iter()
             .zip(flats)
             .enumerate()
             .map(|(id, (s, flat))| SegmentPattern::of(id, s, flat))
             .collect();
-        Ok(hold(&patterns, self.0)?)
+        let held = hold(&patterns, self.0)?;
+        for (p, h) in patterns.iter_mut().zip(&held) {
+            if let Some(h) = h {
+                p.pattern = h.clone();
+            }
+        }
+        let tolerance = self.0.refine.seam_tolerance;
+        let seams_over = measure(&patterns, &sides(&patterns), 1.0)
+            .iter()
+            .filter(|s| s.mismatch > tolerance)
+            .count();
+        Ok(Judged { held, seams_over })
     }
 }

@@ -26,17 +26,24 @@ fn plan(
     flatcut::refine::plan(m, topo, feature, params, &Held(params))
 }
 
-/// The badness of a plan's patterns as published, their seams held.
-fn published(p: &Plan, params: &JobParams) -> Badness {
-    let held = match &p.held {
-        Some(held) => held.clone(),
-        None => Held(params).held(&p.segments, p.flats.clone()).unwrap(),
-    };
-    Badness::worst(
-        held.iter()
+/// A plan's patterns as published, their seams held: the seams and darts
+/// over `seam_tolerance`, and the patterns' badness.
+fn published(p: &Plan, params: &JobParams) -> (usize, Badness) {
+    let judged = Held(params).held(&p.segments, p.flats.clone()).unwrap();
+    if let Some(held) = &p.held {
+        assert_eq!(
+            held, &judged.held,
+            "the plan's held patterns are the hold's"
+        );
+    }
+    let badness = Badness::worst(
+        judged
+            .held
+            .iter()
             .zip(&p.flats)
             .map(|(h, f)| h.as_ref().unwrap_or(&f.pattern)),
-    )
+    );
+    (judged.seams_over, badness)
 }
 
 /// A cone of half-angle `alpha` with its apex as vertex 0, slant length 1.
@@ -403,8 +410,10 @@ fn an_unusable_piece_is_split_beyond_the_budget_without_raising_the_worst_edge()
 ///   patterns published (their seams held): the plan at 8, the same
 ///   refined further and the job worked out anew at 16 are weighed so,
 ///   and the lowest kept. Worked out at 16 alone, the job took another
-///   path and ended at 3.32 against 2.83 at 8. No more flaws than at 8,
-///   and no higher `edge_max` unless it has fewer.
+///   path and ended at 3.32 against 2.83 at 8. No more flaws or seams
+///   over the tolerance than at 8, and no higher `edge_max` unless fewer.
+///   The plan's held patterns are the ones the hold gives (the pipeline
+///   publishes them without holding again).
 #[test]
 fn sixteen_pieces_are_no_worse_than_eight_nor_than_the_paper_cuts_refined() {
     use flatcut::cut::{BASE_SEGMENTS, CutProblem, Method};
@@ -438,10 +447,13 @@ fn sixteen_pieces_are_no_worse_than_eight_nor_than_the_paper_cuts_refined() {
         "refined {refined} against the paper's cuts {paper} (from 8: {from_8})"
     );
 
-    let (was, now) = (published(&eight, &at_8), published(&sixteen, &at_16));
-    // (a change that removes a flip or an overlap may raise it)
+    let ((seams_was, was), (seams_now, now)) =
+        (published(&eight, &at_8), published(&sixteen, &at_16));
+    // (one that removes a flip or an overlap, or a seam that cannot be
+    // sewn, may raise it)
     assert!(
-        now.flaws < was.flaws || (now.flaws == was.flaws && now.edge_max <= was.edge_max),
-        "max_segments 16: {now}, against {was} at 8"
+        (now.flaws, seams_now) < (was.flaws, seams_was)
+            || ((now.flaws, seams_now) == (was.flaws, seams_was) && now.edge_max <= was.edge_max),
+        "max_segments 16: {now}, {seams_now} seams over, against {was}, {seams_was} at 8"
     );
 }
