@@ -247,7 +247,7 @@ pub fn plan(
             blind.split_blind();
             blind.flatten_new()?;
             blind.refine()?;
-            blind.budget_spent();
+            blind.budget_spent(params.cut.max_segments);
             Ok(blind.finish())
         }
     }
@@ -446,11 +446,22 @@ fn climb<'a>(
                     .then(x.cmp(&y))
             })
             .unwrap_or(0);
+        if kept == 2 {
+            let [refined_further, anew] = [&weighed[0], &weighed[1]].map(State::published);
+            let refusal = Refusal::LargerBudgetWorse {
+                max_segments: rung.cut.max_segments,
+                pieces: weighed[2].segmenter.pieces().len(),
+                kept: weighed[2].published(),
+                refined_further,
+                anew,
+            };
+            weighed[2].refused.push(refusal);
+        }
         best = weighed.swap_remove(kept);
         (best.cut_ms, best.flatten_ms, best.threads) = clocks;
     }
     best.paper_stops(top);
-    best.budget_spent();
+    best.budget_spent(top);
     Ok(best)
 }
 
@@ -459,11 +470,11 @@ fn climb<'a>(
 /// `seam_tolerance` (they cannot be sewn: man at 833 kept a result of
 /// 1.42 whose darts missed by 26 %, against 1.95 with its seams within
 /// 2 %), then by their [`Badness`].
-#[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
-struct Published {
-    flaws: usize,
-    seams_over: usize,
-    badness: Badness,
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd, Serialize)]
+pub struct Published {
+    pub flaws: usize,
+    pub seams_over: usize,
+    pub badness: Badness,
 }
 
 impl std::fmt::Display for Published {
@@ -879,10 +890,10 @@ impl<'a> State<'a> {
         }
     }
 
-    /// A refusal saying `max_segments` was reached while a piece misses
-    /// the target.
-    fn budget_spent(&mut self) {
-        let (rp, max) = (&self.params.refine, self.params.cut.max_segments);
+    /// A refusal saying the job's `max` pieces were reached while a piece
+    /// misses the target.
+    fn budget_spent(&mut self, max: usize) {
+        let rp = &self.params.refine;
         let n = self.segmenter.pieces().len();
         if n >= max && (0..n).any(|i| !rp.meets_target(&self.flat(i).pattern)) {
             self.refused
@@ -1278,6 +1289,16 @@ pub enum Refusal {
     },
     /// Refinement stopped at the piece budget with pieces over target.
     RefinementBudget { max_segments: usize },
+    /// At a rung of the ladder (`max_segments`), the segmentation below
+    /// refined further and the job worked out anew were both worse once
+    /// held than the one below, of `pieces`, which was kept.
+    LargerBudgetWorse {
+        max_segments: usize,
+        pieces: usize,
+        kept: Published,
+        refined_further: Published,
+        anew: Published,
+    },
     /// A segment left missing the target, and what was tried on it.
     MissesTarget {
         segment: usize,
@@ -1475,6 +1496,16 @@ impl std::fmt::Display for Refusal {
             Refusal::RefinementBudget { max_segments } => write!(
                 f,
                 "refinement: max_segments = {max_segments} reached, so segments missing the target could only be given darts"
+            ),
+            Refusal::LargerBudgetWorse {
+                max_segments,
+                pieces,
+                kept,
+                refined_further,
+                anew,
+            } => write!(
+                f,
+                "refinement at max_segments = {max_segments}: the {pieces} pieces of the budget below kept ({kept}, seams held); refined further it gave {refined_further}, worked out anew {anew}"
             ),
             Refusal::MissesTarget {
                 segment,

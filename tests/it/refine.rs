@@ -457,3 +457,34 @@ fn sixteen_pieces_are_no_worse_than_eight_nor_than_the_paper_cuts_refined() {
         "max_segments 16: {now}, {seams_now} seams over, against {was}, {seams_was} at 8"
     );
 }
+
+/// A plan that keeps a lower rung's segmentation says so and why: on
+/// elephant at 32 every 32-piece segmentation was worse once held
+/// (0.709 against 0.517), and the 16 pieces below were kept. Its
+/// refusals name the job's budget, not the rung's (it read
+/// `max_segments = 16 reached` at 32), and each kept segmentation is no
+/// worse than the two it was weighed against.
+#[test]
+fn a_plan_kept_from_a_lower_rung_names_the_jobs_budget() {
+    let loaded = crate::support::loaded(&shared_mesh!("elephant.off"));
+    let f = crate::support::features_of(&loaded);
+    let mut params = JobParams::default();
+    params.cut.max_segments = 32;
+    let p = plan(&loaded.mesh, &loaded.topo, &f.feature, &params).unwrap();
+    for r in &p.refused {
+        match r {
+            Refusal::RefinementBudget { max_segments } => assert_eq!(*max_segments, 32, "{r}"),
+            Refusal::LargerBudgetWorse {
+                kept,
+                refined_further,
+                anew,
+                pieces,
+                ..
+            } => {
+                assert!(kept <= refined_further && kept <= anew, "{r}");
+                assert!(*pieces <= p.segments.len(), "{r}");
+            }
+            _ => {}
+        }
+    }
+}
