@@ -146,11 +146,11 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
     // The segments are final, and so are their seams: every pattern is
     // relaxed again with its seams' sides held to their 3D lengths (by
     // refinement already, where it judged segmentations so).
+    let seam_sides = export::seams::sides(&patterns);
     let held = match plan.held.take() {
         Some(held) => held,
-        None => {
-            export::seams::hold(&patterns, params).map_err(|e| stage(Stage::Flatten)(e.into()))?
-        }
+        None => export::seams::hold(&patterns, &seam_sides, params)
+            .map_err(|e| stage(Stage::Flatten)(e.into()))?,
     };
     let held = patterns
         .iter_mut()
@@ -181,7 +181,6 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             area_3d: p.pattern.area_3d,
         })
         .collect();
-    let seam_sides = export::seams::sides(&patterns);
     let seams = export::seams::measure(&patterns, &seam_sides, k);
     let mut summary = Summary::of(
         &figures,

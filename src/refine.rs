@@ -612,10 +612,11 @@ impl Stuck {
 
     /// Whether trying the piece again under `split`, whose parts may be
     /// down to `min_share`, could end otherwise: a split is allowed where
-    /// it was not, or parts may be smaller and one refused as too small
-    /// would now be taken. (Each retry needs a smaller `min_share` or a
-    /// freer `split` than the last, so a piece is retried a bounded number
-    /// of times.)
+    /// it was not, or parts may be smaller and either one refused as too
+    /// small would now be taken or `min_share` has halved since (a level
+    /// set's small loops are then left uncut otherwise, so its cuts
+    /// differ). (Each retry needs a smaller `min_share` or a freer `split`
+    /// than the last, so a piece is retried a bounded number of times.)
     fn may_change(&self, split: Split, min_share: f64) -> bool {
         split > self.split
             || (split != Split::No

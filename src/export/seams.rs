@@ -174,17 +174,19 @@ pub fn chains(patterns: &[SegmentPattern], seams: &[Seam]) -> Vec<Vec<Chain>> {
     out
 }
 
-/// Every pattern relaxed again with the sides of its seams held to their
-/// 3D length ([`hold_seams`], in parallel): per piece its held pattern,
-/// or `None` where none was needed or none was better.
+/// Every pattern relaxed again with the sides of its `seams` ([`sides`])
+/// held to their 3D length ([`hold_seams`], in parallel): per piece its
+/// held pattern, or `None` where none was needed or none was better. (A
+/// hold moves no outline vertex of its place, so `seams` stay the
+/// patterns' after it.)
 pub fn hold(
     patterns: &[SegmentPattern],
+    seams: &[Seam],
     params: &JobParams,
 ) -> std::result::Result<Vec<Option<Pattern>>, FlattenError> {
-    let seams = sides(patterns);
     patterns
         .par_iter()
-        .zip(chains(patterns, &seams))
+        .zip(chains(patterns, seams))
         .map(|(p, chains)| {
             hold_seams(
                 &p.disk.mesh,
@@ -210,17 +212,23 @@ impl Judge for Held<'_> {
             .enumerate()
             .map(|(id, (s, flat))| SegmentPattern::of(id, s, flat))
             .collect();
-        let held = hold(&patterns, self.0)?;
-        for (p, h) in patterns.iter_mut().zip(&held) {
-            if let Some(h) = h {
-                p.pattern = h.clone();
+        let seams = sides(&patterns);
+        let mut held = hold(&patterns, &seams, self.0)?;
+        // the seams measured on the held patterns, swapped in and back out
+        let swap = |patterns: &mut [SegmentPattern], held: &mut [Option<Pattern>]| {
+            for (p, h) in patterns.iter_mut().zip(held.iter_mut()) {
+                if let Some(h) = h {
+                    std::mem::swap(&mut p.pattern, h);
+                }
             }
-        }
+        };
+        swap(&mut patterns, &mut held);
         let tolerance = self.0.refine.seam_tolerance;
-        let seams_over = measure(&patterns, &sides(&patterns), 1.0)
+        let seams_over = measure(&patterns, &seams, 1.0)
             .iter()
             .filter(|s| s.mismatch > tolerance)
             .count();
+        swap(&mut patterns, &mut held);
         Ok(Judged { held, seams_over })
     }
 }
