@@ -28,6 +28,14 @@
 //!    from there with no change allowed to raise the worst: it never ends
 //!    above the worst `edge_max` of the segmentation it started from.
 //!
+//! The seams are held to their 3D length only once the segments are
+//! known (`crate::export::seams`), and the hold can take a piece that met
+//! the target over it (head at `max_segments` 64: 13 of its 30 pieces
+//! met the target as flattened and missed it held). So a refined segmentation is
+//! then held ([`State::refine_held`]), and such pieces are refined again
+//! towards an aim below the target, while that puts more of the area in
+//! pieces that meet it as published.
+//!
 //! Beyond the default budget ([`BASE_SEGMENTS`]) refinement climbs a
 //! [`ladder`] of budgets, doubling: at each rung the one below's result,
 //! the same refined further and the job worked out anew at that budget
@@ -403,8 +411,8 @@ fn climb<'a>(
 ) -> Result<State<'a>> {
     let mut best = State::fresh(mesh, topo, feature, &ladder[0], meets)?;
     let top = ladder.last().map_or(BASE_SEGMENTS, |r| r.cut.max_segments);
-    if ladder.len() > 1 && !best.needless() {
-        best.judge(judge)?;
+    if !best.needless() {
+        best.refine_held(judge)?;
     }
     for rung in &ladder[1..] {
         if best.needless() {
@@ -420,7 +428,7 @@ fn climb<'a>(
             best = on;
             break;
         }
-        let (a, b) = rayon::join(|| on.judge(judge), || anew.judge(judge));
+        let (a, b) = rayon::join(|| on.refine_held(judge), || anew.refine_held(judge));
         a?;
         b?;
         tracing::info!(
@@ -625,6 +633,10 @@ impl Stuck {
     }
 }
 
+/// The rounds of [`State::refine_held`] at most: each holds the whole
+/// segmentation once more.
+const HELD_ROUNDS: usize = 3;
+
 /// Beyond the budget, a split across an unusable piece's pattern may leave
 /// parts down to this share of the piece, when that is below
 /// [`crate::cut::CutParams::min_share`] of the whole: the worst pieces are
@@ -665,6 +677,10 @@ struct State<'a> {
     /// The patterns with their seams held ([`Self::judge`]), while
     /// nothing changed since.
     judged: Option<Judged>,
+    /// Per piece (uid), the `edge_max` its pattern must come within before
+    /// the hold for the held one to meet the target, where that is below
+    /// the target ([`Self::aim_held`]); a piece's parts take its aim.
+    aims: HashMap<u64, f64>,
 }
 
 impl<'a> State<'a> {
@@ -682,6 +698,7 @@ impl<'a> State<'a> {
             folding: Folding::Unfold,
             uncut_meets: None,
             judged: None,
+            aims: HashMap::new(),
         }
     }
 
@@ -871,19 +888,120 @@ impl<'a> State<'a> {
         Ok(())
     }
 
+    /// The `edge_max` piece `i`'s pattern must come within (before the
+    /// hold): the target, or its aim ([`Self::aim_held`]).
+    fn aim(&self, i: usize) -> f64 {
+        let target = self.params.refine.edge_max_target;
+        self.aims
+            .get(&self.segmenter.uid(i))
+            .map_or(target, |&a| a.min(target))
+    }
+
+    /// Whether piece `i`'s pattern has no flaw and is within its
+    /// [`Self::aim`].
+    fn meets_aim(&self, i: usize) -> bool {
+        let p = &self.flat(i).pattern;
+        p.flaws() == 0 && p.distortion.edge_max <= self.aim(i)
+    }
+
+    /// Aims below the target for the pieces that meet their aim as
+    /// flattened but miss the target once their seams are held (as
+    /// [`Self::judge`] found): the hold scales a piece's `edge_max` by
+    /// about the same factor whatever it starts from, so the aim is the
+    /// pattern's `edge_max` times the target over the held one's. Whether
+    /// any piece was given one.
+    fn aim_held(&mut self) -> bool {
+        let Some(judged) = &self.judged else {
+            return false;
+        };
+        let target = self.params.refine.edge_max_target;
+        let mut aimed = Vec::new();
+        for (i, held) in judged.held.iter().enumerate() {
+            let Some(held) = held else { continue };
+            let held_max = held.distortion.edge_max;
+            if self.meets_aim(i) && held_max > target {
+                let unheld = self.flat(i).pattern.distortion.edge_max;
+                aimed.push((self.segmenter.uid(i), unheld * target / held_max));
+            }
+        }
+        let any = !aimed.is_empty();
+        self.aims.extend(aimed);
+        any
+    }
+
+    /// The share of the whole area in pieces that meet the target as
+    /// published ([`Self::published`]'s patterns).
+    fn area_in_target(&self) -> f64 {
+        let rp = &self.params.refine;
+        (0..self.segmenter.pieces().len())
+            .filter(|&i| rp.meets_target(self.published_pattern(i)))
+            .map(|i| self.segmenter.share(i))
+            .sum()
+    }
+
+    /// Refinement judged by the held patterns: the segmentation is held
+    /// ([`Self::judge`]); pieces that meet the target as flattened but not
+    /// once held are given an aim below it ([`Self::aim_held`]) and
+    /// refined again towards it, in up to [`HELD_ROUNDS`] rounds, each
+    /// held again and kept only where it puts more of the area in pieces
+    /// that meet the target as published, with no more flaws, no more
+    /// seams over the tolerance and no higher worst `edge_max` (else the
+    /// segmentation before the round is restored and refinement ends).
+    /// Ends with the patterns held.
+    fn refine_held(&mut self, judge: &dyn Judge) -> Result<()> {
+        self.judge(judge)?;
+        for _ in 0..HELD_ROUNDS {
+            if self.needless() {
+                break;
+            }
+            let before = self.clone();
+            if !self.aim_held() {
+                break;
+            }
+            self.refine()?;
+            if self.judged.is_some() {
+                // nothing changed
+                break;
+            }
+            self.judge(judge)?;
+            let (now, was) = (self.published(), before.published());
+            let kept = (now.flaws, now.seams_over) <= (was.flaws, was.seams_over)
+                && now.badness.edge_max <= was.badness.edge_max
+                && self.area_in_target() > before.area_in_target();
+            tracing::debug!(
+                now = %now,
+                was = %was,
+                area_now = self.area_in_target(),
+                area_was = before.area_in_target(),
+                kept,
+                "pieces refined towards their aims for the hold"
+            );
+            if !kept {
+                let clocks = (self.cut_ms, self.flatten_ms, self.threads);
+                *self = before;
+                (self.cut_ms, self.flatten_ms, self.threads) = clocks;
+                break;
+            }
+        }
+        Ok(())
+    }
+
+    /// Piece `i`'s pattern as published: held where [`Self::judge`] held
+    /// it.
+    fn published_pattern(&self, i: usize) -> &Pattern {
+        self.judged
+            .as_ref()
+            .and_then(|j| j.held.get(i))
+            .and_then(Option::as_ref)
+            .unwrap_or(&self.flat(i).pattern)
+    }
+
     /// The patterns as published, held where [`Self::judge`] held them:
     /// their seams over the tolerance, and their [`Badness`].
     fn published(&self) -> Published {
         let n = self.segmenter.pieces().len();
-        let (held, seams_over) = self
-            .judged
-            .as_ref()
-            .map_or((&[][..], 0), |j| (&j.held[..], j.seams_over));
-        let badness = Badness::worst((0..n).map(|i| {
-            held.get(i)
-                .and_then(Option::as_ref)
-                .unwrap_or(&self.flat(i).pattern)
-        }));
+        let seams_over = self.judged.as_ref().map_or(0, |j| j.seams_over);
+        let badness = Badness::worst((0..n).map(|i| self.published_pattern(i)));
         Published {
             flaws: badness.flaws,
             seams_over,
@@ -933,7 +1051,6 @@ impl<'a> State<'a> {
     /// (mannequin-devil at `max_segments` 16: 5.22 before this, against
     /// 3.19 at 8).
     fn refine(&mut self) -> Result<()> {
-        let rp = &self.params.refine;
         let mut excursion: Option<Excursion<'a>> = None;
         let mut steady = false;
         while !self.needless() {
@@ -945,7 +1062,7 @@ impl<'a> State<'a> {
                         s.may_change(split, split.min_share(&self.segmenter, i, self.params))
                     })
                 })
-                .filter(|&i| !rp.meets_target(&self.flat(i).pattern))
+                .filter(|&i| !self.meets_aim(i))
                 .max_by(|&a, &b| {
                     let (ba, bb) = (
                         Badness::of(&self.flat(a).pattern),
@@ -1017,7 +1134,8 @@ impl<'a> State<'a> {
         let rp = &self.params.refine;
         let before = Badness::of(&self.flat(w).pattern);
         let mut reasons = Vec::new();
-        let worst = worst_triangles(self.flat(w), rp.edge_max_target);
+        let aim = self.aim(w);
+        let worst = worst_triangles(self.flat(w), aim);
         let settled = earlier
             .into_iter()
             .flatten()
@@ -1031,7 +1149,7 @@ impl<'a> State<'a> {
             None => self.try_dart(w, &worst, before, ceiling, &mut reasons),
         };
         let darted = match darted {
-            Some(f) if rp.meets_target(&f.pattern) => {
+            Some(f) if f.pattern.flaws() == 0 && f.pattern.distortion.edge_max <= aim => {
                 return Ok(Recut::Change(Box::new(Change::Dart(f))));
             }
             darted => darted,
@@ -1146,6 +1264,7 @@ impl<'a> State<'a> {
     fn apply(&mut self, w: usize, change: Change) {
         let before = Badness::of(&self.flat(w).pattern);
         let after = change.badness();
+        self.judged = None;
         match change {
             Change::Dart(f) => {
                 tracing::info!(%before, %after, "dart cut");
@@ -1161,8 +1280,13 @@ impl<'a> State<'a> {
                 let mut line = self.segmenter.apply(proposal);
                 line.kind = kind;
                 self.flats.remove(&old);
+                let aim = self.aims.remove(&old);
                 for (i, f) in (w..w + count).zip(parts) {
-                    self.flats.insert(self.segmenter.uid(i), f);
+                    let uid = self.segmenter.uid(i);
+                    self.flats.insert(uid, f);
+                    if let Some(aim) = aim {
+                        self.aims.insert(uid, aim);
+                    }
                 }
                 tracing::info!(%kind, %before, %after, "segment re-cut");
                 self.cuts.push(line);
@@ -1230,8 +1354,12 @@ impl<'a> State<'a> {
             let Some(f) = self.flats.remove(&uid) else {
                 continue;
             };
-            if !rp.meets_target(&f.pattern) {
-                let d = &f.pattern.distortion;
+            let aim = self.aims.get(&uid).copied();
+            let p = &f.pattern;
+            if !rp.meets_target(p)
+                || aim.is_some_and(|a| p.flaws() > 0 || p.distortion.edge_max > a)
+            {
+                let d = &p.distortion;
                 self.refused.push(Refusal::MissesTarget {
                     segment: i,
                     edge_max: d.edge_max,
@@ -1240,6 +1368,7 @@ impl<'a> State<'a> {
                     overlaps: d.overlaps,
                     tried: self.stuck.remove(&uid).map(|s| s.tried).unwrap_or_default(),
                     held_over: false,
+                    aim,
                 });
             }
             flats.push(f);
@@ -1309,8 +1438,11 @@ pub enum Refusal {
         overlaps: usize,
         tried: Vec<Attempt>,
         /// It met the target until its seams were held to their 3D length
-        /// ([`restate_misses`]), so refinement tried nothing on it.
+        /// ([`restate_misses`]), so refinement tried nothing more on it.
         held_over: bool,
+        /// The `edge_max` it was refined towards before the hold, for its
+        /// held pattern to meet the target ([`State::refine_held`]).
+        aim: Option<f64>,
     },
 }
 
@@ -1320,12 +1452,15 @@ pub enum Refusal {
 /// took over the target gets one (nothing was tried on it), one it
 /// brought within loses its own, and the figures are the final ones.
 pub fn restate_misses(refused: &mut Vec<Refusal>, patterns: &[&Pattern], rp: &RefineParams) {
-    let mut tried: HashMap<usize, Vec<Attempt>> = HashMap::new();
+    let mut tried: HashMap<usize, (Vec<Attempt>, Option<f64>)> = HashMap::new();
     refused.retain_mut(|r| match r {
         Refusal::MissesTarget {
-            segment, tried: t, ..
+            segment,
+            tried: t,
+            aim,
+            ..
         } => {
-            tried.insert(*segment, std::mem::take(t));
+            tried.insert(*segment, (std::mem::take(t), *aim));
             false
         }
         _ => true,
@@ -1341,7 +1476,8 @@ pub fn restate_misses(refused: &mut Vec<Refusal>, patterns: &[&Pattern], rp: &Re
                 flipped: d.flipped,
                 overlaps: d.overlaps,
                 held_over: before.is_none(),
-                tried: before.unwrap_or_default(),
+                aim: before.as_ref().and_then(|b| b.1),
+                tried: before.map(|b| b.0).unwrap_or_default(),
             });
         }
     }
@@ -1516,6 +1652,7 @@ impl std::fmt::Display for Refusal {
                 overlaps,
                 tried,
                 held_over,
+                aim,
             } => {
                 write!(
                     f,
@@ -1524,6 +1661,12 @@ impl std::fmt::Display for Refusal {
                 if *held_over {
                     f.write_str(
                         "; it met the target until its seams were held to their 3D length, so refinement did not cut it further",
+                    )?;
+                }
+                if let Some(aim) = aim {
+                    write!(
+                        f,
+                        "; it met the target until its seams were held to their 3D length, so refinement aimed it at edge_max {aim:.4} before the hold"
                     )?;
                 }
                 for (i, t) in tried.iter().enumerate() {
@@ -1743,6 +1886,7 @@ mod tests {
             overlaps: 0,
             tried: vec![Attempt::NoDartApex],
             held_over: false,
+            aim: None,
         };
         let mut refused = vec![missed(0, 0.05), missed(2, 0.03)];
         let held = [pattern(0.06), pattern(0.03), pattern(0.01)];

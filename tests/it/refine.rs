@@ -488,3 +488,39 @@ fn a_plan_kept_from_a_lower_rung_names_the_jobs_budget() {
         }
     }
 }
+
+#[test]
+fn pieces_the_hold_takes_over_the_target_are_refined_towards_an_aim() {
+    let loaded = crate::support::loaded(&shared_mesh!("head.off"));
+    let f = crate::support::features_of(&loaded);
+    let mut params = JobParams::default();
+    params.cut.max_segments = 32;
+    let p = plan(&loaded.mesh, &loaded.topo, &f.feature, &params).unwrap();
+    let target = params.refine.edge_max_target;
+    let mut aimed = 0;
+    for r in &p.refused {
+        if let Refusal::MissesTarget {
+            aim: Some(aim),
+            tried,
+            segment,
+            ..
+        } = r
+        {
+            aimed += 1;
+            assert!(*aim < target, "{r}");
+            // refinement tried to bring it within its aim, and could not
+            assert!(!tried.is_empty(), "{r}");
+            let flat = &p.flats[*segment].pattern.distortion;
+            assert!(flat.edge_max > *aim, "{r}: {flat:?}");
+            assert!(r.to_string().contains("aimed it at edge_max"), "{r}");
+        }
+    }
+    assert!(
+        aimed > 0,
+        "head at 32 pieces has pieces the hold takes over: {:?}",
+        p.refused
+    );
+    // the plan is published with the patterns it was judged by
+    let (seams_over, _) = published(&p, &params);
+    assert_eq!(seams_over, 0);
+}
