@@ -82,6 +82,49 @@ impl Flat {
         Self::folding(mesh, params, Folding::Unfold)
     }
 
+    /// A part of a cut piece: opened and flattened ([`Self::of`]), and,
+    /// where it holds the apex of one of the piece's darts (`apexes`,
+    /// points of the input), also with those darts made again
+    /// ([`dart`]); the darted pattern is kept where it improves on the
+    /// plain one ([`Badness::improves_on`]: a seam must pay). The piece's
+    /// darts were kept because they improved it; flattened without them,
+    /// its parts were judged against a darted parent they could not match
+    /// (three_peaks' piece 0, three darts: every cut's parts 0.47 to 1.16
+    /// against its 0.138).
+    pub fn of_part(part: &Piece, apexes: &[u32], params: &JobParams) -> Result<Self> {
+        let plain = Self::of(&part.mesh, params)?;
+        let rp = &params.refine;
+        let mut disk = plain.disk.clone();
+        let mut darts = 0;
+        for &apex in apexes {
+            if darts >= rp.max_darts {
+                break;
+            }
+            let Some(v) = (0..disk.origin.len()).find(|&d| {
+                let o = disk.origin[d];
+                o != NONE && part.point[o as usize] == apex
+            }) else {
+                continue;
+            };
+            if let Ok(darted) = dart(&disk, v as u32) {
+                disk = darted;
+                darts += 1;
+            }
+        }
+        if darts == 0 {
+            return Ok(plain);
+        }
+        let pattern = match flatten(&disk.mesh, &params.flatten, rp.edge_max_target) {
+            Ok(p) => p,
+            Err(_) => return Ok(plain),
+        };
+        if Badness::of(&pattern).improves_on(Badness::of(&plain.pattern), rp) {
+            Ok(Self { disk, pattern })
+        } else {
+            Ok(plain)
+        }
+    }
+
     fn folding(mesh: &Mesh, params: &JobParams, folding: Folding) -> Result<Self> {
         let disk = make_disk(mesh)?;
         let (fp, target) = (&params.flatten, params.refine.edge_max_target);
@@ -1201,10 +1244,11 @@ impl<'a> State<'a> {
                 }
             };
             let clock = Instant::now();
+            let apexes = self.dart_apexes(w);
             let parts: Result<Vec<Flat>> = proposal
                 .parts()
                 .par_iter()
-                .map(|p| Flat::of(&p.mesh, self.params))
+                .map(|p| Flat::of_part(p, &apexes, self.params))
                 .collect();
             self.flatten_ms += ms(clock);
             let parts = match parts {
@@ -1258,6 +1302,22 @@ impl<'a> State<'a> {
         Ok(darted.map_or(Recut::Stuck(reasons), |f| {
             Recut::Change(Box::new(Change::Dart(f)))
         }))
+    }
+
+    /// The apexes of piece `w`'s darts, as points of the input (both ends
+    /// of each dart's slit: its end on the boundary is no apex in a part
+    /// either, and [`dart`] refuses it there).
+    fn dart_apexes(&self, w: usize) -> Vec<u32> {
+        let point = &self.segmenter.pieces()[w].point;
+        self.flat(w)
+            .disk
+            .seams
+            .iter()
+            .filter(|s| s.dart)
+            .filter_map(|s| Some([*s.vertices.first()?, *s.vertices.last()?]))
+            .flatten()
+            .map(|v| point[v as usize])
+            .collect()
     }
 
     /// Makes the change [`Self::recut`] found for piece `w`.

@@ -490,6 +490,55 @@ fn a_plan_kept_from_a_lower_rung_names_the_jobs_budget() {
 }
 
 #[test]
+fn a_part_holding_its_pieces_dart_apex_is_darted_again() {
+    use flatcut::cut::{CutParams, Segmenter};
+    use flatcut::refine::Flat;
+    // the cone's tip (slant 0..0.6, apex at vertex 0) cut from its skirt:
+    // the tip is a cone too, developable once a dart reaches its apex
+    let m = cone(PI / 6.0);
+    let topo = Topology::build(&m);
+    let cp = CutParams::default();
+    let mut segmenter = Segmenter::new(&m, &topo, &cp);
+    let slant: Vec<f64> = m
+        .positions
+        .iter()
+        .map(|p| (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt())
+        .collect();
+    let proposal = segmenter.propose_split(0, &slant, 0.6, 0.0, 0).unwrap();
+    let params = JobParams::default();
+    let apex = m.positions.len(); // no point of the input: no dart
+    let mut darted = 0;
+    for part in proposal.parts() {
+        let plain = Flat::of(&part.mesh, &params).unwrap();
+        let again = Flat::of_part(part, &[0], &params).unwrap();
+        let none = Flat::of_part(part, &[apex as u32], &params).unwrap();
+        assert_eq!(
+            none.pattern, plain.pattern,
+            "no apex in the part: as flattened"
+        );
+        if part.point.contains(&0) {
+            darted += 1;
+            assert!(
+                plain.pattern.distortion.edge_max > target(),
+                "{:?}",
+                plain.pattern.distortion
+            );
+            assert_eq!(again.disk.seams.iter().filter(|s| s.dart).count(), 1);
+            let d = &again.pattern.distortion;
+            assert!(
+                d.edge_max < 1e-6,
+                "the tip opened along a ruling is developable: {d:?}"
+            );
+            assert_eq!((d.flipped, d.overlaps), (0, 0));
+        } else {
+            // the skirt holds no apex (a frustum, developable as it is)
+            assert_eq!(again.pattern, plain.pattern);
+        }
+    }
+    assert_eq!(darted, 1, "one part holds the apex");
+}
+
+#[test]
 fn pieces_the_hold_takes_over_the_target_are_refined_towards_an_aim() {
     let loaded = crate::support::loaded(&shared_mesh!("head.off"));
     let f = crate::support::features_of(&loaded);
