@@ -128,7 +128,7 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
 
     // Beyond the paper: the segments are chosen by the patterns they give
     // (uncut if that meets the target, else the paper's cuts, refined).
-    let judge = export::seams::Held(params);
+    let judge = export::seams::Held::new(params);
     let mut plan = refine::plan(&loaded.mesh, &loaded.topo, &feats.feature, params, &judge)
         .map_err(stage(Stage::Flatten))?;
     // Cutting and flattening interleave on several threads: their wall
@@ -149,7 +149,7 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
     let seam_sides = export::seams::sides(&patterns);
     let held = match plan.held.take() {
         Some(held) => held,
-        None => export::seams::hold(&patterns, &seam_sides, params)
+        None => export::seams::hold(&patterns, &seam_sides, params, &judge.holds)
             .map_err(|e| stage(Stage::Flatten)(e.into()))?,
     };
     let held = patterns
@@ -158,7 +158,7 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         .filter_map(|(p, h)| h.map(|h| p.pattern = h))
         .count();
     info!(file = %input.display(), stage = "flatten", held, pieces = patterns.len(),
-        "seams held to their 3D length");
+        holds = judge.holds.len(), "seams held to their 3D length (holds: the pieces held in the job, every segmentation weighed)");
     let finals: Vec<&crate::flatten::Pattern> = patterns.iter().map(|p| &p.pattern).collect();
     refine::restate_misses(&mut plan.refused, &finals, &params.refine);
     timings.lap(Stage::Flatten);

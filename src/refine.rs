@@ -943,8 +943,7 @@ impl<'a> State<'a> {
     /// Whether piece `i`'s pattern has no flaw and is within its
     /// [`Self::aim`].
     fn meets_aim(&self, i: usize) -> bool {
-        let p = &self.flat(i).pattern;
-        p.flaws() == 0 && p.distortion.edge_max <= self.aim(i)
+        within(&self.flat(i).pattern, self.aim(i))
     }
 
     /// Aims below the target for the pieces that meet their aim as
@@ -1008,14 +1007,15 @@ impl<'a> State<'a> {
             }
             self.judge(judge)?;
             let (now, was) = (self.published(), before.published());
+            let (area_now, area_was) = (self.area_in_target(), before.area_in_target());
             let kept = (now.flaws, now.seams_over) <= (was.flaws, was.seams_over)
                 && now.badness.edge_max <= was.badness.edge_max
-                && self.area_in_target() > before.area_in_target();
+                && area_now > area_was;
             tracing::debug!(
-                now = %now,
-                was = %was,
-                area_now = self.area_in_target(),
-                area_was = before.area_in_target(),
+                %now,
+                %was,
+                area_now,
+                area_was,
                 kept,
                 "pieces refined towards their aims for the hold"
             );
@@ -1192,7 +1192,7 @@ impl<'a> State<'a> {
             None => self.try_dart(w, &worst, before, ceiling, &mut reasons),
         };
         let darted = match darted {
-            Some(f) if f.pattern.flaws() == 0 && f.pattern.distortion.edge_max <= aim => {
+            Some(f) if within(&f.pattern, aim) => {
                 return Ok(Recut::Change(Box::new(Change::Dart(f))));
             }
             darted => darted,
@@ -1411,15 +1411,12 @@ impl<'a> State<'a> {
         let mut flats = Vec::with_capacity(segments.len());
         for i in 0..segments.len() {
             let uid = self.segmenter.uid(i);
+            let aim = self.aim(i);
             let Some(f) = self.flats.remove(&uid) else {
                 continue;
             };
-            let aim = self.aims.get(&uid).copied();
-            let p = &f.pattern;
-            if !rp.meets_target(p)
-                || aim.is_some_and(|a| p.flaws() > 0 || p.distortion.edge_max > a)
-            {
-                let d = &p.distortion;
+            if !within(&f.pattern, aim) {
+                let d = &f.pattern.distortion;
                 self.refused.push(Refusal::MissesTarget {
                     segment: i,
                     edge_max: d.edge_max,
@@ -1428,7 +1425,7 @@ impl<'a> State<'a> {
                     overlaps: d.overlaps,
                     tried: self.stuck.remove(&uid).map(|s| s.tried).unwrap_or_default(),
                     held_over: false,
-                    aim,
+                    aim: self.aims.get(&uid).copied(),
                 });
             }
             flats.push(f);
@@ -1815,6 +1812,12 @@ fn candidates(
         out.push((CutKind::MeansSplit, 0, Through::Level(phi, 0.0)));
     }
     out
+}
+
+/// Whether `p` has no flaw and its `edge_max` is within `aim` (the target,
+/// or a piece's aim for the hold: [`State::aim`]).
+fn within(p: &Pattern, aim: f64) -> bool {
+    p.flaws() == 0 && p.distortion.edge_max <= aim
 }
 
 /// The region where a pattern misses the target: the triangles of the

@@ -4,8 +4,10 @@
 //! butted or welded, they must have the same length as each other and as
 //! the curve.
 use std::collections::HashMap;
+use std::sync::Mutex;
 
 use rayon::prelude::*;
+use sha2::{Digest, Sha256};
 
 use super::SegmentPattern;
 use crate::cut::Segment;
@@ -178,31 +180,110 @@ pub fn chains(patterns: &[SegmentPattern], seams: &[Seam]) -> Vec<Vec<Chain>> {
 /// held to their 3D length ([`hold_seams`], in parallel): per piece its
 /// held pattern, or `None` where none was needed or none was better. (A
 /// hold moves no outline vertex of its place, so `seams` stay the
-/// patterns' after it.)
+/// patterns' after it.) A piece `holds` has held before, with the same
+/// pattern and chains, is not held again.
 pub fn hold(
     patterns: &[SegmentPattern],
     seams: &[Seam],
     params: &JobParams,
+    holds: &Holds,
 ) -> std::result::Result<Vec<Option<Pattern>>, FlattenError> {
     patterns
         .par_iter()
         .zip(chains(patterns, seams))
         .map(|(p, chains)| {
-            hold_seams(
+            let key = Holds::key(p, &chains);
+            if let Some(held) = holds.get(&key) {
+                return Ok(held);
+            }
+            let held = hold_seams(
                 &p.disk.mesh,
                 &p.pattern,
                 &chains,
                 &params.flatten,
                 params.refine.edge_max_target,
                 params.refine.seam_tolerance,
-            )
+            )?;
+            holds.put(key, &held);
+            Ok(held)
         })
         .collect()
 }
 
+/// The holds of one job so far ([`hold`]), by what a hold reads: the
+/// piece's disk, its pattern and the chains of its seams, under the job's
+/// parameters. Segmentations weighed in one job share most pieces (a
+/// rung's segmentation refined further keeps those of the one below; a
+/// round of refinement towards the aims for the hold changes a few), and
+/// each piece was held again every time. The key is a SHA-256 of those
+/// inputs, so a piece found again is one the same hold would give the
+/// same result for.
+#[derive(Default)]
+pub struct Holds(Mutex<HashMap<[u8; 32], Option<Pattern>>>);
+
+impl Holds {
+    fn key(p: &SegmentPattern, chains: &[Chain]) -> [u8; 32] {
+        let mut h = Sha256::new();
+        let mesh = &p.disk.mesh;
+        for q in &mesh.positions {
+            q.iter().for_each(|c| h.update(c.to_le_bytes()));
+        }
+        for t in &mesh.triangles {
+            t.iter().for_each(|v| h.update(v.to_le_bytes()));
+        }
+        let pattern = &p.pattern;
+        for q in &pattern.uv {
+            q.iter().for_each(|c| h.update(c.to_le_bytes()));
+        }
+        h.update((pattern.arap_iterations as u64).to_le_bytes());
+        h.update([u8::from(pattern.arap_converged), pattern.start as u8]);
+        for c in chains {
+            h.update((c.edges.len() as u64).to_le_bytes());
+            c.edges
+                .iter()
+                .flatten()
+                .for_each(|v| h.update(v.to_le_bytes()));
+            h.update(c.length.to_le_bytes());
+        }
+        h.finalize().into()
+    }
+
+    /// How many different pieces were held so far.
+    pub fn len(&self) -> usize {
+        self.0.lock().map_or(0, |map| map.len())
+    }
+
+    /// Whether no piece was held yet.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    fn get(&self, key: &[u8; 32]) -> Option<Option<Pattern>> {
+        self.0.lock().ok()?.get(key).cloned()
+    }
+
+    fn put(&self, key: [u8; 32], held: &Option<Pattern>) {
+        if let Ok(mut map) = self.0.lock() {
+            map.insert(key, held.clone());
+        }
+    }
+}
+
 /// Judges segmentations by their patterns as they are published: with
-/// the seams held ([`hold`]).
-pub struct Held<'p>(pub &'p JobParams);
+/// the seams held ([`hold`]), each piece once per job ([`Holds`]).
+pub struct Held<'p> {
+    params: &'p JobParams,
+    pub holds: Holds,
+}
+
+impl<'p> Held<'p> {
+    pub fn new(params: &'p JobParams) -> Self {
+        Self {
+            params,
+            holds: Holds::default(),
+        }
+    }
+}
 
 impl Judge for Held<'_> {
     fn held(&self, segments: &[Segment], flats: Vec<Flat>) -> Result<Judged> {
@@ -213,7 +294,7 @@ impl Judge for Held<'_> {
             .map(|(id, (s, flat))| SegmentPattern::of(id, s, flat))
             .collect();
         let seams = sides(&patterns);
-        let mut held = hold(&patterns, &seams, self.0)?;
+        let mut held = hold(&patterns, &seams, self.params, &self.holds)?;
         // the seams measured on the held patterns, swapped in and back out
         let swap = |patterns: &mut [SegmentPattern], held: &mut [Option<Pattern>]| {
             for (p, h) in patterns.iter_mut().zip(held.iter_mut()) {
@@ -223,7 +304,7 @@ impl Judge for Held<'_> {
             }
         };
         swap(&mut patterns, &mut held);
-        let tolerance = self.0.refine.seam_tolerance;
+        let tolerance = self.params.refine.seam_tolerance;
         let seams_over = measure(&patterns, &seams, 1.0)
             .iter()
             .filter(|s| s.mismatch > tolerance)

@@ -23,13 +23,15 @@ fn plan(
     feature: &[bool],
     params: &JobParams,
 ) -> flatcut::error::Result<Plan> {
-    flatcut::refine::plan(m, topo, feature, params, &Held(params))
+    flatcut::refine::plan(m, topo, feature, params, &Held::new(params))
 }
 
 /// A plan's patterns as published, their seams held: the seams and darts
 /// over `seam_tolerance`, and the patterns' badness.
 fn published(p: &Plan, params: &JobParams) -> (usize, Badness) {
-    let judged = Held(params).held(&p.segments, p.flats.clone()).unwrap();
+    let judged = Held::new(params)
+        .held(&p.segments, p.flats.clone())
+        .unwrap();
     if let Some(held) = &p.held {
         assert_eq!(
             held, &judged.held,
@@ -572,4 +574,28 @@ fn pieces_the_hold_takes_over_the_target_are_refined_towards_an_aim() {
     // the plan is published with the patterns it was judged by
     let (seams_over, _) = published(&p, &params);
     assert_eq!(seams_over, 0);
+}
+
+#[test]
+fn a_piece_met_again_is_not_held_again() {
+    let loaded = crate::support::loaded(&shared_mesh!("head.off"));
+    let f = crate::support::features_of(&loaded);
+    let params = JobParams::default();
+    let p = plan(&loaded.mesh, &loaded.topo, &f.feature, &params).unwrap();
+    let judge = Held::new(&params);
+    let first = judge.held(&p.segments, p.flats.clone()).unwrap();
+    let holds = judge.holds.len();
+    assert!(
+        holds > 0 && holds <= p.segments.len(),
+        "{holds} holds for {} pieces",
+        p.segments.len()
+    );
+    let again = judge.held(&p.segments, p.flats.clone()).unwrap();
+    assert_eq!(
+        judge.holds.len(),
+        holds,
+        "the same pieces are not held again"
+    );
+    assert_eq!(again.held, first.held);
+    assert_eq!(again.seams_over, first.seams_over);
 }
