@@ -26,6 +26,17 @@ fn plan(
     flatcut::refine::plan(m, topo, feature, params, &Held::new(params))
 }
 
+/// [`plan`] of the shared mesh at `path` at `max_segments`, with its
+/// parameters.
+fn plan_shared(path: &std::path::Path, max_segments: usize) -> (Plan, JobParams) {
+    let loaded = crate::support::loaded(path);
+    let f = crate::support::features_of(&loaded);
+    let mut params = JobParams::default();
+    params.cut.max_segments = max_segments;
+    let p = plan(&loaded.mesh, &loaded.topo, &f.feature, &params).unwrap();
+    (p, params)
+}
+
 /// A plan's patterns as published, their seams held: the seams and darts
 /// over `seam_tolerance`, and the patterns' badness.
 fn published(p: &Plan, params: &JobParams) -> (usize, Badness) {
@@ -468,11 +479,7 @@ fn sixteen_pieces_are_no_worse_than_eight_nor_than_the_paper_cuts_refined() {
 /// worse than the two it was weighed against.
 #[test]
 fn a_plan_kept_from_a_lower_rung_names_the_jobs_budget() {
-    let loaded = crate::support::loaded(&shared_mesh!("elephant.off"));
-    let f = crate::support::features_of(&loaded);
-    let mut params = JobParams::default();
-    params.cut.max_segments = 32;
-    let p = plan(&loaded.mesh, &loaded.topo, &f.feature, &params).unwrap();
+    let (p, _) = plan_shared(&shared_mesh!("elephant.off"), 32);
     for r in &p.refused {
         match r {
             Refusal::RefinementBudget { max_segments } => assert_eq!(*max_segments, 32, "{r}"),
@@ -542,11 +549,7 @@ fn a_part_holding_its_pieces_dart_apex_is_darted_again() {
 
 #[test]
 fn pieces_the_hold_takes_over_the_target_are_refined_towards_an_aim() {
-    let loaded = crate::support::loaded(&shared_mesh!("head.off"));
-    let f = crate::support::features_of(&loaded);
-    let mut params = JobParams::default();
-    params.cut.max_segments = 32;
-    let p = plan(&loaded.mesh, &loaded.topo, &f.feature, &params).unwrap();
+    let (p, params) = plan_shared(&shared_mesh!("head.off"), 32);
     let target = params.refine.edge_max_target;
     let mut aimed = 0;
     for r in &p.refused {
@@ -578,10 +581,10 @@ fn pieces_the_hold_takes_over_the_target_are_refined_towards_an_aim() {
 
 #[test]
 fn a_piece_met_again_is_not_held_again() {
-    let loaded = crate::support::loaded(&shared_mesh!("head.off"));
-    let f = crate::support::features_of(&loaded);
-    let params = JobParams::default();
-    let p = plan(&loaded.mesh, &loaded.topo, &f.feature, &params).unwrap();
+    let (p, params) = plan_shared(
+        &shared_mesh!("head.off"),
+        JobParams::default().cut.max_segments,
+    );
     let judge = Held::new(&params);
     let first = judge.held(&p.segments, p.flats.clone()).unwrap();
     let holds = judge.holds.len();
