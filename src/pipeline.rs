@@ -152,13 +152,16 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
         None => export::seams::hold(&patterns, &seam_sides, params, &judge.holds)
             .map_err(|e| stage(Stage::Flatten)(e.into()))?,
     };
+    // (the holds of every segmentation weighed are not needed any more)
+    let holds = judge.holds.pieces();
+    drop(judge);
     let held = patterns
         .iter_mut()
         .zip(held)
         .filter_map(|(p, h)| h.map(|h| p.pattern = h))
         .count();
     info!(file = %input.display(), stage = "flatten", held, pieces = patterns.len(),
-        holds = judge.holds.len(), "seams held to their 3D length (holds: the pieces held in the job, every segmentation weighed)");
+        holds, "seams held to their 3D length (holds: the pieces held in the job, every segmentation weighed)");
     let finals: Vec<&crate::flatten::Pattern> = patterns.iter().map(|p| &p.pattern).collect();
     refine::restate_misses(&mut plan.refused, &finals, &params.refine);
     timings.lap(Stage::Flatten);

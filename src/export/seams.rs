@@ -249,13 +249,8 @@ impl Holds {
     }
 
     /// How many different pieces were held so far.
-    pub fn len(&self) -> usize {
+    pub fn pieces(&self) -> usize {
         self.0.lock().map_or(0, |map| map.len())
-    }
-
-    /// Whether no piece was held yet.
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
     }
 
     fn get(&self, key: &[u8; 32]) -> Option<Option<Pattern>> {

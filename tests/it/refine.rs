@@ -587,7 +587,7 @@ fn a_piece_met_again_is_not_held_again() {
     );
     let judge = Held::new(&params);
     let first = judge.held(&p.segments, p.flats.clone()).unwrap();
-    let holds = judge.holds.len();
+    let holds = judge.holds.pieces();
     assert!(
         holds > 0 && holds <= p.segments.len(),
         "{holds} holds for {} pieces",
@@ -595,7 +595,7 @@ fn a_piece_met_again_is_not_held_again() {
     );
     let again = judge.held(&p.segments, p.flats.clone()).unwrap();
     assert_eq!(
-        judge.holds.len(),
+        judge.holds.pieces(),
         holds,
         "the same pieces are not held again"
     );
