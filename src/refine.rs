@@ -722,7 +722,7 @@ struct State<'a> {
     judged: Option<Judged>,
     /// Per piece (uid), the `edge_max` its pattern must come within before
     /// the hold for the held one to meet the target, where that is below
-    /// the target ([`Self::aim_held`]); a piece's parts take its aim.
+    /// the target ([`Self::aims_held`]); a piece's parts take its aim.
     aims: HashMap<u64, f64>,
 }
 
@@ -932,7 +932,7 @@ impl<'a> State<'a> {
     }
 
     /// The `edge_max` piece `i`'s pattern must come within (before the
-    /// hold): the target, or its aim ([`Self::aim_held`]).
+    /// hold): the target, or its aim ([`Self::aims_held`]).
     fn aim(&self, i: usize) -> f64 {
         let target = self.params.refine.edge_max_target;
         self.aims
@@ -950,11 +950,11 @@ impl<'a> State<'a> {
     /// flattened but miss the target once their seams are held (as
     /// [`Self::judge`] found): the hold scales a piece's `edge_max` by
     /// about the same factor whatever it starts from, so the aim is the
-    /// pattern's `edge_max` times the target over the held one's. Whether
-    /// any piece was given one.
-    fn aim_held(&mut self) -> bool {
+    /// pattern's `edge_max` times the target over the held one's: per
+    /// piece (uid), its new aim.
+    fn aims_held(&self) -> Vec<(u64, f64)> {
         let Some(judged) = &self.judged else {
-            return false;
+            return Vec::new();
         };
         let target = self.params.refine.edge_max_target;
         let mut aimed = Vec::new();
@@ -966,9 +966,7 @@ impl<'a> State<'a> {
                 aimed.push((self.segmenter.uid(i), unheld * target / held_max));
             }
         }
-        let any = !aimed.is_empty();
-        self.aims.extend(aimed);
-        any
+        aimed
     }
 
     /// The share of the whole area in pieces that meet the target as
@@ -983,7 +981,7 @@ impl<'a> State<'a> {
 
     /// Refinement judged by the held patterns: the segmentation is held
     /// ([`Self::judge`]); pieces that meet the target as flattened but not
-    /// once held are given an aim below it ([`Self::aim_held`]) and
+    /// once held are given an aim below it ([`Self::aims_held`]) and
     /// refined again towards it, in up to [`HELD_ROUNDS`] rounds, each
     /// held again and kept only where it puts more of the area in pieces
     /// that meet the target as published, with no more flaws, no more
@@ -996,10 +994,12 @@ impl<'a> State<'a> {
             if self.needless() {
                 break;
             }
-            let before = self.clone();
-            if !self.aim_held() {
+            let aimed = self.aims_held();
+            if aimed.is_empty() {
                 break;
             }
+            let before = self.clone();
+            self.aims.extend(aimed);
             self.refine()?;
             if self.judged.is_some() {
                 // nothing changed
@@ -1219,6 +1219,7 @@ impl<'a> State<'a> {
         // the smallest part a level-set candidate may leave (piece `w`'s
         // share is the same for every candidate)
         let min_share = split.min_share(&self.segmenter, w, self.params);
+        let apexes = self.dart_apexes(w);
         for (kind, id, through) in candidates {
             // (the segmentation is thrown away: what is left is not tried)
             if self.needless() {
@@ -1244,7 +1245,6 @@ impl<'a> State<'a> {
                 }
             };
             let clock = Instant::now();
-            let apexes = self.dart_apexes(w);
             let parts: Result<Vec<Flat>> = proposal
                 .parts()
                 .par_iter()
