@@ -244,8 +244,15 @@ impl std::fmt::Display for Badness {
 /// 3.33 after; head's piece 0 at 8: 0.259 before, 0.146 after), so the
 /// patterns before it say little of what the job will publish.
 pub trait Judge: Sync {
-    /// The segmentation's patterns as they will be published.
-    fn held(&self, segments: &[Segment], flats: Vec<Flat>) -> Result<Judged>;
+    /// The segmentation's patterns as they will be published; `prior[i]`,
+    /// where given, is what an earlier judgement held piece `i` to, its
+    /// pattern the same since (its seams may have changed).
+    fn held(
+        &self,
+        segments: &[Segment],
+        flats: Vec<Flat>,
+        prior: &[Option<Pattern>],
+    ) -> Result<Judged>;
 }
 
 /// A segmentation's patterns as a [`Judge`] found them.
@@ -720,6 +727,11 @@ struct State<'a> {
     /// The patterns with their seams held ([`Self::judge`]), while
     /// nothing changed since.
     judged: Option<Judged>,
+    /// Per piece (uid), its pattern as the last judgement held it, while
+    /// the piece's own pattern is unchanged: offered to the next
+    /// judgement, so a piece whose neighbour was cut keeps its hold where
+    /// that is the better one ([`Judge::held`]).
+    prior: HashMap<u64, Pattern>,
     /// Per piece (uid), the `edge_max` its pattern must come within before
     /// the hold for the held one to meet the target, where that is below
     /// the target ([`Self::aims_held`]); a piece's parts take its aim.
@@ -741,6 +753,7 @@ impl<'a> State<'a> {
             folding: Folding::Unfold,
             uncut_meets: None,
             judged: None,
+            prior: HashMap::new(),
             aims: HashMap::new(),
         }
     }
@@ -852,6 +865,8 @@ impl<'a> State<'a> {
     fn unfold(&mut self) -> Result<()> {
         let clock = Instant::now();
         let fp = &self.params.flatten;
+        // (patterns change: what they were held to is no prior of theirs)
+        self.prior.clear();
         self.flats = std::mem::take(&mut self.flats)
             .into_par_iter()
             .map(|(uid, f)| -> Result<(u64, Flat)> {
@@ -925,8 +940,17 @@ impl<'a> State<'a> {
     fn judge(&mut self, judge: &dyn Judge) -> Result<()> {
         let clock = Instant::now();
         let segments = self.segmenter.segments();
-        let flats = (0..segments.len()).map(|i| self.flat(i).clone()).collect();
-        self.judged = Some(judge.held(&segments, flats)?);
+        let n = segments.len();
+        let flats = (0..n).map(|i| self.flat(i).clone()).collect();
+        let uids: Vec<u64> = (0..n).map(|i| self.segmenter.uid(i)).collect();
+        let prior: Vec<Option<Pattern>> = uids.iter().map(|u| self.prior.remove(u)).collect();
+        let judged = judge.held(&segments, flats, &prior)?;
+        self.prior = uids
+            .into_iter()
+            .zip(&judged.held)
+            .filter_map(|(u, h)| Some((u, h.clone()?)))
+            .collect();
+        self.judged = Some(judged);
         self.flatten_ms += ms(clock);
         Ok(())
     }
@@ -1328,6 +1352,7 @@ impl<'a> State<'a> {
         match change {
             Change::Dart(f) => {
                 tracing::info!(%before, %after, "dart cut");
+                self.prior.remove(&self.segmenter.uid(w));
                 self.flats.insert(self.segmenter.uid(w), f);
             }
             Change::Split {
@@ -1340,6 +1365,7 @@ impl<'a> State<'a> {
                 let mut line = self.segmenter.apply(proposal);
                 line.kind = kind;
                 self.flats.remove(&old);
+                self.prior.remove(&old);
                 let aim = self.aims.remove(&old);
                 for (i, f) in (w..w + count).zip(parts) {
                     let uid = self.segmenter.uid(i);

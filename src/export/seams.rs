@@ -51,6 +51,17 @@ fn lengths(p: &SegmentPattern, u: u32, v: u32) -> (f64, f64) {
     (l2, l3)
 }
 
+/// The 2D length of `side` on the pattern `uv` of its piece.
+fn side_length(uv: &[[f64; 2]], side: &Side) -> f64 {
+    side.edges
+        .iter()
+        .map(|&(u, v)| {
+            let (a, b) = (uv[u as usize], uv[v as usize]);
+            (a[0] - b[0]).hypot(a[1] - b[1])
+        })
+        .sum()
+}
+
 /// Every seam between two pieces (pairs in order, both sides present), then
 /// every dart and disk seam, piece by piece. A seam of a piece with itself
 /// (a slit a cut left inside one piece) is listed as a disk seam only when
@@ -281,7 +292,22 @@ impl<'p> Held<'p> {
 }
 
 impl Judge for Held<'_> {
-    fn held(&self, segments: &[Segment], flats: Vec<Flat>) -> Result<Judged> {
+    /// The held patterns ([`hold`]), each piece's `prior` taken in place
+    /// of its new hold where it has no more flaws and a lower `edge_max`,
+    /// while every seam of the piece stays within `seam_tolerance` (of a
+    /// seam over it, the side a prior moved most from its new hold takes
+    /// that hold back, until none is over or none can). A piece whose neighbour is cut
+    /// gets its chains split where the neighbour's parts meet, and its new
+    /// hold differs from its old one by the hold's own noise: holes' worst
+    /// piece at `--max-segments` 16, 32 and 64, its pattern the same,
+    /// was held to 0.0649, 0.0652 and 0.0643, so the segmentation refined
+    /// at 32 was refused for an `edge_max` it did not raise.
+    fn held(
+        &self,
+        segments: &[Segment],
+        flats: Vec<Flat>,
+        prior: &[Option<Pattern>],
+    ) -> Result<Judged> {
         let mut patterns: Vec<SegmentPattern> = segments
             .iter()
             .zip(flats)
@@ -290,6 +316,16 @@ impl Judge for Held<'_> {
             .collect();
         let seams = sides(&patterns);
         let mut held = hold(&patterns, &seams, self.params, &self.holds)?;
+        // per piece that took its prior, its new hold
+        let mut new_hold: Vec<Option<Option<Pattern>>> = vec![None; held.len()];
+        for (i, q) in prior.iter().enumerate().take(held.len()) {
+            if let (Some(h), Some(q)) = (&held[i], q)
+                && q.flaws() <= h.flaws()
+                && q.distortion.edge_max < h.distortion.edge_max
+            {
+                new_hold[i] = Some(held[i].replace(q.clone()));
+            }
+        }
         // the seams measured on the held patterns, swapped in and back out
         let swap = |patterns: &mut [SegmentPattern], held: &mut [Option<Pattern>]| {
             for (p, h) in patterns.iter_mut().zip(held.iter_mut()) {
@@ -298,13 +334,40 @@ impl Judge for Held<'_> {
                 }
             }
         };
-        swap(&mut patterns, &mut held);
         let tolerance = self.params.refine.seam_tolerance;
-        let seams_over = measure(&patterns, &seams, 1.0)
-            .iter()
-            .filter(|s| s.mismatch > tolerance)
-            .count();
-        swap(&mut patterns, &mut held);
-        Ok(Judged { held, seams_over })
+        loop {
+            swap(&mut patterns, &mut held);
+            let reports = measure(&patterns, &seams, 1.0);
+            swap(&mut patterns, &mut held);
+            let (mut seams_over, mut reverted) = (0, false);
+            for (s, r) in seams.iter().zip(&reports) {
+                if r.mismatch <= tolerance {
+                    continue;
+                }
+                seams_over += 1;
+                // of the sides on a prior, the one the prior moved most
+                // from its new hold takes the new hold back
+                let moved = |m: usize| -> Option<f64> {
+                    let side = &s.sides[m];
+                    let new = new_hold[side.piece].as_ref()?;
+                    let was = new.as_ref().unwrap_or(&patterns[side.piece].pattern);
+                    let now = held[side.piece].as_ref()?;
+                    Some((side_length(&now.uv, side) - side_length(&was.uv, side)).abs())
+                };
+                let culprit = (0..2)
+                    .filter_map(|m| Some((m, moved(m)?)))
+                    .filter(|&(_, d)| d > 0.0)
+                    .max_by(|a, b| a.1.total_cmp(&b.1))
+                    .map(|(m, _)| m);
+                if let Some(m) = culprit {
+                    let p = s.sides[m].piece;
+                    held[p] = new_hold[p].take().flatten();
+                    reverted = true;
+                }
+            }
+            if !reverted {
+                return Ok(Judged { held, seams_over });
+            }
+        }
     }
 }

@@ -5,8 +5,9 @@
 //! a plane (nothing to refine).
 use std::f64::consts::PI;
 
-use flatcut::export::seams::Held;
-use flatcut::flatten::{FlattenParams, flatten};
+use flatcut::export::SegmentPattern;
+use flatcut::export::seams::{Held, measure, sides};
+use flatcut::flatten::{FlattenParams, Pattern, flatten};
 use flatcut::mesh::Mesh;
 use flatcut::params::RefineParams;
 use flatcut::pipeline::JobParams;
@@ -37,26 +38,38 @@ fn plan_shared(path: &std::path::Path, max_segments: usize) -> (Plan, JobParams)
     (p, params)
 }
 
-/// A plan's patterns as published, their seams held: the seams and darts
-/// over `seam_tolerance`, and the patterns' badness.
+/// A plan's patterns as published (the held ones it carries, else its
+/// seams held now): the seams and darts over `seam_tolerance`, measured
+/// here on those patterns, and the patterns' badness.
 fn published(p: &Plan, params: &JobParams) -> (usize, Badness) {
-    let judged = Held::new(params)
-        .held(&p.segments, p.flats.clone())
-        .unwrap();
-    if let Some(held) = &p.held {
-        assert_eq!(
-            held, &judged.held,
-            "the plan's held patterns are the hold's"
-        );
-    }
-    let badness = Badness::worst(
-        judged
+    let held = p.held.clone().unwrap_or_else(|| {
+        Held::new(params)
+            .held(&p.segments, p.flats.clone(), &[])
+            .unwrap()
             .held
-            .iter()
-            .zip(&p.flats)
-            .map(|(h, f)| h.as_ref().unwrap_or(&f.pattern)),
-    );
-    (judged.seams_over, badness)
+    });
+    let patterns = as_published(p, held);
+    let over = measure(&patterns, &sides(&patterns), 1.0)
+        .iter()
+        .filter(|s| s.mismatch > params.refine.seam_tolerance)
+        .count();
+    (over, Badness::worst(patterns.iter().map(|s| &s.pattern)))
+}
+
+/// The plan's segments with `held` in place of their patterns where held.
+fn as_published(p: &Plan, held: Vec<Option<Pattern>>) -> Vec<SegmentPattern> {
+    p.segments
+        .iter()
+        .zip(p.flats.clone())
+        .zip(held)
+        .enumerate()
+        .map(|(id, ((s, mut flat), h))| {
+            if let Some(h) = h {
+                flat.pattern = h;
+            }
+            SegmentPattern::of(id, s, flat)
+        })
+        .collect()
 }
 
 /// A cone of half-angle `alpha` with its apex as vertex 0, slant length 1.
@@ -586,14 +599,14 @@ fn a_piece_met_again_is_not_held_again() {
         JobParams::default().cut.max_segments,
     );
     let judge = Held::new(&params);
-    let first = judge.held(&p.segments, p.flats.clone()).unwrap();
+    let first = judge.held(&p.segments, p.flats.clone(), &[]).unwrap();
     let holds = judge.holds.pieces();
     assert!(
         holds > 0 && holds <= p.segments.len(),
         "{holds} holds for {} pieces",
         p.segments.len()
     );
-    let again = judge.held(&p.segments, p.flats.clone()).unwrap();
+    let again = judge.held(&p.segments, p.flats.clone(), &[]).unwrap();
     assert_eq!(
         judge.holds.pieces(),
         holds,
@@ -601,4 +614,61 @@ fn a_piece_met_again_is_not_held_again() {
     );
     assert_eq!(again.held, first.held);
     assert_eq!(again.seams_over, first.seams_over);
+}
+
+#[test]
+fn a_hold_from_before_is_kept_where_it_is_better_and_its_seams_still_hold() {
+    let (p, params) = plan_shared(&shared_mesh!("holes.off"), 16);
+    let judge = Held::new(&params);
+    let fresh = judge.held(&p.segments, p.flats.clone(), &[]).unwrap();
+    assert_eq!(fresh.seams_over, 0, "holes at 16 has its seams held");
+    let tolerance = params.refine.seam_tolerance;
+    let held: Vec<usize> = (0..p.segments.len())
+        .filter(|&i| fresh.held[i].is_some())
+        .collect();
+    assert!(held.len() >= 4, "holes at 16 holds {} pieces", held.len());
+    // as priors: half the held pieces their own hold claiming half its
+    // edge_max (its seams the new hold's), the others their unheld pattern
+    // (a lower edge_max, but sides off their 3D lengths)
+    let (claims, unheld) = held.split_at(held.len() / 2);
+    let mut prior: Vec<Option<Pattern>> = vec![None; p.segments.len()];
+    for &i in claims {
+        let mut q = fresh.held[i].clone().unwrap();
+        q.distortion.edge_max *= 0.5;
+        prior[i] = Some(q);
+    }
+    for &i in unheld {
+        prior[i] = Some(p.flats[i].pattern.clone());
+    }
+    let again = judge.held(&p.segments, p.flats.clone(), &prior).unwrap();
+    for &i in claims {
+        assert_eq!(
+            again.held[i], prior[i],
+            "piece {i}: the better prior is kept"
+        );
+    }
+    let patterns = as_published(&p, again.held.clone());
+    let seams = measure(&patterns, &sides(&patterns), 1.0);
+    let mut reverted = 0;
+    for &i in unheld {
+        let took = again.held[i] == prior[i];
+        if !took {
+            assert_eq!(
+                again.held[i], fresh.held[i],
+                "piece {i} takes its new hold back"
+            );
+            reverted += 1;
+        }
+        for s in seams.iter().filter(|s| s.pieces.contains(&i)) {
+            assert!(
+                !took || s.mismatch <= tolerance,
+                "piece {i} kept a prior whose seam is off by {:.3} %",
+                100.0 * s.mismatch
+            );
+        }
+    }
+    assert!(reverted > 0, "unheld patterns off their seams are refused");
+    let over = seams.iter().filter(|s| s.mismatch > tolerance).count();
+    assert_eq!(again.seams_over, over);
+    assert_eq!(again.seams_over, 0);
 }
