@@ -208,6 +208,18 @@ impl Badness {
                         && gain(self.edge_rms, before.edge_rms))))
     }
 
+    /// Whether `self`, in place of a piece that was `before` and missed
+    /// `aim` (the target, or the piece's aim for the hold), is worth a
+    /// seam: it improves on `before` ([`Self::improves_on`]), or it brings
+    /// the piece within `aim` with no flaw, however small the gain. A
+    /// piece that meets its target is what the budget is spent for: one
+    /// at 0.0205 that a dart takes to 0.0195 is cut, though 5 % is less
+    /// than `min_gain`.
+    fn worth(self, before: Self, aim: f64, params: &RefineParams) -> bool {
+        let meets = |b: Self| b.flaws == 0 && b.edge_max <= aim;
+        self.improves_on(before, params) || (meets(self) && !meets(before))
+    }
+
     /// Whether `self`, in place of a piece that was `before`, raises the
     /// worst `edge_max` above `ceiling` without removing a flaw.
     fn raises(self, before: Self, ceiling: f64) -> bool {
@@ -1213,7 +1225,7 @@ impl<'a> State<'a> {
                 reasons.push(attempt);
                 None
             }
-            None => self.try_dart(w, &worst, before, ceiling, &mut reasons),
+            None => self.try_dart(w, &worst, before, aim, ceiling, &mut reasons),
         };
         let darted = match darted {
             Some(f) if within(&f.pattern, aim) => {
@@ -1287,7 +1299,7 @@ impl<'a> State<'a> {
                 }
             };
             let after = Badness::worst(parts.iter().map(|f| &f.pattern));
-            if !after.improves_on(before, rp) {
+            if !after.worth(before, aim, rp) {
                 reasons.push(Attempt::PartsWorse {
                     cut: kind,
                     id,
@@ -1388,6 +1400,7 @@ impl<'a> State<'a> {
         w: usize,
         worst: &[u32],
         before: Badness,
+        aim: f64,
         ceiling: Option<f64>,
         reasons: &mut Vec<Attempt>,
     ) -> Option<Flat> {
@@ -1416,7 +1429,7 @@ impl<'a> State<'a> {
         match darted {
             Ok(f) => {
                 let after = Badness::of(&f.pattern);
-                if !after.improves_on(before, rp) {
+                if !after.worth(before, aim, rp) {
                     reasons.push(Attempt::DartWorse { after, before });
                 } else if let Some(ceiling) = ceiling.filter(|&c| after.raises(before, c)) {
                     reasons.push(Attempt::DartRaisesWorst { after, ceiling });
@@ -1935,6 +1948,25 @@ mod tests {
         // better than the folded distortion, but not than what the
         // fallback may gain on it (0.6 × 0.26 = 0.156 in edge_max)
         assert!(!settles(badness(0, 0.20, 0.033), folded, &rp));
+    }
+
+    #[test]
+    fn a_change_that_brings_a_piece_within_its_aim_is_worth_a_seam_whatever_its_gain() {
+        let rp = RefineParams::default();
+        let target = rp.edge_max_target;
+        let before = badness(0, 0.0205, 0.006);
+        // 5 % lower: less than min_gain, but within the target
+        let after = badness(0, 0.0195, 0.006);
+        assert!(!after.improves_on(before, &rp));
+        assert!(after.worth(before, target, &rp));
+        // not within a tighter aim (the hold's): the gain alone decides
+        assert!(!after.worth(before, 0.015, &rp));
+        // within the target but with a flip: not a pattern to cut
+        assert!(!badness(1, 0.0195, 0.006).worth(before, target, &rp));
+        // a piece already within its aim is cut only for the gain
+        let within = badness(0, 0.019, 0.006);
+        assert!(!badness(0, 0.018, 0.006).worth(within, target, &rp));
+        assert!(badness(0, 0.015, 0.005).worth(within, target, &rp));
     }
 
     /// A pattern with only the figures [`restate_misses`] reads.
