@@ -657,7 +657,11 @@ fn a_hold_from_before_is_kept_where_it_is_better_and_its_seams_still_hold() {
                 again.held[i], fresh.held[i],
                 "piece {i} takes its new hold back"
             );
-            reverted += 1;
+            let (q, h) = (&p.flats[i].pattern, fresh.held[i].as_ref().unwrap());
+            // (one no better than its hold is not taken at all)
+            if q.flaws() <= h.flaws() && q.distortion.edge_max < h.distortion.edge_max {
+                reverted += 1;
+            }
         }
         for s in seams.iter().filter(|s| s.pieces.contains(&i)) {
             assert!(
@@ -667,7 +671,10 @@ fn a_hold_from_before_is_kept_where_it_is_better_and_its_seams_still_hold() {
             );
         }
     }
-    assert!(reverted > 0, "unheld patterns off their seams are refused");
+    assert!(
+        reverted > 0,
+        "an unheld pattern, better but off its seams, takes its hold back"
+    );
     let over = seams.iter().filter(|s| s.mismatch > tolerance).count();
     assert_eq!(again.seams_over, over);
     assert_eq!(again.seams_over, 0);
