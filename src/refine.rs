@@ -216,8 +216,13 @@ impl Badness {
     /// at 0.0205 that a dart takes to 0.0195 is cut, though 5 % is less
     /// than `min_gain`.
     fn worth(self, before: Self, aim: f64, params: &RefineParams) -> bool {
-        let meets = |b: Self| b.flaws == 0 && b.edge_max <= aim;
-        self.improves_on(before, params) || (meets(self) && !meets(before))
+        self.improves_on(before, params) || (self.meets(aim) && !before.meets(aim))
+    }
+
+    /// No flaw, and `edge_max` within `aim` (the target, or a piece's aim
+    /// for the hold: [`State::aim`]).
+    fn meets(self, aim: f64) -> bool {
+        self.flaws == 0 && self.edge_max <= aim
     }
 
     /// Whether `self`, in place of a piece that was `before`, raises the
@@ -1853,10 +1858,10 @@ fn candidates(
     out
 }
 
-/// Whether `p` has no flaw and its `edge_max` is within `aim` (the target,
-/// or a piece's aim for the hold: [`State::aim`]).
+/// Whether `p` has no flaw and its `edge_max` is within `aim`
+/// ([`Badness::meets`]).
 fn within(p: &Pattern, aim: f64) -> bool {
-    p.flaws() == 0 && p.distortion.edge_max <= aim
+    Badness::of(p).meets(aim)
 }
 
 /// The region where a pattern misses the target: the triangles of the

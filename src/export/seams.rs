@@ -42,8 +42,7 @@ pub struct Seam {
 
 /// Length in 2D and in 3D of outline edge `u → v` of `p`.
 fn lengths(p: &SegmentPattern, u: u32, v: u32) -> (f64, f64) {
-    let (a, b) = (p.pattern.uv[u as usize], p.pattern.uv[v as usize]);
-    let l2 = ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt();
+    let l2 = length_2d(&p.pattern.uv, u, v);
     let l3 = dist3(
         p.disk.mesh.positions[u as usize],
         p.disk.mesh.positions[v as usize],
@@ -51,15 +50,15 @@ fn lengths(p: &SegmentPattern, u: u32, v: u32) -> (f64, f64) {
     (l2, l3)
 }
 
+/// The length of edge `u`–`v` on the pattern `uv`.
+fn length_2d(uv: &[[f64; 2]], u: u32, v: u32) -> f64 {
+    let (a, b) = (uv[u as usize], uv[v as usize]);
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2)).sqrt()
+}
+
 /// The 2D length of `side` on the pattern `uv` of its piece.
 fn side_length(uv: &[[f64; 2]], side: &Side) -> f64 {
-    side.edges
-        .iter()
-        .map(|&(u, v)| {
-            let (a, b) = (uv[u as usize], uv[v as usize]);
-            (a[0] - b[0]).hypot(a[1] - b[1])
-        })
-        .sum()
+    side.edges.iter().map(|&(u, v)| length_2d(uv, u, v)).sum()
 }
 
 /// Every seam between two pieces (pairs in order, both sides present), then
@@ -296,9 +295,10 @@ impl Judge for Held<'_> {
     /// of its new hold where it has no more flaws and a lower `edge_max`,
     /// while every seam of the piece stays within `seam_tolerance` (of a
     /// seam over it, the side a prior moved most from its new hold takes
-    /// that hold back, until none is over or none can). A piece whose neighbour is cut
-    /// gets its chains split where the neighbour's parts meet, and its new
-    /// hold differs from its old one by the hold's own noise: holes' worst
+    /// that hold back, until none is over or none can). A piece whose
+    /// neighbour is cut gets its chains split where the neighbour's parts
+    /// meet, and its new hold differs from its old one by the hold's own
+    /// noise: holes' worst
     /// piece at `--max-segments` 16, 32 and 64, its pattern the same,
     /// was held to 0.0649, 0.0652 and 0.0643, so the segmentation refined
     /// at 32 was refused for an `edge_max` it did not raise.
