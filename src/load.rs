@@ -96,11 +96,15 @@ pub fn load(path: &Path, opts: &ReadOptions) -> Result<Loaded> {
 /// the components under `min_component_share` of the area (debris).
 pub fn prepare(mut mesh: Mesh, read: ReadReport, min_component_share: f64) -> Loaded {
     let start = Instant::now();
-    let OrientReport {
-        flipped_faces,
-        non_orientable_components,
-    } = topology::orient(&mut mesh);
-    let mut topo = Topology::build(&mesh);
+    let (
+        OrientReport {
+            flipped_faces,
+            non_orientable_components,
+        },
+        order,
+    ) = topology::orient(&mut mesh);
+    let mut topo = Topology::build_ordered(&mesh, &order);
+    drop(order);
     let input = describe(&mesh, &topo);
     let components = topo.components.clone();
     let mut split_vertices = 0;

@@ -39,7 +39,7 @@ use nalgebra::Vector3;
 use crate::mesh::Mesh;
 use std::collections::HashMap;
 
-use crate::topology::{NONE, Topology, head, runs, sorted_half_edges, tail};
+use crate::topology::{HalfEdgeOrder, NONE, Topology, head, tail};
 use sides::Sides;
 
 /// The `[cut]` section of the configuration.
@@ -860,8 +860,7 @@ impl<'a> Segmenter<'a> {
 fn boundary_half_edges(mesh: &Mesh) -> Vec<(u32, u32)> {
     let tris = &mesh.triangles;
     let mut out: Vec<(u32, u32, u32)> = Vec::new();
-    let sorted = sorted_half_edges(tris, mesh.positions.len());
-    for run in runs(tris, &sorted) {
+    for run in HalfEdgeOrder::of(tris, mesh.positions.len()).runs(tris) {
         let paired = matches!(run, &[h0, h1] if tail(tris, h0) != tail(tris, h1));
         if !paired {
             out.extend(run.iter().map(|&h| (h, tail(tris, h), head(tris, h))));

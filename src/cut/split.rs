@@ -16,7 +16,7 @@ use nalgebra::Vector3;
 use super::Piece;
 use super::trace::{CutPoint, Strand, pieces};
 use crate::mesh::Mesh;
-use crate::topology::{NONE, Topology, edge_key, face_of, fan_ids, runs, sorted_half_edges};
+use crate::topology::{HalfEdgeOrder, NONE, Topology, edge_key, face_of, fan_ids};
 use crate::topology::{find, union};
 
 /// A piece cut along strands.
@@ -114,8 +114,8 @@ pub fn cut_along(piece: &Piece, topo: &Topology, strands: &[&Strand], next_point
     let mut twin = vec![NONE; nh];
     let mut face: Vec<u32> = (0..triangles.len() as u32).collect();
     let tail = |h: u32| triangles[(h / 3) as usize][(h % 3) as usize];
-    let sorted = sorted_half_edges(&triangles, positions.len());
-    for run in runs(&triangles, &sorted) {
+    let order = HalfEdgeOrder::of(&triangles, positions.len());
+    for run in order.runs(&triangles) {
         let &[h0, h1] = run else { continue };
         if tail(h0) == tail(h1) || cut_edges.contains(&edge_key(&triangles, h0)) {
             continue; // same direction (not twins) or opened by the cut

@@ -136,39 +136,67 @@ pub(crate) fn edge_key(tris: &[[u32; 3]], h: u32) -> u64 {
     (u64::from(a.min(b)) << 32) | u64::from(a.max(b))
 }
 
-/// All half-edges ordered by [`edge_key`], so the half-edges of one edge are
-/// adjacent. A counting sort on the low vertex, then each vertex's few
-/// half-edges sorted on the full key (`sort_unstable`, buckets in
-/// parallel): near-linear time, no keys stored.
-pub(crate) fn sorted_half_edges(tris: &[[u32; 3]], nv: usize) -> Vec<u32> {
-    let low = |h: u32| (edge_key(tris, h) >> 32) as usize;
-    let nh = 3 * tris.len() as u32;
-    let mut start = vec![0u32; nv + 1];
-    for h in 0..nh {
-        start[low(h) + 1] += 1;
-    }
-    for v in 0..nv {
-        start[v + 1] += start[v];
-    }
-    let mut fill = start.clone();
-    let mut sorted = vec![0u32; nh as usize];
-    for h in 0..nh {
-        let slot = &mut fill[low(h)];
-        sorted[*slot as usize] = h;
-        *slot += 1;
-    }
-    sorted
-        .par_chunk_by_mut(|&a, &b| low(a) == low(b))
-        .for_each(|bucket| bucket.sort_unstable_by_key(|&h| edge_key(tris, h)));
-    sorted
-}
+/// All half-edges of a mesh ordered by [`edge_key`], so the half-edges of
+/// one edge are adjacent: what [`orient`] and [`Topology::build`] both
+/// need. [`orient`] makes it and hands it on for the mesh it leaves, so a
+/// load sorts once (on the 871k dragon, `load::prepare` sorted twice).
+#[derive(Debug, PartialEq, Eq)]
+pub struct HalfEdgeOrder(Vec<u32>);
 
-/// Iterates over the runs of half-edges on one edge in a sorted list.
-pub(crate) fn runs<'a>(
-    tris: &'a [[u32; 3]],
-    sorted: &'a [u32],
-) -> impl Iterator<Item = &'a [u32]> + 'a {
-    sorted.chunk_by(move |&a, &b| edge_key(tris, a) == edge_key(tris, b))
+impl HalfEdgeOrder {
+    /// A counting sort on the low vertex, then each vertex's few
+    /// half-edges sorted on the full key (`sort_unstable`, buckets in
+    /// parallel): near-linear time, no keys stored. Ties (the half-edges
+    /// of one edge) by half-edge, so the order is the mesh's alone.
+    pub fn of(tris: &[[u32; 3]], nv: usize) -> Self {
+        let low = |h: u32| (edge_key(tris, h) >> 32) as usize;
+        let nh = 3 * tris.len() as u32;
+        let mut start = vec![0u32; nv + 1];
+        for h in 0..nh {
+            start[low(h) + 1] += 1;
+        }
+        for v in 0..nv {
+            start[v + 1] += start[v];
+        }
+        let mut fill = start.clone();
+        let mut sorted = vec![0u32; nh as usize];
+        for h in 0..nh {
+            let slot = &mut fill[low(h)];
+            sorted[*slot as usize] = h;
+            *slot += 1;
+        }
+        sorted
+            .par_chunk_by_mut(|&a, &b| low(a) == low(b))
+            .for_each(|bucket| bucket.sort_unstable_by_key(|&h| (edge_key(tris, h), h)));
+        Self(sorted)
+    }
+
+    /// The runs of half-edges on one edge, in order.
+    pub(crate) fn runs<'a>(&'a self, tris: &'a [[u32; 3]]) -> impl Iterator<Item = &'a [u32]> + 'a {
+        self.0
+            .chunk_by(move |&a, &b| edge_key(tris, a) == edge_key(tris, b))
+    }
+
+    /// The order after the faces `flipped` had their corners 1 and 2
+    /// swapped ([`orient`]): each such face's half-edges renamed (0 and 2
+    /// trade edges, 1 keeps its own), then each edge's run put back in
+    /// half-edge order. The edge keys do not change, so neither does the
+    /// order of the runs.
+    pub(crate) fn flipped(mut self, tris: &[[u32; 3]], flipped: &[bool]) -> Self {
+        for h in &mut self.0 {
+            let f = face_of(*h);
+            if flipped[f as usize] {
+                *h = 3 * f + 2 - *h % 3;
+            }
+        }
+        for run in self
+            .0
+            .chunk_by_mut(|&a, &b| edge_key(tris, a) == edge_key(tris, b))
+        {
+            run.sort_unstable();
+        }
+        self
+    }
 }
 
 impl Topology {
@@ -176,10 +204,18 @@ impl Topology {
     /// (see [`orient`]) for twins to pair up: two half-edges of one edge
     /// pointing the same way are not twins.
     pub fn build(mesh: &Mesh) -> Self {
+        Self::build_ordered(
+            mesh,
+            &HalfEdgeOrder::of(&mesh.triangles, mesh.positions.len()),
+        )
+    }
+
+    /// [`Self::build`] on the half-edge order of `mesh` as it is (from
+    /// [`orient`], or [`HalfEdgeOrder::of`]).
+    pub fn build_ordered(mesh: &Mesh, order: &HalfEdgeOrder) -> Self {
         let tris = &mesh.triangles;
         let nv = mesh.positions.len();
         let nh = 3 * tris.len();
-        let sorted = sorted_half_edges(tris, nv);
 
         let mut twin = vec![NONE; nh];
         let mut half_edge_edge = vec![0u32; nh];
@@ -187,7 +223,7 @@ impl Topology {
         let mut edge_half_edge = Vec::with_capacity(nh / 2 + 1);
         let mut edge_faces = Vec::with_capacity(nh / 2 + 1);
         let mut non_manifold_edges = Vec::new();
-        for run in runs(tris, &sorted) {
+        for run in order.runs(tris) {
             let e = edges.len() as u32;
             let key = edge_key(tris, run[0]);
             edges.push([(key >> 32) as u32, key as u32]);

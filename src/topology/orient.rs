@@ -7,7 +7,7 @@
 //! faces had (scanners write outward normals).
 use nalgebra::Vector3;
 
-use super::{NONE, face_of, runs, sorted_half_edges, tail};
+use super::{HalfEdgeOrder, NONE, face_of, tail};
 use crate::mesh::Mesh;
 
 /// What [`orient`] changed.
@@ -21,13 +21,15 @@ pub struct OrientReport {
 }
 
 /// Makes the orientation of `mesh` consistent per component; see the module
-/// documentation.
-pub fn orient(mesh: &mut Mesh) -> OrientReport {
+/// documentation. Also gives the half-edge order of the mesh it leaves,
+/// for [`super::Topology::build_ordered`].
+pub fn orient(mesh: &mut Mesh) -> (OrientReport, HalfEdgeOrder) {
     let tris = &mesh.triangles;
     let nf = tris.len();
+    let order = HalfEdgeOrder::of(tris, mesh.positions.len());
     // The other half-edge of each two-face edge, whatever its direction.
     let mut mate = vec![NONE; 3 * nf];
-    for run in runs(tris, &sorted_half_edges(tris, mesh.positions.len())) {
+    for run in order.runs(tris) {
         if let [a, b] = run {
             mate[*a as usize] = *b;
             mate[*b as usize] = *a;
@@ -90,7 +92,12 @@ pub fn orient(mesh: &mut Mesh) -> OrientReport {
             report.flipped_faces += 1;
         }
     }
-    report
+    let order = if report.flipped_faces > 0 {
+        order.flipped(&mesh.triangles, &flip)
+    } else {
+        order
+    };
+    (report, order)
 }
 
 /// Signed volume enclosed by `faces`, each taken flipped where `flip` says.
@@ -117,7 +124,7 @@ mod tests {
         for t in &mut m.triangles {
             t.swap(1, 2);
         }
-        let r = orient(&mut m);
+        let (r, _) = orient(&mut m);
         assert_eq!(r.flipped_faces, 8);
         assert_eq!(m, octahedron());
     }
@@ -128,11 +135,48 @@ mod tests {
         for f in [3, 10, 17] {
             m.triangles[f].swap(1, 2);
         }
-        let r = orient(&mut m);
+        let (r, _) = orient(&mut m);
         assert_eq!(r.flipped_faces, 3);
         assert_eq!(m, grid(4, 4));
         let t = Topology::build(&m);
         assert_eq!(t.boundary_loops.len(), 1);
+    }
+
+    /// The order orient hands on, renamed for its flips, is the one made
+    /// afresh on the mesh it leaves: on faces flipped in an open sheet, in
+    /// an inverted closed one, and beside an edge of three faces.
+    #[test]
+    fn the_half_edge_order_handed_on_is_that_of_the_oriented_mesh() {
+        let mut sheet = grid(4, 4);
+        for f in [3, 10, 17] {
+            sheet.triangles[f].swap(1, 2);
+        }
+        let mut closed = octahedron();
+        for t in &mut closed.triangles {
+            t.swap(1, 2);
+        }
+        let fin = Mesh::new(
+            vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [0.5, 1.0, 0.0],
+                [0.5, -1.0, 0.0],
+                [0.5, 0.0, 1.0],
+                [1.5, 1.0, 0.0],
+            ],
+            vec![[0, 1, 2], [0, 3, 1], [1, 0, 4], [2, 5, 1]],
+        );
+        for mut m in [sheet, closed, fin] {
+            let (r, order) = orient(&mut m);
+            assert!(r.flipped_faces > 0, "the case flips faces");
+            let fresh = HalfEdgeOrder::of(&m.triangles, m.positions.len());
+            assert_eq!(order, fresh);
+            let (a, b) = (Topology::build_ordered(&m, &order), Topology::build(&m));
+            assert_eq!(
+                (a.twin, a.edge_half_edge, a.edge_faces),
+                (b.twin, b.edge_half_edge, b.edge_faces)
+            );
+        }
     }
 
     #[test]
@@ -159,6 +203,6 @@ mod tests {
             t.push([a, d, b]);
         }
         let mut m = Mesh::new(p, t);
-        assert_eq!(orient(&mut m).non_orientable_components, 1);
+        assert_eq!(orient(&mut m).0.non_orientable_components, 1);
     }
 }
