@@ -104,7 +104,7 @@ pub fn prepare(mut mesh: Mesh, read: ReadReport, min_component_share: f64) -> Lo
         order,
     ) = topology::orient(&mut mesh);
     let mut topo = Topology::build_ordered(&mesh, &order);
-    drop(order);
+    drop(order); // 4 bytes a half-edge, freed before the rest allocates
     let input = describe(&mesh, &topo);
     let components = topo.components.clone();
     let mut split_vertices = 0;
