@@ -34,20 +34,20 @@ pub struct Geometry {
 
 impl Geometry {
     pub fn compute(mesh: &Mesh, topo: &Topology) -> Self {
-        let per_face: Vec<_> = (0..mesh.triangles.len())
-            .into_par_iter()
-            .map(|f| face_geometry(mesh, f))
-            .collect();
-        let mut face_normal = Vec::with_capacity(per_face.len());
-        let mut face_area = Vec::with_capacity(per_face.len());
-        let mut face_centroid = Vec::with_capacity(per_face.len());
-        let mut corner_angle = Vec::with_capacity(per_face.len());
-        for (n, a, c, ang) in per_face {
-            face_normal.push(n);
-            face_area.push(a);
-            face_centroid.push(c);
-            corner_angle.push(ang);
-        }
+        // Straight into the four arrays (a list of tuples first was 80
+        // bytes a face, allocated and copied over).
+        type Faces = (
+            (Vec<Vector3<f64>>, Vec<f64>),
+            (Vec<Vector3<f64>>, Vec<[f64; 3]>),
+        );
+        let ((face_normal, face_area), (face_centroid, corner_angle)): Faces =
+            (0..mesh.triangles.len())
+                .into_par_iter()
+                .map(|f| {
+                    let (n, a, c, ang) = face_geometry(mesh, f);
+                    ((n, a), (c, ang))
+                })
+                .unzip();
 
         let vertex_normal = (0..mesh.positions.len())
             .into_par_iter()
