@@ -9,7 +9,7 @@
 //! meshes are missing. A plain binary rather than criterion: one run of 100
 //! files is the measurement, and criterion's repetition would take minutes.
 use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -18,13 +18,6 @@ const COPIES: usize = 100;
 /// How long the drop may take to be published.
 const LIMIT: Duration = Duration::from_secs(600);
 const LATENCY_RUNS: usize = 7;
-
-fn meshes_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("FLATCUT_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/meshes"));
-    dir.is_dir().then_some(dir)
-}
 
 fn count_jobs(outbox: &Path) -> usize {
     fs::read_dir(outbox)
@@ -60,8 +53,7 @@ impl Drop for Service {
 }
 
 fn main() {
-    let Some(meshes) = meshes_dir() else {
-        eprintln!("SKIPPED: shared meshes not found (set FLATCUT_MESHES)");
+    let Some(meshes) = flatcut::testing::shared_meshes() else {
         return;
     };
     let mesh = meshes.join("mannequin-devil.off");

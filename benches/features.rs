@@ -4,7 +4,6 @@
 //! in a one-thread pool, to see what the parallel loops buy on this machine.
 //! Also Σϖ alone (the per-segment call) and geometry + features together
 //! (eqs. 1-2 are part of the paper's features).
-use std::path::{Path, PathBuf};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use flatcut::features::{self, FeatureParams};
@@ -12,21 +11,10 @@ use flatcut::geometry::Geometry;
 use flatcut::load::load;
 use flatcut::mesh::ReadOptions;
 
-fn large_meshes() -> PathBuf {
-    std::env::var_os("FLATCUT_LARGE_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("large-meshes"))
-}
-
 fn bench(c: &mut Criterion) {
-    let path = large_meshes().join("dragon_vrip.ply");
-    if !path.is_file() {
-        eprintln!(
-            "SKIPPED: {} missing (run ../shared/data/fetch-large.sh large-meshes)",
-            path.display()
-        );
+    let Some(path) = flatcut::testing::large_mesh("dragon_vrip.ply") else {
         return;
-    }
+    };
     let l = load(&path, &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
     let params = FeatureParams::default();
     let one = rayon::ThreadPoolBuilder::new()

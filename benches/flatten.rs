@@ -69,12 +69,11 @@ fn bench(c: &mut Criterion) {
             g.bench_function(name, |b| b.iter(|| flatten(black_box(&mesh), p, target)));
         }
     }
-    let devil = std::env::var_os("FLATCUT_MESHES")
-        .map(std::path::PathBuf::from)
-        .unwrap_or_else(|| {
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/meshes")
-        })
-        .join("mannequin-devil.off");
+    let Some(devil) = flatcut::testing::shared_meshes().map(|d| d.join("mannequin-devil.off"))
+    else {
+        g.finish();
+        return;
+    };
     match flatcut::load::load(&devil, &Default::default()) {
         Ok(l) => {
             let disk = flatcut::surgery::make_disk(&l.mesh).expect("mannequin opens into a disk");

@@ -5,7 +5,7 @@
 //! triangle of the whole load (file bytes included), then with the
 //! topology built. `*_and_topology` time read + weld + topology together.
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -48,12 +48,6 @@ unsafe impl GlobalAlloc for Counting {
 
 #[global_allocator]
 static ALLOC: Counting = Counting;
-
-fn large_meshes() -> PathBuf {
-    std::env::var_os("FLATCUT_LARGE_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("large-meshes"))
-}
 
 /// CPU time this thread has run, in ms (Linux; `None` elsewhere). On a
 /// machine shared with other work this is what a read costs, where wall
@@ -120,8 +114,7 @@ fn bench_read(c: &mut Criterion) {
     group.sample_size(10);
     let opts = ReadOptions::default();
 
-    let dragon = large_meshes().join("dragon_vrip.ply");
-    if dragon.is_file() {
+    if let Some(dragon) = flatcut::testing::large_mesh("dragon_vrip.ply") {
         report_peak(&dragon);
         group.bench_function("dragon_ascii_ply_871k", |b| {
             b.iter(|| read(&dragon, &opts).unwrap())
@@ -129,11 +122,6 @@ fn bench_read(c: &mut Criterion) {
         group.bench_function("dragon_ascii_ply_871k_and_topology", |b| {
             b.iter(|| Topology::build(&read(&dragon, &opts).unwrap().0))
         });
-    } else {
-        eprintln!(
-            "SKIPPED dragon: {} not found (bash ../shared/data/fetch-large.sh large-meshes, or set FLATCUT_LARGE_MESHES)",
-            dragon.display()
-        );
     }
 
     let dir = tempfile::tempdir().unwrap();

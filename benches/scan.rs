@@ -12,7 +12,7 @@
 //! one run takes minutes, and criterion would repeat it ten times.
 //! `cargo bench --bench scan`; `FLATCUT_BENCH_CONFIG=off.toml` for a
 //! before/after on one build (e.g. `[flatten] coarse_from_triangles = 0`).
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use flatcut::mesh::{ReadOptions, read, write_stl};
@@ -40,30 +40,19 @@ fn segment(input: &Path, out: &Path) {
 
 fn main() {
     let tmp = tempfile::tempdir().expect("a temporary folder");
-    let shared = std::env::var_os("FLATCUT_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/meshes"));
-    let peaks = shared.join("three_peaks.off");
-    match read(&peaks, &ReadOptions::default()) {
-        Ok((mesh, _)) => {
-            let fine = (0..4).fold(mesh, |m, _| subdivide(&m));
-            let stl = tmp.path().join("three_peaks_x256.stl");
-            write_stl(&stl, &fine, true).expect("the STL is written");
-            println!("three_peaks x256: {} triangles", fine.triangle_count());
-            segment(&stl, &tmp.path().join("peaks"));
+    if let Some(peaks) = flatcut::testing::shared_meshes().map(|d| d.join("three_peaks.off")) {
+        match read(&peaks, &ReadOptions::default()) {
+            Ok((mesh, _)) => {
+                let fine = (0..4).fold(mesh, |m, _| subdivide(&m));
+                let stl = tmp.path().join("three_peaks_x256.stl");
+                write_stl(&stl, &fine, true).expect("the STL is written");
+                println!("three_peaks x256: {} triangles", fine.triangle_count());
+                segment(&stl, &tmp.path().join("peaks"));
+            }
+            Err(e) => eprintln!("SKIPPED: {}: {e}", peaks.display()),
         }
-        Err(e) => eprintln!("SKIPPED: {}: {e}", peaks.display()),
     }
-    let dragon = std::env::var_os("FLATCUT_LARGE_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("large-meshes"))
-        .join("dragon_vrip.ply");
-    if dragon.is_file() {
+    if let Some(dragon) = flatcut::testing::large_mesh("dragon_vrip.ply") {
         segment(&dragon, &tmp.path().join("dragon"));
-    } else {
-        eprintln!(
-            "SKIPPED: {} missing (run ../shared/data/fetch-large.sh large-meshes)",
-            dragon.display()
-        );
     }
 }

@@ -5,7 +5,6 @@
 //! midpoints: 103 552 triangles of the same surface. The 202k-triangle
 //! dragon (`dragon_vrip_res2.ply` from `fetch-large.sh`) runs too when
 //! present. Each is skipped with a message when its file is missing.
-use std::path::{Path, PathBuf};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use flatcut::cut::CutParams;
@@ -40,29 +39,14 @@ fn bench_one(c: &mut Criterion, name: &str, l: &Loaded) {
 }
 
 fn bench(c: &mut Criterion) {
-    let shared = std::env::var_os("FLATCUT_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/meshes"));
-    let devil = shared.join("mannequin-devil.off");
-    if devil.is_file() {
+    if let Some(devil) = flatcut::testing::shared_meshes().map(|d| d.join("mannequin-devil.off")) {
         let l = load(&devil, &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
         let fine = flatcut::load::prepare(subdivide(&l.mesh), Default::default(), 0.0);
         bench_one(c, "mannequin_devil_x4_103k", &fine);
-    } else {
-        eprintln!("SKIPPED: {} missing", devil.display());
     }
-    let large = std::env::var_os("FLATCUT_LARGE_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("large-meshes"));
-    let dragon = large.join("dragon_vrip_res2.ply");
-    if dragon.is_file() {
+    if let Some(dragon) = flatcut::testing::large_mesh("dragon_vrip_res2.ply") {
         let l = load(&dragon, &ReadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
         bench_one(c, "dragon_res2_202k", &l);
-    } else {
-        eprintln!(
-            "SKIPPED: {} missing (run ../shared/data/fetch-large.sh large-meshes)",
-            dragon.display()
-        );
     }
 }
 

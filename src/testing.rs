@@ -3,6 +3,7 @@
 //! `refine::plan`). Public only because the tests and benches are separate
 //! crates; not part of the API a caller should build on.
 use std::collections::HashMap;
+use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
 
@@ -76,6 +77,45 @@ pub fn hold_seams_by_ladder(
     tolerance: f64,
 ) -> Result<Option<Pattern>, FlattenError> {
     crate::flatten::hold::ladder_only(mesh, pattern, chains, params, target, tolerance)
+}
+
+/// The shared real meshes the tests and benches read:
+/// `$FLATCUT_MESHES`, else `../shared/data/meshes` beside the repository.
+/// `None`, with a `SKIPPED` line on stderr naming the folder, when it is
+/// missing: a machine without the data skips visibly instead of failing.
+pub fn shared_meshes() -> Option<PathBuf> {
+    let dir = std::env::var_os("FLATCUT_MESHES")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/meshes"));
+    if dir.is_dir() {
+        Some(dir)
+    } else {
+        eprintln!(
+            "SKIPPED: shared test meshes not found at {} (set FLATCUT_MESHES)",
+            dir.display()
+        );
+        None
+    }
+}
+
+/// The large mesh `name` of `fetch-large.sh` (the dragons):
+/// `$FLATCUT_LARGE_MESHES/name`, else `large-meshes/name` in the
+/// repository, where `.ci/run` fetches them. `None`, with a `SKIPPED` line
+/// on stderr naming the file, when it is missing.
+pub fn large_mesh(name: &str) -> Option<PathBuf> {
+    let path = std::env::var_os("FLATCUT_LARGE_MESHES")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("large-meshes"))
+        .join(name);
+    if path.is_file() {
+        Some(path)
+    } else {
+        eprintln!(
+            "SKIPPED: {} missing (run ../shared/data/fetch-large.sh large-meshes, or set FLATCUT_LARGE_MESHES)",
+            path.display()
+        );
+        None
+    }
 }
 
 /// Each triangle of `m` into four through its edge midpoints (shared per

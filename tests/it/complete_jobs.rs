@@ -1,12 +1,12 @@
 //! Every scan gives a complete job with an honest verdict: closed, handle-rich
 //! and messy scans (man, cheese, elephant, pig, the dragons), units, debris,
 //! and a report that describes the files written beside it.
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Output;
 
 use flatcut::mesh::{Mesh, ReadOptions, read, write_off};
 
-use crate::support::{report, segment_with};
+use crate::support::{large_mesh, report, segment_with};
 
 fn segment(inputs: &[&Path], out: &Path, config: Option<&Path>) -> Output {
     segment_with(inputs, out, config)
@@ -18,24 +18,6 @@ fn f(v: &serde_json::Value) -> f64 {
 
 fn u(v: &serde_json::Value) -> u64 {
     v.as_u64().unwrap_or_else(|| panic!("not a count: {v}"))
-}
-
-/// The large meshes of `fetch-large.sh`: `$FLATCUT_LARGE_MESHES`, else
-/// `large-meshes/` in the repository (where `.ci/run` fetches them).
-fn large_mesh(name: &str) -> Option<PathBuf> {
-    let dir = std::env::var_os("FLATCUT_LARGE_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("large-meshes"));
-    let path = dir.join(name);
-    if path.is_file() {
-        Some(path)
-    } else {
-        eprintln!(
-            "SKIPPED: {} missing (run ../shared/data/fetch-large.sh large-meshes)",
-            path.display()
-        );
-        None
-    }
 }
 
 /// The job in `dir` is complete, with the verdict its pieces' figures give:

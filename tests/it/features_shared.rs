@@ -11,7 +11,7 @@ use flatcut::mesh::{PlyColors, PlyEncoding, write_obj, write_off, write_ply, wri
 
 #[test]
 fn gauss_bonnet_holds_on_every_shared_mesh() {
-    let dir = match support::meshes_dir() {
+    let dir = match support::shared_meshes() {
         Some(d) => d,
         None => return,
     };

@@ -155,7 +155,7 @@ fn mutated_valid_files_never_panic() {
         );
     }
     // And the start of a real file (cut off, so itself an error).
-    if let Some(dir) = support::meshes_dir()
+    if let Some(dir) = support::shared_meshes()
         && let Ok(head) = std::fs::read(dir.join("head.off"))
     {
         seeds.push(head[..head.len().min(6000)].to_vec());

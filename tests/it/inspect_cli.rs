@@ -46,7 +46,7 @@ const TABLE: &[(&str, u64, u64, u64, u64)] = &[
 
 #[test]
 fn inspect_json_gives_the_readme_counts_for_every_shared_mesh() {
-    let Some(dir) = support::meshes_dir() else {
+    let Some(dir) = support::shared_meshes() else {
         return;
     };
     for &(name, v, f, loops, comps) in TABLE {
@@ -70,7 +70,7 @@ fn inspect_json_gives_the_readme_counts_for_every_shared_mesh() {
 
 #[test]
 fn genus_of_the_closed_shared_meshes() {
-    let Some(dir) = support::meshes_dir() else {
+    let Some(dir) = support::shared_meshes() else {
         return;
     };
     for (name, genus) in [("elephant.off", 3), ("cheese.off", 133), ("fandisk.off", 0)] {

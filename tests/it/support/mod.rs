@@ -5,7 +5,6 @@ pub mod cut_check;
 pub mod daemon;
 
 use std::f64::consts::TAU;
-use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
 
 use flatcut::features::{FeatureParams, Features};
@@ -18,28 +17,12 @@ pub fn target() -> f64 {
     flatcut::params::RefineParams::default().edge_max_target
 }
 
-/// The shared real meshes: `$FLATCUT_MESHES`, else `../shared/data/meshes`
-/// beside the repository. `None` (and a message on stderr) when absent, so a
-/// test can skip instead of failing on a machine without the data.
-pub fn meshes_dir() -> Option<PathBuf> {
-    let dir = std::env::var_os("FLATCUT_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/meshes"));
-    if dir.is_dir() {
-        Some(dir)
-    } else {
-        eprintln!(
-            "SKIPPED: shared test meshes not found at {} (set FLATCUT_MESHES)",
-            dir.display()
-        );
-        None
-    }
-}
+pub use flatcut::testing::{large_mesh, shared_meshes};
 
-/// `meshes_dir()/name`, or return from the calling test with a skip message.
+/// `shared_meshes()/name`, or return from the calling test with a skip message.
 macro_rules! shared_mesh {
     ($name:expr) => {
-        match $crate::support::meshes_dir() {
+        match $crate::support::shared_meshes() {
             Some(d) => d.join($name),
             None => return,
         }
