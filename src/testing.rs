@@ -84,18 +84,15 @@ pub fn hold_seams_by_ladder(
 /// `None`, with a `SKIPPED` line on stderr naming the folder, when it is
 /// missing: a machine without the data skips visibly instead of failing.
 pub fn shared_meshes() -> Option<PathBuf> {
-    let dir = std::env::var_os("FLATCUT_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/data/meshes"));
-    if dir.is_dir() {
-        Some(dir)
-    } else {
+    let dir = data_path("FLATCUT_MESHES", "../shared/data/meshes");
+    if !dir.is_dir() {
         eprintln!(
             "SKIPPED: shared test meshes not found at {} (set FLATCUT_MESHES)",
             dir.display()
         );
-        None
+        return None;
     }
+    Some(dir)
 }
 
 /// The large mesh `name` of `fetch-large.sh` (the dragons):
@@ -103,19 +100,22 @@ pub fn shared_meshes() -> Option<PathBuf> {
 /// repository, where `.ci/run` fetches them. `None`, with a `SKIPPED` line
 /// on stderr naming the file, when it is missing.
 pub fn large_mesh(name: &str) -> Option<PathBuf> {
-    let path = std::env::var_os("FLATCUT_LARGE_MESHES")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("large-meshes"))
-        .join(name);
-    if path.is_file() {
-        Some(path)
-    } else {
+    let path = data_path("FLATCUT_LARGE_MESHES", "large-meshes").join(name);
+    if !path.is_file() {
         eprintln!(
             "SKIPPED: {} missing (run ../shared/data/fetch-large.sh large-meshes, or set FLATCUT_LARGE_MESHES)",
             path.display()
         );
-        None
+        return None;
     }
+    Some(path)
+}
+
+/// `$var`, else `default` taken from the repository's folder.
+fn data_path(var: &str, default: &str) -> PathBuf {
+    std::env::var_os(var)
+        .map(PathBuf::from)
+        .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join(default))
 }
 
 /// Each triangle of `m` into four through its edge midpoints (shared per
