@@ -20,6 +20,9 @@ const MAX_POLES: usize = 40;
 const SMOOTH: f32 = 0.1;
 /// Circles smaller than this share of the largest are not taken.
 const MIN_SHARE: f32 = 0.03;
+/// Circles that overlap by more than this share of their radii's sum
+/// overlap for certain, f32 rounding of their centres aside.
+const DEEP: f32 = 1e-3;
 
 /// Circles inside the polygon `pts` (either winding): the largest first.
 /// Never empty: a polygon too thin for the grid gets one circle of its
@@ -120,6 +123,21 @@ fn clearance(pts: &[Point], p: Point) -> f32 {
 /// a little; 0 where no circles come near. Only the circles that reach
 /// into the other's box are compared.
 pub(super) fn overlap(a: &[Circle], b: &[Circle], a_box: Rect, b_box: Rect) -> f32 {
+    overlap_within(a, b, a_box, b_box, f32::INFINITY).0
+}
+
+/// [`overlap`], and whether two of the circles overlap deeply (by more
+/// than [`DEEP`] of their reach): the circles lie inside their shapes, so
+/// then the shapes overlap for certain, and no test of their outlines is
+/// needed. Once they do and the sum passes `budget`, it stops counting
+/// (the sum returned is then above `budget`, not the whole overlap).
+pub(super) fn overlap_within(
+    a: &[Circle],
+    b: &[Circle],
+    a_box: Rect,
+    b_box: Rect,
+    budget: f32,
+) -> (f32, bool) {
     // only the circles that reach into the other's box can overlap
     let reaches = |c: &&Circle, r: &Rect| {
         let m = c.radius * (1.0 + SMOOTH);
@@ -139,6 +157,7 @@ pub(super) fn overlap(a: &[Circle], b: &[Circle], a_box: Rect, b_box: Rect) -> f
     }
     let near_b = &near_b[..nb];
     let mut sum = 0.0;
+    let mut deep = false;
     for ca in a.iter().filter(|c| reaches(c, &b_box)) {
         for cb in near_b {
             let reach = ca.radius + cb.radius;
@@ -148,6 +167,7 @@ pub(super) fn overlap(a: &[Circle], b: &[Circle], a_box: Rect, b_box: Rect) -> f
             let eps = SMOOTH * reach;
             if d2 < (reach + eps) * (reach + eps) {
                 let depth = reach - d2.sqrt();
+                deep |= depth > DEEP * reach;
                 let d = if depth >= eps {
                     depth
                 } else {
@@ -156,8 +176,11 @@ pub(super) fn overlap(a: &[Circle], b: &[Circle], a_box: Rect, b_box: Rect) -> f
                 sum += d * ca.radius.min(cb.radius);
             }
         }
+        if deep && sum > budget {
+            break;
+        }
     }
-    sum
+    (sum, deep)
 }
 
 #[cfg(test)]
@@ -198,5 +221,87 @@ mod tests {
         assert_eq!(at(500.0), 0.0);
         // degenerate shapes get one circle
         assert_eq!(poles(&[Point(0.0, 0.0), Point(1.0, 0.0)]).len(), 1);
+    }
+
+    /// Whether two polygons' interiors meet: an edge of one crosses an
+    /// edge of the other, or a vertex of one lies inside the other.
+    fn polygons_overlap(a: &[Point], b: &[Point]) -> bool {
+        let cross =
+            |o: Point, p: Point, q: Point| (p.0 - o.0) * (q.1 - o.1) - (p.1 - o.1) * (q.0 - o.0);
+        let edges = |pts: &[Point]| {
+            let n = pts.len();
+            (0..n)
+                .map(move |k| (pts[k], pts[(k + 1) % n]))
+                .collect::<Vec<_>>()
+        };
+        let crossing = edges(a).iter().any(|&(p, q)| {
+            edges(b).iter().any(|&(r, s)| {
+                cross(p, q, r) * cross(p, q, s) < 0.0 && cross(r, s, p) * cross(r, s, q) < 0.0
+            })
+        });
+        crossing || a.iter().any(|&p| inside(b, p)) || b.iter().any(|&p| inside(a, p))
+    }
+
+    #[test]
+    fn deep_circles_mean_the_shapes_overlap_and_the_budget_only_stops_above_it() {
+        let ell: Vec<Point> = [
+            (0.0, 0.0),
+            (100.0, 0.0),
+            (100.0, 20.0),
+            (20.0, 20.0),
+            (20.0, 80.0),
+            (0.0, 80.0),
+        ]
+        .iter()
+        .map(|&(x, y)| Point(x, y))
+        .collect();
+        let ps = poles(&ell);
+        let a_box = Rect::try_new(0.0, 0.0, 100.0, 80.0).unwrap();
+        let (mut deep_seen, mut apart_seen) = (0, 0);
+        for i in -20..=20 {
+            for j in -16..=16 {
+                let (dx, dy) = (6.0 * i as f32, 6.0 * j as f32);
+                let moved: Vec<Point> = ell.iter().map(|p| Point(p.0 + dx, p.1 + dy)).collect();
+                let circles: Vec<Circle> = ps
+                    .iter()
+                    .map(|c| Circle {
+                        center: Point(c.center.0 + dx, c.center.1 + dy),
+                        radius: c.radius,
+                    })
+                    .collect();
+                let b_box = Rect::try_new(dx, dy, dx + 100.0, dy + 80.0).unwrap();
+                let (o, deep) = overlap_within(&ps, &circles, a_box, b_box, f32::INFINITY);
+                assert_eq!(o, overlap(&ps, &circles, a_box, b_box));
+                if deep {
+                    deep_seen += 1;
+                    assert!(
+                        polygons_overlap(&ell, &moved),
+                        "deep circles at ({dx}, {dy}) but the shapes do not overlap"
+                    );
+                    // stopped by a budget: above it, never above the whole
+                    let (part, still) = overlap_within(&ps, &circles, a_box, b_box, 0.5 * o);
+                    assert!(
+                        still && part > 0.5 * o && part <= o * (1.0 + 1e-6),
+                        "{part} of {o}"
+                    );
+                } else if !polygons_overlap(&ell, &moved) {
+                    apart_seen += 1;
+                }
+            }
+        }
+        assert!(
+            deep_seen > 100 && apart_seen > 100,
+            "{deep_seen} deep, {apart_seen} apart"
+        );
+        // side by side, touching along x = 100: not deep
+        let touching: Vec<Circle> = ps
+            .iter()
+            .map(|c| Circle {
+                center: Point(c.center.0 + 100.0, c.center.1),
+                radius: c.radius,
+            })
+            .collect();
+        let t_box = Rect::try_new(100.0, 0.0, 200.0, 80.0).unwrap();
+        assert!(!overlap_within(&ps, &touching, a_box, t_box, f32::INFINITY).1);
     }
 }
