@@ -1,15 +1,19 @@
 //! The improvement of a first layout: shrink the strip, let pieces
 //! overlap, and separate them again, after Gardeyn & Wauters' sparrow ("An
 //! effective approach to nesting irregular pieces on a strip: guided local
-//! search in overlap space", 2024/25). Written here on jagua-rs's public
-//! collision queries, not from sparrow's source.
+//! search in overlap space", 2024/25, and "An open-source heuristic to
+//! reboot 2D nesting research", 2025). Written here on jagua-rs's public
+//! collision queries; the placement search and its settings follow
+//! sparrow's published ones (its paper's Algorithm 6, the defaults of its
+//! repository), the code is not sparrow's.
 //!
 //! - Explore: from the best feasible layout, the strip is shortened by a
 //!   share (halved after each failure, down to [`MIN_SHRINK`]); pieces
 //!   beyond the new end are pushed inside, overlapping others.
 //! - Separate: while pieces overlap, each overlapping piece moves to the
 //!   placement of least *weighted* overlap with the others among random
-//!   samples over the strip and near where it is, refined by a descent;
+//!   samples within its own box and over the strip, the best few of them
+//!   refined by a coordinate descent ([`Separator::move_item`]);
 //!   after each sweep the weight of every pair still overlapping grows
 //!   (more the deeper it is) and the others' decay (guided local search),
 //!   so a pair that keeps overlapping is pushed apart at the expense of
@@ -34,10 +38,17 @@ use super::Stop;
 use super::poles::{overlap, overlap_within, poles};
 use super::search::Search;
 
-/// The first shrink of the strip, as a share of its length.
-const START_SHRINK: f32 = 0.04;
+/// The first shrink of the strip, as a share of its length. Small: a
+/// small shrink separates in a few milliseconds, a failed attempt costs
+/// far more. This shrink, the smallest, [`GIVE_UP`], [`PATIENCE`] and
+/// the placement search of [`Separator::move_item`] together, on issue
+/// 16's five jobs (mean utilisation; the earlier 0.04, 0.002, 4, 12 and
+/// 40 + 30 samples with one short descent): 62.2 → 62.8 % at 500 ms (16
+/// seeds), 62.9 → 65.5 % at 2 s (12 seeds; the earlier search stopped by
+/// itself by 1.4 s), 62.9 → 66.5 % at 5 s (2 seeds; sparrow 68.3 %).
+const START_SHRINK: f32 = 0.01;
 /// The smallest shrink.
-const MIN_SHRINK: f32 = 0.002;
+const MIN_SHRINK: f32 = 0.001;
 /// A layout this close to the length bound (as a share of it) is taken
 /// as done: no layout is shorter than the bound, so at most this share of
 /// the material is left to gain.
@@ -46,15 +57,29 @@ const CLOSE: f32 = 0.01;
 /// layout is taken as converged and the search stops before its deadline:
 /// the time limit is a cap, not a cost every job pays (a 4-piece job spent
 /// all of its 500 ms failing at 0.2 %).
-const GIVE_UP: usize = 4;
+const GIVE_UP: usize = 10;
 /// Sweeps without progress before a strike; strikes before giving up.
-const PATIENCE: usize = 12;
+const PATIENCE: usize = 25;
 const STRIKES: usize = 3;
-/// Samples per move: over the whole strip, and near the piece.
-const GLOBAL_SAMPLES: usize = 40;
-const LOCAL_SAMPLES: usize = 30;
-/// Evaluations of the descent that refines a move.
-const DESCENT_EVALS: usize = 40;
+/// Samples per move: within the piece's own box, and over the strip.
+const FOCUSED_SAMPLES: usize = 25;
+const STRIP_SAMPLES: usize = 50;
+/// The best samples, apart by at least [`APART`] of the piece's smaller
+/// side, each refined by a [`COARSE`] descent; the best then by a
+/// [`FINE`] one.
+const STARTS: usize = 3;
+const APART: f32 = 0.05;
+const COARSE: Descent = Descent {
+    step: (0.25, 0.02),
+    turn_deg: (5.0, 1.0),
+};
+const FINE: Descent = Descent {
+    step: (0.01, 0.001),
+    turn_deg: (0.5, 0.05),
+};
+/// Evaluations one descent may take, at most (it ends by its steps long
+/// before: each failure halves one).
+const DESCENT_EVALS: usize = 200;
 /// Weight growth of an overlapping pair per sweep: from `LOW` (shallowest)
 /// to `HIGH` (deepest of the sweep); decay of the others.
 const WEIGHT_LOW: f32 = 1.2;
@@ -77,6 +102,14 @@ fn box_share(a: Rect, b: Rect) -> f32 {
     } else {
         0.0
     }
+}
+
+/// A coordinate descent's steps: the translation's, as shares of the
+/// piece's smaller side, and the turn's (free rotation only), each from
+/// its first to its last (the descent ends when all are below their last).
+struct Descent {
+    step: (f32, f32),
+    turn_deg: (f32, f32),
 }
 
 /// Ignores the hazard of one placed item (the one being moved).
@@ -446,83 +479,148 @@ impl<'a> Separator<'a> {
         Some(sum)
     }
 
-    /// Moves item `i` to the placement of least weighted overlap found.
+    /// Moves item `i` to the placement of least weighted overlap found:
+    /// [`FOCUSED_SAMPLES`] within its own box and [`STRIP_SAMPLES`] over
+    /// the strip, each in a random allowed orientation; the [`STARTS`] best
+    /// (apart) refined by a [`COARSE`] descent, the best of all then by a
+    /// [`FINE`] one. Where it is counts as a sample, so a move never makes
+    /// its weighted overlap larger.
     fn move_item(&mut self, i: usize) {
         let cur = self.dts[i];
+        let own = self.s.problem.layout().placed_items()[self.keys[i]]
+            .shape()
+            .bbox();
+        let side = {
+            let b = self.s.items[i].shape_cd().bbox();
+            b.width().min(b.height())
+        };
+        // the best samples, cheapest first, apart from each other
+        let mut best: Vec<(f32, DTransformation)> = Vec::with_capacity(STARTS);
+        let keep = |best: &mut Vec<(f32, DTransformation)>, c: f32, dt: DTransformation| {
+            let (x, y) = dt.translation();
+            let near = best.iter().position(|(_, d)| {
+                let (a, b) = d.translation();
+                (a - x).hypot(b - y) < APART * side
+            });
+            match near {
+                Some(k) if c < best[k].0 => best[k] = (c, dt),
+                Some(_) => return,
+                None if best.len() < STARTS => best.push((c, dt)),
+                None if c < best[STARTS - 1].0 => best[STARTS - 1] = (c, dt),
+                None => return,
+            }
+            best.sort_by(|a, b| a.0.total_cmp(&b.0));
+        };
         // where the piece is now may reach beyond a shortened strip
-        let mut best_cost = self.cost(i, &cur, f32::INFINITY).unwrap_or(f32::INFINITY);
-        let mut best = cur;
-        let diameter = self.s.items[i].shape_cd().diameter();
-        let length = self.s.problem.strip_width();
-        for k in 0..GLOBAL_SAMPLES + LOCAL_SAMPLES {
-            if best_cost == 0.0 {
+        let here = self.cost(i, &cur, f32::INFINITY).unwrap_or(f32::INFINITY);
+        keep(&mut best, here, cur);
+        let (length, edge) = (
+            self.s.problem.strip_width(),
+            self.s.half_gap + 2.0 * self.tiny(),
+        );
+        for k in 0..FOCUSED_SAMPLES + STRIP_SAMPLES {
+            if best[0].0 == 0.0 {
                 break;
             }
-            let dt = if k < GLOBAL_SAMPLES {
-                let no = self.s.orientations[i].len();
-                let o = &self.s.orientations[i][self.s.rng.below(no)];
-                let edge = self.s.half_gap + 2.0 * self.tiny();
-                let (x0, x1) = (edge - o.bbox.x_min, length - edge - o.bbox.x_max);
-                let (y0, y1) = (edge - o.bbox.y_min, self.s.width - edge - o.bbox.y_max);
-                if x1 < x0 || y1 < y0 {
-                    continue;
-                }
-                let x = x0 + (x1 - x0) * self.s.rng.unit();
-                let y = y0 + (y1 - y0) * self.s.rng.unit();
-                DTransformation::new(o.rotation, (x, y)).with_reflection(o.reflected)
+            let o = &self.s.orientations[i][self.s.rng.below(self.s.orientations[i].len())];
+            let (mut x0, mut x1) = (edge - o.bbox.x_min, length - edge - o.bbox.x_max);
+            let (mut y0, mut y1) = (edge - o.bbox.y_min, self.s.width - edge - o.bbox.y_max);
+            if k < FOCUSED_SAMPLES {
+                (x0, x1) = (x0.max(own.x_min), x1.min(own.x_max));
+                (y0, y1) = (y0.max(own.y_min), y1.min(own.y_max));
+            }
+            if x1 < x0 || y1 < y0 {
+                continue;
+            }
+            let x = x0 + (x1 - x0) * self.s.rng.unit();
+            let y = y0 + (y1 - y0) * self.s.rng.unit();
+            let dt = DTransformation::new(o.rotation, (x, y)).with_reflection(o.reflected);
+            let bound = if best.len() < STARTS {
+                f32::INFINITY
             } else {
-                let (x, y) = cur.translation();
-                let r = 0.1 * diameter;
-                let dx = (2.0 * self.s.rng.unit() - 1.0) * r;
-                let dy = (2.0 * self.s.rng.unit() - 1.0) * r;
-                let rot = if self.s.free {
-                    cur.rotation() + (2.0 * self.s.rng.unit() - 1.0) * 0.15
-                } else {
-                    cur.rotation()
-                };
-                DTransformation::new(rot, (x + dx, y + dy)).with_reflection(cur.reflected)
+                best[STARTS - 1].0
             };
-            if let Some(c) = self.cost(i, &dt, best_cost)
-                && c < best_cost
-            {
-                (best_cost, best) = (c, dt);
+            if let Some(c) = self.cost(i, &dt, bound) {
+                keep(&mut best, c, dt);
             }
         }
-        // descent on the best: steps along x, y (and the angle), halved when stuck
-        let mut step = 0.05 * diameter;
-        let mut turn = 0.05f32;
-        let mut evals = 0;
-        while evals < DESCENT_EVALS && best_cost > 0.0 && step > 1e-4 * diameter {
-            let (x, y) = best.translation();
-            let r = best.rotation();
-            let mut moves = vec![
-                (r, x + step, y),
-                (r, x - step, y),
-                (r, x, y + step),
-                (r, x, y - step),
-            ];
-            if self.s.free {
-                moves.push((r + turn, x, y));
-                moves.push((r - turn, x, y));
+        for (c, dt) in best.clone() {
+            if c == 0.0 || c == f32::INFINITY {
+                break;
             }
-            let mut moved = false;
-            for (r, x, y) in moves {
+            let (c, dt) = self.descend(i, c, dt, &COARSE, side);
+            keep(&mut best, c, dt);
+        }
+        let (c, dt) = best[0];
+        let (_, dt) = if c > 0.0 && c < f32::INFINITY {
+            self.descend(i, c, dt, &FINE, side)
+        } else {
+            (c, dt)
+        };
+        if dt != cur {
+            self.replace(i, dt);
+        }
+    }
+
+    /// Refines placement `dt` of item `i` (cost `c`) by a coordinate
+    /// descent: two candidates on either side along a random axis (x, y,
+    /// a diagonal, or where rotation is free the turn, drawn twice as often
+    /// as each of the others: 65.3 against 64.9 % at 2 s); the axis's step
+    /// grows 1.1× where one is better and halves where not, and then the
+    /// axis changes; until every step is below its last or the cost is 0.
+    fn descend(
+        &mut self,
+        i: usize,
+        mut c: f32,
+        mut dt: DTransformation,
+        d: &Descent,
+        side: f32,
+    ) -> (f32, DTransformation) {
+        let axes = if self.s.free { 6 } else { 4 };
+        let (min_step, min_turn) = (d.step.1 * side, d.turn_deg.1.to_radians());
+        let (mut sx, mut sy, mut turn) =
+            (d.step.0 * side, d.step.0 * side, d.turn_deg.0.to_radians());
+        let mut axis = self.s.rng.below(axes);
+        let mut evals = 0;
+        while c > 0.0
+            && evals < DESCENT_EVALS
+            && (sx >= min_step || sy >= min_step || (self.s.free && turn >= min_turn))
+        {
+            let (x, y) = dt.translation();
+            let r = dt.rotation();
+            let candidates = match axis {
+                0 => [(r, x + sx, y), (r, x - sx, y)],
+                1 => [(r, x, y + sy), (r, x, y - sy)],
+                2 => [(r, x + sx, y + sy), (r, x - sx, y - sy)],
+                3 => [(r, x - sx, y + sy), (r, x + sx, y - sy)],
+                _ => [(r + turn, x, y), (r - turn, x, y)],
+            };
+            let mut found = None;
+            for (r, x, y) in candidates {
                 evals += 1;
-                let dt = DTransformation::new(r, (x, y)).with_reflection(best.reflected);
-                if let Some(c) = self.cost(i, &dt, best_cost)
-                    && c < best_cost
+                let cand = DTransformation::new(r, (x, y)).with_reflection(dt.reflected);
+                let bound = found.map_or(c, |(b, _)| b);
+                if let Some(v) = self.cost(i, &cand, bound)
+                    && v < bound
                 {
-                    (best_cost, best, moved) = (c, dt, true);
-                    break;
+                    found = Some((v, cand));
                 }
             }
-            if !moved {
-                step *= 0.5;
-                turn *= 0.5;
+            let m: f32 = if found.is_some() { 1.1 } else { 0.5 };
+            match axis {
+                0 => sx *= m,
+                1 => sy *= m,
+                2 | 3 => {
+                    sx *= m.sqrt();
+                    sy *= m.sqrt();
+                }
+                _ => turn *= m,
+            }
+            match found {
+                Some(better) => (c, dt) = better,
+                None => axis = self.s.rng.below(axes),
             }
         }
-        if best != cur {
-            self.replace(i, best);
-        }
+        (c, dt)
     }
 }
