@@ -8,8 +8,9 @@
 //! repository), the code is not sparrow's.
 //!
 //! - Explore: from the best feasible layout, the strip is shortened by a
-//!   share (halved after each failure, down to [`MIN_SHRINK`]); pieces
-//!   beyond the new end are pushed inside, overlapping others.
+//!   share (halved after each failure, down to [`MIN_SHRINK`]; doubled
+//!   after one that left no piece overlapping, up to [`MAX_SHRINK`]);
+//!   pieces beyond the new end are pushed inside, overlapping others.
 //! - Separate: while pieces overlap, each overlapping piece moves to the
 //!   placement of least *weighted* overlap with the others among random
 //!   samples within its own box and over the strip, the best few of them
@@ -49,6 +50,13 @@ use super::search::Search;
 const START_SHRINK: f32 = 0.01;
 /// The smallest shrink.
 const MIN_SHRINK: f32 = 0.001;
+/// The largest: a shrink that leaves no piece overlapping was too timid
+/// and doubles, up to this. On a sheet far wider than its pieces
+/// (patch-01's four on 1500 mm) steps of 1 % took the whole 500 ms and
+/// ended at 22.3 % utilisation; doubling, 172–185 ms to come within
+/// [`CLOSE`] of the length bound, at 27.8 % (issue 16's five jobs the
+/// same within their noise: 62.9 against 62.7 % at 500 ms, 8 seeds).
+const MAX_SHRINK: f32 = 0.08;
 /// A layout this close to the length bound (as a share of it) is taken
 /// as done: no layout is shorter than the bound, so at most this share of
 /// the material is left to gain.
@@ -128,6 +136,16 @@ impl HazardFilter<BasicHazardEntity> for Among<'_> {
     fn is_irrelevant(&self, _: HazKey, e: &BasicHazardEntity) -> bool {
         !matches!(e, BasicHazardEntity::PlacedItem { id, .. } if self.0.contains(id))
     }
+}
+
+/// How a separation ended.
+enum Separation {
+    /// No piece overlapped another to begin with.
+    Free,
+    /// The pieces overlapping at first were moved apart.
+    Done,
+    /// It gave up with pieces still overlapping.
+    Failed,
 }
 
 /// A collision found: with another item, or with the strip's outside.
@@ -237,15 +255,20 @@ impl<'a> Separator<'a> {
             self.s.problem.change_strip_width(target)?;
             self.push_inside(target);
             self.weights.iter_mut().for_each(|w| *w = 1.0);
-            if self.separate() {
-                self.s.problem.fit_strip()?;
-                best = self.s.problem.save();
-                best_length = self.s.used_length();
-                failed_at_min = 0;
-            } else if shrink > MIN_SHRINK {
-                shrink = (0.5 * shrink).max(MIN_SHRINK);
-            } else {
-                failed_at_min += 1;
+            match self.separate() {
+                Separation::Failed if shrink > MIN_SHRINK => {
+                    shrink = (0.5 * shrink).max(MIN_SHRINK);
+                }
+                Separation::Failed => failed_at_min += 1,
+                done => {
+                    if matches!(done, Separation::Free) {
+                        shrink = (2.0 * shrink).min(MAX_SHRINK);
+                    }
+                    self.s.problem.fit_strip()?;
+                    best = self.s.problem.save();
+                    best_length = self.s.used_length();
+                    failed_at_min = 0;
+                }
             }
         };
         self.s.problem.restore(&best);
@@ -287,11 +310,11 @@ impl<'a> Separator<'a> {
         self.set_placed(idx, dt);
     }
 
-    /// Guided local search until no pair collides (true) or it gives up.
-    fn separate(&mut self) -> bool {
+    /// Guided local search until no pair collides or it gives up.
+    fn separate(&mut self) -> Separation {
         let mut pairs = self.collisions();
         if pairs.is_empty() {
-            return true;
+            return Separation::Free;
         }
         let mut best_total: f32 = pairs.iter().map(|p| p.2).sum();
         let mut best = self.s.problem.save();
@@ -299,7 +322,7 @@ impl<'a> Separator<'a> {
             let mut stale = 0;
             while stale < PATIENCE {
                 if self.s.late() {
-                    return false;
+                    return Separation::Failed;
                 }
                 let mut moving: Vec<usize> = pairs.iter().flat_map(|p| [p.0, p.1]).collect();
                 moving.sort_unstable();
@@ -311,13 +334,13 @@ impl<'a> Separator<'a> {
                 }
                 for i in moving {
                     if self.s.late() {
-                        return false;
+                        return Separation::Failed;
                     }
                     self.move_item(i);
                 }
                 pairs = self.collisions();
                 if pairs.is_empty() {
-                    return true;
+                    return Separation::Done;
                 }
                 let total: f32 = pairs.iter().map(|p| p.2).sum();
                 if total < 0.98 * best_total {
@@ -331,7 +354,7 @@ impl<'a> Separator<'a> {
             self.sync();
             pairs = self.collisions();
         }
-        false
+        Separation::Failed
     }
 
     /// Grows the weights of the colliding pairs, decays the others'.
