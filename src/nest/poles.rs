@@ -187,9 +187,9 @@ pub(super) fn overlap_within(
 mod tests {
     use super::*;
 
-    #[test]
-    fn poles_lie_inside_and_overlap_grows_with_depth() {
-        let ell: Vec<Point> = [
+    /// An L: 100 × 80 mm, its arms 20 mm wide.
+    fn ell() -> Vec<Point> {
+        [
             (0.0, 0.0),
             (100.0, 0.0),
             (100.0, 20.0),
@@ -199,23 +199,30 @@ mod tests {
         ]
         .iter()
         .map(|&(x, y)| Point(x, y))
-        .collect();
+        .collect()
+    }
+
+    /// The circles `ps` moved by `(dx, dy)`.
+    fn shifted(ps: &[Circle], dx: f32, dy: f32) -> Vec<Circle> {
+        ps.iter()
+            .map(|c| Circle {
+                center: Point(c.center.0 + dx, c.center.1 + dy),
+                radius: c.radius,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn poles_lie_inside_and_overlap_grows_with_depth() {
+        let ell = ell();
         let ps = poles(&ell);
         assert!(ps.len() > 3, "{}", ps.len());
         for c in &ps {
             assert!(inside(&ell, c.center));
             assert!(clearance(&ell, c.center) >= c.radius - 1e-3);
         }
-        let shifted = |dx: f32| -> Vec<Circle> {
-            ps.iter()
-                .map(|c| Circle {
-                    center: Point(c.center.0 + dx, c.center.1),
-                    radius: c.radius,
-                })
-                .collect()
-        };
         let boxed = |dx: f32| Rect::try_new(dx, 0.0, dx + 100.0, 80.0).unwrap();
-        let at = |dx: f32| overlap(&ps, &shifted(dx), boxed(0.0), boxed(dx));
+        let at = |dx: f32| overlap(&ps, &shifted(&ps, dx, 0.0), boxed(0.0), boxed(dx));
         let (o1, o2, o3) = (at(60.0), at(30.0), at(5.0));
         assert!(o1 < o2 && o2 < o3, "{o1} {o2} {o3}");
         assert_eq!(at(500.0), 0.0);
@@ -244,17 +251,7 @@ mod tests {
 
     #[test]
     fn deep_circles_mean_the_shapes_overlap_and_the_budget_only_stops_above_it() {
-        let ell: Vec<Point> = [
-            (0.0, 0.0),
-            (100.0, 0.0),
-            (100.0, 20.0),
-            (20.0, 20.0),
-            (20.0, 80.0),
-            (0.0, 80.0),
-        ]
-        .iter()
-        .map(|&(x, y)| Point(x, y))
-        .collect();
+        let ell = ell();
         let ps = poles(&ell);
         let a_box = Rect::try_new(0.0, 0.0, 100.0, 80.0).unwrap();
         let (mut deep_seen, mut apart_seen) = (0, 0);
@@ -262,13 +259,7 @@ mod tests {
             for j in -16..=16 {
                 let (dx, dy) = (6.0 * i as f32, 6.0 * j as f32);
                 let moved: Vec<Point> = ell.iter().map(|p| Point(p.0 + dx, p.1 + dy)).collect();
-                let circles: Vec<Circle> = ps
-                    .iter()
-                    .map(|c| Circle {
-                        center: Point(c.center.0 + dx, c.center.1 + dy),
-                        radius: c.radius,
-                    })
-                    .collect();
+                let circles = shifted(&ps, dx, dy);
                 let b_box = Rect::try_new(dx, dy, dx + 100.0, dy + 80.0).unwrap();
                 let (o, deep) = overlap_within(&ps, &circles, a_box, b_box, f32::INFINITY);
                 assert_eq!(o, overlap(&ps, &circles, a_box, b_box));
@@ -294,13 +285,7 @@ mod tests {
             "{deep_seen} deep, {apart_seen} apart"
         );
         // side by side, touching along x = 100: not deep
-        let touching: Vec<Circle> = ps
-            .iter()
-            .map(|c| Circle {
-                center: Point(c.center.0 + 100.0, c.center.1),
-                radius: c.radius,
-            })
-            .collect();
+        let touching = shifted(&ps, 100.0, 0.0);
         let t_box = Rect::try_new(100.0, 0.0, 200.0, 80.0).unwrap();
         assert!(!overlap_within(&ps, &touching, a_box, t_box, f32::INFINITY).1);
     }
