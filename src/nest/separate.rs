@@ -31,7 +31,7 @@ use jagua_rs::collision_detection::hazards::collector::BasicHazardCollector;
 use jagua_rs::collision_detection::hazards::filter::HazardFilter;
 use jagua_rs::entities::PItemKey;
 use jagua_rs::geometry::DTransformation;
-use jagua_rs::geometry::geo_traits::{Transformable, TransformableFrom};
+use jagua_rs::geometry::geo_traits::{CollidesWith, Transformable, TransformableFrom};
 use jagua_rs::geometry::primitives::{Circle, Rect};
 use jagua_rs::probs::spp::entities::{SPPlacement, SPSolution};
 
@@ -459,12 +459,7 @@ impl<'a> Separator<'a> {
         self.unsure.clear();
         for (j, key) in self.keys.iter().enumerate() {
             let other = layout.placed_items()[*key].shape().bbox();
-            if j == i
-                || other.x_min > b.x_max
-                || b.x_min > other.x_max
-                || other.y_min > b.y_max
-                || b.y_min > other.y_max
-            {
+            if j == i || !b.collides_with(&other) {
                 continue;
             }
             let (w, floor) = (self.weights[i * n + j], pair(j, other));
