@@ -31,13 +31,15 @@ use jagua_rs::collision_detection::hazards::collector::BasicHazardCollector;
 use jagua_rs::collision_detection::hazards::filter::HazardFilter;
 use jagua_rs::entities::PItemKey;
 use jagua_rs::geometry::DTransformation;
+use jagua_rs::geometry::Transformation;
 use jagua_rs::geometry::geo_traits::{CollidesWith, Transformable, TransformableFrom};
-use jagua_rs::geometry::primitives::{Circle, Rect};
+use jagua_rs::geometry::primitives::{Circle, Point, Rect};
 use jagua_rs::probs::spp::entities::{SPPlacement, SPSolution};
 
 use super::Stop;
 use super::poles::{overlap, overlap_within, poles};
 use super::search::Search;
+use super::simplify::convex_hull;
 
 /// The first shrink of the strip, as a share of its length. Small: a
 /// small shrink separates in a few milliseconds, a failed attempt costs
@@ -112,6 +114,26 @@ fn box_share(a: Rect, b: Rect) -> f32 {
     }
 }
 
+/// The box of a shape placed by `t`, from its convex `hull`: the shape's
+/// extreme points are the hull's, moved by the same arithmetic, so the box
+/// is the one jagua-rs finds for the whole outline, at the cost of a few
+/// points (on issue 16's five jobs, 19 hull points against 100 vertices
+/// on average, 32 at most).
+fn placed_box(hull: &[Point], t: &Transformation) -> Rect {
+    let (mut lo, mut hi) = (Point(f32::MAX, f32::MAX), Point(f32::MIN, f32::MIN));
+    for p in hull {
+        let q = p.transform_clone(t);
+        lo = Point(lo.0.min(q.0), lo.1.min(q.1));
+        hi = Point(hi.0.max(q.0), hi.1.max(q.1));
+    }
+    Rect {
+        x_min: lo.0,
+        y_min: lo.1,
+        x_max: hi.0,
+        y_max: hi.1,
+    }
+}
+
 /// A coordinate descent's steps: the translation's, as shares of the
 /// piece's smaller side, and the turn's (free rotation only), each from
 /// its first to its last (the descent ends when all are below their last).
@@ -168,6 +190,9 @@ pub(super) struct Separator<'a> {
     /// of the two counts).
     floor: Vec<f32>,
     scratch_poles: Vec<Circle>,
+    /// Per item the convex hull of its shape: its box where placed, found
+    /// without moving the whole outline ([`Separator::cost`]).
+    hulls: Vec<Vec<Point>>,
     collector: BasicHazardCollector,
     /// The items [`Separator::cost`] leaves to jagua-rs (scratch).
     unsure: Vec<usize>,
@@ -188,7 +213,25 @@ impl<'a> Separator<'a> {
                 FLOOR * r * r
             })
             .collect();
+        let hulls = s
+            .items
+            .iter()
+            .map(|i| {
+                let pts: Vec<[f64; 2]> = i
+                    .shape_cd()
+                    .vertices()
+                    .iter()
+                    .map(|p| [f64::from(p.0), f64::from(p.1)])
+                    .collect();
+                // f32 -> f64 -> f32 is exact: the hull's points are the shape's
+                convex_hull(&pts)
+                    .iter()
+                    .map(|q| Point(q[0] as f32, q[1] as f32))
+                    .collect()
+            })
+            .collect();
         let mut sep = Self {
+            hulls,
             s,
             placed_poles: poles.clone(),
             poles,
@@ -437,9 +480,7 @@ impl<'a> Separator<'a> {
     fn cost(&mut self, i: usize, dt: &DTransformation, bound: f32) -> Option<f32> {
         let t = dt.compose();
         let s = &mut *self.s;
-        let shape = &mut s.scratch[i];
-        shape.transform_from(s.items[i].shape_cd(), &t);
-        let b = shape.bbox();
+        let b = placed_box(&self.hulls[i], &t);
         let (g, tiny) = (s.half_gap, 1e-5 * (s.width + s.problem.strip_width()));
         if b.x_min < g + tiny
             || b.y_min < g + tiny
@@ -477,6 +518,8 @@ impl<'a> Separator<'a> {
         if self.unsure.is_empty() {
             return Some(sum);
         }
+        // the outline itself is only moved where jagua-rs has to test it
+        s.scratch[i].transform_from(s.items[i].shape_cd(), &t);
         let (weights, placed, mine) = (&self.weights, &self.placed_poles, &self.scratch_poles);
         self.collector.clear();
         let _ = layout.cde().collect_poly_collisions_until(
