@@ -59,16 +59,17 @@ fn assert_settled(site: &Site, valid: &[String], bad: &[String]) {
 #[test]
 fn two_hundred_mixed_files_dropped_at_once_each_end_in_one_place() {
     // all 200 within 240 s: a deadline for "each ends in one place", not
-    // the throughput figure (the daemon benchmark's). It was 90 s until
-    // the injective fallback's energy took ARAP's term (slim::ARAP_WEIGHT):
-    // ALSTOM_TEST4's folding parts then cost 1.5 s a job instead of 0.9 s,
-    // and 156 of the 200 were done at 90 s beside the rest of the suite
+    // the throughput figure (the daemon benchmark's). 75 small panels, 25
+    // each of patch-01 and ALSTOM_TEST4 (1.5 s a job: its parts fold):
+    // 16 s alone on this 2-core machine (75 of patch-01 and 50 of
+    // ALSTOM_TEST4 took 34.5 s in the suite)
     let _timed = support::timed();
     let patch = shared_mesh!("patch-01.off");
     let alstom = shared_mesh!("ALSTOM_TEST4.off");
     let head = shared_mesh!("head.off");
     let pig = shared_mesh!("pig.stl");
     let tmp = tempfile::tempdir().unwrap();
+    let small = support::small_panel(tmp.path());
     let site = Site::new(tmp.path(), "a");
     site.write_config(FLOOD_JOBS, "");
     let mut service = site.start(None);
@@ -78,12 +79,19 @@ fn two_hundred_mixed_files_dropped_at_once_each_end_in_one_place() {
     let mut problems = Vec::new();
     for i in 0..200 {
         match i % 8 {
-            0..=2 => {
+            // most of the valid files small, so that the flood is of files,
+            // not of pipeline time
+            0 | 1 | 4 => {
+                let name = format!("small-{i:03}.stl");
+                site.drop_file(&small, &name);
+                valid.push(name);
+            }
+            2 => {
                 let name = format!("patch-{i:03}.off");
                 site.drop_file(&patch, &name);
                 valid.push(name);
             }
-            3..=4 => {
+            3 => {
                 let name = format!("panel-{i:03}.OFF");
                 site.drop_file(&alstom, &name);
                 valid.push(name);
@@ -286,19 +294,19 @@ fn files_that_arrive_while_the_service_is_down_are_processed_after_start() {
 #[test]
 fn two_instances_on_one_inbox_process_each_file_exactly_once() {
     // all 60 within 60 s: a deadline, not the throughput figure (the
-    // daemon benchmark's); at 30 s it ran out once beside the rest of the
-    // suite on this 2-core machine, now about 2x slower than in session 9
+    // daemon benchmark's). Small panels: 3 s alone on this 2-core machine
+    // (60 of patch-01 took 36.6 s in the suite)
     let _timed = support::timed();
-    let patch = shared_mesh!("patch-01.off");
     let tmp = tempfile::tempdir().unwrap();
+    let panel = support::small_panel(tmp.path());
     let (a, b) = (Site::new(tmp.path(), "a"), Site::new(tmp.path(), "b"));
     a.write_config(FLOOD_JOBS, "settle_ms = 100");
     b.write_config(FLOOD_JOBS, "settle_ms = 100");
     let _sa = a.start(None);
     let _sb = b.start(None);
-    let names: Vec<String> = (0..60).map(|i| format!("shared-{i:02}.off")).collect();
+    let names: Vec<String> = (0..60).map(|i| format!("shared-{i:02}.stl")).collect();
     for n in &names {
-        a.drop_file(&patch, n);
+        a.drop_file(&panel, n);
     }
     assert!(
         wait_for(Duration::from_secs(60), || a.jobs().len() >= names.len()

@@ -5,6 +5,7 @@ pub mod cut_check;
 pub mod daemon;
 
 use std::f64::consts::TAU;
+use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard};
 
 use flatcut::features::{FeatureParams, Features};
@@ -86,6 +87,20 @@ pub fn periodic_grid(
 /// A `nu × nv` quad grid over [0,1]², each quad split in two, mapped by `f`.
 pub fn grid(nu: usize, nv: usize, f: impl Fn(f64, f64) -> [f64; 3]) -> Mesh {
     periodic_grid(nu, nv, false, false, f)
+}
+
+/// A small curved panel written as a binary STL into `dir`: one radian of
+/// a cylinder of radius 100 mm, 100 mm long, 16 × 16 quads (512
+/// triangles). A valid job of a few tens of milliseconds, for the tests of
+/// the service's file handling, where a real scan's pipeline time is only
+/// waiting (patch-01's jobs took 0.35 s each, this one's 0.05 s).
+pub fn small_panel(dir: &Path) -> PathBuf {
+    let mesh = grid(16, 16, |u, v| {
+        [100.0 * u.sin(), 100.0 * v, 100.0 * (1.0 - u.cos())]
+    });
+    let path = dir.join("small-panel.stl");
+    flatcut::mesh::write_stl(&path, &mesh, true).unwrap();
+    path
 }
 
 /// A polar grid: the centre vertex 0, then `rings` rings of `around`
