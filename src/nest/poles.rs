@@ -277,6 +277,75 @@ mod tests {
     }
 
     #[test]
+    fn the_lanes_sum_what_one_pair_at_a_time_sums_to_the_bit() {
+        // one pair at a time, as before the lanes
+        let reference = |a: &[Circle], b: &[Circle], a_box: Rect, b_box: Rect| {
+            let reaches = |c: &Circle, r: &Rect| {
+                let m = c.radius * (1.0 + SMOOTH);
+                c.center.0 + m > r.x_min
+                    && c.center.0 - m < r.x_max
+                    && c.center.1 + m > r.y_min
+                    && c.center.1 - m < r.y_max
+            };
+            let (mut sum, mut deep) = (0.0f32, false);
+            for ca in a.iter().filter(|c| reaches(c, &b_box)) {
+                for cb in b.iter().filter(|c| reaches(c, &a_box)) {
+                    let reach = ca.radius + cb.radius;
+                    let (dx, dy) = (ca.center.0 - cb.center.0, ca.center.1 - cb.center.1);
+                    let d2 = dx * dx + dy * dy;
+                    let eps = SMOOTH * reach;
+                    if d2 < (reach + eps) * (reach + eps) {
+                        let depth = reach - d2.sqrt();
+                        deep |= depth > DEEP * reach;
+                        let d = if depth >= eps {
+                            depth
+                        } else {
+                            eps * eps / (2.0 * eps - depth)
+                        };
+                        sum += d * ca.radius.min(cb.radius);
+                    }
+                }
+            }
+            (sum, deep)
+        };
+        let mut seed = 7u32;
+        let mut unit = || {
+            seed = seed.wrapping_mul(1_664_525).wrapping_add(1_013_904_223);
+            (seed >> 8) as f32 / (1u32 << 24) as f32
+        };
+        let big = Rect::try_new(-1e3, -1e3, 1e3, 1e3).unwrap();
+        let mut near_seen = 0;
+        // 1 to MAX_POLES circles a side: whole lanes, part lanes, one
+        for n in 1..=MAX_POLES {
+            let mut circles = |dx: f32| -> Vec<Circle> {
+                (0..n)
+                    .map(|_| Circle {
+                        center: Point(dx + 100.0 * unit(), 100.0 * unit()),
+                        radius: 1.0 + 9.0 * unit(),
+                    })
+                    .collect()
+            };
+            let (a, b) = (circles(0.0), circles(60.0));
+            let (a_box, b_box) = (
+                Rect::try_new(0.0, 0.0, 100.0, 100.0).unwrap(),
+                Rect::try_new(60.0, 0.0, 160.0, 100.0).unwrap(),
+            );
+            for (ab, bb) in [(a_box, b_box), (big, big)] {
+                let (sum, deep) = overlap_within(&a, &b, ab, bb, f32::INFINITY);
+                let (want, want_deep) = reference(&a, &b, ab, bb);
+                assert_eq!(
+                    sum.to_bits(),
+                    want.to_bits(),
+                    "{n} circles: {sum} against {want}"
+                );
+                assert_eq!(deep, want_deep, "{n} circles");
+                near_seen += usize::from(want > 0.0);
+            }
+        }
+        assert!(near_seen > MAX_POLES, "{near_seen} of the sets came near");
+    }
+
+    #[test]
     fn deep_circles_mean_the_shapes_overlap_and_the_budget_only_stops_above_it() {
         let ell = ell();
         let ps = poles(&ell);

@@ -685,3 +685,53 @@ impl<'a> Separator<'a> {
         (c, dt)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use jagua_rs::geometry::primitives::SPolygon;
+
+    use super::*;
+
+    #[test]
+    fn the_box_from_the_hull_is_the_box_of_the_whole_outline_moved() {
+        // a notched, spiky outline: most of its points are not on its hull
+        let pts: Vec<Point> = (0..60)
+            .map(|k| {
+                let a = std::f32::consts::TAU * k as f32 / 60.0;
+                let r = if k % 4 == 0 {
+                    40.0
+                } else {
+                    25.0 + 0.5 * (k % 7) as f32
+                };
+                Point(r * a.cos() + 3.0, 0.6 * r * a.sin() - 2.0)
+            })
+            .collect();
+        let shape = SPolygon::new(pts).unwrap();
+        let as_f64: Vec<[f64; 2]> = shape
+            .vertices()
+            .iter()
+            .map(|p| [f64::from(p.0), f64::from(p.1)])
+            .collect();
+        let hull: Vec<Point> = convex_hull(&as_f64)
+            .iter()
+            .map(|q| Point(q[0] as f32, q[1] as f32))
+            .collect();
+        assert!(hull.len() < shape.vertices().len() / 2, "{}", hull.len());
+        let mut moved = shape.clone();
+        for k in 0..50 {
+            for reflected in [false, true] {
+                let dt = DTransformation::new(0.37 * k as f32, (11.3 * k as f32, -7.9 * k as f32))
+                    .with_reflection(reflected);
+                let t = dt.compose();
+                moved.transform_from(&shape, &t);
+                let (want, got) = (moved.bbox(), placed_box(&hull, &t));
+                assert_eq!(
+                    [got.x_min, got.y_min, got.x_max, got.y_max].map(f32::to_bits),
+                    [want.x_min, want.y_min, want.x_max, want.y_max].map(f32::to_bits),
+                    "rotation {} reflected {reflected}",
+                    dt.rotation()
+                );
+            }
+        }
+    }
+}
