@@ -44,15 +44,20 @@ use super::{Fallback, NestParams, Piece, Placement, SearchStage, Stop, bounds, n
 /// The share of `time_limit_ms` the search itself may take.
 const SEARCH_SHARE: f64 = 0.95;
 
-/// Fail-fast poles of each shape: most rejected placements are rejected
-/// by a few circles before any edge is tested. Few: each pole is a search
-/// of a quadtree over the shape, about 1 ms per 10 vertices, and a nearly
-/// round shape's thin crescents make it slow (sparrow's 64/16/8 took
-/// 73 ms for one 64-gon, 260 ms for a 100-vertex star; these 4/2/1 at
-/// most 15 ms a shape on the 871k dragon's pieces), while the nests of
-/// five jobs came out as good within 500 ms (issue 16's bench).
+/// Fail-fast poles of each shape: a placement that covers one is
+/// rejected before any edge is tested. Only the pole of inaccessibility,
+/// which jagua-rs finds for every polygon anyway: each further pole is
+/// another search of a quadtree over the shape (about 1 ms per 10
+/// vertices, and slow on a nearly round shape's thin crescents: sparrow's
+/// 64/16/8 took 73 ms for one 64-gon, 260 ms for a 100-vertex star), and
+/// only the first layout's insertions test them; the separation measures
+/// overlap by its own circles ([`super::poles`]). Against the earlier
+/// 4/2/1 poles, on issue 16's five jobs the preparation took 26 ms
+/// instead of 40 (mean), the same nests came out of the same 60,000
+/// evaluations in 0.96 of the time, and the mean utilisation at 500 ms
+/// was 62.75 → 63.23 % (16 seeds; 66.50 → 66.63 % at 2 s, 4 seeds).
 const SURROGATE: SPSurrogateConfig = SPSurrogateConfig {
-    n_pole_limits: [(4, 0.0), (2, 0.8), (1, 0.9)],
+    n_pole_limits: [(1, 0.0), (1, 0.8), (1, 0.9)],
     ff_pole_area_ratio: 0.1,
 };
 /// The most vertices a shape handed to jagua-rs may have: its fail-fast
