@@ -61,8 +61,9 @@ fn two_hundred_mixed_files_dropped_at_once_each_end_in_one_place() {
     // all 200 within 240 s: a deadline for "each ends in one place", not
     // the throughput figure (the daemon benchmark's). 75 small panels, 25
     // each of patch-01 and ALSTOM_TEST4 (1.5 s a job: its parts fold):
-    // 16 s alone on this 2-core machine (75 of patch-01 and 50 of
-    // ALSTOM_TEST4 took 34.5 s in the suite)
+    // 16 s alone on this 2-core machine. With 75 of patch-01 and 50 of
+    // ALSTOM_TEST4 here, and patch-01 in two_instances, the integration
+    // tests took 144 s instead of 125 (207 s of CPU instead of 170)
     let _timed = support::timed();
     let patch = shared_mesh!("patch-01.off");
     let alstom = shared_mesh!("ALSTOM_TEST4.off");
@@ -295,7 +296,6 @@ fn files_that_arrive_while_the_service_is_down_are_processed_after_start() {
 fn two_instances_on_one_inbox_process_each_file_exactly_once() {
     // all 60 within 60 s: a deadline, not the throughput figure (the
     // daemon benchmark's). Small panels: 3 s alone on this 2-core machine
-    // (60 of patch-01 took 36.6 s in the suite)
     let _timed = support::timed();
     let tmp = tempfile::tempdir().unwrap();
     let panel = support::small_panel(tmp.path());
