@@ -23,6 +23,7 @@ mod search;
 mod separate;
 pub mod shelf;
 mod simplify;
+mod state;
 
 use std::time::Instant;
 

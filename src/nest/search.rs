@@ -29,7 +29,7 @@ use jagua_rs::entities::Item;
 use jagua_rs::geometry::DTransformation;
 use jagua_rs::geometry::fail_fast::SPSurrogateConfig;
 use jagua_rs::geometry::geo_traits::{Transformable, TransformableFrom};
-use jagua_rs::geometry::primitives::{Point, Rect, SPolygon};
+use jagua_rs::geometry::primitives::{Point, SPolygon};
 use jagua_rs::geometry::shape_modification::ShapeModifyConfig;
 use jagua_rs::io::export::int_to_ext_transformation;
 use jagua_rs::io::ext_repr::{ExtItem, ExtOrientation, ExtRotation, ExtSPolygon, ExtShape};
@@ -39,6 +39,7 @@ use rayon::prelude::*;
 
 use super::separate::Separator;
 use super::simplify;
+use super::state::{Orientation, Rng, Search};
 use super::{Fallback, NestParams, Piece, Placement, SearchStage, Stop, bounds, narrowest};
 
 /// The share of `time_limit_ms` the search itself may take.
@@ -137,54 +138,6 @@ fn shape_of(
             |p| p.vertices().to_vec(),
         );
     points.into_iter().map(|Point(x, y)| (x, y)).collect()
-}
-
-/// An orientation of an item and its shape's bounding box in it (centred
-/// item, no translation).
-pub(super) struct Orientation {
-    pub(super) rotation: f32,
-    pub(super) reflected: bool,
-    pub(super) bbox: Rect,
-}
-
-/// A small deterministic generator (splitmix64): the search repeats itself
-/// for the same input and the same time.
-pub(super) struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [0, 1).
-    pub(super) fn unit(&mut self) -> f32 {
-        (self.next() >> 40) as f32 / (1u64 << 24) as f32
-    }
-    pub(super) fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-}
-
-pub(super) struct Search {
-    pub(super) problem: SPProblem,
-    pub(super) items: Vec<Arc<Item>>,
-    pub(super) orientations: Vec<Vec<Orientation>>,
-    /// Per item a scratch copy of its shape, transformed in place.
-    pub(super) scratch: Vec<SPolygon>,
-    pub(super) width: f32,
-    pub(super) half_gap: f32,
-    /// Whether any angle is allowed (else only `orientations`).
-    pub(super) free: bool,
-    pub(super) rng: Rng,
-    /// No layout is shorter, as [`Search::used_length`] measures it: the
-    /// nest's length bound plus the [`margin`] (the used length is the
-    /// nest's length plus at least the margin).
-    pub(super) bound: f32,
-    /// Where insertions and the search give up.
-    deadline: Instant,
 }
 
 /// The error of a failed jagua-rs call.
@@ -302,7 +255,7 @@ pub(super) fn run(
         width: params.sheet_width_mm as f32,
         half_gap: grow as f32,
         free: params.rotations.angles().is_none(),
-        rng: Rng(0x5EED),
+        rng: Rng::new(0x5EED),
         bound: (bound + margin(pieces)) as f32,
         deadline,
     };
@@ -436,23 +389,6 @@ impl Search {
             }
         }
         (score, dt)
-    }
-
-    /// Whether the deadline has passed.
-    pub(super) fn late(&self) -> bool {
-        Instant::now() >= self.deadline
-    }
-
-    /// Where the layout ends along the sheet, as the nest measures it
-    /// (the end of the last inflated shape plus the deflated edge).
-    pub(super) fn used_length(&self) -> f32 {
-        self.problem
-            .layout()
-            .placed_items()
-            .values()
-            .map(|pi| pi.shape().bbox().x_max)
-            .fold(0.0, f32::max)
-            + self.half_gap
     }
 
     /// The first layout: largest pieces first, each within the used

@@ -38,8 +38,8 @@ use jagua_rs::probs::spp::entities::{SPPlacement, SPSolution};
 
 use super::Stop;
 use super::poles::{overlap, overlap_within, poles};
-use super::search::Search;
 use super::simplify::convex_hull;
+use super::state::Search;
 
 /// The first shrink of the strip, as a share of its length. Small: a
 /// small shrink separates in a few milliseconds, a failed attempt costs
