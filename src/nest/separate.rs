@@ -151,12 +151,13 @@ impl HazardFilter<BasicHazardEntity> for NotItem {
     }
 }
 
-/// Only the placed items listed (by index, few) are relevant.
-struct Among<'a>(&'a [usize]);
+/// Only the placed items listed (by index, few, each with its circles'
+/// overlap) are relevant.
+struct Among<'a>(&'a [(usize, f32)]);
 
 impl HazardFilter<BasicHazardEntity> for Among<'_> {
     fn is_irrelevant(&self, _: HazKey, e: &BasicHazardEntity) -> bool {
-        !matches!(e, BasicHazardEntity::PlacedItem { id, .. } if self.0.contains(id))
+        !matches!(e, BasicHazardEntity::PlacedItem { id, .. } if self.0.iter().any(|u| u.0 == *id))
     }
 }
 
@@ -194,8 +195,9 @@ pub(super) struct Separator<'a> {
     /// without moving the whole outline ([`Separator::cost`]).
     hulls: Vec<Vec<Point>>,
     collector: BasicHazardCollector,
-    /// The items [`Separator::cost`] leaves to jagua-rs (scratch).
-    unsure: Vec<usize>,
+    /// The items [`Separator::cost`] leaves to jagua-rs, with their
+    /// circles' overlap, whole (no deep pair stopped its count) (scratch).
+    unsure: Vec<(usize, f32)>,
 }
 
 impl<'a> Separator<'a> {
@@ -512,7 +514,7 @@ impl<'a> Separator<'a> {
                         return Some(sum);
                     }
                 }
-                (_, false) => self.unsure.push(j),
+                (o, false) => self.unsure.push((j, o)),
             }
         }
         if self.unsure.is_empty() {
@@ -520,7 +522,7 @@ impl<'a> Separator<'a> {
         }
         // the outline itself is only moved where jagua-rs has to test it
         s.scratch[i].transform_from(s.items[i].shape_cd(), &t);
-        let (weights, placed, mine) = (&self.weights, &self.placed_poles, &self.scratch_poles);
+        let (weights, unsure) = (&self.weights, &self.unsure);
         self.collector.clear();
         let _ = layout.cde().collect_poly_collisions_until(
             &s.scratch[i],
@@ -530,7 +532,8 @@ impl<'a> Separator<'a> {
                 sum += match e {
                     BasicHazardEntity::PlacedItem { id: j, pk, .. } => {
                         let other = layout.placed_items()[pk].shape().bbox();
-                        weights[i * n + j] * (overlap(mine, &placed[j], b, other) + pair(j, other))
+                        let o = unsure.iter().find(|u| u.0 == j).map_or(0.0, |u| u.1);
+                        weights[i * n + j] * (o + pair(j, other))
                     }
                     _ => f32::INFINITY,
                 };
