@@ -48,13 +48,17 @@ pub struct RefineParams {
     /// A piece whose `edge_p99` is above this is not a pattern anyone can
     /// form back (1 % of its edge length off by more than this share), like
     /// one that folds: it is split even beyond `max_segments`, rather than
-    /// published as it is.
+    /// published as it is; so is one that is over it only once its seams
+    /// are held.
     pub unusable_edge_p99: f64,
     /// Pieces beyond `max_segments` that splitting unusable pieces may add
     /// (each split of a large folded piece flattens its parts again: on the
-    /// 203k-triangle dragon unbounded splitting took 235 s instead of 17, 8
-    /// extra pieces 106 s and 4 extra 44 s, all three to the same worst
-    /// edge_max).
+    /// 203k-triangle dragon unbounded splitting once took 235 s instead of
+    /// 17, 8 extra pieces 106 s and 4 extra 44 s, all three to the same
+    /// worst edge_max; today 8 extra take 53 s against 46 s for 4, the
+    /// same worst). 8, twice the 4 it was: elephant needs a 13th piece for
+    /// the one its hold makes unusable (`edge_p99` 0.533 held), and at 4
+    /// it was defective.
     pub extra_segments: usize,
     /// How far a seam's sides may differ from each other and from the 3D
     /// curve, relative to its length (report.json `seams[].mismatch`): a
@@ -69,7 +73,7 @@ impl Default for RefineParams {
             min_gain: 0.1,
             max_darts: 4,
             unusable_edge_p99: 0.5,
-            extra_segments: 4,
+            extra_segments: 8,
             seam_tolerance: 0.005,
         }
     }

@@ -47,7 +47,7 @@
 //! developable surface whose worst edge is a local defect of the mesh that
 //! no seam removes), the uncut result is kept: seams that buy nothing are
 //! not made.
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::f64::consts::TAU;
 use std::time::Instant;
 
@@ -753,6 +753,11 @@ struct State<'a> {
     /// the hold for the held one to meet the target, where that is below
     /// the target ([`Self::aims_held`]); a piece's parts take its aim.
     aims: HashMap<u64, f64>,
+    /// The pieces (uids) usable as flattened but
+    /// [`RefineParams::unusable`] once their seams are held
+    /// ([`Self::unusable_held`]): split beyond the budget like those
+    /// unusable as flattened ([`Self::split_for`]).
+    held_unusable: HashSet<u64>,
 }
 
 impl<'a> State<'a> {
@@ -772,6 +777,7 @@ impl<'a> State<'a> {
             judged: None,
             prior: HashMap::new(),
             aims: HashMap::new(),
+            held_unusable: HashSet::new(),
         }
     }
 
@@ -1010,6 +1016,31 @@ impl<'a> State<'a> {
         aimed
     }
 
+    /// The pieces (uids) that are usable as flattened but not once their
+    /// seams are held (as [`Self::judge`] found), and not marked so yet:
+    /// the hold can lift a piece's `edge_p99` over
+    /// `unusable_edge_p99` (elephant's piece 9: 0.533 held), and
+    /// refinement, which sees the pattern before the hold, would leave it.
+    fn unusable_held(&self) -> Vec<u64> {
+        let rp = &self.params.refine;
+        (0..self.segmenter.pieces().len())
+            .filter(|&i| {
+                rp.unusable(self.published_pattern(i))
+                    && !rp.unusable(&self.flat(i).pattern)
+                    && !self.held_unusable.contains(&self.segmenter.uid(i))
+            })
+            .map(|i| self.segmenter.uid(i))
+            .collect()
+    }
+
+    /// How many pieces are [`RefineParams::unusable`] as published.
+    fn unusable_published(&self) -> usize {
+        let rp = &self.params.refine;
+        (0..self.segmenter.pieces().len())
+            .filter(|&i| rp.unusable(self.published_pattern(i)))
+            .count()
+    }
+
     /// The share of the whole area in pieces that meet the target as
     /// published ([`Self::published`]'s patterns).
     fn area_in_target(&self) -> f64 {
@@ -1023,11 +1054,14 @@ impl<'a> State<'a> {
     /// Refinement judged by the held patterns: the segmentation is held
     /// ([`Self::judge`]); pieces that meet the target as flattened but not
     /// once held are given an aim below it ([`Self::aims_held`]) and
-    /// refined again towards it, in up to [`HELD_ROUNDS`] rounds, each
-    /// held again and kept only where it puts more of the area in pieces
-    /// that meet the target as published, with no more flaws, no more
-    /// seams over the tolerance and no higher worst `edge_max` (else the
-    /// segmentation before the round is restored and refinement ends).
+    /// refined again towards it, and pieces usable as flattened but not
+    /// once held ([`Self::unusable_held`]) may be split beyond the budget,
+    /// in up to [`HELD_ROUNDS`] rounds, each held again and kept only
+    /// where it puts more of the area in pieces that meet the target as
+    /// published or leaves fewer pieces unusable as published, with no
+    /// more unusable pieces, flaws or seams over the tolerance and no
+    /// higher worst `edge_max` (else the segmentation before the round is
+    /// restored and refinement ends).
     /// Ends with the patterns held.
     fn refine_held(&mut self, judge: &dyn Judge) -> Result<()> {
         self.judge(judge)?;
@@ -1036,11 +1070,13 @@ impl<'a> State<'a> {
                 break;
             }
             let aimed = self.aims_held();
-            if aimed.is_empty() {
+            let unusable = self.unusable_held();
+            if aimed.is_empty() && unusable.is_empty() {
                 break;
             }
             let before = self.clone();
             self.aims.extend(aimed);
+            self.held_unusable.extend(unusable);
             self.refine()?;
             if self.judged.is_some() {
                 // nothing changed
@@ -1049,14 +1085,19 @@ impl<'a> State<'a> {
             self.judge(judge)?;
             let (now, was) = (self.published(), before.published());
             let (area_now, area_was) = (self.area_in_target(), before.area_in_target());
+            let (unusable_now, unusable_was) =
+                (self.unusable_published(), before.unusable_published());
             let kept = (now.flaws, now.seams_over) <= (was.flaws, was.seams_over)
                 && now.badness.edge_max <= was.badness.edge_max
-                && area_now > area_was;
+                && unusable_now <= unusable_was
+                && (area_now > area_was || unusable_now < unusable_was);
             tracing::debug!(
                 %now,
                 %was,
                 area_now,
                 area_was,
+                unusable_now,
+                unusable_was,
                 kept,
                 "pieces refined towards their aims for the hold"
             );
@@ -1114,7 +1155,8 @@ impl<'a> State<'a> {
             Split::WithinBudget
         } else if self.params.cut.method == Method::Refined
             && n < max + rp.extra_segments
-            && rp.unusable(&self.flat(i).pattern)
+            && (rp.unusable(&self.flat(i).pattern)
+                || self.held_unusable.contains(&self.segmenter.uid(i)))
         {
             // (the baseline keeps to its budget: evaluations compare it
             // with flatcut at equal piece counts)

@@ -179,8 +179,8 @@ fn the_large_dragons_give_complete_jobs() {
 
 /// The report describes the files beside it: every segment's counts, Σϖ
 /// and area are those of its OBJ, and the stage timings add up to the
-/// job's wall time. (Both jobs are defective, each with an unusable piece:
-/// `accept = "any"` lets the one-shot command exit 0 for them.)
+/// job's wall time. (mannequin-devil is defective, with an unusable
+/// piece: `accept = "any"` lets the one-shot command exit 0 for it.)
 #[test]
 fn report_counts_are_those_of_the_written_files() {
     let inputs = [

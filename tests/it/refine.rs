@@ -422,6 +422,34 @@ fn an_unusable_piece_is_split_beyond_the_budget_without_raising_the_worst_edge()
     );
 }
 
+/// A piece usable as flattened but not once its seams are held is split
+/// beyond the budget, like one unusable as flattened: elephant's piece 9
+/// flattened under `unusable_edge_p99` and was held at `edge_p99` 0.533,
+/// which refinement, judging the pattern before the hold, never saw; the
+/// job was defective. At the default config no pattern is unusable as
+/// published, and the budget was passed for it.
+#[test]
+fn a_piece_unusable_only_once_held_is_split_beyond_the_budget() {
+    let (p, params) = plan_shared(&shared_mesh!("elephant.off"), flatcut::cut::BASE_SEGMENTS);
+    let held = p
+        .held
+        .clone()
+        .expect("a cut plan carries its held patterns");
+    for s in as_published(&p, held) {
+        assert!(
+            !params.refine.unusable(&s.pattern),
+            "segment {}: {:?}",
+            s.id,
+            s.pattern.distortion
+        );
+    }
+    assert!(
+        p.segments.len() > params.cut.max_segments,
+        "{} pieces",
+        p.segments.len()
+    );
+}
+
 /// On mannequin-devil at `max_segments` 16, against 8:
 /// - refinement never ends above the worst `edge_max` of the
 ///   segmentation it refines: a change may raise the job's worst on the
