@@ -423,31 +423,44 @@ fn an_unusable_piece_is_split_beyond_the_budget_without_raising_the_worst_edge()
 }
 
 /// A piece usable as flattened but not once its seams are held is split
-/// beyond the budget, like one unusable as flattened: elephant's piece 9
+/// beyond the budget, like one unusable as flattened: refinement judges
+/// the pattern before the hold and would leave it (elephant's piece 9
 /// flattened under `unusable_edge_p99` and was held at `edge_p99` 0.533,
-/// which refinement, judging the pattern before the hold, never saw; the
-/// job was defective. At the default config no pattern is unusable as
-/// published, and the budget was passed for it.
+/// and the job was defective). A 60° sphere cap in two pieces: with the
+/// bound between a piece's `edge_p99` as flattened and as held, the plan
+/// splits beyond the two, and no published piece is over the bound.
 #[test]
 fn a_piece_unusable_only_once_held_is_split_beyond_the_budget() {
-    let (p, params) = plan_shared(&shared_mesh!("elephant.off"), flatcut::cut::BASE_SEGMENTS);
-    let held = p
-        .held
-        .clone()
-        .expect("a cut plan carries its held patterns");
-    for s in as_published(&p, held) {
+    let m = sphere_cap();
+    let topo = Topology::build(&m);
+    let none = vec![false; m.vertex_count()];
+    let mut params = JobParams::default();
+    params.cut.max_segments = 2;
+    let two = plan(&m, &topo, &none, &params).unwrap();
+    assert_eq!(two.segments.len(), 2, "{:?}", two.refused);
+    let held = two.held.clone().expect("a cut plan carries its held patterns");
+    let (flat, held) = two
+        .flats
+        .iter()
+        .zip(&held)
+        .filter_map(|(f, h)| Some((f.pattern.distortion.edge_p99, h.as_ref()?.distortion.edge_p99)))
+        .max_by(|a, b| (a.1 - a.0).total_cmp(&(b.1 - b.0)))
+        .expect("a held piece");
+    assert!(held > flat, "the hold lifts edge_p99: {flat} -> {held}");
+    params.refine.unusable_edge_p99 = 0.5 * (flat + held);
+
+    let split = plan(&m, &topo, &none, &params).unwrap();
+    assert!(split.segments.len() > 2, "{:?}", split.refused);
+    let published = split.held.clone().expect("held patterns");
+    for s in as_published(&split, published) {
         assert!(
             !params.refine.unusable(&s.pattern),
-            "segment {}: {:?}",
+            "segment {}: {:?} over {}",
             s.id,
-            s.pattern.distortion
+            s.pattern.distortion,
+            params.refine.unusable_edge_p99
         );
     }
-    assert!(
-        p.segments.len() > params.cut.max_segments,
-        "{} pieces",
-        p.segments.len()
-    );
 }
 
 /// On mannequin-devil at `max_segments` 16, against 8:
