@@ -438,12 +438,20 @@ fn a_piece_unusable_only_once_held_is_split_beyond_the_budget() {
     params.cut.max_segments = 2;
     let two = plan(&m, &topo, &none, &params).unwrap();
     assert_eq!(two.segments.len(), 2, "{:?}", two.refused);
-    let held = two.held.clone().expect("a cut plan carries its held patterns");
+    let held = two
+        .held
+        .clone()
+        .expect("a cut plan carries its held patterns");
     let (flat, held) = two
         .flats
         .iter()
         .zip(&held)
-        .filter_map(|(f, h)| Some((f.pattern.distortion.edge_p99, h.as_ref()?.distortion.edge_p99)))
+        .filter_map(|(f, h)| {
+            Some((
+                f.pattern.distortion.edge_p99,
+                h.as_ref()?.distortion.edge_p99,
+            ))
+        })
         .max_by(|a, b| (a.1 - a.0).total_cmp(&(b.1 - b.0)))
         .expect("a held piece");
     assert!(held > flat, "the hold lifts edge_p99: {flat} -> {held}");
