@@ -1882,14 +1882,7 @@ fn candidates(
     if !seeds.is_empty() {
         out.push((CutKind::WorstRegion, 0, Through::Seeds(seeds)));
     }
-    // x of each piece vertex in the pattern (a vertex a dart duplicated
-    // takes one of its copies: the two lie side by side)
-    let mut x = vec![f64::NAN; piece.mesh.vertex_count()];
-    for (v, &o) in flat.disk.origin.iter().enumerate() {
-        if o != NONE && x[o as usize].is_nan() {
-            x[o as usize] = flat.pattern.uv[v][0];
-        }
-    }
+    let x = pattern_coordinate(flat, piece.mesh.vertex_count(), 0);
     if x.iter().all(|v| v.is_finite()) {
         let (lo, hi) = x
             .iter()
@@ -1908,18 +1901,14 @@ fn candidates(
         // across the pattern's x and y through the region's centre (its
         // parts no smaller than the budget's smallest, see `recut`)
         let p = &flat.pattern;
-        if params.refine.unusable(p) && p.flaws() == 0 {
-            if let Some(c) = stretched_centre(&flat.disk.mesh.triangles, &p.uv, &p.stretch) {
-                let mut y = vec![f64::NAN; piece.mesh.vertex_count()];
-                for (v, &o) in flat.disk.origin.iter().enumerate() {
-                    if o != NONE && y[o as usize].is_nan() {
-                        y[o as usize] = flat.pattern.uv[v][1];
-                    }
-                }
-                out.push((CutKind::StretchSplit, 0, Through::Level(x, c[0])));
-                if y.iter().all(|v| v.is_finite()) {
-                    out.push((CutKind::StretchSplit, 1, Through::Level(y, c[1])));
-                }
+        if params.refine.unusable(p)
+            && p.flaws() == 0
+            && let Some(c) = stretched_centre(&flat.disk.mesh.triangles, &p.uv, &p.stretch)
+        {
+            let y = pattern_coordinate(flat, piece.mesh.vertex_count(), 1);
+            out.push((CutKind::StretchSplit, 0, Through::Level(x, c[0])));
+            if y.iter().all(|v| v.is_finite()) {
+                out.push((CutKind::StretchSplit, 1, Through::Level(y, c[1])));
             }
         }
     }
@@ -1933,6 +1922,19 @@ fn candidates(
         out.push((CutKind::MeansSplit, 0, Through::Level(phi, 0.0)));
     }
     out
+}
+
+/// Coordinate `axis` (0: x, 1: y) in `flat`'s pattern of each of the
+/// piece's `vertices` (a vertex a dart duplicated takes one of its copies:
+/// the two lie side by side); NaN for a vertex the disk does not hold.
+fn pattern_coordinate(flat: &Flat, vertices: usize, axis: usize) -> Vec<f64> {
+    let mut c = vec![f64::NAN; vertices];
+    for (v, &o) in flat.disk.origin.iter().enumerate() {
+        if o != NONE && c[o as usize].is_nan() {
+            c[o as usize] = flat.pattern.uv[v][axis];
+        }
+    }
+    c
 }
 
 /// The centre in a pattern (`uv` of the `triangles`) of its most
