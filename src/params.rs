@@ -56,9 +56,8 @@ pub struct RefineParams {
     /// 203k-triangle dragon unbounded splitting once took 235 s instead of
     /// 17, 8 extra pieces 106 s and 4 extra 44 s, all three to the same
     /// worst edge_max; today 8 extra take 53 s against 46 s for 4, the
-    /// same worst). 8, twice the 4 it was: elephant needs a 13th piece for
-    /// the one its hold makes unusable (`edge_p99` 0.533 held), and at 4
-    /// it was defective.
+    /// same worst). On the 15 shared meshes 8 gave the same figures as 4,
+    /// man in 16 pieces instead of 12 (5.4 s against 3.6).
     pub extra_segments: usize,
     /// How far a seam's sides may differ from each other and from the 3D
     /// curve, relative to its length (report.json `seams[].mismatch`): a
@@ -73,7 +72,7 @@ impl Default for RefineParams {
             min_gain: 0.1,
             max_darts: 4,
             unusable_edge_p99: 0.5,
-            extra_segments: 8,
+            extra_segments: 4,
             seam_tolerance: 0.005,
         }
     }
