@@ -1889,11 +1889,6 @@ fn candidates(
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
                 (a.min(v), b.max(v))
             });
-        out.push((
-            CutKind::PatternSplit,
-            0,
-            Through::Level(x.clone(), 0.5 * (lo + hi)),
-        ));
         // an unusable piece's bad region is often a small part of it (a
         // hand, a foot): halfway splits peeled well-flattening parts off
         // it and left the region as bad (man's 13 pieces: parts at
@@ -1901,15 +1896,20 @@ fn candidates(
         // across the pattern's x and y through the region's centre (its
         // parts no smaller than the budget's smallest, see `recut`)
         let p = &flat.pattern;
-        if params.refine.unusable(p)
-            && p.flaws() == 0
-            && let Some(c) = stretched_centre(&flat.disk.mesh.triangles, &p.uv, &p.stretch)
-        {
-            let y = pattern_coordinate(flat, piece.mesh.vertex_count(), 1);
-            out.push((CutKind::StretchSplit, 0, Through::Level(x, c[0])));
-            if y.iter().all(|v| v.is_finite()) {
-                out.push((CutKind::StretchSplit, 1, Through::Level(y, c[1])));
+        let centre = (params.refine.unusable(p) && p.flaws() == 0)
+            .then(|| stretched_centre(&flat.disk.mesh.triangles, &p.uv, &p.stretch))
+            .flatten();
+        match centre {
+            Some(c) => {
+                let halfway = Through::Level(x.clone(), 0.5 * (lo + hi));
+                out.push((CutKind::PatternSplit, 0, halfway));
+                out.push((CutKind::StretchSplit, 0, Through::Level(x, c[0])));
+                let y = pattern_coordinate(flat, piece.mesh.vertex_count(), 1);
+                if y.iter().all(|v| v.is_finite()) {
+                    out.push((CutKind::StretchSplit, 1, Through::Level(y, c[1])));
+                }
             }
+            None => out.push((CutKind::PatternSplit, 0, Through::Level(x, 0.5 * (lo + hi)))),
         }
     }
     // an unusable pattern's x (folded, or a stalled injective fallback)
