@@ -1311,15 +1311,7 @@ impl<'a> State<'a> {
             let clock = Instant::now();
             let proposal = match through {
                 Through::Seeds(seeds) => self.segmenter.propose(w, &seeds, id),
-                // a split through the bad region leaves no part under the
-                // budget's smallest: its parts may be small beside the
-                // region (man: one of 0.35 % of the area at a quarter of
-                // the piece)
                 Through::Level(phi, level) => {
-                    let min_share = match kind {
-                        CutKind::StretchSplit => min_share.max(self.params.cut.min_share()),
-                        _ => min_share,
-                    };
                     self.segmenter.propose_split(w, &phi, level, min_share, id)
                 }
             };
@@ -1847,9 +1839,7 @@ enum Through {
 /// misses the target (`worst`, from [`worst_triangles`]), then across the
 /// pattern halfway along its long axis (the pattern lies along x, see
 /// [`crate::flatten::flatten`]): a piece too curved to lie flat in one
-/// piece, such as a horn, is halved where it is longest; for an unusable
-/// piece, across the pattern's x and y through the centre of its most
-/// stretched triangles ([`stretched_centre`]), then by 2-means.
+/// piece, such as a horn, is halved where it is longest.
 fn candidates(
     piece: &Piece,
     flat: &Flat,
@@ -1882,35 +1872,21 @@ fn candidates(
     if !seeds.is_empty() {
         out.push((CutKind::WorstRegion, 0, Through::Seeds(seeds)));
     }
-    let x = pattern_coordinate(flat, piece.mesh.vertex_count(), 0);
+    // x of each piece vertex in the pattern (a vertex a dart duplicated
+    // takes one of its copies: the two lie side by side)
+    let mut x = vec![f64::NAN; piece.mesh.vertex_count()];
+    for (v, &o) in flat.disk.origin.iter().enumerate() {
+        if o != NONE && x[o as usize].is_nan() {
+            x[o as usize] = flat.pattern.uv[v][0];
+        }
+    }
     if x.iter().all(|v| v.is_finite()) {
         let (lo, hi) = x
             .iter()
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
                 (a.min(v), b.max(v))
             });
-        // an unusable piece's bad region is often a small part of it (a
-        // hand, a foot): halfway splits peeled well-flattening parts off
-        // it and left the region as bad (man's 13 pieces: parts at
-        // edge_p99 0.12 and 0.73 of a piece at 0.67), so it is also split
-        // across the pattern's x and y through the region's centre (its
-        // parts no smaller than the budget's smallest, see `recut`)
-        let p = &flat.pattern;
-        let centre = (params.refine.unusable(p) && p.flaws() == 0)
-            .then(|| stretched_centre(&flat.disk.mesh.triangles, &p.uv, &p.stretch))
-            .flatten();
-        match centre {
-            Some(c) => {
-                let halfway = Through::Level(x.clone(), 0.5 * (lo + hi));
-                out.push((CutKind::PatternSplit, 0, halfway));
-                out.push((CutKind::StretchSplit, 0, Through::Level(x, c[0])));
-                let y = pattern_coordinate(flat, piece.mesh.vertex_count(), 1);
-                if y.iter().all(|v| v.is_finite()) {
-                    out.push((CutKind::StretchSplit, 1, Through::Level(y, c[1])));
-                }
-            }
-            None => out.push((CutKind::PatternSplit, 0, Through::Level(x, 0.5 * (lo + hi)))),
-        }
+        out.push((CutKind::PatternSplit, 0, Through::Level(x, 0.5 * (lo + hi))));
     }
     // an unusable pattern's x (folded, or a stalled injective fallback)
     // says little about the surface: halve the piece by where its vertices
@@ -1922,41 +1898,6 @@ fn candidates(
         out.push((CutKind::MeansSplit, 0, Through::Level(phi, 0.0)));
     }
     out
-}
-
-/// Coordinate `axis` (0: x, 1: y) in `flat`'s pattern of each of the
-/// piece's `vertices` (a vertex a dart duplicated takes one of its copies:
-/// the two lie side by side); NaN for a vertex the disk does not hold.
-fn pattern_coordinate(flat: &Flat, vertices: usize, axis: usize) -> Vec<f64> {
-    let mut c = vec![f64::NAN; vertices];
-    for (v, &o) in flat.disk.origin.iter().enumerate() {
-        if o != NONE && c[o as usize].is_nan() {
-            c[o as usize] = flat.pattern.uv[v][axis];
-        }
-    }
-    c
-}
-
-/// The centre in a pattern (`uv` of the `triangles`) of its most
-/// stretched triangles (the twentieth with the largest `stretch`,
-/// `max(σ1, 1/σ2)`), the mean of their corners: where a split through the
-/// bad region, rather than halfway, runs. `None` without a finite stretch.
-fn stretched_centre(triangles: &[[u32; 3]], uv: &[[f64; 2]], st: &[f64]) -> Option<[f64; 2]> {
-    let mut order: Vec<usize> = (0..st.len()).filter(|&t| st[t].is_finite()).collect();
-    order.sort_by(|&a, &b| st[b].total_cmp(&st[a]).then(a.cmp(&b)));
-    order.truncate((st.len() / 20).max(1));
-    if order.is_empty() {
-        return None;
-    }
-    let mut c = [0.0; 2];
-    for &t in &order {
-        for &v in &triangles[t] {
-            c[0] += uv[v as usize][0];
-            c[1] += uv[v as usize][1];
-        }
-    }
-    let n = 3.0 * order.len() as f64;
-    Some([c[0] / n, c[1] / n])
 }
 
 /// Whether `p` has no flaw and its `edge_max` is within `aim`
@@ -2040,31 +1981,6 @@ mod tests {
             edge_max,
             edge_rms,
         }
-    }
-
-    /// On a 10 × 10 grid laid flat as it is, with the ten triangles of
-    /// the squares 5..9 of the first row (a twentieth of 200) stretched
-    /// and the rest not, the centre is the mean of those triangles'
-    /// corners: x 7.5, y 0.5 (each square's two triangles average to its
-    /// middle); non-finite stretches are left out, and a pattern without
-    /// a finite stretch has no centre.
-    #[test]
-    fn the_stretched_centre_is_that_of_the_most_stretched_triangles() {
-        let m = crate::topology::tests::grid(10, 10);
-        let uv: Vec<[f64; 2]> = m.positions.iter().map(|p| [p[0], p[1]]).collect();
-        let mut stretch = vec![1.0; m.triangle_count()];
-        for i in 5..10 {
-            stretch[2 * i] = 2.0;
-            stretch[2 * i + 1] = 2.0;
-        }
-        stretch[150] = f64::NAN;
-        let c = stretched_centre(&m.triangles, &uv, &stretch).unwrap();
-        assert!(
-            (c[0] - 7.5).abs() < 1e-12 && (c[1] - 0.5).abs() < 1e-12,
-            "{c:?}"
-        );
-        let none = vec![f64::NAN; m.triangle_count()];
-        assert!(stretched_centre(&m.triangles, &uv, &none).is_none());
     }
 
     #[test]

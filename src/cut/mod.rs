@@ -196,10 +196,6 @@ pub enum CutKind {
     /// Refinement: across the segment's pattern, halfway along its long
     /// axis (when the paper's method and the worst region give no cut).
     PatternSplit,
-    /// Refinement: an unusable segment split across its pattern's x or y
-    /// through the centre of its most stretched triangles, where a bad
-    /// region a halfway split leaves whole lies.
-    StretchSplit,
     /// Refinement: a folded segment halved by 2-means on positions and
     /// normals ([`blind`]).
     MeansSplit,
@@ -215,7 +211,6 @@ impl std::fmt::Display for CutKind {
             CutKind::Refinement => "refinement cut",
             CutKind::WorstRegion => "worst-region cut",
             CutKind::PatternSplit => "pattern split",
-            CutKind::StretchSplit => "stretch split",
             CutKind::MeansSplit => "2-means split",
             CutKind::Blind => "feature-blind split",
         })

@@ -116,9 +116,6 @@ fn assert_complete(run: &Output, dir: &Path) {
 /// recomputed from the OBJs (man's worst was 0.80 % before each hold went
 /// on in rounds aimed past the lengths). cheese stays one piece, and pig's
 /// pieces are its 17 components: neither has a seam between pieces.
-/// elephant's unusable piece is split through its most stretched region
-/// (`stretch_split`), which halfway splits left whole: cuttable in 10
-/// pieces (13 without it).
 #[test]
 fn closed_handle_rich_and_messy_scans_give_complete_jobs() {
     let inputs = [
@@ -136,17 +133,6 @@ fn closed_handle_rich_and_messy_scans_give_complete_jobs() {
         assert_complete(&run, &dir);
         if *cut {
             seams_match_the_objs(&dir, Some(0.005));
-        }
-        if stem == "elephant" {
-            let r = report(&dir);
-            let kinds: Vec<&str> = r["cuts"]
-                .as_array()
-                .expect("cuts")
-                .iter()
-                .filter_map(|c| c["kind"].as_str())
-                .collect();
-            assert!(kinds.contains(&"stretch_split"), "{kinds:?}");
-            assert_eq!(r["summary"]["verdict"], "cuttable", "{}", r["summary"]);
         }
     }
 }
