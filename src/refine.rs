@@ -758,6 +758,10 @@ struct State<'a> {
     /// ([`Self::unusable_held`]): split beyond the budget like those
     /// unusable as flattened ([`Self::split_for`]).
     held_unusable: HashSet<u64>,
+    /// Whether pieces may be split beyond `max_segments`
+    /// ([`Split::BeyondBudget`]): not until the segmentation within the
+    /// budget is held and weighed ([`Self::refine_held`]).
+    beyond: bool,
 }
 
 impl<'a> State<'a> {
@@ -778,6 +782,7 @@ impl<'a> State<'a> {
             prior: HashMap::new(),
             aims: HashMap::new(),
             held_unusable: HashSet::new(),
+            beyond: false,
         }
     }
 
@@ -951,6 +956,7 @@ impl<'a> State<'a> {
     /// This segmentation refined further at `rung`'s larger budget.
     fn go_on(mut self, rung: &'a JobParams) -> Result<Self> {
         self.judged = None;
+        self.beyond = false;
         self.params = rung;
         self.segmenter.set_params(&rung.cut);
         self.refine()?;
@@ -1065,6 +1071,7 @@ impl<'a> State<'a> {
     /// Ends with the patterns held.
     fn refine_held(&mut self, judge: &dyn Judge) -> Result<()> {
         self.judge(judge)?;
+        self.beyond_budget(judge)?;
         for _ in 0..HELD_ROUNDS {
             if self.needless() {
                 break;
@@ -1111,6 +1118,36 @@ impl<'a> State<'a> {
         Ok(())
     }
 
+    /// Unusable pieces split beyond `max_segments`, the segmentation
+    /// within the budget (held, `self`) kept unless the one beyond it is
+    /// better as published ([`Published`]: flaws, seams over the
+    /// tolerance, then the worst `edge_max`). Made before the hold and
+    /// judged on unheld patterns, the splits were kept where the held job
+    /// was worse for them (mannequin-devil at the default: 10 pieces at a
+    /// worst 2.83, 8 pieces at 2.30 with `extra_segments = 0`).
+    fn beyond_budget(&mut self, judge: &dyn Judge) -> Result<()> {
+        if self.needless() || self.params.cut.method != Method::Refined {
+            return Ok(());
+        }
+        let within = self.clone();
+        self.beyond = true;
+        self.refine()?;
+        if self.judged.is_some() {
+            // nothing changed
+            return Ok(());
+        }
+        self.judge(judge)?;
+        let (now, was) = (self.published(), within.published());
+        tracing::debug!(%now, %was, kept = now < was, "pieces split beyond max_segments");
+        if now >= was {
+            let clocks = (self.cut_ms, self.flatten_ms, self.threads);
+            *self = within;
+            (self.cut_ms, self.flatten_ms, self.threads) = clocks;
+            self.beyond = true;
+        }
+        Ok(())
+    }
+
     /// Piece `i`'s pattern as published: held where [`Self::judge`] held
     /// it.
     fn published_pattern(&self, i: usize) -> &Pattern {
@@ -1153,7 +1190,8 @@ impl<'a> State<'a> {
         // may be split beyond the piece budget
         if n < max {
             Split::WithinBudget
-        } else if self.params.cut.method == Method::Refined
+        } else if self.beyond
+            && self.params.cut.method == Method::Refined
             && n < max + rp.extra_segments
             && (rp.unusable(&self.flat(i).pattern)
                 || self.held_unusable.contains(&self.segmenter.uid(i)))

@@ -116,6 +116,8 @@ fn assert_complete(run: &Output, dir: &Path) {
 /// recomputed from the OBJs (man's worst was 0.80 % before each hold went
 /// on in rounds aimed past the lengths). cheese stays one piece, and pig's
 /// pieces are its 17 components: neither has a seam between pieces.
+/// elephant is cuttable (defective while its pieces beyond `max_segments`
+/// were judged before the hold).
 #[test]
 fn closed_handle_rich_and_messy_scans_give_complete_jobs() {
     let inputs = [
@@ -133,6 +135,10 @@ fn closed_handle_rich_and_messy_scans_give_complete_jobs() {
         assert_complete(&run, &dir);
         if *cut {
             seams_match_the_objs(&dir, Some(0.005));
+        }
+        if stem == "elephant" {
+            let summary = &report(&dir)["summary"];
+            assert_eq!(summary["verdict"], "cuttable", "{summary}");
         }
     }
 }

@@ -471,6 +471,33 @@ fn a_piece_unusable_only_once_held_is_split_beyond_the_budget() {
     }
 }
 
+/// Pieces split beyond `max_segments` are kept only where the job as
+/// published (seams held) is better for them: on mannequin-devil at the
+/// default they were made before the hold, judged on unheld patterns, and
+/// the job ended at 10 pieces with a worst `edge_max` of 2.83 where it
+/// had 2.30 in the 8 pieces of `extra_segments = 0`. No more flaws or
+/// seams over the tolerance than without them, and no higher `edge_max`
+/// unless fewer.
+#[test]
+fn pieces_beyond_the_budget_never_make_the_published_job_worse() {
+    let loaded = crate::support::loaded(&shared_mesh!("mannequin-devil.off"));
+    let f = crate::support::features_of(&loaded);
+    let plan_of = |extra_segments| {
+        let mut params = JobParams::default();
+        params.refine.extra_segments = extra_segments;
+        let p = plan(&loaded.mesh, &loaded.topo, &f.feature, &params).unwrap();
+        published(&p, &params)
+    };
+    let default = JobParams::default().refine.extra_segments;
+    assert!(default > 0);
+    let ((seams_now, now), (seams_was, was)) = (plan_of(default), plan_of(0));
+    assert!(
+        (now.flaws, seams_now) < (was.flaws, seams_was)
+            || ((now.flaws, seams_now) == (was.flaws, seams_was) && now.edge_max <= was.edge_max),
+        "extra_segments {default}: {now}, {seams_now} seams over, against {was}, {seams_was} without"
+    );
+}
+
 /// On mannequin-devil at `max_segments` 16, against 8:
 /// - refinement never ends above the worst `edge_max` of the
 ///   segmentation it refines: a change may raise the job's worst on the
