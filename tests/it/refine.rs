@@ -56,6 +56,15 @@ fn published(p: &Plan, params: &JobParams) -> (usize, Badness) {
     (over, Badness::worst(patterns.iter().map(|s| &s.pattern)))
 }
 
+/// Whether a job as [`published`] (seams over the tolerance, badness) is
+/// no worse than another: no more flaws or seams over the tolerance, and
+/// no higher `edge_max` unless fewer (one that removes a flip or an
+/// overlap, or a seam that cannot be sewn, may raise it).
+fn no_worse((seams_now, now): (usize, Badness), (seams_was, was): (usize, Badness)) -> bool {
+    (now.flaws, seams_now) < (was.flaws, seams_was)
+        || ((now.flaws, seams_now) == (was.flaws, seams_was) && now.edge_max <= was.edge_max)
+}
+
 /// The plan's segments with `held` in place of their patterns where held.
 fn as_published(p: &Plan, held: Vec<Option<Pattern>>) -> Vec<SegmentPattern> {
     p.segments
@@ -475,9 +484,7 @@ fn a_piece_unusable_only_once_held_is_split_beyond_the_budget() {
 /// published (seams held) is better for them: on mannequin-devil at the
 /// default they were made before the hold, judged on unheld patterns, and
 /// the job ended at 10 pieces with a worst `edge_max` of 2.83 where it
-/// had 2.30 in the 8 pieces of `extra_segments = 0`. No more flaws or
-/// seams over the tolerance than without them, and no higher `edge_max`
-/// unless fewer.
+/// had 2.30 in the 8 pieces of `extra_segments = 0` ([`no_worse`]).
 #[test]
 fn pieces_beyond_the_budget_never_make_the_published_job_worse() {
     let loaded = crate::support::loaded(&shared_mesh!("mannequin-devil.off"));
@@ -492,8 +499,7 @@ fn pieces_beyond_the_budget_never_make_the_published_job_worse() {
     assert!(default > 0);
     let ((seams_now, now), (seams_was, was)) = (plan_of(default), plan_of(0));
     assert!(
-        (now.flaws, seams_now) < (was.flaws, seams_was)
-            || ((now.flaws, seams_now) == (was.flaws, seams_was) && now.edge_max <= was.edge_max),
+        no_worse((seams_now, now), (seams_was, was)),
         "extra_segments {default}: {now}, {seams_now} seams over, against {was}, {seams_was} without"
     );
 }
@@ -551,11 +557,8 @@ fn sixteen_pieces_are_no_worse_than_eight_nor_than_the_paper_cuts_refined() {
 
     let ((seams_was, was), (seams_now, now)) =
         (published(&eight, &at_8), published(&sixteen, &at_16));
-    // (one that removes a flip or an overlap, or a seam that cannot be
-    // sewn, may raise it)
     assert!(
-        (now.flaws, seams_now) < (was.flaws, seams_was)
-            || ((now.flaws, seams_now) == (was.flaws, seams_was) && now.edge_max <= was.edge_max),
+        no_worse((seams_now, now), (seams_was, was)),
         "max_segments 16: {now}, {seams_now} seams over, against {was}, {seams_was} at 8"
     );
 }
