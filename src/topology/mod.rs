@@ -217,64 +217,61 @@ impl Topology {
         let tris = &mesh.triangles;
         let nv = mesh.positions.len();
         let nh = 3 * tris.len();
-
-        let mut twin = vec![NONE; nh];
-        let mut half_edge_edge = vec![0u32; nh];
-        let mut edges = Vec::with_capacity(nh / 2 + 1);
-        let mut edge_half_edge = Vec::with_capacity(nh / 2 + 1);
-        let mut edge_faces = Vec::with_capacity(nh / 2 + 1);
-        let mut non_manifold_edges = Vec::new();
-        for run in order.runs(tris) {
-            let e = edges.len() as u32;
-            let key = edge_key(tris, run[0]);
-            edges.push([(key >> 32) as u32, key as u32]);
-            edge_half_edge.push(run[0]);
-            for &h in run {
-                half_edge_edge[h as usize] = e;
-            }
-            let f0 = face_of(run[0]);
-            match run {
-                [_] => edge_faces.push([f0, NONE]),
-                [h0, h1] => {
-                    edge_faces.push([f0, face_of(*h1)]);
-                    if head(tris, *h0) == tail(tris, *h1) {
-                        twin[*h0 as usize] = *h1;
-                        twin[*h1 as usize] = *h0;
+        // The edges (a pass over the order) beside F^i (a pass over the
+        // faces), then N^i beside the boundary, fans and components (each
+        // a pass over the twins): independent passes, run side by side.
+        let (edged, vertex_faces) = rayon::join(
+            || Edged::of(tris, order),
+            || {
+                Csr::from_pairs(nv, nh, |emit| {
+                    for (f, t) in tris.iter().enumerate() {
+                        for &v in t {
+                            emit(v, f as u32);
+                        }
+                    }
+                })
+            },
+        );
+        let Edged {
+            twin,
+            half_edge_edge,
+            edges,
+            edge_half_edge,
+            edge_faces,
+            non_manifold_edges,
+        } = edged;
+        let (
+            (vertex_neighbors, boundary_vertex),
+            ((boundary_loops, face_component, components), non_manifold_vertices),
+        ) = rayon::join(
+            || {
+                let neighbors = Csr::from_pairs(nv, 2 * edges.len(), |emit| {
+                    for &[a, b] in &edges {
+                        emit(a, b);
+                        emit(b, a);
+                    }
+                });
+                let mut boundary_vertex = vec![false; nv];
+                for (h, &t) in twin.iter().enumerate() {
+                    if t == NONE {
+                        boundary_vertex[tail(tris, h as u32) as usize] = true;
+                        boundary_vertex[head(tris, h as u32) as usize] = true;
                     }
                 }
-                _ => {
-                    edge_faces.push([f0, face_of(run[1])]);
-                    non_manifold_edges.push(e);
-                }
-            }
-        }
-
-        let vertex_faces = Csr::from_pairs(nv, nh, |emit| {
-            for (f, t) in tris.iter().enumerate() {
-                for &v in t {
-                    emit(v, f as u32);
-                }
-            }
-        });
-        let vertex_neighbors = Csr::from_pairs(nv, 2 * edges.len(), |emit| {
-            for &[a, b] in &edges {
-                emit(a, b);
-                emit(b, a);
-            }
-        });
-
-        let mut boundary_vertex = vec![false; nv];
-        for (h, &t) in twin.iter().enumerate() {
-            if t == NONE {
-                boundary_vertex[tail(tris, h as u32) as usize] = true;
-                boundary_vertex[head(tris, h as u32) as usize] = true;
-            }
-        }
-
-        let (boundary_loops, loop_starts) = boundary_loops(tris, &twin);
-        let non_manifold_vertices = non_manifold_vertices(tris, &twin, nv);
-        let (face_component, components) =
-            components(tris, &twin, &half_edge_edge, &loop_starts, nv);
+                (neighbors, boundary_vertex)
+            },
+            || {
+                rayon::join(
+                    || {
+                        let (loops, loop_starts) = boundary_loops(tris, &twin);
+                        let (face_component, components) =
+                            components(tris, &twin, &half_edge_edge, &loop_starts, nv);
+                        (loops, face_component, components)
+                    },
+                    || non_manifold_vertices(tris, &twin, nv),
+                )
+            },
+        );
 
         Self {
             twin,
@@ -352,6 +349,61 @@ pub fn tail(tris: &[[u32; 3]], h: u32) -> u32 {
 #[inline]
 pub fn head(tris: &[[u32; 3]], h: u32) -> u32 {
     tail(tris, next(h))
+}
+
+/// What one pass over the half-edge order gives: the edges, their faces
+/// and half-edges, and the twins ([`Topology::build_ordered`]).
+struct Edged {
+    twin: Vec<u32>,
+    half_edge_edge: Vec<u32>,
+    edges: Vec<[u32; 2]>,
+    edge_half_edge: Vec<u32>,
+    edge_faces: Vec<[u32; 2]>,
+    non_manifold_edges: Vec<u32>,
+}
+
+impl Edged {
+    fn of(tris: &[[u32; 3]], order: &HalfEdgeOrder) -> Self {
+        let nh = 3 * tris.len();
+        let mut twin = vec![NONE; nh];
+        let mut half_edge_edge = vec![0u32; nh];
+        let mut edges = Vec::with_capacity(nh / 2 + 1);
+        let mut edge_half_edge = Vec::with_capacity(nh / 2 + 1);
+        let mut edge_faces = Vec::with_capacity(nh / 2 + 1);
+        let mut non_manifold_edges = Vec::new();
+        for run in order.runs(tris) {
+            let e = edges.len() as u32;
+            let key = edge_key(tris, run[0]);
+            edges.push([(key >> 32) as u32, key as u32]);
+            edge_half_edge.push(run[0]);
+            for &h in run {
+                half_edge_edge[h as usize] = e;
+            }
+            let f0 = face_of(run[0]);
+            match run {
+                [_] => edge_faces.push([f0, NONE]),
+                [h0, h1] => {
+                    edge_faces.push([f0, face_of(*h1)]);
+                    if head(tris, *h0) == tail(tris, *h1) {
+                        twin[*h0 as usize] = *h1;
+                        twin[*h1 as usize] = *h0;
+                    }
+                }
+                _ => {
+                    edge_faces.push([f0, face_of(run[1])]);
+                    non_manifold_edges.push(e);
+                }
+            }
+        }
+        Self {
+            twin,
+            half_edge_edge,
+            edges,
+            edge_half_edge,
+            edge_faces,
+            non_manifold_edges,
+        }
+    }
 }
 
 /// Boundary half-edges chained into loops: after a boundary half-edge into
