@@ -1,13 +1,13 @@
 //! The load stage after reading, on the 871k-triangle dragon (from
 //! `fetch-large.sh`; skipped with a message when missing): orientation,
-//! topology, geometry, and `load::prepare` as a whole (orient + topology +
+//! the half-edge order both orientation and topology need, topology, geometry, and `load::prepare` as a whole (orient + topology +
 //! non-manifold check + geometry). Read times are in `benches/read.rs`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use flatcut::geometry::Geometry;
 use flatcut::load::prepare;
 use flatcut::mesh::{ReadOptions, read};
-use flatcut::topology::{Topology, orient};
+use flatcut::topology::{HalfEdgeOrder, Topology, orient};
 
 fn bench(c: &mut Criterion) {
     let Some(path) = flatcut::testing::large_mesh("dragon_vrip.ply") else {
@@ -18,6 +18,9 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("orient", |b| {
         b.iter_batched_ref(|| mesh.clone(), orient, criterion::BatchSize::LargeInput)
+    });
+    g.bench_function("half_edge_order", |b| {
+        b.iter(|| HalfEdgeOrder::of(&mesh.triangles, mesh.positions.len()))
     });
     g.bench_function("topology_build", |b| b.iter(|| Topology::build(&mesh)));
     let topo = Topology::build(&mesh);
