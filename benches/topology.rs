@@ -1,6 +1,7 @@
 //! The load stage after reading, on the 871k-triangle dragon (from
 //! `fetch-large.sh`; skipped with a message when missing): orientation,
-//! the half-edge order both orientation and topology need, topology, geometry, and `load::prepare` as a whole (orient + topology +
+//! the half-edge order both orientation and topology need, topology,
+//! geometry, and `load::prepare` as a whole (orient + topology +
 //! non-manifold check + geometry). Read times are in `benches/read.rs`.
 
 use criterion::{Criterion, criterion_group, criterion_main};
