@@ -1129,8 +1129,14 @@ impl<'a> State<'a> {
         if self.needless() || self.params.cut.method != Method::Refined {
             return Ok(());
         }
-        let within = self.clone();
         self.beyond = true;
+        // (no piece to split: the state is not copied, refinement would
+        // change nothing)
+        let n = self.segmenter.pieces().len();
+        if !(0..n).any(|i| self.split_for(i, n) == Split::BeyondBudget) {
+            return Ok(());
+        }
+        let within = self.clone();
         self.refine()?;
         if self.judged.is_some() {
             // nothing changed
@@ -1143,7 +1149,6 @@ impl<'a> State<'a> {
             let clocks = (self.cut_ms, self.flatten_ms, self.threads);
             *self = within;
             (self.cut_ms, self.flatten_ms, self.threads) = clocks;
-            self.beyond = true;
         }
         Ok(())
     }
