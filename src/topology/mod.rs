@@ -232,27 +232,19 @@ impl Topology {
                 })
             },
         );
-        let Edged {
-            twin,
-            half_edge_edge,
-            edges,
-            edge_half_edge,
-            edge_faces,
-            non_manifold_edges,
-        } = edged;
         let (
             (vertex_neighbors, boundary_vertex),
             ((boundary_loops, face_component, components), non_manifold_vertices),
         ) = rayon::join(
             || {
-                let neighbors = Csr::from_pairs(nv, 2 * edges.len(), |emit| {
-                    for &[a, b] in &edges {
+                let neighbors = Csr::from_pairs(nv, 2 * edged.edges.len(), |emit| {
+                    for &[a, b] in &edged.edges {
                         emit(a, b);
                         emit(b, a);
                     }
                 });
                 let mut boundary_vertex = vec![false; nv];
-                for (h, &t) in twin.iter().enumerate() {
+                for (h, &t) in edged.twin.iter().enumerate() {
                     if t == NONE {
                         boundary_vertex[tail(tris, h as u32) as usize] = true;
                         boundary_vertex[head(tris, h as u32) as usize] = true;
@@ -263,29 +255,29 @@ impl Topology {
             || {
                 rayon::join(
                     || {
-                        let (loops, loop_starts) = boundary_loops(tris, &twin);
+                        let (loops, loop_starts) = boundary_loops(tris, &edged.twin);
                         let (face_component, components) =
-                            components(tris, &twin, &half_edge_edge, &loop_starts, nv);
+                            components(tris, &edged.twin, &edged.half_edge_edge, &loop_starts, nv);
                         (loops, face_component, components)
                     },
-                    || non_manifold_vertices(tris, &twin, nv),
+                    || non_manifold_vertices(tris, &edged.twin, nv),
                 )
             },
         );
 
         Self {
-            twin,
-            half_edge_edge,
-            edges,
-            edge_half_edge,
-            edge_faces,
+            twin: edged.twin,
+            half_edge_edge: edged.half_edge_edge,
+            edges: edged.edges,
+            edge_half_edge: edged.edge_half_edge,
+            edge_faces: edged.edge_faces,
             vertex_faces,
             vertex_neighbors,
             boundary_loops,
             boundary_vertex,
             face_component,
             components,
-            non_manifold_edges,
+            non_manifold_edges: edged.non_manifold_edges,
             non_manifold_vertices,
         }
     }
