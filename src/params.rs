@@ -55,9 +55,7 @@ pub struct RefineParams {
     /// (each split of a large folded piece flattens its parts again: on the
     /// 203k-triangle dragon unbounded splitting once took 235 s instead of
     /// 17, 8 extra pieces 106 s and 4 extra 44 s, all three to the same
-    /// worst edge_max; today 8 extra take 53 s against 46 s for 4, the
-    /// same worst). On the 15 shared meshes 8 gave the same figures as 4,
-    /// man in 16 pieces instead of 12 (5.4 s against 3.6).
+    /// worst edge_max).
     pub extra_segments: usize,
     /// How far a seam's sides may differ from each other and from the 3D
     /// curve, relative to its length (report.json `seams[].mismatch`): a

@@ -1058,9 +1058,11 @@ impl<'a> State<'a> {
     }
 
     /// Refinement judged by the held patterns: the segmentation is held
-    /// ([`Self::judge`]); pieces that meet the target as flattened but not
-    /// once held are given an aim below it ([`Self::aims_held`]) and
-    /// refined again towards it, and pieces usable as flattened but not
+    /// ([`Self::judge`]), unusable pieces are split beyond the budget
+    /// where that is better as published ([`Self::beyond_budget`]); pieces
+    /// that meet the target as flattened but not once held are given an
+    /// aim below it ([`Self::aims_held`]) and refined again towards it,
+    /// and pieces usable as flattened but not
     /// once held ([`Self::unusable_held`]) may be split beyond the budget,
     /// in up to [`HELD_ROUNDS`] rounds, each held again and kept only
     /// where it puts more of the area in pieces that meet the target as
