@@ -1111,9 +1111,7 @@ impl<'a> State<'a> {
                 "pieces refined towards their aims for the hold"
             );
             if !kept {
-                let clocks = (self.cut_ms, self.flatten_ms, self.threads);
-                *self = before;
-                (self.cut_ms, self.flatten_ms, self.threads) = clocks;
+                self.restore(before);
                 break;
             }
         }
@@ -1148,11 +1146,17 @@ impl<'a> State<'a> {
         let (now, was) = (self.published(), within.published());
         tracing::debug!(%now, %was, kept = now < was, "pieces split beyond max_segments");
         if now >= was {
-            let clocks = (self.cut_ms, self.flatten_ms, self.threads);
-            *self = within;
-            (self.cut_ms, self.flatten_ms, self.threads) = clocks;
+            self.restore(within);
         }
         Ok(())
+    }
+
+    /// Goes back to `earlier`, a copy of this state, keeping the clocks:
+    /// the time spent since was spent all the same.
+    fn restore(&mut self, earlier: Self) {
+        let clocks = (self.cut_ms, self.flatten_ms, self.threads);
+        *self = earlier;
+        (self.cut_ms, self.flatten_ms, self.threads) = clocks;
     }
 
     /// Piece `i`'s pattern as published: held where [`Self::judge`] held
@@ -1250,9 +1254,7 @@ impl<'a> State<'a> {
                     before = %e.worst,
                     "refinement ended above the worst edge_max it had: its changes since undone"
                 );
-                let clocks = (self.cut_ms, self.flatten_ms, self.threads);
-                *self = e.before;
-                (self.cut_ms, self.flatten_ms, self.threads) = clocks;
+                self.restore(e.before);
                 steady = true;
                 continue;
             };
