@@ -666,10 +666,12 @@ struct Stuck {
     /// The largest part a cut tried was refused for being too small (0 if
     /// none was).
     small: f64,
+    /// Whether apex splits were among the cuts tried ([`State::apex`]).
+    apex: bool,
 }
 
 impl Stuck {
-    fn new(split: Split, min_share: f64, tried: Vec<Attempt>) -> Self {
+    fn new(split: Split, min_share: f64, tried: Vec<Attempt>, apex: bool) -> Self {
         let small = tried
             .iter()
             .filter_map(|a| match a {
@@ -682,6 +684,7 @@ impl Stuck {
             min_share,
             tried,
             small,
+            apex,
         }
     }
 
@@ -698,6 +701,17 @@ impl Stuck {
                 && min_share < self.min_share
                 && (self.small >= min_share || min_share <= 0.5 * self.min_share))
     }
+}
+
+/// What [`State::recut`] tries on a piece stuck before ([`State::retry`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Retry {
+    /// Nothing could end otherwise.
+    No,
+    /// The dart and every cut.
+    All,
+    /// The apex splits alone: the rest was tried under the same terms.
+    Apex,
 }
 
 /// The rounds of [`State::refine_held`] at most: each holds the whole
@@ -762,6 +776,10 @@ struct State<'a> {
     /// ([`Split::BeyondBudget`]): not until the segmentation within the
     /// budget is held and weighed ([`Self::refine_held`]).
     beyond: bool,
+    /// Whether apex splits are tried ([`CutKind::ApexSplit`]): not until
+    /// refinement within the budget is stuck without them
+    /// ([`Self::apex_splits`]).
+    apex: bool,
 }
 
 impl<'a> State<'a> {
@@ -783,6 +801,7 @@ impl<'a> State<'a> {
             aims: HashMap::new(),
             held_unusable: HashSet::new(),
             beyond: false,
+            apex: false,
         }
     }
 
@@ -1073,6 +1092,7 @@ impl<'a> State<'a> {
     /// Ends with the patterns held.
     fn refine_held(&mut self, judge: &dyn Judge) -> Result<()> {
         self.judge(judge)?;
+        self.apex_splits(judge)?;
         self.beyond_budget(judge)?;
         for _ in 0..HELD_ROUNDS {
             if self.needless() {
@@ -1092,28 +1112,62 @@ impl<'a> State<'a> {
                 break;
             }
             self.judge(judge)?;
-            let (now, was) = (self.published(), before.published());
-            let (area_now, area_was) = (self.area_in_target(), before.area_in_target());
-            let (unusable_now, unusable_was) =
-                (self.unusable_published(), before.unusable_published());
-            let kept = (now.flaws, now.seams_over) <= (was.flaws, was.seams_over)
-                && now.badness.edge_max <= was.badness.edge_max
-                && unusable_now <= unusable_was
-                && (area_now > area_was || unusable_now < unusable_was);
-            tracing::debug!(
-                %now,
-                %was,
-                area_now,
-                area_was,
-                unusable_now,
-                unusable_was,
-                kept,
-                "pieces refined towards their aims for the hold"
-            );
+            let kept = self.advances(&before);
+            tracing::debug!(kept, "pieces refined towards their aims for the hold");
             if !kept {
                 self.restore(before);
                 break;
             }
+        }
+        Ok(())
+    }
+
+    /// Whether this segmentation, judged, advances on `before` (judged):
+    /// nothing worse as published (flaws, seams over the tolerance, the
+    /// worst `edge_max`, unusable pieces), and more of its area in target
+    /// or fewer pieces unusable.
+    fn advances(&self, before: &Self) -> bool {
+        let (now, was) = (self.published(), before.published());
+        let (area_now, area_was) = (self.area_in_target(), before.area_in_target());
+        let (unusable_now, unusable_was) = (self.unusable_published(), before.unusable_published());
+        tracing::debug!(%now, %was, area_now, area_was, unusable_now, unusable_was, "weighed as published");
+        (now.flaws, now.seams_over) <= (was.flaws, was.seams_over)
+            && now.badness.edge_max <= was.badness.edge_max
+            && unusable_now <= unusable_was
+            && (area_now > area_was || unusable_now < unusable_was)
+    }
+
+    /// Apex splits ([`CutKind::ApexSplit`]) of the pieces refinement left
+    /// stuck within the budget, once the segmentation is held (`self`),
+    /// kept only where the job as published is better for them: lower
+    /// ([`Published`]) with no more pieces unusable, or advanced
+    /// ([`Self::advances`]). From then on refinement tries them on every
+    /// piece, after the other cuts. Tried as soon as a piece is stuck,
+    /// they changed the path refinement takes at the default budget
+    /// (elephant's worst 0.523 → 0.646); a piece is seldom stuck there, so
+    /// most jobs at the default never try one.
+    fn apex_splits(&mut self, judge: &dyn Judge) -> Result<()> {
+        if self.apex || self.needless() || self.params.cut.method != Method::Refined {
+            return Ok(());
+        }
+        let n = self.segmenter.pieces().len();
+        if n >= self.params.cut.max_segments {
+            return Ok(());
+        }
+        let without = self.clone();
+        self.apex = true;
+        self.refine()?;
+        if self.judged.is_some() {
+            // nothing changed
+            return Ok(());
+        }
+        self.judge(judge)?;
+        let kept = self.advances(&without)
+            || (self.published() < without.published()
+                && self.unusable_published() <= without.unusable_published());
+        tracing::debug!(kept, "apex splits of the pieces stuck within the budget");
+        if !kept {
+            self.restore(without);
         }
         Ok(())
     }
@@ -1193,6 +1247,19 @@ impl<'a> State<'a> {
         }
     }
 
+    /// What trying piece `i`, stuck as `s`, again could change while there
+    /// are `n` pieces.
+    fn retry(&self, s: &Stuck, i: usize, n: usize) -> Retry {
+        let split = self.split_for(i, n);
+        if s.may_change(split, split.min_share(&self.segmenter, i, self.params)) {
+            Retry::All
+        } else if self.apex && !s.apex && split != Split::No {
+            Retry::Apex
+        } else {
+            Retry::No
+        }
+    }
+
     /// What piece `i` may be given while there are `n` pieces.
     fn split_for(&self, i: usize, n: usize) -> Split {
         let (rp, max) = (&self.params.refine, self.params.cut.max_segments);
@@ -1232,10 +1299,9 @@ impl<'a> State<'a> {
             let n = self.segmenter.pieces().len();
             let worst = (0..n)
                 .filter(|&i| {
-                    self.stuck.get(&self.segmenter.uid(i)).is_none_or(|s| {
-                        let split = self.split_for(i, n);
-                        s.may_change(split, split.min_share(&self.segmenter, i, self.params))
-                    })
+                    self.stuck
+                        .get(&self.segmenter.uid(i))
+                        .is_none_or(|s| self.retry(s, i, n) != Retry::No)
                 })
                 .filter(|&i| !self.meets_aim(i))
                 .max_by(|&a, &b| {
@@ -1262,11 +1328,19 @@ impl<'a> State<'a> {
             let uid = self.segmenter.uid(w);
             let job = self.worst();
             let ceiling = steady.then_some(job.edge_max);
+            let retry = self
+                .stuck
+                .get(&uid)
+                .map_or(Retry::All, |s| self.retry(s, w, n));
             let earlier = self.stuck.remove(&uid).map(|s| s.tried);
-            match self.recut(w, split, ceiling, earlier.as_deref())? {
-                Recut::Stuck(tried) => {
+            match self.recut(w, split, ceiling, earlier.as_deref(), retry)? {
+                Recut::Stuck(mut tried) => {
                     let min_share = split.min_share(&self.segmenter, w, self.params);
-                    self.stuck.insert(uid, Stuck::new(split, min_share, tried));
+                    if retry == Retry::Apex {
+                        tried.splice(0..0, earlier.into_iter().flatten());
+                    }
+                    self.stuck
+                        .insert(uid, Stuck::new(split, min_share, tried, self.apex));
                 }
                 Recut::Change(change) => {
                     let before = Badness::of(&self.flat(w).pattern);
@@ -1303,6 +1377,7 @@ impl<'a> State<'a> {
         split: Split,
         ceiling: Option<f64>,
         earlier: Option<&[Attempt]>,
+        retry: Retry,
     ) -> Result<Recut> {
         let rp = &self.params.refine;
         let before = Badness::of(&self.flat(w).pattern);
@@ -1314,7 +1389,9 @@ impl<'a> State<'a> {
             .flatten()
             .find(|a| a.dart_settled())
             .cloned();
+        // (retried for its apex splits alone, its dart is as it was)
         let darted = match settled {
+            _ if retry == Retry::Apex => None,
             Some(attempt) => {
                 reasons.push(attempt);
                 None
@@ -1335,16 +1412,16 @@ impl<'a> State<'a> {
             Split::WithinBudget | Split::No => ceiling,
         };
         let clock = Instant::now();
-        let candidates = if split != Split::No {
-            candidates(
-                &self.segmenter.pieces()[w],
-                self.flat(w),
-                &worst,
-                self.params,
-            )
-        } else {
-            Vec::new()
-        };
+        let mut candidates = Vec::new();
+        if split != Split::No {
+            let (piece, flat) = (&self.segmenter.pieces()[w], self.flat(w));
+            if retry != Retry::Apex {
+                candidates = self::candidates(piece, flat, &worst, self.params);
+            }
+            if self.apex {
+                candidates.extend(apex_splits(piece, flat, &worst));
+            }
+        }
         self.cut_ms += ms(clock);
         // the smallest part a level-set candidate may leave (piece `w`'s
         // share is the same for every candidate)
@@ -1947,6 +2024,43 @@ fn candidates(
     out
 }
 
+/// The apex splits of a piece that misses the target: across its pattern,
+/// along x and along y, through the interior vertex of the `worst` region
+/// with the largest angle defect |2π − θ| (eq. 11), which then lies on the
+/// seam. Its defect no longer stretches the pattern around it: each part
+/// takes a share of θ as a corner of its outline, free to open or close.
+/// A dart relieves only a positive defect; the apex split a saddle too.
+const APEXES: usize = 8;
+fn apex_splits(piece: &Piece, flat: &Flat, worst: &[u32]) -> Vec<(CutKind, usize, Through)> {
+    let apexes: Vec<u32> = defect_apexes(flat, worst, f64::abs, APEXES)
+        .into_iter()
+        .map(|v| flat.disk.origin[v as usize])
+        .filter(|&v| v != NONE)
+        .collect();
+    apexes
+        .into_iter()
+        .enumerate()
+        .flat_map(|(rank, apex)| (0..2).map(move |axis| (2 * rank + axis, apex, axis)))
+        .filter_map(|(id, apex, axis)| {
+            // the coordinate of each piece vertex in the pattern (a vertex
+            // a dart duplicated takes one of its copies; the apex, inside
+            // the disk, has one)
+            let mut phi = vec![f64::NAN; piece.mesh.vertex_count()];
+            for (v, &o) in flat.disk.origin.iter().enumerate() {
+                if o != NONE && phi[o as usize].is_nan() {
+                    phi[o as usize] = flat.pattern.uv[v][axis];
+                }
+            }
+            let level = phi[apex as usize];
+            phi.iter().all(|v| v.is_finite()).then_some((
+                CutKind::ApexSplit,
+                id,
+                Through::Level(phi, level),
+            ))
+        })
+        .collect()
+}
+
 /// Whether `p` has no flaw and its `edge_max` is within `aim`
 /// ([`Badness::meets`]).
 fn within(p: &Pattern, aim: f64) -> bool {
@@ -1995,6 +2109,13 @@ fn worst_triangles(flat: &Flat, target: f64) -> Vec<u32> {
 /// there does a slit open into a gap; at a saddle (θ > 2π) its two sides
 /// would have to overlap in the plane.
 fn dart_apex(flat: &Flat, worst: &[u32]) -> Option<u32> {
+    defect_apexes(flat, worst, |d| d, 1).first().copied()
+}
+
+/// Of the interior vertices of the `worst` triangles, the one whose angle
+/// defect 2π − θ scores highest by `score` (`None` where it is not
+/// positive).
+fn defect_apexes(flat: &Flat, worst: &[u32], score: impl Fn(f64) -> f64, count: usize) -> Vec<u32> {
     let mesh = &flat.disk.mesh;
     let topo = Topology::build(mesh);
     let geo = Geometry::compute(mesh, &topo);
@@ -2004,14 +2125,57 @@ fn dart_apex(flat: &Flat, worst: &[u32]) -> Option<u32> {
             theta[tri[k] as usize] += geo.corner_angle[t][k];
         }
     }
-    worst
+    let mut apexes: Vec<u32> = worst
         .iter()
         .flat_map(|&t| mesh.triangles[t as usize])
-        .filter(|&v| !topo.boundary_vertex[v as usize] && theta[v as usize] < TAU)
-        .max_by(|&a, &b| {
-            let defect = |v: u32| TAU - theta[v as usize];
-            defect(a).total_cmp(&defect(b)).then(b.cmp(&a))
-        })
+        .filter(|&v| !topo.boundary_vertex[v as usize] && score(TAU - theta[v as usize]) > 0.0)
+        .collect();
+    apexes.sort_unstable();
+    apexes.dedup();
+    let defect = |v: u32| score(TAU - theta[v as usize]);
+    apexes.sort_by(|&a, &b| defect(b).total_cmp(&defect(a)).then(a.cmp(&b)));
+    apexes.truncate(count);
+    apexes
+}
+
+/// `mesh` as one piece split by its first apex split ([`apex_splits`]):
+/// for `crate::testing`.
+pub struct ApexSplitParts {
+    /// The pattern of the piece whole.
+    pub whole: Pattern,
+    /// The apex, a vertex of `mesh`.
+    pub apex: u32,
+    /// Per part, its vertices (of `mesh`) and its pattern.
+    pub parts: Vec<(Vec<u32>, Pattern)>,
+}
+
+/// [`ApexSplitParts`] of `mesh`; `None` where it has no apex split or the
+/// split is refused.
+pub(crate) fn first_apex_split(mesh: &Mesh, params: &JobParams) -> Result<Option<ApexSplitParts>> {
+    let topo = Topology::build(mesh);
+    let mut segmenter = Segmenter::new(mesh, &topo, &params.cut);
+    let flat = Flat::of(mesh, params)?;
+    let worst = worst_triangles(&flat, params.refine.edge_max_target);
+    let Some(&apex) = defect_apexes(&flat, &worst, f64::abs, 1).first() else {
+        return Ok(None);
+    };
+    let cuts = apex_splits(&segmenter.pieces()[0], &flat, &worst);
+    let Some((_, id, Through::Level(phi, level))) = cuts.into_iter().next() else {
+        return Ok(None);
+    };
+    let Ok(proposal) = segmenter.propose_split(0, &phi, level, params.cut.min_share(), id) else {
+        return Ok(None);
+    };
+    let parts = proposal
+        .parts()
+        .iter()
+        .map(|p| Ok((p.point.clone(), Flat::of_part(p, &[], params)?.pattern)))
+        .collect::<Result<_>>()?;
+    Ok(Some(ApexSplitParts {
+        apex: flat.disk.origin[apex as usize],
+        whole: flat.pattern,
+        parts,
+    }))
 }
 
 fn ms(since: Instant) -> f64 {

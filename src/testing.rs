@@ -79,6 +79,16 @@ pub fn hold_seams_by_ladder(
     crate::flatten::hold::ladder_only(mesh, pattern, chains, params, target, tolerance)
 }
 
+/// `mesh`, flattened as one piece, split by refinement's first apex split
+/// (through the vertex of its worst region with the largest angle defect).
+/// `None` where it has no apex split or the split is refused.
+pub fn apex_split(
+    mesh: &Mesh,
+    params: &crate::params::JobParams,
+) -> crate::error::Result<Option<crate::refine::ApexSplitParts>> {
+    crate::refine::first_apex_split(mesh, params)
+}
+
 /// The shared real meshes the tests and benches read:
 /// `$FLATCUT_MESHES`, else `../shared/data/meshes` beside the repository.
 /// `None`, with a `SKIPPED` line on stderr naming the folder, when it is

@@ -196,6 +196,10 @@ pub enum CutKind {
     /// Refinement: across the segment's pattern, halfway along its long
     /// axis (when the paper's method and the worst region give no cut).
     PatternSplit,
+    /// Refinement: across the segment's pattern through the vertex of the
+    /// worst region with the largest angle defect, so that vertex lies on
+    /// the seam (a saddle, which no dart can relieve, included).
+    ApexSplit,
     /// Refinement: a folded segment halved by 2-means on positions and
     /// normals ([`blind`]).
     MeansSplit,
@@ -211,6 +215,7 @@ impl std::fmt::Display for CutKind {
             CutKind::Refinement => "refinement cut",
             CutKind::WorstRegion => "worst-region cut",
             CutKind::PatternSplit => "pattern split",
+            CutKind::ApexSplit => "apex split",
             CutKind::MeansSplit => "2-means split",
             CutKind::Blind => "feature-blind split",
         })

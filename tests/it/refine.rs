@@ -129,6 +129,47 @@ fn a_dart_to_the_apex_flattens_a_cone_exactly() {
     assert_eq!(darted.mesh.vertex_count(), m.vertex_count() + 12);
 }
 
+/// A saddle cone over the wave `z = h cos 2θ`, its apex vertex 0, as
+/// [`cone`] developable everywhere but its apex, whose angle sum exceeds
+/// 2π (the angles between consecutive rulings add up to more than a turn
+/// where the rulings rise and fall): no dart can relieve it, its slit's
+/// sides would have to overlap.
+fn saddle_cone(h: f64) -> Mesh {
+    polar(12, 48, |s, a| {
+        [s * a.cos(), s * a.sin(), s * h * (2.0 * a).cos()]
+    })
+}
+
+#[test]
+fn an_apex_split_puts_a_saddles_apex_on_the_seam_and_both_halves_flatten_exactly() {
+    let m = saddle_cone(0.6);
+    let params = JobParams::default();
+    let split = flatcut::testing::apex_split(&m, &params)
+        .unwrap()
+        .expect("the saddle's apex gives an apex split");
+    let (whole, apex, parts) = (split.whole, split.apex, split.parts);
+    assert!(
+        whole.distortion.edge_max > target(),
+        "the apex's angle excess must distort the whole: {:?}",
+        whole.distortion
+    );
+    assert_eq!(apex, 0, "the apex is the vertex of largest |angle defect|");
+    assert_eq!(parts.len(), 2);
+    for (points, pattern) in &parts {
+        assert!(
+            points.contains(&0),
+            "both halves hold the apex, on their seam"
+        );
+        let d = &pattern.distortion;
+        assert!(
+            d.edge_max < 1e-3 && d.edge_max < 0.05 * whole.distortion.edge_max,
+            "a half of a saddle cone with its apex on the outline is developable: {d:?} against {:?} whole",
+            whole.distortion
+        );
+        assert_eq!((d.flipped, d.overlaps), (0, 0));
+    }
+}
+
 #[test]
 fn a_dart_needs_an_interior_apex() {
     let m = cone(PI / 6.0);
