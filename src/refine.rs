@@ -1469,8 +1469,14 @@ impl<'a> State<'a> {
                     continue;
                 }
             };
-            let after = Badness::worst(parts.iter().map(|f| &f.pattern));
-            if !after.worth(before, aim, rp) {
+            let patterns: Vec<&Pattern> = parts.iter().map(|f| &f.pattern).collect();
+            let after = Badness::worst(patterns.iter().copied());
+            // once stuck within the budget, a held-over piece's split is
+            // also worth what it brings within the aim
+            let aimed = self.apex && aim < rp.edge_max_target;
+            let worth =
+                after.worth(before, aim, rp) || (aimed && brings_within(&patterns, before, aim));
+            if !worth {
                 reasons.push(Attempt::PartsWorse {
                     cut: kind,
                     id,
@@ -2061,6 +2067,28 @@ fn apex_splits(piece: &Piece, flat: &Flat, worst: &[u32]) -> Vec<(CutKind, usize
         .collect()
 }
 
+/// The share of a piece's area its parts must bring within its aim for
+/// [`brings_within`].
+const WITHIN_SHARE: f64 = 0.5;
+
+/// Whether the `parts` of a piece that was `before` (held over the target,
+/// so aimed below it) bring at least [`WITHIN_SHARE`] of its area within
+/// `aim`, with no flaw and none worse than the piece: worth its seam for
+/// the area it brings within the target once held, though its worst part
+/// gains too little on the piece (holes at `--max-segments 64`: a piece
+/// of 14 % of the area, at 0.0186 against an aim of 0.0133, was cut only
+/// into parts whose worst was 0.0169, 9 % lower).
+fn brings_within(parts: &[&Pattern], before: Badness, aim: f64) -> bool {
+    let after = Badness::worst(parts.iter().copied());
+    let total: f64 = parts.iter().map(|p| p.area_3d).sum();
+    let within: f64 = parts
+        .iter()
+        .filter(|p| self::within(p, aim))
+        .map(|p| p.area_3d)
+        .sum();
+    after.flaws == 0 && after.edge_max <= before.edge_max && within >= WITHIN_SHARE * total
+}
+
 /// Whether `p` has no flaw and its `edge_max` is within `aim`
 /// ([`Badness::meets`]).
 fn within(p: &Pattern, aim: f64) -> bool {
@@ -2225,6 +2253,28 @@ mod tests {
         let within = badness(0, 0.019, 0.006);
         assert!(!badness(0, 0.018, 0.006).worth(within, target, &rp));
         assert!(badness(0, 0.015, 0.005).worth(within, target, &rp));
+    }
+
+    /// Parts with 60 % of the area within the aim, the worst no worse than
+    /// the piece, bring it within; not with 40 %, nor with a part worse
+    /// than the piece or one that folds.
+    #[test]
+    fn a_split_brings_a_held_over_piece_within_its_aim_by_the_area_it_puts_there() {
+        let before = badness(0, 0.0186, 0.005);
+        let aim = 0.0133;
+        let part = |edge_max: f64, area: f64| Pattern {
+            area_3d: area,
+            ..pattern(edge_max)
+        };
+        let (inside, outside) = (part(0.012, 0.6), part(0.0185, 0.4));
+        assert!(brings_within(&[&inside, &outside], before, aim));
+        let (small, large) = (part(0.012, 0.4), part(0.0185, 0.6));
+        assert!(!brings_within(&[&small, &large], before, aim));
+        let worse = part(0.0190, 0.4);
+        assert!(!brings_within(&[&inside, &worse], before, aim));
+        let mut folded = part(0.0185, 0.4);
+        folded.distortion.flipped = 1;
+        assert!(!brings_within(&[&inside, &folded], before, aim));
     }
 
     /// A pattern with only the figures [`restate_misses`] reads.
