@@ -456,9 +456,15 @@ fn ladder(params: &JobParams) -> Vec<JobParams> {
 /// seams held ([`Judge`]): the rung below's result as it is; the same
 /// refined further at this budget ([`State::go_on`]); and the job worked
 /// out anew at this budget ([`State::fresh`]: the paper's cuts it allows,
-/// then refinement), the last two worked out side by side. The lowest by
-/// [`Published`] is kept (on a tie the one refined further, then the one
-/// worked out anew). So the published patterns at each rung are no worse
+/// then refinement), the last two worked out side by side; and the
+/// runner-up of the rung below (the better of its two new ones not kept)
+/// refined further too. The lowest by [`Published`] is kept (on a tie the
+/// one refined further, then the one worked out anew), and the next
+/// lowest new one is the runner-up this rung passes on. Refinement is
+/// greedy, so which segmentation of a rung goes furthest on the next is
+/// not known from its figures: fandisk at `--max-segments 64` went from
+/// a worst 0.152 to 0.058 with the runner-up (at 114, 0.085 to 0.058),
+/// head 0.0407 to 0.0406. So the published patterns at each rung are no worse
 /// than at the one below (no more flips or overlaps, then no more seams
 /// over the tolerance, then no higher worst `edge_max`): doubling
 /// `max_segments` from 8, or raising it to any budget from the power of
@@ -481,58 +487,80 @@ fn climb<'a>(
     if !best.needless() {
         best.refine_held(judge)?;
     }
+    // the runner-up of the rung below, refined further too
+    let mut runner: Option<State<'a>> = None;
     for rung in &ladder[1..] {
         if best.needless() {
             break;
         }
         let below = best.clone();
-        let (on, anew) = rayon::join(
-            || best.go_on(rung),
+        let ((on, further), anew) = rayon::join(
+            || {
+                rayon::join(
+                    || best.go_on(rung),
+                    || runner.take().map(|r| r.go_on(rung)).transpose(),
+                )
+            },
             || State::fresh(mesh, topo, feature, rung, meets),
         );
-        let (mut on, mut anew) = (on?, anew?);
+        let (mut on, mut anew, mut further) = (on?, anew?, further?);
         if on.needless() || anew.needless() {
             best = on;
             break;
         }
-        let (a, b) = rayon::join(|| on.refine_held(judge), || anew.refine_held(judge));
+        let held = |s: &mut State<'a>| s.refine_held(judge);
+        let ((a, b), c) = rayon::join(
+            || rayon::join(|| held(&mut on), || held(&mut anew)),
+            || further.as_mut().map_or(Ok(()), held),
+        );
         a?;
         b?;
+        c?;
         tracing::info!(
             max_segments = rung.cut.max_segments,
             below = %below.published(),
             refined_further = %on.published(),
             anew = %anew.published(),
+            runner_up_refined_further = ?further.as_ref().map(|f| f.published().to_string()),
             "a larger budget: the segmentation below, the same refined further and the job worked out anew, their seams held"
         );
-        // the work of this rung is the two worked out (the one below is
+        // the work of this rung is those worked out (the one below is
         // part of the one refined further)
         let clocks = (
-            on.cut_ms + anew.cut_ms,
-            on.flatten_ms + anew.flatten_ms,
-            on.threads | anew.threads,
+            on.cut_ms + anew.cut_ms + further.as_ref().map_or(0.0, |f| f.cut_ms),
+            on.flatten_ms + anew.flatten_ms + further.as_ref().map_or(0.0, |f| f.flatten_ms),
+            on.threads | anew.threads | further.as_ref().map_or(0, |f| f.threads),
         );
-        let mut weighed = vec![on, anew, below];
-        let kept = (0..weighed.len())
-            .min_by(|&x, &y| {
-                let (bx, by) = (weighed[x].published(), weighed[y].published());
-                bx.partial_cmp(&by)
-                    .unwrap_or(std::cmp::Ordering::Equal)
-                    .then(x.cmp(&y))
-            })
-            .unwrap_or(0);
-        if kept == 2 {
+        // (the one below is weighed third: on a tie the one refined
+        // further, then the one worked out anew, is kept)
+        const BELOW: usize = 2;
+        let mut weighed: Vec<State<'a>> = [Some(on), Some(anew), Some(below), further]
+            .into_iter()
+            .flatten()
+            .collect();
+        let mut order: Vec<usize> = (0..weighed.len()).collect();
+        order.sort_by(|&x, &y| {
+            let (bx, by) = (weighed[x].published(), weighed[y].published());
+            bx.partial_cmp(&by)
+                .unwrap_or(std::cmp::Ordering::Equal)
+                .then(x.cmp(&y))
+        });
+        let kept = order[0];
+        if kept == BELOW {
             let [refined_further, anew] = [&weighed[0], &weighed[1]].map(State::published);
             let refusal = Refusal::LargerBudgetWorse {
                 max_segments: rung.cut.max_segments,
-                pieces: weighed[2].segmenter.pieces().len(),
-                kept: weighed[2].published(),
+                pieces: weighed[BELOW].segmenter.pieces().len(),
+                kept: weighed[BELOW].published(),
                 refined_further,
                 anew,
             };
-            weighed[2].refused.push(refusal);
+            weighed[BELOW].refused.push(refusal);
         }
-        best = weighed.swap_remove(kept);
+        let second = order[1..].iter().copied().find(|&i| i != BELOW);
+        let mut slots: Vec<Option<State<'a>>> = weighed.into_iter().map(Some).collect();
+        runner = second.and_then(|i| slots[i].take());
+        best = slots[kept].take().expect("the kept state is in its slot");
         (best.cut_ms, best.flatten_ms, best.threads) = clocks;
     }
     best.paper_stops(top);
