@@ -4,7 +4,7 @@
 //! later splits them), so it runs once the segments are final.
 use std::cell::RefCell;
 
-use super::{FlattenError, FlattenParams, Pattern, Prepared, Start, arap, rim};
+use super::{FlattenError, FlattenParams, Pattern, Prepared, Reweigh, Start, arap, rim};
 use crate::mesh::Mesh;
 
 /// Rounds of [`rim::Rim::aimed_past`] after each hold taken, while its
@@ -21,6 +21,17 @@ const HOLD_AIM_COST: f64 = 1.05;
 /// one of elephant's pieces, from the injective fallback, went from 0.78 to
 /// 17.5 for seams within 0.5 %.
 const HOLD_EDGE_MAX_COST: f64 = 5.0;
+
+/// An ARAP hold whose `edge_max` misses the target by at most this factor
+/// goes on in reweighted rounds ([`Reweigh::Near`]), each kept while its
+/// sides stay as close to their lengths: they spread the strain the hold
+/// piles on the edges next to the outline (`--max-segments 64`, area in
+/// target: three_peaks 80.8 → 93.3 %, head, holes, mushroom, fandisk
+/// within 0.3 points; every job's worst `edge_max` the same, also at the
+/// default on the 15 shared meshes). Beyond it a piece misses by too much
+/// for the rounds to bring it in, and they cost time (every hold
+/// reweighted: head at 64 1.6 → 2.8 s, no piece more in target).
+const HOLD_REWEIGHT_REACH: f64 = 2.0;
 
 /// The weaker hold tried when the hold costs too much.
 const HOLD_WEAKER: f64 = 0.1;
@@ -303,9 +314,20 @@ impl<'a> Hold<'a> {
         let mut uv = from.uv.clone();
         let held = match run {
             Run::Arap => {
-                let arap = disk.arap_with(mesh, rim.clone())?;
+                let mut arap = disk.arap_with(mesh, rim.clone())?;
                 let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
-                Some(self.judge(self.finish(uv, run, self.pattern.start), "ARAP"))
+                let p = self.finish(uv, run, self.pattern.start);
+                // reweighted where that may bring it within the target,
+                // its sides kept as close to their lengths
+                let side = self.worst(&p.uv).max(0.5 * self.tolerance);
+                let keeps = |q: &Pattern| self.worst(&q.uv) <= side;
+                let reweigh = Reweigh::Near {
+                    target: self.target,
+                    reach: HOLD_REWEIGHT_REACH,
+                    keeps: &keeps,
+                };
+                let p = disk.reweighted(mesh, &mut arap, p, params, reweigh);
+                Some(self.judge(p, "ARAP"))
             }
             Run::Slim => disk
                 .slim_with(mesh, rim.clone())

@@ -57,7 +57,8 @@ pub struct FlattenParams {
     pub fallback_tolerance: f64,
     /// Rounds of reweighted ARAP ([`arap::Arap::reweight`]) after plain
     /// ARAP, while `edge_max` misses the target ([`flatten`]'s `target`)
-    /// and each round lowers it. 0 turns them off.
+    /// and each round lowers it; and after a hold that misses it by less
+    /// than 2× ([`hold_seams`]). 0 turns them off.
     pub reweight_rounds: usize,
     /// Weight of the rim term ([`rim`]) with which [`hold_seams`] holds
     /// the sides of every seam and dart to their 3D length, so they can
@@ -208,6 +209,37 @@ impl Pattern {
             outline,
             area_3d,
             area_2d: area_3d * distortion.area_ratio,
+        }
+    }
+}
+
+/// When [`Prepared::reweighted`] reweights a pattern, and what a round
+/// must keep.
+enum Reweigh<'a> {
+    /// While `edge_max` is above this target.
+    Below(f64),
+    /// While `edge_max` is above `target` but within `reach` times it, each
+    /// round kept only where `keeps` holds for it (a held pattern: its
+    /// sides no further from their lengths).
+    Near {
+        target: f64,
+        reach: f64,
+        keeps: &'a dyn Fn(&Pattern) -> bool,
+    },
+}
+
+impl Reweigh<'_> {
+    fn worth(&self, edge_max: f64) -> bool {
+        match *self {
+            Reweigh::Below(target) => edge_max > target,
+            Reweigh::Near { target, reach, .. } => edge_max > target && edge_max <= reach * target,
+        }
+    }
+
+    fn keeps(&self, p: &Pattern) -> bool {
+        match self {
+            Reweigh::Below(_) => true,
+            Reweigh::Near { keeps, .. } => keeps(p),
         }
     }
 }
@@ -377,31 +409,47 @@ impl Prepared {
             || self.arap_with(mesh, rim::Rim::none()),
         );
         let ((mut uv, start), arap) = (uv?, arap?);
-        let finish = |uv, run| self.measure(mesh, uv, run, start);
         let mut arap = arap;
         let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
-        let mut pattern = finish(uv, run);
-        // Beyond plain ARAP: reweighted rounds while the worst edge misses the
-        // target, within the same iteration budget; a round's pattern is kept
-        // only when it lowers edge_max without adding a flaw and without
-        // raising edge_rms by more than REWEIGHT_RMS_COST over plain ARAP's.
+        let pattern = self.measure(mesh, uv, run, start);
+        // beyond plain ARAP: reweighted rounds while the worst edge misses
+        // the target
+        Ok(self.reweighted(mesh, &mut arap, pattern, params, Reweigh::Below(target)))
+    }
+
+    /// Rounds of reweighted ARAP ([`arap::Arap::reweight`], at most
+    /// `params.reweight_rounds`, within what is left of
+    /// `params.arap_max_iterations`) from `arap`'s own `pattern`, while
+    /// `reweigh` says its `edge_max` is worth reweighting; a round's pattern
+    /// is kept only when it lowers `edge_max` without adding a flaw, without
+    /// raising `edge_rms` by more than [`REWEIGHT_RMS_COST`] over
+    /// `pattern`'s, and where `reweigh` has `keeps`, while that holds.
+    fn reweighted(
+        &self,
+        mesh: &Mesh,
+        arap: &mut arap::Arap,
+        mut pattern: Pattern,
+        params: &FlattenParams,
+        reweigh: Reweigh<'_>,
+    ) -> Pattern {
         let plain_rms = pattern.distortion.edge_rms;
         for _ in 0..params.reweight_rounds {
             let left = params
                 .arap_max_iterations
                 .saturating_sub(pattern.arap_iterations);
-            if pattern.distortion.edge_max <= target || left == 0 {
+            if !reweigh.worth(pattern.distortion.edge_max) || left == 0 {
                 break;
             }
             let mut uv = pattern.uv.clone();
-            if arap.reweight(&topo.vertex_neighbors, &uv).is_err() {
+            if arap.reweight(&self.topo.vertex_neighbors, &uv).is_err() {
                 break;
             }
             let run = arap.run(&mut uv, left, params.arap_tolerance);
-            let next = finish(uv, run);
+            let next = self.measure(mesh, uv, run, pattern.start);
             if next.flaws() > pattern.flaws()
                 || next.distortion.edge_max >= pattern.distortion.edge_max
                 || next.distortion.edge_rms > REWEIGHT_RMS_COST * plain_rms
+                || !reweigh.keeps(&next)
             {
                 break;
             }
@@ -410,7 +458,7 @@ impl Prepared {
                 ..next
             };
         }
-        Ok(pattern)
+        pattern
     }
 
     /// The injective fallback of a `pattern` that folds (within

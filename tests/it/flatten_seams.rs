@@ -221,3 +221,52 @@ fn a_pattern_within_the_target_is_held_even_over_it() {
         "held edge_max {edge_max} against the target {within}"
     );
 }
+
+/// A held pattern that misses the target by less than 2× goes on in
+/// reweighted rounds, which spread the strain the hold piles next to the
+/// outline: on the 20° cap with half its rim as one side, with a target
+/// 0.8× of what the hold leaves without the rounds, they lower `edge_max`
+/// (0.0281 → 0.0185 when written) with the side still within half the
+/// tolerance and no flip; with a target under half of it, no round is run
+/// and the hold is the same.
+#[test]
+fn a_hold_near_the_target_is_reweighted_and_its_sides_stay_held() {
+    let params = FlattenParams::default();
+    let cap = CapSide::new(20.0, 0.5, &params);
+    let tolerance = 0.005;
+    let unweighted = FlattenParams {
+        reweight_rounds: 0,
+        ..params.clone()
+    };
+    let held = |params: &FlattenParams, target: f64| {
+        let p = hold_seams(
+            &cap.mesh,
+            &cap.plain,
+            &cap.chains,
+            params,
+            target,
+            tolerance,
+        )
+        .unwrap()
+        .expect("holding the side brings it closer");
+        assert_eq!(p.flaws(), 0);
+        assert!(
+            cap.off(&p.uv).abs() <= 0.5 * tolerance,
+            "held side {} off",
+            cap.off(&p.uv)
+        );
+        p
+    };
+    let plain_hold = held(&unweighted, target()).distortion.edge_max;
+    let near = 0.8 * plain_hold;
+    let (without, with) = (held(&unweighted, near), held(&params, near));
+    assert!(
+        with.distortion.edge_max < without.distortion.edge_max,
+        "reweighted {:?} against {:?}",
+        with.distortion,
+        without.distortion
+    );
+    let far = 0.4 * plain_hold;
+    let (without, with) = (held(&unweighted, far), held(&params, far));
+    assert_eq!(with.uv, without.uv, "out of reach: no round");
+}
