@@ -1105,7 +1105,9 @@ impl<'a> State<'a> {
     }
 
     /// Refinement judged by the held patterns: the segmentation is held
-    /// ([`Self::judge`]), unusable pieces are split beyond the budget
+    /// ([`Self::judge`]), pieces stuck within the budget are given apex
+    /// splits where that is better as published ([`Self::apex_splits`]),
+    /// unusable pieces are split beyond the budget
     /// where that is better as published ([`Self::beyond_budget`]); pieces
     /// that meet the target as flattened but not once held are given an
     /// aim below it ([`Self::aims_held`]) and refined again towards it,
@@ -1115,8 +1117,8 @@ impl<'a> State<'a> {
     /// where it puts more of the area in pieces that meet the target as
     /// published or leaves fewer pieces unusable as published, with no
     /// more unusable pieces, flaws or seams over the tolerance and no
-    /// higher worst `edge_max` (else the segmentation before the round is
-    /// restored and refinement ends).
+    /// higher worst `edge_max` ([`Self::advances`]; else the segmentation
+    /// before the round is restored and refinement ends).
     /// Ends with the patterns held.
     fn refine_held(&mut self, judge: &dyn Judge) -> Result<()> {
         self.judge(judge)?;
