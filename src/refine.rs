@@ -1504,8 +1504,8 @@ impl<'a> State<'a> {
             // once stuck within the budget, a held-over piece's split is
             // also worth what it brings within the aim
             let aimed = self.apex && aim < rp.edge_max_target;
-            let worth =
-                after.worth(before, aim, rp) || (aimed && brings_within(&patterns, before, aim));
+            let worth = after.worth(before, aim, rp)
+                || (aimed && brings_within(&patterns, after, before, aim));
             if !worth {
                 reasons.push(Attempt::PartsWorse {
                     cut: kind,
@@ -2032,14 +2032,7 @@ fn candidates(
     if !seeds.is_empty() {
         out.push((CutKind::WorstRegion, 0, Through::Seeds(seeds)));
     }
-    // x of each piece vertex in the pattern (a vertex a dart duplicated
-    // takes one of its copies: the two lie side by side)
-    let mut x = vec![f64::NAN; piece.mesh.vertex_count()];
-    for (v, &o) in flat.disk.origin.iter().enumerate() {
-        if o != NONE && x[o as usize].is_nan() {
-            x[o as usize] = flat.pattern.uv[v][0];
-        }
-    }
+    let x = pattern_axis(piece, flat, 0);
     if x.iter().all(|v| v.is_finite()) {
         let (lo, hi) = x
             .iter()
@@ -2073,26 +2066,22 @@ fn apex_splits(piece: &Piece, flat: &Flat, worst: &[u32]) -> Vec<(CutKind, usize
         .map(|v| flat.disk.origin[v as usize])
         .filter(|&v| v != NONE)
         .collect();
+    let axes = [0, 1].map(|axis| pattern_axis(piece, flat, axis));
+    if apexes.is_empty() || axes.iter().flatten().any(|v| !v.is_finite()) {
+        return Vec::new();
+    }
     apexes
         .into_iter()
         .enumerate()
-        .flat_map(|(rank, apex)| (0..2).map(move |axis| (2 * rank + axis, apex, axis)))
-        .filter_map(|(id, apex, axis)| {
-            // the coordinate of each piece vertex in the pattern (a vertex
-            // a dart duplicated takes one of its copies; the apex, inside
-            // the disk, has one)
-            let mut phi = vec![f64::NAN; piece.mesh.vertex_count()];
-            for (v, &o) in flat.disk.origin.iter().enumerate() {
-                if o != NONE && phi[o as usize].is_nan() {
-                    phi[o as usize] = flat.pattern.uv[v][axis];
-                }
-            }
-            let level = phi[apex as usize];
-            phi.iter().all(|v| v.is_finite()).then_some((
-                CutKind::ApexSplit,
-                id,
-                Through::Level(phi, level),
-            ))
+        .flat_map(|(rank, apex)| {
+            axes.iter().enumerate().map(move |(axis, phi)| {
+                let level = phi[apex as usize];
+                (
+                    CutKind::ApexSplit,
+                    2 * rank + axis,
+                    Through::Level(phi.clone(), level),
+                )
+            })
         })
         .collect()
 }
@@ -2101,15 +2090,14 @@ fn apex_splits(piece: &Piece, flat: &Flat, worst: &[u32]) -> Vec<(CutKind, usize
 /// [`brings_within`].
 const WITHIN_SHARE: f64 = 0.5;
 
-/// Whether the `parts` of a piece that was `before` (held over the target,
-/// so aimed below it) bring at least [`WITHIN_SHARE`] of its area within
+/// Whether the `parts` (their worst `after`) of a piece that was `before`
+/// (held over the target, so aimed below it) bring at least [`WITHIN_SHARE`] of its area within
 /// `aim`, with no flaw and none worse than the piece: worth its seam for
 /// the area it brings within the target once held, though its worst part
 /// gains too little on the piece (holes at `--max-segments 64`: a piece
 /// of 14 % of the area, at 0.0186 against an aim of 0.0133, was cut only
 /// into parts whose worst was 0.0169, 9 % lower).
-fn brings_within(parts: &[&Pattern], before: Badness, aim: f64) -> bool {
-    let after = Badness::worst(parts.iter().copied());
+fn brings_within(parts: &[&Pattern], after: Badness, before: Badness, aim: f64) -> bool {
     let total: f64 = parts.iter().map(|p| p.area_3d).sum();
     let within: f64 = parts
         .iter()
@@ -2117,6 +2105,19 @@ fn brings_within(parts: &[&Pattern], before: Badness, aim: f64) -> bool {
         .map(|p| p.area_3d)
         .sum();
     after.flaws == 0 && after.edge_max <= before.edge_max && within >= WITHIN_SHARE * total
+}
+
+/// Each piece vertex's coordinate `axis` in `flat`'s pattern (a vertex a
+/// dart duplicated takes one of its copies: the two lie side by side); NaN
+/// for a vertex the disk lost.
+fn pattern_axis(piece: &Piece, flat: &Flat, axis: usize) -> Vec<f64> {
+    let mut out = vec![f64::NAN; piece.mesh.vertex_count()];
+    for (v, &o) in flat.disk.origin.iter().enumerate() {
+        if o != NONE && out[o as usize].is_nan() {
+            out[o as usize] = flat.pattern.uv[v][axis];
+        }
+    }
+    out
 }
 
 /// Whether `p` has no flaw and its `edge_max` is within `aim`
@@ -2295,6 +2296,9 @@ mod tests {
         let part = |edge_max: f64, area: f64| Pattern {
             area_3d: area,
             ..pattern(edge_max)
+        };
+        let brings_within = |parts: &[&Pattern], before, aim| {
+            brings_within(parts, Badness::worst(parts.iter().copied()), before, aim)
         };
         let (inside, outside) = (part(0.012, 0.6), part(0.0185, 0.4));
         assert!(brings_within(&[&inside, &outside], before, aim));
