@@ -456,11 +456,20 @@ fn ladder(params: &JobParams) -> Vec<JobParams> {
 /// seams held ([`Judge`]): the rung below's result as it is; the same
 /// refined further at this budget ([`State::go_on`]); and the job worked
 /// out anew at this budget ([`State::fresh`]: the paper's cuts it allows,
-/// then refinement), the last two worked out side by side; and the
-/// runner-up of the rung below (the better of its two new ones not kept)
-/// refined further too. The lowest by [`Published`] is kept (on a tie the
-/// one refined further, then the one worked out anew), and the next
-/// lowest new one is the runner-up this rung passes on. Refinement is
+/// then refinement), the last two worked out side by side; the
+/// runner-up of the rung below (the better of its new ones not kept)
+/// refined further too; and the rung below's refined further in the other
+/// [`Within`] mode, its splits also worth the area they bring within the
+/// target for every piece, or again only for held-over ones (holes at
+/// `--max-segments` 32: worst 0.0645 → 0.0297; at 64, 0.0645 → 0.0279 and
+/// 82.7 → 85.6 % of the area in target, the other meshes as they were;
+/// every piece's splits worth it on every rung instead took holes to
+/// 100 % but head's worst 0.0406 → 0.0736 by another path).
+/// The lowest by [`Published`] is kept (on a tie the one refined further,
+/// then the one worked out anew), and the next lowest new one not as
+/// published as the kept (the same segmentation, found two ways: it took
+/// head's runner-up slot from a better path, 86.4 → 83.7 % in target at
+/// 64) is the runner-up this rung passes on. Refinement is
 /// greedy, so which segmentation of a rung goes furthest on the next is
 /// not known from its figures: fandisk at `--max-segments 64` went from
 /// a worst 0.152 to 0.058 with the runner-up (at 114, 0.085 to 0.058),
@@ -494,47 +503,64 @@ fn climb<'a>(
             break;
         }
         let below = best.clone();
-        let ((on, further), anew) = rayon::join(
+        let other = best.clone().other_within();
+        let ((on, further), (anew, other)) = rayon::join(
             || {
                 rayon::join(
                     || best.go_on(rung),
                     || runner.take().map(|r| r.go_on(rung)).transpose(),
                 )
             },
-            || State::fresh(mesh, topo, feature, rung, meets),
+            || {
+                rayon::join(
+                    || State::fresh(mesh, topo, feature, rung, meets),
+                    || other.go_on(rung),
+                )
+            },
         );
-        let (mut on, mut anew, mut further) = (on?, anew?, further?);
+        let (mut on, mut anew, mut further, mut other) = (on?, anew?, further?, other?);
         if on.needless() || anew.needless() {
             best = on;
             break;
         }
         let held = |s: &mut State<'a>| s.refine_held(judge);
-        let ((a, b), c) = rayon::join(
+        let ((a, b), (c, d)) = rayon::join(
             || rayon::join(|| held(&mut on), || held(&mut anew)),
-            || further.as_mut().map_or(Ok(()), held),
+            || {
+                rayon::join(
+                    || further.as_mut().map_or(Ok(()), held),
+                    || held(&mut other),
+                )
+            },
         );
         a?;
         b?;
         c?;
+        d?;
         tracing::info!(
             max_segments = rung.cut.max_segments,
             below = %below.published(),
             refined_further = %on.published(),
             anew = %anew.published(),
+            other_within = %other.published(),
             runner_up_refined_further = ?further.as_ref().map(|f| f.published().to_string()),
             "a larger budget: the segmentation below, the same refined further and the job worked out anew, their seams held"
         );
         // the work of this rung is those worked out (the one below is
         // part of the one refined further)
         let clocks = (
-            on.cut_ms + anew.cut_ms + further.as_ref().map_or(0.0, |f| f.cut_ms),
-            on.flatten_ms + anew.flatten_ms + further.as_ref().map_or(0.0, |f| f.flatten_ms),
-            on.threads | anew.threads | further.as_ref().map_or(0, |f| f.threads),
+            on.cut_ms + anew.cut_ms + other.cut_ms + further.as_ref().map_or(0.0, |f| f.cut_ms),
+            on.flatten_ms
+                + anew.flatten_ms
+                + other.flatten_ms
+                + further.as_ref().map_or(0.0, |f| f.flatten_ms),
+            on.threads | anew.threads | other.threads | further.as_ref().map_or(0, |f| f.threads),
         );
         // (the one below is weighed third: on a tie the one refined
         // further, then the one worked out anew, is kept)
         const BELOW: usize = 2;
-        let mut weighed: Vec<State<'a>> = [Some(on), Some(anew), Some(below), further]
+        let other_published = other.published();
+        let mut weighed: Vec<State<'a>> = [Some(on), Some(anew), Some(below), further, Some(other)]
             .into_iter()
             .flatten()
             .collect();
@@ -554,10 +580,17 @@ fn climb<'a>(
                 kept: weighed[BELOW].published(),
                 refined_further,
                 anew,
+                other_within: other_published,
             };
             weighed[BELOW].refused.push(refusal);
         }
-        let second = order[1..].iter().copied().find(|&i| i != BELOW);
+        // (one as published as the kept is most likely the same
+        // segmentation, found by two ways: no runner-up)
+        let kept_published = weighed[kept].published();
+        let second = order[1..]
+            .iter()
+            .copied()
+            .find(|&i| i != BELOW && weighed[i].published() != kept_published);
         let mut slots: Vec<Option<State<'a>>> = weighed.into_iter().map(Some).collect();
         runner = second.and_then(|i| slots[i].take());
         best = slots[kept].take().expect("the kept state is in its slot");
@@ -696,10 +729,12 @@ struct Stuck {
     small: f64,
     /// Whether apex splits were among the cuts tried ([`State::apex`]).
     apex: bool,
+    /// Which pieces' cuts were also worth what they bring within the aim.
+    within: Within,
 }
 
 impl Stuck {
-    fn new(split: Split, min_share: f64, tried: Vec<Attempt>, apex: bool) -> Self {
+    fn new(split: Split, min_share: f64, tried: Vec<Attempt>, apex: bool, within: Within) -> Self {
         let small = tried
             .iter()
             .filter_map(|a| match a {
@@ -713,6 +748,7 @@ impl Stuck {
             tried,
             small,
             apex,
+            within,
         }
     }
 
@@ -808,6 +844,9 @@ struct State<'a> {
     /// refinement within the budget is stuck without them
     /// ([`Self::apex_splits`]).
     apex: bool,
+    /// Which pieces' cuts are also worth what they bring within the aim
+    /// ([`brings_within`]).
+    within: Within,
 }
 
 impl<'a> State<'a> {
@@ -830,6 +869,7 @@ impl<'a> State<'a> {
             held_unusable: HashSet::new(),
             beyond: false,
             apex: false,
+            within: Within::HeldOver,
         }
     }
 
@@ -1001,6 +1041,12 @@ impl<'a> State<'a> {
     }
 
     /// This segmentation refined further at `rung`'s larger budget.
+    /// The same segmentation, refined on in the other [`Within`] mode.
+    fn other_within(mut self) -> Self {
+        self.within = self.within.other();
+        self
+    }
+
     fn go_on(mut self, rung: &'a JobParams) -> Result<Self> {
         self.judged = None;
         self.beyond = false;
@@ -1281,7 +1327,9 @@ impl<'a> State<'a> {
     /// are `n` pieces.
     fn retry(&self, s: &Stuck, i: usize, n: usize) -> Retry {
         let split = self.split_for(i, n);
-        if s.may_change(split, split.min_share(&self.segmenter, i, self.params)) {
+        if s.may_change(split, split.min_share(&self.segmenter, i, self.params))
+            || (s.within != self.within && split != Split::No)
+        {
             Retry::All
         } else if self.apex && !s.apex && split != Split::No {
             Retry::Apex
@@ -1369,8 +1417,10 @@ impl<'a> State<'a> {
                     if retry == Retry::Apex {
                         tried.splice(0..0, earlier.into_iter().flatten());
                     }
-                    self.stuck
-                        .insert(uid, Stuck::new(split, min_share, tried, self.apex));
+                    self.stuck.insert(
+                        uid,
+                        Stuck::new(split, min_share, tried, self.apex, self.within),
+                    );
                 }
                 Recut::Change(change) => {
                     let before = Badness::of(&self.flat(w).pattern);
@@ -1503,7 +1553,10 @@ impl<'a> State<'a> {
             let after = Badness::worst(patterns.iter().copied());
             // once stuck within the budget, a held-over piece's split is
             // also worth what it brings within the aim
-            let aimed = self.apex && aim < rp.edge_max_target;
+            let aimed = match self.within {
+                Within::HeldOver => self.apex && aim < rp.edge_max_target,
+                Within::Every => true,
+            };
             let worth = after.worth(before, aim, rp)
                 || (aimed && brings_within(&patterns, after, before, aim));
             if !worth {
@@ -1731,6 +1784,8 @@ pub enum Refusal {
         kept: Published,
         refined_further: Published,
         anew: Published,
+        /// Refined further in the other [`Within`] mode.
+        other_within: Published,
     },
     /// A segment left missing the target, and what was tried on it.
     MissesTarget {
@@ -1943,9 +1998,10 @@ impl std::fmt::Display for Refusal {
                 kept,
                 refined_further,
                 anew,
+                other_within,
             } => write!(
                 f,
-                "refinement at max_segments = {max_segments}: the {pieces} pieces of the budget below kept ({kept}, seams held); refined further it gave {refined_further}, worked out anew {anew}"
+                "refinement at max_segments = {max_segments}: the {pieces} pieces of the budget below kept ({kept}, seams held); refined further it gave {refined_further}, worked out anew {anew}, refined further with the other rule for splits that bring area within the target {other_within}"
             ),
             Refusal::MissesTarget {
                 segment,
@@ -2084,6 +2140,27 @@ fn apex_splits(piece: &Piece, flat: &Flat, worst: &[u32]) -> Vec<(CutKind, usize
             })
         })
         .collect()
+}
+
+/// Which pieces' splits are also worth what they bring within the aim
+/// ([`brings_within`]), besides what their worst part gains.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Within {
+    /// Held-over pieces (aimed below the target) once refinement within
+    /// the budget is stuck ([`State::apex`]).
+    HeldOver,
+    /// Every piece, from the start: on a rung of the [`ladder`] beside the
+    /// other mode ([`State::other_within`]).
+    Every,
+}
+
+impl Within {
+    fn other(self) -> Self {
+        match self {
+            Self::HeldOver => Self::Every,
+            Self::Every => Self::HeldOver,
+        }
+    }
 }
 
 /// The share of a piece's area its parts must bring within its aim for

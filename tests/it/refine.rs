@@ -620,15 +620,37 @@ fn a_plan_kept_from_a_lower_rung_names_the_jobs_budget() {
                 kept,
                 refined_further,
                 anew,
+                other_within,
                 pieces,
                 ..
             } => {
-                assert!(kept <= refined_further && kept <= anew, "{r}");
+                assert!(
+                    kept <= refined_further && kept <= anew && kept <= other_within,
+                    "{r}"
+                );
                 assert!(*pieces <= p.segments.len(), "{r}");
             }
             _ => {}
         }
     }
+}
+
+/// A rung also refines the one below further with every piece's splits
+/// worth the area they bring within the target (`Within::Every`): holes'
+/// worst piece at 16 is stuck, every split of it refused for gaining too
+/// little, and only that rule goes past it, so at 32 the job is strictly
+/// better as published, not merely no worse.
+#[test]
+fn a_rung_goes_past_a_piece_stuck_below_by_the_area_its_splits_bring_within() {
+    let (at16, params) = plan_shared(&shared_mesh!("holes.off"), 16);
+    let (at32, _) = plan_shared(&shared_mesh!("holes.off"), 32);
+    let ((seams16, was), (seams32, now)) = (published(&at16, &params), published(&at32, &params));
+    assert_eq!((seams16, seams32), (0, 0));
+    assert!(
+        (now.flaws, now.edge_max) < (was.flaws, was.edge_max),
+        "at 32 {now:?}, at 16 {was:?}"
+    );
+    assert!(at32.segments.len() <= 32);
 }
 
 #[test]
