@@ -1464,6 +1464,7 @@ impl<'a> State<'a> {
         let mut reasons = Vec::new();
         let aim = self.aim(w);
         let worst = worst_triangles(self.flat(w), aim);
+        let sums = AngleSums::default();
         let settled = earlier
             .into_iter()
             .flatten()
@@ -1476,7 +1477,7 @@ impl<'a> State<'a> {
                 reasons.push(attempt);
                 None
             }
-            None => self.try_dart(w, &worst, before, aim, ceiling, &mut reasons),
+            None => self.try_dart(w, &worst, &sums, before, aim, ceiling, &mut reasons),
         };
         let darted = match darted {
             Some(f) if within(&f.pattern, aim) => {
@@ -1499,7 +1500,7 @@ impl<'a> State<'a> {
                 candidates = self::candidates(piece, flat, &worst, self.params);
             }
             if self.apex {
-                candidates.extend(apex_splits(piece, flat, &worst));
+                candidates.extend(apex_splits(piece, flat, &sums, &worst));
             }
         }
         self.cut_ms += ms(clock);
@@ -1659,6 +1660,7 @@ impl<'a> State<'a> {
         &mut self,
         w: usize,
         worst: &[u32],
+        sums: &AngleSums,
         before: Badness,
         aim: f64,
         ceiling: Option<f64>,
@@ -1677,7 +1679,7 @@ impl<'a> State<'a> {
         let failed = |e: &dyn std::fmt::Display| Attempt::DartFailed {
             error: e.to_string(),
         };
-        let darted = dart_apex(flat, worst)
+        let darted = dart_apex(flat, sums, worst)
             .ok_or(Attempt::NoDartApex)
             .and_then(|apex| dart(&flat.disk, apex).map_err(|e| failed(&e)))
             .and_then(|disk| {
@@ -2116,8 +2118,13 @@ fn candidates(
 /// takes a share of θ as a corner of its outline, free to open or close.
 /// A dart relieves only a positive defect; the apex split a saddle too.
 const APEXES: usize = 8;
-fn apex_splits(piece: &Piece, flat: &Flat, worst: &[u32]) -> Vec<(CutKind, usize, Through)> {
-    let apexes: Vec<u32> = defect_apexes(flat, worst, f64::abs, APEXES)
+fn apex_splits(
+    piece: &Piece,
+    flat: &Flat,
+    sums: &AngleSums,
+    worst: &[u32],
+) -> Vec<(CutKind, usize, Through)> {
+    let apexes: Vec<u32> = defect_apexes(flat, sums, worst, f64::abs, APEXES)
         .into_iter()
         .map(|v| flat.disk.origin[v as usize])
         .filter(|&v| v != NONE)
@@ -2244,27 +2251,48 @@ fn worst_triangles(flat: &Flat, target: f64) -> Vec<u32> {
 /// angle defect 2π − θ (eq. 11 before the absolute value) on the disk. Only
 /// there does a slit open into a gap; at a saddle (θ > 2π) its two sides
 /// would have to overlap in the plane.
-fn dart_apex(flat: &Flat, worst: &[u32]) -> Option<u32> {
-    defect_apexes(flat, worst, |d| d, 1).first().copied()
+fn dart_apex(flat: &Flat, sums: &AngleSums, worst: &[u32]) -> Option<u32> {
+    defect_apexes(flat, sums, worst, |d| d, 1).first().copied()
+}
+
+/// Per vertex of a piece's disk, its angle sum θ (eq. 11) and whether it
+/// lies on the outline: made on first use and kept, so one recut's dart
+/// apex and apex splits read one pass over the disk.
+#[derive(Default)]
+struct AngleSums(std::cell::OnceCell<(Vec<f64>, Vec<bool>)>);
+
+impl AngleSums {
+    fn of(&self, mesh: &Mesh) -> &(Vec<f64>, Vec<bool>) {
+        self.0.get_or_init(|| {
+            let topo = Topology::build(mesh);
+            let geo = Geometry::compute(mesh, &topo);
+            let mut theta = vec![0.0f64; mesh.vertex_count()];
+            for (t, tri) in mesh.triangles.iter().enumerate() {
+                for k in 0..3 {
+                    theta[tri[k] as usize] += geo.corner_angle[t][k];
+                }
+            }
+            (theta, topo.boundary_vertex)
+        })
+    }
 }
 
 /// Of the interior vertices of the `worst` triangles, the one whose angle
 /// defect 2π − θ scores highest by `score` (`None` where it is not
 /// positive).
-fn defect_apexes(flat: &Flat, worst: &[u32], score: impl Fn(f64) -> f64, count: usize) -> Vec<u32> {
+fn defect_apexes(
+    flat: &Flat,
+    sums: &AngleSums,
+    worst: &[u32],
+    score: impl Fn(f64) -> f64,
+    count: usize,
+) -> Vec<u32> {
     let mesh = &flat.disk.mesh;
-    let topo = Topology::build(mesh);
-    let geo = Geometry::compute(mesh, &topo);
-    let mut theta = vec![0.0f64; mesh.vertex_count()];
-    for (t, tri) in mesh.triangles.iter().enumerate() {
-        for k in 0..3 {
-            theta[tri[k] as usize] += geo.corner_angle[t][k];
-        }
-    }
+    let (theta, boundary) = sums.of(mesh);
     let mut apexes: Vec<u32> = worst
         .iter()
         .flat_map(|&t| mesh.triangles[t as usize])
-        .filter(|&v| !topo.boundary_vertex[v as usize] && score(TAU - theta[v as usize]) > 0.0)
+        .filter(|&v| !boundary[v as usize] && score(TAU - theta[v as usize]) > 0.0)
         .collect();
     apexes.sort_unstable();
     apexes.dedup();
@@ -2292,10 +2320,11 @@ pub(crate) fn first_apex_split(mesh: &Mesh, params: &JobParams) -> Result<Option
     let mut segmenter = Segmenter::new(mesh, &topo, &params.cut);
     let flat = Flat::of(mesh, params)?;
     let worst = worst_triangles(&flat, params.refine.edge_max_target);
-    let Some(&apex) = defect_apexes(&flat, &worst, f64::abs, 1).first() else {
+    let sums = AngleSums::default();
+    let Some(&apex) = defect_apexes(&flat, &sums, &worst, f64::abs, 1).first() else {
         return Ok(None);
     };
-    let cuts = apex_splits(&segmenter.pieces()[0], &flat, &worst);
+    let cuts = apex_splits(&segmenter.pieces()[0], &flat, &sums, &worst);
     let Some((_, id, Through::Level(phi, level))) = cuts.into_iter().next() else {
         return Ok(None);
     };
