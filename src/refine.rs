@@ -1463,8 +1463,7 @@ impl<'a> State<'a> {
         let before = Badness::of(&self.flat(w).pattern);
         let mut reasons = Vec::new();
         let aim = self.aim(w);
-        let worst = worst_triangles(self.flat(w), aim);
-        let sums = AngleSums::default();
+        let worst = Region::of(self.flat(w), aim);
         let settled = earlier
             .into_iter()
             .flatten()
@@ -1477,7 +1476,7 @@ impl<'a> State<'a> {
                 reasons.push(attempt);
                 None
             }
-            None => self.try_dart(w, &worst, &sums, before, aim, ceiling, &mut reasons),
+            None => self.try_dart(w, &worst, before, aim, ceiling, &mut reasons),
         };
         let darted = match darted {
             Some(f) if within(&f.pattern, aim) => {
@@ -1497,10 +1496,10 @@ impl<'a> State<'a> {
         if split != Split::No {
             let (piece, flat) = (&self.segmenter.pieces()[w], self.flat(w));
             if retry != Retry::Apex {
-                candidates = self::candidates(piece, flat, &worst, self.params);
+                candidates = self::candidates(piece, flat, &worst.triangles, self.params);
             }
             if self.apex {
-                candidates.extend(apex_splits(piece, flat, &sums, &worst));
+                candidates.extend(apex_splits(piece, flat, &worst));
             }
         }
         self.cut_ms += ms(clock);
@@ -1659,8 +1658,7 @@ impl<'a> State<'a> {
     fn try_dart(
         &mut self,
         w: usize,
-        worst: &[u32],
-        sums: &AngleSums,
+        worst: &Region,
         before: Badness,
         aim: f64,
         ceiling: Option<f64>,
@@ -1679,7 +1677,7 @@ impl<'a> State<'a> {
         let failed = |e: &dyn std::fmt::Display| Attempt::DartFailed {
             error: e.to_string(),
         };
-        let darted = dart_apex(flat, sums, worst)
+        let darted = dart_apex(flat, worst)
             .ok_or(Attempt::NoDartApex)
             .and_then(|apex| dart(&flat.disk, apex).map_err(|e| failed(&e)))
             .and_then(|disk| {
@@ -2118,13 +2116,8 @@ fn candidates(
 /// takes a share of θ as a corner of its outline, free to open or close.
 /// A dart relieves only a positive defect; the apex split a saddle too.
 const APEXES: usize = 8;
-fn apex_splits(
-    piece: &Piece,
-    flat: &Flat,
-    sums: &AngleSums,
-    worst: &[u32],
-) -> Vec<(CutKind, usize, Through)> {
-    let apexes: Vec<u32> = defect_apexes(flat, sums, worst, f64::abs, APEXES)
+fn apex_splits(piece: &Piece, flat: &Flat, worst: &Region) -> Vec<(CutKind, usize, Through)> {
+    let apexes: Vec<u32> = defect_apexes(flat, worst, f64::abs, APEXES)
         .into_iter()
         .map(|v| flat.disk.origin[v as usize])
         .filter(|&v| v != NONE)
@@ -2251,19 +2244,30 @@ fn worst_triangles(flat: &Flat, target: f64) -> Vec<u32> {
 /// angle defect 2π − θ (eq. 11 before the absolute value) on the disk. Only
 /// there does a slit open into a gap; at a saddle (θ > 2π) its two sides
 /// would have to overlap in the plane.
-fn dart_apex(flat: &Flat, sums: &AngleSums, worst: &[u32]) -> Option<u32> {
-    defect_apexes(flat, sums, worst, |d| d, 1).first().copied()
+fn dart_apex(flat: &Flat, worst: &Region) -> Option<u32> {
+    defect_apexes(flat, worst, |d| d, 1).first().copied()
 }
 
-/// Per vertex of a piece's disk, its angle sum θ (eq. 11) and whether it
-/// lies on the outline: made on first use and kept, so one recut's dart
-/// apex and apex splits read one pass over the disk.
-#[derive(Default)]
-struct AngleSums(std::cell::OnceCell<(Vec<f64>, Vec<bool>)>);
+/// A pattern's worst region ([`worst_triangles`]) with, per vertex of its
+/// disk, the angle sum θ (eq. 11) and whether it lies on the outline: made
+/// on first use and kept, so one recut's dart apex and apex splits read
+/// one pass over the disk.
+struct Region {
+    triangles: Vec<u32>,
+    sums: std::cell::OnceCell<(Vec<f64>, Vec<bool>)>,
+}
 
-impl AngleSums {
-    fn of(&self, mesh: &Mesh) -> &(Vec<f64>, Vec<bool>) {
-        self.0.get_or_init(|| {
+impl Region {
+    fn of(flat: &Flat, target: f64) -> Self {
+        Self {
+            triangles: worst_triangles(flat, target),
+            sums: std::cell::OnceCell::new(),
+        }
+    }
+
+    /// θ and the outline flags of `mesh`, the disk the region is of.
+    fn sums(&self, mesh: &Mesh) -> &(Vec<f64>, Vec<bool>) {
+        self.sums.get_or_init(|| {
             let topo = Topology::build(mesh);
             let geo = Geometry::compute(mesh, &topo);
             let mut theta = vec![0.0f64; mesh.vertex_count()];
@@ -2282,14 +2286,14 @@ impl AngleSums {
 /// positive).
 fn defect_apexes(
     flat: &Flat,
-    sums: &AngleSums,
-    worst: &[u32],
+    worst: &Region,
     score: impl Fn(f64) -> f64,
     count: usize,
 ) -> Vec<u32> {
     let mesh = &flat.disk.mesh;
-    let (theta, boundary) = sums.of(mesh);
+    let (theta, boundary) = worst.sums(mesh);
     let mut apexes: Vec<u32> = worst
+        .triangles
         .iter()
         .flat_map(|&t| mesh.triangles[t as usize])
         .filter(|&v| !boundary[v as usize] && score(TAU - theta[v as usize]) > 0.0)
@@ -2319,12 +2323,11 @@ pub(crate) fn first_apex_split(mesh: &Mesh, params: &JobParams) -> Result<Option
     let topo = Topology::build(mesh);
     let mut segmenter = Segmenter::new(mesh, &topo, &params.cut);
     let flat = Flat::of(mesh, params)?;
-    let worst = worst_triangles(&flat, params.refine.edge_max_target);
-    let sums = AngleSums::default();
-    let Some(&apex) = defect_apexes(&flat, &sums, &worst, f64::abs, 1).first() else {
+    let worst = Region::of(&flat, params.refine.edge_max_target);
+    let Some(&apex) = defect_apexes(&flat, &worst, f64::abs, 1).first() else {
         return Ok(None);
     };
-    let cuts = apex_splits(&segmenter.pieces()[0], &flat, &sums, &worst);
+    let cuts = apex_splits(&segmenter.pieces()[0], &flat, &worst);
     let Some((_, id, Through::Level(phi, level))) = cuts.into_iter().next() else {
         return Ok(None);
     };
