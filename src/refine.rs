@@ -1638,6 +1638,8 @@ impl<'a> State<'a> {
                 line.kind = kind;
                 self.flats.remove(&old);
                 self.prior.remove(&old);
+                // (its parts are new pieces, judged afresh)
+                self.held_unusable.remove(&old);
                 let aim = self.aims.remove(&old);
                 for (i, f) in (w..w + count).zip(parts) {
                     let uid = self.segmenter.uid(i);
