@@ -449,6 +449,10 @@ fn ladder(params: &JobParams) -> Vec<JobParams> {
         .collect()
 }
 
+/// The runners-up a rung of the [`ladder`] passes on to be refined
+/// further at the next ([`climb`]).
+const RUNNERS_UP: usize = 2;
+
 /// The cut side of [`plan_refined`] at the job's `max_segments`, climbing
 /// the [`ladder`]: at its first rung (the budget, or [`BASE_SEGMENTS`] if
 /// that is larger) the paper's cuts then refinement. At each rung after,
@@ -457,19 +461,22 @@ fn ladder(params: &JobParams) -> Vec<JobParams> {
 /// refined further at this budget ([`State::go_on`]); and the job worked
 /// out anew at this budget ([`State::fresh`]: the paper's cuts it allows,
 /// then refinement), the last two worked out side by side; the
-/// runner-up of the rung below (the better of its new ones not kept)
-/// refined further too; and the rung below's refined further in the other
-/// [`Within`] mode, its splits also worth the area they bring within the
-/// target for every piece, or again only for held-over ones (holes at
-/// `--max-segments` 32: worst 0.0645 → 0.0297; at 64, 0.0645 → 0.0279 and
-/// 82.7 → 85.6 % of the area in target, the other meshes as they were;
-/// every piece's splits worth it on every rung instead took holes to
-/// 100 % but head's worst 0.0406 → 0.0736 by another path).
-/// The lowest by [`Published`] is kept (on a tie the one refined further,
-/// then the one worked out anew), and the next lowest new one not as
-/// published as the kept (the same segmentation, found two ways: it took
-/// head's runner-up slot from a better path, 86.4 → 83.7 % in target at
-/// 64) is the runner-up this rung passes on. Refinement is
+/// [`RUNNERS_UP`] of the rung below refined further too; and the rung
+/// below's refined further by the other [`SplitRule`]. The lowest by
+/// [`Published`] is kept (on a tie the one refined further, then the one
+/// worked out anew), and the next lowest new ones, each as published
+/// unlike the kept and each other (the same segmentation found two ways
+/// is no runner-up: one took head's only runner-up slot from a better
+/// path, 86.4 → 83.7 % in target at 64), are the runners-up this rung
+/// passes on. Measured at `--max-segments` 64 against one runner-up and
+/// one rule (head, holes, three_peaks, mushroom, fandisk): the other rule
+/// took holes from 82.7 % of its area in target at a worst 0.0645 to 100 %
+/// at 0.0195 (at 32, 0.0645 → 0.0297), the others as they were; with one
+/// runner-up instead of two, head fell 86.4 → 83.7 % (0.0406 → 0.0407);
+/// `min_gain = 0.03` for every candidate of every rung instead took head
+/// to 95.9 % but fandisk's worst 0.058 → 0.152, and every piece's splits
+/// worth what they bring within on every rung took head's worst 0.0406 →
+/// 0.0736. Refinement is
 /// greedy, so which segmentation of a rung goes furthest on the next is
 /// not known from its figures: fandisk at `--max-segments 64` went from
 /// a worst 0.152 to 0.058 with the runner-up (at 114, 0.085 to 0.058),
@@ -496,19 +503,24 @@ fn climb<'a>(
     if !best.needless() {
         best.refine_held(judge)?;
     }
-    // the runner-up of the rung below, refined further too
-    let mut runner: Option<State<'a>> = None;
+    // the runners-up of the rung below, refined further too
+    let mut runners: Vec<State<'a>> = Vec::new();
     for rung in &ladder[1..] {
         if best.needless() {
             break;
         }
         let below = best.clone();
-        let other = best.clone().other_within();
+        let other = best.clone().other_rule();
         let ((on, further), (anew, other)) = rayon::join(
             || {
                 rayon::join(
                     || best.go_on(rung),
-                    || runner.take().map(|r| r.go_on(rung)).transpose(),
+                    || {
+                        std::mem::take(&mut runners)
+                            .into_par_iter()
+                            .map(|r| r.go_on(rung))
+                            .collect::<Result<Vec<_>>>()
+                    },
                 )
             },
             || {
@@ -528,7 +540,7 @@ fn climb<'a>(
             || rayon::join(|| held(&mut on), || held(&mut anew)),
             || {
                 rayon::join(
-                    || further.as_mut().map_or(Ok(()), held),
+                    || further.par_iter_mut().try_for_each(held),
                     || held(&mut other),
                 )
             },
@@ -542,28 +554,30 @@ fn climb<'a>(
             below = %below.published(),
             refined_further = %on.published(),
             anew = %anew.published(),
-            other_within = %other.published(),
-            runner_up_refined_further = ?further.as_ref().map(|f| f.published().to_string()),
+            other_rule = %other.published(),
+            runners_up_refined_further = ?further.iter().map(|f| f.published().to_string()).collect::<Vec<_>>(),
             "a larger budget: the segmentation below, the same refined further and the job worked out anew, their seams held"
         );
         // the work of this rung is those worked out (the one below is
         // part of the one refined further)
         let clocks = (
-            on.cut_ms + anew.cut_ms + other.cut_ms + further.as_ref().map_or(0.0, |f| f.cut_ms),
+            on.cut_ms + anew.cut_ms + other.cut_ms + further.iter().map(|f| f.cut_ms).sum::<f64>(),
             on.flatten_ms
                 + anew.flatten_ms
                 + other.flatten_ms
-                + further.as_ref().map_or(0.0, |f| f.flatten_ms),
-            on.threads | anew.threads | other.threads | further.as_ref().map_or(0, |f| f.threads),
+                + further.iter().map(|f| f.flatten_ms).sum::<f64>(),
+            on.threads
+                | anew.threads
+                | other.threads
+                | further.iter().fold(0, |t, f| t | f.threads),
         );
         // (the one below is weighed third: on a tie the one refined
         // further, then the one worked out anew, is kept)
         const BELOW: usize = 2;
         let other_published = other.published();
-        let mut weighed: Vec<State<'a>> = [Some(on), Some(anew), Some(below), further, Some(other)]
-            .into_iter()
-            .flatten()
-            .collect();
+        let mut weighed: Vec<State<'a>> = vec![on, anew, below];
+        weighed.extend(further);
+        weighed.push(other);
         let mut order: Vec<usize> = (0..weighed.len()).collect();
         order.sort_by(|&x, &y| {
             let (bx, by) = (weighed[x].published(), weighed[y].published());
@@ -580,19 +594,23 @@ fn climb<'a>(
                 kept: weighed[BELOW].published(),
                 refined_further,
                 anew,
-                other_within: other_published,
+                other_rule: other_published,
             };
             weighed[BELOW].refused.push(refusal);
         }
         // (one as published as the kept is most likely the same
         // segmentation, found by two ways: no runner-up)
-        let kept_published = weighed[kept].published();
-        let second = order[1..]
-            .iter()
-            .copied()
-            .find(|&i| i != BELOW && weighed[i].published() != kept_published);
+        let mut taken = vec![weighed[kept].published()];
+        let mut next = Vec::new();
+        for &i in &order[1..] {
+            let p = weighed[i].published();
+            if next.len() < RUNNERS_UP && i != BELOW && !taken.contains(&p) {
+                taken.push(p);
+                next.push(i);
+            }
+        }
         let mut slots: Vec<Option<State<'a>>> = weighed.into_iter().map(Some).collect();
-        runner = second.and_then(|i| slots[i].take());
+        runners = next.into_iter().filter_map(|i| slots[i].take()).collect();
         best = slots[kept].take().expect("the kept state is in its slot");
         (best.cut_ms, best.flatten_ms, best.threads) = clocks;
     }
@@ -729,12 +747,12 @@ struct Stuck {
     small: f64,
     /// Whether apex splits were among the cuts tried ([`State::apex`]).
     apex: bool,
-    /// Which pieces' cuts were also worth what they bring within the aim.
-    within: Within,
+    /// The [`SplitRule`] the cuts tried were judged by.
+    rule: SplitRule,
 }
 
 impl Stuck {
-    fn new(split: Split, min_share: f64, tried: Vec<Attempt>, apex: bool, within: Within) -> Self {
+    fn new(split: Split, min_share: f64, tried: Vec<Attempt>, apex: bool, rule: SplitRule) -> Self {
         let small = tried
             .iter()
             .filter_map(|a| match a {
@@ -748,7 +766,7 @@ impl Stuck {
             tried,
             small,
             apex,
-            within,
+            rule,
         }
     }
 
@@ -844,9 +862,8 @@ struct State<'a> {
     /// refinement within the budget is stuck without them
     /// ([`Self::apex_splits`]).
     apex: bool,
-    /// Which pieces' cuts are also worth what they bring within the aim
-    /// ([`brings_within`]).
-    within: Within,
+    /// How readily a split is worth its seam.
+    rule: SplitRule,
 }
 
 impl<'a> State<'a> {
@@ -869,7 +886,7 @@ impl<'a> State<'a> {
             held_unusable: HashSet::new(),
             beyond: false,
             apex: false,
-            within: Within::HeldOver,
+            rule: SplitRule::Sparing,
         }
     }
 
@@ -1040,13 +1057,24 @@ impl<'a> State<'a> {
         Ok(cut)
     }
 
-    /// This segmentation refined further at `rung`'s larger budget.
-    /// The same segmentation, refined on in the other [`Within`] mode.
-    fn other_within(mut self) -> Self {
-        self.within = self.within.other();
+    /// The refinement parameters a split is judged by: in
+    /// [`SplitRule::Eager`], `min_gain` scaled by `BASE_SEGMENTS /
+    /// max_segments` below 1, like `min_area_share`.
+    fn split_gain(&self) -> RefineParams {
+        let mut rp = self.params.refine.clone();
+        if self.rule == SplitRule::Eager {
+            rp.min_gain *= (BASE_SEGMENTS as f64 / self.params.cut.max_segments as f64).min(1.0);
+        }
+        rp
+    }
+
+    /// The same segmentation, refined on by the other [`SplitRule`].
+    fn other_rule(mut self) -> Self {
+        self.rule = self.rule.other();
         self
     }
 
+    /// This segmentation refined further at `rung`'s larger budget.
     fn go_on(mut self, rung: &'a JobParams) -> Result<Self> {
         self.judged = None;
         self.beyond = false;
@@ -1328,7 +1356,7 @@ impl<'a> State<'a> {
     fn retry(&self, s: &Stuck, i: usize, n: usize) -> Retry {
         let split = self.split_for(i, n);
         if s.may_change(split, split.min_share(&self.segmenter, i, self.params))
-            || (s.within != self.within && split != Split::No)
+            || (s.rule != self.rule && split != Split::No)
         {
             Retry::All
         } else if self.apex && !s.apex && split != Split::No {
@@ -1419,7 +1447,7 @@ impl<'a> State<'a> {
                     }
                     self.stuck.insert(
                         uid,
-                        Stuck::new(split, min_share, tried, self.apex, self.within),
+                        Stuck::new(split, min_share, tried, self.apex, self.rule),
                     );
                 }
                 Recut::Change(change) => {
@@ -1507,6 +1535,7 @@ impl<'a> State<'a> {
         // share is the same for every candidate)
         let min_share = split.min_share(&self.segmenter, w, self.params);
         let apexes = self.dart_apexes(w);
+        let split_gain = self.split_gain();
         for (kind, id, through) in candidates {
             // (the segmentation is thrown away: what is left is not tried)
             if self.needless() {
@@ -1553,11 +1582,11 @@ impl<'a> State<'a> {
             let after = Badness::worst(patterns.iter().copied());
             // once stuck within the budget, a held-over piece's split is
             // also worth what it brings within the aim
-            let aimed = match self.within {
-                Within::HeldOver => self.apex && aim < rp.edge_max_target,
-                Within::Every => true,
+            let aimed = match self.rule {
+                SplitRule::Sparing => self.apex && aim < rp.edge_max_target,
+                SplitRule::Eager => true,
             };
-            let worth = after.worth(before, aim, rp)
+            let worth = after.worth(before, aim, &split_gain)
                 || (aimed && brings_within(&patterns, after, before, aim));
             if !worth {
                 reasons.push(Attempt::PartsWorse {
@@ -1786,8 +1815,8 @@ pub enum Refusal {
         kept: Published,
         refined_further: Published,
         anew: Published,
-        /// Refined further in the other [`Within`] mode.
-        other_within: Published,
+        /// Refined further in the other [`SplitRule`] mode.
+        other_rule: Published,
     },
     /// A segment left missing the target, and what was tried on it.
     MissesTarget {
@@ -2000,10 +2029,10 @@ impl std::fmt::Display for Refusal {
                 kept,
                 refined_further,
                 anew,
-                other_within,
+                other_rule,
             } => write!(
                 f,
-                "refinement at max_segments = {max_segments}: the {pieces} pieces of the budget below kept ({kept}, seams held); refined further it gave {refined_further}, worked out anew {anew}, refined further with the other rule for splits that bring area within the target {other_within}"
+                "refinement at max_segments = {max_segments}: the {pieces} pieces of the budget below kept ({kept}, seams held); refined further it gave {refined_further}, worked out anew {anew}, refined further with the other rule for splits that bring area within the target {other_rule}"
             ),
             Refusal::MissesTarget {
                 segment,
@@ -2144,23 +2173,29 @@ fn apex_splits(piece: &Piece, flat: &Flat, worst: &Region) -> Vec<(CutKind, usiz
         .collect()
 }
 
-/// Which pieces' splits are also worth what they bring within the aim
-/// ([`brings_within`]), besides what their worst part gains.
+/// How readily a split is worth its seam ([`State::split_gain`],
+/// [`brings_within`]). A rung of the [`ladder`] refines the one below
+/// further by both ([`State::other_rule`]): greedy refinement does not
+/// know which goes further.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Within {
-    /// Held-over pieces (aimed below the target) once refinement within
-    /// the budget is stuck ([`State::apex`]).
-    HeldOver,
-    /// Every piece, from the start: on a rung of the [`ladder`] beside the
-    /// other mode ([`State::other_within`]).
-    Every,
+enum SplitRule {
+    /// `min_gain` as configured; what the parts bring within the aim
+    /// counts only for held-over pieces (aimed below the target), once
+    /// refinement within the budget is stuck ([`State::apex`]). The
+    /// default's one rung refines by this alone.
+    Sparing,
+    /// `min_gain` scaled to the budget like `min_area_share`
+    /// (`BASE_SEGMENTS / max_segments`: a larger budget has pieces to
+    /// spare for smaller gains), and what the parts bring within the aim
+    /// counts for every piece from the start.
+    Eager,
 }
 
-impl Within {
+impl SplitRule {
     fn other(self) -> Self {
         match self {
-            Self::HeldOver => Self::Every,
-            Self::Every => Self::HeldOver,
+            Self::Sparing => Self::Eager,
+            Self::Eager => Self::Sparing,
         }
     }
 }

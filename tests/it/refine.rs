@@ -620,12 +620,12 @@ fn a_plan_kept_from_a_lower_rung_names_the_jobs_budget() {
                 kept,
                 refined_further,
                 anew,
-                other_within,
+                other_rule,
                 pieces,
                 ..
             } => {
                 assert!(
-                    kept <= refined_further && kept <= anew && kept <= other_within,
+                    kept <= refined_further && kept <= anew && kept <= other_rule,
                     "{r}"
                 );
                 assert!(*pieces <= p.segments.len(), "{r}");
@@ -635,11 +635,12 @@ fn a_plan_kept_from_a_lower_rung_names_the_jobs_budget() {
     }
 }
 
-/// A rung also refines the one below further with every piece's splits
-/// worth the area they bring within the target (`Within::Every`): holes'
-/// worst piece at 16 is stuck, every split of it refused for gaining too
-/// little, and only that rule goes past it, so at 32 the job is strictly
-/// better as published, not merely no worse.
+/// A rung also refines the one below further by the eager split rule
+/// (`SplitRule::Eager`: a smaller gain, or half the piece's area brought
+/// within the target, makes a split worth its seam): holes' worst piece at
+/// 16 is stuck, every split of it refused for gaining too little, and only
+/// that rule goes past it, so at 32 the job is strictly better as
+/// published, not merely no worse.
 #[test]
 fn a_rung_goes_past_a_piece_stuck_below_by_the_area_its_splits_bring_within() {
     let (at16, params) = plan_shared(&shared_mesh!("holes.off"), 16);
