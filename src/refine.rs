@@ -1580,8 +1580,9 @@ impl<'a> State<'a> {
             };
             let patterns: Vec<&Pattern> = parts.iter().map(|f| &f.pattern).collect();
             let after = Badness::worst(patterns.iter().copied());
-            // once stuck within the budget, a held-over piece's split is
-            // also worth what it brings within the aim
+            // a split is also worth what it brings within the aim: by the
+            // sparing rule a held-over piece's, once stuck within the
+            // budget; by the eager rule any piece's
             let aimed = match self.rule {
                 SplitRule::Sparing => self.apex && aim < rp.edge_max_target,
                 SplitRule::Eager => true,
