@@ -1356,7 +1356,7 @@ impl<'a> State<'a> {
     fn retry(&self, s: &Stuck, i: usize, n: usize) -> Retry {
         let split = self.split_for(i, n);
         if s.may_change(split, split.min_share(&self.segmenter, i, self.params))
-            || (s.rule != self.rule && split != Split::No)
+            || (self.rule > s.rule && split != Split::No)
         {
             Retry::All
         } else if self.apex && !s.apex && split != Split::No {
@@ -2177,8 +2177,10 @@ fn apex_splits(piece: &Piece, flat: &Flat, worst: &Region) -> Vec<(CutKind, usiz
 /// How readily a split is worth its seam ([`State::split_gain`],
 /// [`brings_within`]). A rung of the [`ladder`] refines the one below
 /// further by both ([`State::other_rule`]): greedy refinement does not
-/// know which goes further.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// know which goes further. Ordered from the strictest: a split the eager
+/// rule refuses the sparing one refuses too, so a piece stuck by the eager
+/// rule is not tried again by the sparing one ([`State::retry`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 enum SplitRule {
     /// `min_gain` as configured; what the parts bring within the aim
     /// counts only for held-over pieces (aimed below the target), once
