@@ -101,6 +101,20 @@ struct CapSide {
 }
 
 impl CapSide {
+    /// The cap's pattern with its side held ([`hold_seams`]) by `params`
+    /// against `target` and `tolerance`.
+    fn hold(&self, params: &FlattenParams, target: f64, tolerance: f64) -> Option<Pattern> {
+        hold_seams(
+            &self.mesh,
+            &self.plain,
+            &self.chains,
+            params,
+            target,
+            tolerance,
+        )
+        .unwrap()
+    }
+
     fn new(degrees: f64, share: f64, params: &FlattenParams) -> Self {
         let theta: f64 = degrees * PI / 180.0;
         let mesh = polar(12, 36, |s, a| {
@@ -167,7 +181,7 @@ fn a_costly_hold_tries_slims_and_never_ends_above_the_ladder() {
         let ladder = held(&|| {
             hold_seams_by_ladder(mesh, plain, chains, &params, target(), tolerance).unwrap()
         });
-        let kept = held(&|| hold_seams(mesh, plain, chains, &params, target(), tolerance).unwrap());
+        let kept = held(&|| cap.hold(&params, target(), tolerance));
         assert!(
             ladder > plain.distortion.edge_max,
             "{degrees}° cap: the ladder's hold costs nothing ({ladder} against {})",
@@ -199,16 +213,9 @@ fn a_pattern_within_the_target_is_held_even_over_it() {
     let within = 1.01 * cap.plain.distortion.edge_max;
     let tolerance = 0.005;
     assert!(cap.off(&cap.plain.uv).abs() > tolerance, "nothing to hold");
-    let held = hold_seams(
-        &cap.mesh,
-        &cap.plain,
-        &cap.chains,
-        &params,
-        within,
-        tolerance,
-    )
-    .unwrap()
-    .expect("a pattern within the target is held too");
+    let held = cap
+        .hold(&params, within, tolerance)
+        .expect("a pattern within the target is held too");
     assert_eq!(held.flaws(), 0);
     assert!(
         cap.off(&held.uv).abs() <= tolerance,
@@ -239,16 +246,9 @@ fn a_hold_near_the_target_is_reweighted_and_its_sides_stay_held() {
         ..params.clone()
     };
     let held = |params: &FlattenParams, target: f64| {
-        let p = hold_seams(
-            &cap.mesh,
-            &cap.plain,
-            &cap.chains,
-            params,
-            target,
-            tolerance,
-        )
-        .unwrap()
-        .expect("holding the side brings it closer");
+        let p = cap
+            .hold(params, target, tolerance)
+            .expect("holding the side brings it closer");
         assert_eq!(p.flaws(), 0);
         assert!(
             cap.off(&p.uv).abs() <= 0.5 * tolerance,
