@@ -5,6 +5,7 @@
 use std::cell::RefCell;
 
 use super::{FlattenError, FlattenParams, Pattern, Prepared, Reweigh, Start, arap, rim};
+use crate::geometry::dist3;
 use crate::mesh::Mesh;
 
 /// Rounds of [`rim::Rim::aimed_past`] after each hold taken, while its
@@ -109,6 +110,20 @@ const HOLD_RETRIES: [(f64, Solver); 3] = [
 /// `tolerance` of its length already (both sides of a seam then agree
 /// within `tolerance`; patch-01's pieces are within 1e-5, and holding them
 /// cost a fifth of the job's flattening).
+///
+/// All of that is done twice: holding the sides alone, and holding with
+/// them every outline edge no side holds (the scan's free rim,
+/// [`free_rim`]) at its 3D length, measured by the sides alone; the second
+/// is kept where [`Hold::better`] says. Held with the sides alone, the
+/// free rim takes up what the sides are pulled to: on a sphere cap with
+/// part of its rim held, the worst edge is a free rim edge at 2.3–2.6×
+/// the plain `edge_max`. Measured against the sides alone (each job's
+/// figures from its report): at the default config ALSTOM_TEST4's worst
+/// `edge_max` 0.0751 → 0.0387, head 0.1464 → 0.1375, 29 pieces lower
+/// over the 15 shared meshes and none higher; at `--max-segments 64`
+/// fandisk's area in target 81.2 → 94.1 %, holes, three_peaks, mushroom
+/// and head the same or higher; head Loop-subdivided once (11,672
+/// triangles) 0.514 → 0.262.
 pub fn hold_seams(
     mesh: &Mesh,
     pattern: &Pattern,
@@ -117,15 +132,28 @@ pub fn hold_seams(
     target: f64,
     tolerance: f64,
 ) -> Result<Option<Pattern>, FlattenError> {
-    let Some(hold) = Hold::new(mesh, pattern, chains, params, target, tolerance)? else {
+    let held = rim::Rim::new(chains, params.seam_weight, &mesh.positions);
+    if !needs_hold(&held, mesh, pattern, tolerance) {
         return Ok(None);
-    };
-    let kept = hold.ladder()?;
-    hold.retry(kept)
+    }
+    let disk = Prepared::of(mesh)?;
+    let rules = Rules { target, tolerance };
+    let seams_only = Hold::new(mesh, pattern, params, &disk, &held, held.clone(), rules);
+    let kept = seams_only.retry(seams_only.ladder()?)?;
+    let free = free_rim(chains, &disk.topo.boundary_loops[0], mesh);
+    if free.is_empty() {
+        return Ok(kept);
+    }
+    let all: Vec<rim::Chain> = chains.iter().cloned().chain(free).collect();
+    let term = rim::Rim::new(&all, params.seam_weight, &mesh.positions);
+    let with_rim = Hold::new(mesh, pattern, params, &disk, &held, term, rules);
+    let rimmed = with_rim.retry(with_rim.ladder()?)?;
+    Ok(seams_only.better(kept, rimmed))
 }
 
-/// [`hold_seams`] without [`Hold::retry`]: the ladder alone, for the test
-/// that the retry never ends above it (`crate::testing`).
+/// [`hold_seams`] without [`Hold::retry`] and without the free rim held:
+/// the ladder alone, for the test that the retry never ends above it
+/// (`crate::testing`).
 pub(crate) fn ladder_only(
     mesh: &Mesh,
     pattern: &Pattern,
@@ -134,10 +162,45 @@ pub(crate) fn ladder_only(
     target: f64,
     tolerance: f64,
 ) -> Result<Option<Pattern>, FlattenError> {
-    match Hold::new(mesh, pattern, chains, params, target, tolerance)? {
-        Some(hold) => hold.ladder(),
-        None => Ok(None),
+    let held = rim::Rim::new(chains, params.seam_weight, &mesh.positions);
+    if !needs_hold(&held, mesh, pattern, tolerance) {
+        return Ok(None);
     }
+    let disk = Prepared::of(mesh)?;
+    let rules = Rules { target, tolerance };
+    Hold::new(mesh, pattern, params, &disk, &held, held.clone(), rules).ladder()
+}
+
+/// Whether `pattern` has sides to hold: a term with edges, and a side off
+/// by more than half of `tolerance`.
+fn needs_hold(held: &rim::Rim, mesh: &Mesh, pattern: &Pattern, tolerance: f64) -> bool {
+    !held.is_empty()
+        && pattern.uv.len() == mesh.vertex_count()
+        && worst(held, &pattern.uv) > 0.5 * tolerance
+}
+
+/// The outline edges of the disk no chain holds (the scan's own free
+/// rim), each a chain of its own at its 3D length, for the hold that
+/// holds them too ([`hold_seams`]). Held with the seams alone, a piece's
+/// free rim takes up what the seams are pulled to: on head subdivided
+/// three times (Loop, 186,752 triangles, default config) a run of its
+/// rim edges came out 1.97 times their 3D length, the piece's edge_max
+/// 0.27 unheld and 1.22 held.
+fn free_rim(chains: &[rim::Chain], outline: &[u32], mesh: &Mesh) -> Vec<rim::Chain> {
+    let key = |a: u32, b: u32| (a.min(b), a.max(b));
+    let taken: std::collections::HashSet<(u32, u32)> = chains
+        .iter()
+        .flat_map(|c| c.edges.iter().map(|&[a, b]| key(a, b)))
+        .collect();
+    let n = outline.len();
+    (0..n)
+        .map(|i| [outline[i], outline[(i + 1) % n]])
+        .filter(|&[a, b]| !taken.contains(&key(a, b)))
+        .map(|[a, b]| rim::Chain {
+            edges: vec![[a, b]],
+            length: dist3(mesh.positions[a as usize], mesh.positions[b as usize]),
+        })
+        .collect()
 }
 
 /// What became of one attempt of [`hold_seams`].
@@ -170,6 +233,14 @@ enum Run {
     Slim,
 }
 
+/// What a hold is judged against: the job's `edge_max` target and its
+/// seam tolerance.
+#[derive(Clone, Copy)]
+struct Rules {
+    target: f64,
+    tolerance: f64,
+}
+
 /// One pattern's hold: the disk, the pattern, the term at its 3D lengths,
 /// and the rules every attempt is judged by.
 struct Hold<'a> {
@@ -177,9 +248,14 @@ struct Hold<'a> {
     pattern: &'a Pattern,
     params: &'a FlattenParams,
     /// The disk every attempt relaxes (one symbolic analysis for all).
-    disk: Prepared,
-    /// The chains at `params.seam_weight` and their 3D lengths.
-    held: rim::Rim,
+    disk: &'a Prepared,
+    /// The chains at `params.seam_weight` and their 3D lengths: what the
+    /// sides are measured against.
+    held: &'a rim::Rim,
+    /// The term solved: `held`, or `held` followed by the free rim's edges
+    /// ([`free_rim`]), so that aiming past `held`'s chains addresses the
+    /// same first chains.
+    term: rim::Rim,
     target: f64,
     tolerance: f64,
     /// The pattern's worst side mismatch.
@@ -195,44 +271,54 @@ struct Hold<'a> {
 }
 
 impl<'a> Hold<'a> {
-    /// `None` when there is nothing to hold, or every side is within half
-    /// of `tolerance` already.
+    /// The hold of `pattern` solving `term`, its sides measured by `held`
+    /// (which [`needs_hold`] has found off).
     fn new(
         mesh: &'a Mesh,
         pattern: &'a Pattern,
-        chains: &[rim::Chain],
         params: &'a FlattenParams,
-        target: f64,
-        tolerance: f64,
-    ) -> Result<Option<Self>, FlattenError> {
-        let held = rim::Rim::new(chains, params.seam_weight, &mesh.positions);
-        if held.is_empty() || pattern.uv.len() != mesh.vertex_count() {
-            return Ok(None);
-        }
-        let before = worst(&held, &pattern.uv);
-        if before <= 0.5 * tolerance {
-            return Ok(None);
-        }
-        let disk = Prepared::of(mesh)?;
-        let edge_max = pattern.distortion.edge_max;
-        let bound = (HOLD_EDGE_MAX_COST * edge_max).max(target);
-        Ok(Some(Self {
+        disk: &'a Prepared,
+        held: &'a rim::Rim,
+        term: rim::Rim,
+        Rules { target, tolerance }: Rules,
+    ) -> Self {
+        Self {
             mesh,
             pattern,
             params,
             disk,
             held,
+            term,
             target,
             tolerance,
-            before,
-            bound,
+            before: worst(held, &pattern.uv),
+            bound: (HOLD_EDGE_MAX_COST * pattern.distortion.edge_max).max(target),
             solved: RefCell::new(Vec::new()),
-        }))
+        }
+    }
+
+    /// Of two holds' results (`None`: the pattern as it is), the one
+    /// [`Hold::retry`] would take: `b` where `a` is not within half the
+    /// tolerance and `b` comes closer, or where `b` is within it at a
+    /// lower `edge_max`.
+    fn better(&self, a: Option<Pattern>, b: Option<Pattern>) -> Option<Pattern> {
+        match (a, b) {
+            (Some(a), Some(b)) => Some(
+                if (!self.done(&a) && self.worst(&b.uv) < self.worst(&a.uv))
+                    || (self.done(&b) && b.distortion.edge_max < a.distortion.edge_max)
+                {
+                    b
+                } else {
+                    a
+                },
+            ),
+            (a, b) => a.or(b),
+        }
     }
 
     /// The worst side's mismatch at `uv`.
     fn worst(&self, uv: &[[f64; 2]]) -> f64 {
-        worst(&self.held, uv)
+        worst(self.held, uv)
     }
 
     /// Whether every side of `p` is within half of the tolerance.
@@ -310,7 +396,7 @@ impl<'a> Hold<'a> {
             );
             return Ok(held.clone());
         }
-        let (disk, mesh, params) = (&self.disk, self.mesh, self.params);
+        let (disk, mesh, params) = (self.disk, self.mesh, self.params);
         let mut uv = from.uv.clone();
         let held = match run {
             Run::Arap => {
@@ -361,7 +447,7 @@ impl<'a> Hold<'a> {
             if self.done(&k) {
                 break;
             }
-            rim = rim.aimed_past(&self.held, &k.uv);
+            rim = rim.aimed_past(self.held, &k.uv);
             match self.relax(rim.clone(), &k, solver)? {
                 Held::Taken(p)
                     if self.worst(&p.uv) < self.worst(&k.uv) && p.distortion.edge_max <= bound =>
@@ -377,7 +463,7 @@ impl<'a> Hold<'a> {
     /// The hold made stronger in turn ([`HOLD_STRONGER`]), see
     /// [`hold_seams`].
     fn ladder(&self) -> Result<Option<Pattern>, FlattenError> {
-        let (held, pattern) = (&self.held, self.pattern);
+        let (held, pattern) = (&self.term, self.pattern);
         let mut kept: Option<Pattern> = None;
         // whether the kept hold is within the tolerance only by aiming past:
         // the next stronger hold is still tried once, and taken when it is
@@ -489,7 +575,7 @@ impl<'a> Hold<'a> {
             other => return Ok(other),
         };
         for (scale, solver) in HOLD_RETRIES {
-            let rim = self.held.scaled(scale);
+            let rim = self.term.scaled(scale);
             let Held::Taken(p) = self.relax(rim.clone(), pattern, solver)? else {
                 continue;
             };

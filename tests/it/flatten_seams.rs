@@ -141,6 +141,21 @@ impl CapSide {
         }
     }
 
+    /// The largest relative length error at `uv` of the rim edges the side
+    /// does not hold (the cap's free rim).
+    fn free_rim_error(&self, uv: &[[f64; 2]]) -> f64 {
+        let outline = &self.plain.outline;
+        let n = outline.len();
+        (self.chains[0].edges.len()..n)
+            .map(|i| {
+                let (a, b) = (outline[i] as usize, outline[(i + 1) % n] as usize);
+                let (p, q) = (self.mesh.positions[a], self.mesh.positions[b]);
+                let l3 = (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>().sqrt();
+                ((uv[a][0] - uv[b][0]).hypot(uv[a][1] - uv[b][1]) / l3 - 1.0).abs()
+            })
+            .fold(0.0, f64::max)
+    }
+
     /// The side's 2D length at `uv` over its 3D length, minus one.
     fn off(&self, uv: &[[f64; 2]]) -> f64 {
         let [side] = &self.chains;
@@ -269,4 +284,58 @@ fn a_hold_near_the_target_is_reweighted_and_its_sides_stay_held() {
     let far = 0.4 * plain_hold;
     let (without, with) = (held(&unweighted, far), held(&params, far));
     assert_eq!(with.uv, without.uv, "out of reach: no round");
+}
+
+/// Sphere caps with part of the rim held as one side, the rest of the rim
+/// free (the scan's own edge). Held with the side alone (the ladder), the
+/// free rim takes up the change the side is pulled to: the pattern's worst
+/// edge is a free rim edge, at 2.3–2.6 times the plain `edge_max` when
+/// written. `hold_seams` also tries the hold with every free rim edge held
+/// at its 3D length and keeps it where it is within the tolerance at a
+/// lower `edge_max`: on each cap the side is then within the tolerance,
+/// flip-free, the free rim's worst edge under half the ladder's, and
+/// `edge_max` at most 0.6 times the ladder's (0.50–0.57 when written).
+#[test]
+fn a_hold_that_stretches_the_free_rim_is_beaten_by_holding_it_too() {
+    let params = FlattenParams::default();
+    let tolerance = 0.005;
+    for (degrees, share) in [(30.0, 0.25), (45.0, 0.25), (60.0, 0.5), (75.0, 0.5)] {
+        let cap = CapSide::new(degrees, share, &params);
+        let ladder = hold_seams_by_ladder(
+            &cap.mesh,
+            &cap.plain,
+            &cap.chains,
+            &params,
+            target(),
+            tolerance,
+        )
+        .unwrap()
+        .expect("the side alone is held");
+        let kept = cap
+            .hold(&params, target(), tolerance)
+            .expect("the side is held");
+        let free = cap.free_rim_error(&ladder.uv);
+        assert!(
+            free >= 0.99 * ladder.distortion.edge_max,
+            "{degrees}° cap: the ladder's worst edge ({}) is not on the free rim ({free})",
+            ladder.distortion.edge_max
+        );
+        assert_eq!(kept.flaws(), 0, "{degrees}° cap");
+        assert!(
+            cap.off(&kept.uv).abs() <= 0.5 * tolerance,
+            "{degrees}° cap: side {} off",
+            cap.off(&kept.uv)
+        );
+        assert!(
+            cap.free_rim_error(&kept.uv) < 0.5 * free,
+            "{degrees}° cap: free rim {} against the ladder's {free}",
+            cap.free_rim_error(&kept.uv)
+        );
+        assert!(
+            kept.distortion.edge_max <= 0.6 * ladder.distortion.edge_max,
+            "{degrees}° cap: {} against the ladder's {}",
+            kept.distortion.edge_max,
+            ladder.distortion.edge_max
+        );
+    }
 }
