@@ -140,7 +140,11 @@ pub fn hold_seams(
     let rules = Rules { target, tolerance };
     let seams_only = Hold::new(mesh, pattern, params, &disk, &held, held.clone(), rules);
     let kept = seams_only.retry(seams_only.ladder()?)?;
-    let free = free_rim(chains, &disk.topo.boundary_loops[0], mesh);
+    let free = disk
+        .topo
+        .boundary_loops
+        .first()
+        .map_or_else(Vec::new, |outline| free_rim(chains, outline, mesh));
     if free.is_empty() {
         return Ok(kept);
     }
