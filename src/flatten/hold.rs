@@ -132,11 +132,9 @@ pub fn hold_seams(
     target: f64,
     tolerance: f64,
 ) -> Result<Option<Pattern>, FlattenError> {
-    let held = rim::Rim::new(chains, params.seam_weight, &mesh.positions);
-    if !needs_hold(&held, mesh, pattern, tolerance) {
+    let Some((held, disk)) = sides(mesh, pattern, chains, params, tolerance)? else {
         return Ok(None);
-    }
-    let disk = Prepared::of(mesh)?;
+    };
     let rules = Rules { target, tolerance };
     let seams_only = Hold::new(mesh, pattern, params, &disk, &held, held.clone(), rules);
     let kept = seams_only.retry(seams_only.ladder()?)?;
@@ -166,21 +164,31 @@ pub(crate) fn ladder_only(
     target: f64,
     tolerance: f64,
 ) -> Result<Option<Pattern>, FlattenError> {
-    let held = rim::Rim::new(chains, params.seam_weight, &mesh.positions);
-    if !needs_hold(&held, mesh, pattern, tolerance) {
+    let Some((held, disk)) = sides(mesh, pattern, chains, params, tolerance)? else {
         return Ok(None);
-    }
-    let disk = Prepared::of(mesh)?;
+    };
     let rules = Rules { target, tolerance };
     Hold::new(mesh, pattern, params, &disk, &held, held.clone(), rules).ladder()
 }
 
-/// Whether `pattern` has sides to hold: a term with edges, and a side off
-/// by more than half of `tolerance`.
-fn needs_hold(held: &rim::Rim, mesh: &Mesh, pattern: &Pattern, tolerance: f64) -> bool {
-    !held.is_empty()
-        && pattern.uv.len() == mesh.vertex_count()
-        && worst(held, &pattern.uv) > 0.5 * tolerance
+/// The term of `chains` at `params.seam_weight` and the disk to relax,
+/// or `None` where there is nothing to hold: no chain, or every side
+/// within half of `tolerance` already.
+fn sides(
+    mesh: &Mesh,
+    pattern: &Pattern,
+    chains: &[rim::Chain],
+    params: &FlattenParams,
+    tolerance: f64,
+) -> Result<Option<(rim::Rim, Prepared)>, FlattenError> {
+    let held = rim::Rim::new(chains, params.seam_weight, &mesh.positions);
+    if held.is_empty()
+        || pattern.uv.len() != mesh.vertex_count()
+        || worst(&held, &pattern.uv) <= 0.5 * tolerance
+    {
+        return Ok(None);
+    }
+    Ok(Some((held, Prepared::of(mesh)?)))
 }
 
 /// The outline edges of the disk no chain holds (the scan's own free
@@ -189,7 +197,9 @@ fn needs_hold(held: &rim::Rim, mesh: &Mesh, pattern: &Pattern, tolerance: f64) -
 /// free rim takes up what the seams are pulled to: on head subdivided
 /// three times (Loop, 186,752 triangles, default config) a run of its
 /// rim edges came out 1.97 times their 3D length, the piece's edge_max
-/// 0.27 unheld and 1.22 held.
+/// 0.27 unheld and 1.22 held. (Holding the rim too gave 0.92 there, with
+/// the job's worst seam 2.7 % off, so on that piece the sides-alone hold
+/// is still the one kept.)
 fn free_rim(chains: &[rim::Chain], outline: &[u32], mesh: &Mesh) -> Vec<rim::Chain> {
     let key = |a: u32, b: u32| (a.min(b), a.max(b));
     let taken: std::collections::HashSet<(u32, u32)> = chains
@@ -276,7 +286,7 @@ struct Hold<'a> {
 
 impl<'a> Hold<'a> {
     /// The hold of `pattern` solving `term`, its sides measured by `held`
-    /// (which [`needs_hold`] has found off).
+    /// (which [`sides`] has found off).
     fn new(
         mesh: &'a Mesh,
         pattern: &'a Pattern,
