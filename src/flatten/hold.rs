@@ -111,19 +111,24 @@ const HOLD_RETRIES: [(f64, Solver); 3] = [
 /// within `tolerance`; patch-01's pieces are within 1e-5, and holding them
 /// cost a fifth of the job's flattening).
 ///
-/// All of that is done twice: holding the sides alone, and holding with
-/// them every outline edge no side holds (the scan's free rim,
-/// [`free_rim`]) at its 3D length, measured by the sides alone; the second
-/// is kept where [`Hold::better`] says. Held with the sides alone, the
-/// free rim takes up what the sides are pulled to: on a sphere cap with
-/// part of its rim held, the worst edge is a free rim edge at 2.3–2.6×
-/// the plain `edge_max`. Measured against the sides alone (each job's
-/// figures from its report): at the default config ALSTOM_TEST4's worst
-/// `edge_max` 0.0751 → 0.0387, head 0.1464 → 0.1375, 29 pieces lower
-/// over the 15 shared meshes and none higher; at `--max-segments 64`
-/// fandisk's area in target 81.2 → 94.1 %, holes, three_peaks, mushroom
-/// and head the same or higher; head Loop-subdivided once (11,672
-/// triangles) 0.514 → 0.262.
+/// All of that is done three times, side by side: holding the sides
+/// alone; holding with them every outline edge no side holds (the scan's
+/// free rim, [`free_rim`]) at its 3D length; and the same with every held
+/// edge weighed by its relative error ([`rim::Rim::relative`]). Each is
+/// measured by the sides alone, and [`Rules::better`] picks. Held with the
+/// sides alone, the free rim takes up what the sides are pulled to: on a
+/// sphere cap with part of its rim held, the worst edge is a free rim
+/// edge at 2.3–2.6× the plain `edge_max`. On a dense scan the absolute
+/// term lets short outline edges stretch most (a term per edge is cheaper
+/// on a short edge at the same relative error). Measured against the
+/// sides alone (each job's figures from its report): at the default
+/// config ALSTOM_TEST4's worst `edge_max` 0.0751 → 0.0387, head 0.1464 →
+/// 0.1375, and over the 15 shared meshes 29 pieces lower with the free
+/// rim and 19 more with the relative term, none higher; at
+/// `--max-segments 64` fandisk's area in target 81.2 → 94.1 %, its worst
+/// 0.0583 → 0.0519, head's 0.0406 → 0.0388; head Loop-subdivided once
+/// (11,672 triangles) 0.514 → 0.260, three times (186,752) 1.216 →
+/// 0.528.
 pub fn hold_seams(
     mesh: &Mesh,
     pattern: &Pattern,
@@ -136,21 +141,36 @@ pub fn hold_seams(
         return Ok(None);
     };
     let rules = Rules { target, tolerance };
-    let seams_only = Hold::new(mesh, pattern, params, &disk, &held, held.clone(), rules);
-    let kept = seams_only.retry(seams_only.ladder()?)?;
+    let hold = |term: rim::Rim| {
+        let h = Hold::new(mesh, pattern, params, &disk, &held, term, rules);
+        h.retry(h.ladder()?)
+    };
     let free = disk
         .topo
         .boundary_loops
         .first()
         .map_or_else(Vec::new, |outline| free_rim(chains, outline, mesh));
     if free.is_empty() {
-        return Ok(kept);
+        return hold(held.clone());
     }
     let all: Vec<rim::Chain> = chains.iter().cloned().chain(free).collect();
-    let term = rim::Rim::new(&all, params.seam_weight, &mesh.positions);
-    let with_rim = Hold::new(mesh, pattern, params, &disk, &held, term, rules);
-    let rimmed = with_rim.retry(with_rim.ladder()?)?;
-    Ok(seams_only.better(kept, rimmed))
+    let (kept, (rimmed, relative)) = rayon::join(
+        || hold(held.clone()),
+        || {
+            rayon::join(
+                || hold(rim::Rim::new(&all, params.seam_weight, &mesh.positions)),
+                || {
+                    hold(rim::Rim::relative(
+                        &all,
+                        params.seam_weight,
+                        &mesh.positions,
+                    ))
+                },
+            )
+        },
+    );
+    let kept = rules.better(&held, kept?, rimmed?);
+    Ok(rules.better(&held, kept, relative?))
 }
 
 /// [`hold_seams`] without [`Hold::retry`] and without the free rim held:
@@ -192,14 +212,12 @@ fn sides(
 }
 
 /// The outline edges of the disk no chain holds (the scan's own free
-/// rim), each a chain of its own at its 3D length, for the hold that
-/// holds them too ([`hold_seams`]). Held with the seams alone, a piece's
+/// rim), each a chain of its own at its 3D length, for the holds that
+/// hold them too ([`hold_seams`]). Held with the seams alone, a piece's
 /// free rim takes up what the seams are pulled to: on head subdivided
 /// three times (Loop, 186,752 triangles, default config) a run of its
 /// rim edges came out 1.97 times their 3D length, the piece's edge_max
-/// 0.27 unheld and 1.22 held. (Holding the rim too gave 0.92 there, with
-/// the job's worst seam 2.7 % off, so on that piece the sides-alone hold
-/// is still the one kept.)
+/// 0.27 unheld and 1.22 held.
 fn free_rim(chains: &[rim::Chain], outline: &[u32], mesh: &Mesh) -> Vec<rim::Chain> {
     let key = |a: u32, b: u32| (a.min(b), a.max(b));
     let taken: std::collections::HashSet<(u32, u32)> = chains
@@ -255,6 +273,29 @@ struct Rules {
     tolerance: f64,
 }
 
+impl Rules {
+    /// Of two holds' results (`None`: the pattern as it is), the one
+    /// [`Hold::retry`] would take, its sides measured by `held`: `b` where
+    /// `a` is not within half the tolerance and `b` comes closer, or where
+    /// `b` is within it at a lower `edge_max`.
+    fn better(&self, held: &rim::Rim, a: Option<Pattern>, b: Option<Pattern>) -> Option<Pattern> {
+        let off = |p: &Pattern| worst(held, &p.uv);
+        let within = |p: &Pattern| off(p) <= 0.5 * self.tolerance;
+        match (a, b) {
+            (Some(a), Some(b)) => Some(
+                if (!within(&a) && off(&b) < off(&a))
+                    || (within(&b) && b.distortion.edge_max < a.distortion.edge_max)
+                {
+                    b
+                } else {
+                    a
+                },
+            ),
+            (a, b) => a.or(b),
+        }
+    }
+}
+
 /// One pattern's hold: the disk, the pattern, the term at its 3D lengths,
 /// and the rules every attempt is judged by.
 struct Hold<'a> {
@@ -308,25 +349,6 @@ impl<'a> Hold<'a> {
             before: worst(held, &pattern.uv),
             bound: (HOLD_EDGE_MAX_COST * pattern.distortion.edge_max).max(target),
             solved: RefCell::new(Vec::new()),
-        }
-    }
-
-    /// Of two holds' results (`None`: the pattern as it is), the one
-    /// [`Hold::retry`] would take: `b` where `a` is not within half the
-    /// tolerance and `b` comes closer, or where `b` is within it at a
-    /// lower `edge_max`.
-    fn better(&self, a: Option<Pattern>, b: Option<Pattern>) -> Option<Pattern> {
-        match (a, b) {
-            (Some(a), Some(b)) => Some(
-                if (!self.done(&a) && self.worst(&b.uv) < self.worst(&a.uv))
-                    || (self.done(&b) && b.distortion.edge_max < a.distortion.edge_max)
-                {
-                    b
-                } else {
-                    a
-                },
-            ),
-            (a, b) => a.or(b),
         }
     }
 
