@@ -4,6 +4,12 @@
 //! Each is timed from the coarse copy's pattern (the default) and from
 //! LSCM (`_lscm`).
 //!
+//! The seam hold (`hold_seams`: the sides alone, with the free rim, and
+//! with the relative term, side by side) is timed on the 100k disk's
+//! pattern with the first quarter of its outline held as one side at its
+//! 3D length (`hold_100k_quarter_side`): the dense-scan case, where the
+//! rest of the outline is free rim.
+//!
 //! The injective fallback is timed on mannequin-devil.off as one piece
 //! (25 888 triangles; ARAP from LSCM folds it, so it is flattened again from
 //! Tutte's embedding by SLIM), from the shared test meshes.
@@ -14,7 +20,8 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use flatcut::flatten::{FlattenParams, flatten};
+use flatcut::flatten::rim::Chain;
+use flatcut::flatten::{FlattenParams, flatten, hold_seams};
 use flatcut::mesh::Mesh;
 
 /// `n × n` quads over a 100 × 100 square, z = 4 sin(x/9) cos(y/13).
@@ -68,6 +75,9 @@ fn bench(c: &mut Criterion) {
             );
             g.bench_function(name, |b| b.iter(|| flatten(black_box(&mesh), p, target)));
         }
+        if n < 500 {
+            bench_hold(&mut g, &mesh, &params, target);
+        }
     }
     let Some(devil) = flatcut::testing::shared_meshes().map(|d| d.join("mannequin-devil.off"))
     else {
@@ -90,6 +100,49 @@ fn bench(c: &mut Criterion) {
         Err(e) => eprintln!("SKIPPED fallback: {}: {e}", devil.display()),
     }
     g.finish();
+}
+
+/// `hold_seams` on `mesh`'s pattern with the first quarter of its outline
+/// held as one side at its 3D length.
+fn bench_hold(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    mesh: &Mesh,
+    params: &FlattenParams,
+    target: f64,
+) {
+    let tolerance = flatcut::params::RefineParams::default().seam_tolerance;
+    let pattern = flatten(mesh, params, target).expect("the synthetic disk flattens");
+    let n = pattern.outline.len();
+    let edges: Vec<[u32; 2]> = (0..n / 4)
+        .map(|i| [pattern.outline[i], pattern.outline[(i + 1) % n]])
+        .collect();
+    let length = edges
+        .iter()
+        .map(|&[a, b]| {
+            flatcut::geometry::dist3(mesh.positions[a as usize], mesh.positions[b as usize])
+        })
+        .sum();
+    let chains = [Chain { edges, length }];
+    let hold = || {
+        hold_seams(
+            black_box(mesh),
+            &pattern,
+            &chains,
+            params,
+            target,
+            tolerance,
+        )
+    };
+    match hold() {
+        Ok(held) => eprintln!(
+            "hold_100k_quarter_side: {} triangles, edge_max {} unheld, held {:?}",
+            mesh.triangle_count(),
+            pattern.distortion.edge_max,
+            held.map(|p| p.distortion.edge_max)
+        ),
+        Err(e) => eprintln!("hold_100k_quarter_side: {e}"),
+    }
+    g.bench_function("hold_100k_quarter_side", |b| b.iter(hold));
 }
 
 criterion_group!(benches, bench);
