@@ -274,23 +274,26 @@ struct Rules {
 }
 
 impl Rules {
+    /// Whether every side of `p`, measured by `held`, is within half of
+    /// the tolerance.
+    fn within(&self, held: &rim::Rim, p: &Pattern) -> bool {
+        worst(held, &p.uv) <= 0.5 * self.tolerance
+    }
+
+    /// Whether `b` is taken over `a`, their sides measured by `held`:
+    /// where `a` is not within half the tolerance and `b` comes closer, or
+    /// where `b` is within it at a lower `edge_max` ([`Hold::retry`], and
+    /// [`hold_seams`] among its holds).
+    fn prefers(&self, held: &rim::Rim, a: &Pattern, b: &Pattern) -> bool {
+        (!self.within(held, a) && worst(held, &b.uv) < worst(held, &a.uv))
+            || (self.within(held, b) && b.distortion.edge_max < a.distortion.edge_max)
+    }
+
     /// Of two holds' results (`None`: the pattern as it is), the one
-    /// [`Hold::retry`] would take, its sides measured by `held`: `b` where
-    /// `a` is not within half the tolerance and `b` comes closer, or where
-    /// `b` is within it at a lower `edge_max`.
+    /// [`Self::prefers`] takes.
     fn better(&self, held: &rim::Rim, a: Option<Pattern>, b: Option<Pattern>) -> Option<Pattern> {
-        let off = |p: &Pattern| worst(held, &p.uv);
-        let within = |p: &Pattern| off(p) <= 0.5 * self.tolerance;
         match (a, b) {
-            (Some(a), Some(b)) => Some(
-                if (!within(&a) && off(&b) < off(&a))
-                    || (within(&b) && b.distortion.edge_max < a.distortion.edge_max)
-                {
-                    b
-                } else {
-                    a
-                },
-            ),
+            (Some(a), Some(b)) => Some(if self.prefers(held, &a, &b) { b } else { a }),
             (a, b) => a.or(b),
         }
     }
@@ -311,8 +314,7 @@ struct Hold<'a> {
     /// ([`free_rim`]), so that aiming past `held`'s chains addresses the
     /// same first chains.
     term: rim::Rim,
-    target: f64,
-    tolerance: f64,
+    rules: Rules,
     /// The pattern's worst side mismatch.
     before: f64,
     /// The `edge_max` no attempt may exceed.
@@ -335,7 +337,7 @@ impl<'a> Hold<'a> {
         disk: &'a Prepared,
         held: &'a rim::Rim,
         term: rim::Rim,
-        Rules { target, tolerance }: Rules,
+        rules: Rules,
     ) -> Self {
         Self {
             mesh,
@@ -344,10 +346,9 @@ impl<'a> Hold<'a> {
             disk,
             held,
             term,
-            target,
-            tolerance,
+            rules,
             before: worst(held, &pattern.uv),
-            bound: (HOLD_EDGE_MAX_COST * pattern.distortion.edge_max).max(target),
+            bound: (HOLD_EDGE_MAX_COST * pattern.distortion.edge_max).max(rules.target),
             solved: RefCell::new(Vec::new()),
         }
     }
@@ -359,7 +360,7 @@ impl<'a> Hold<'a> {
 
     /// Whether every side of `p` is within half of the tolerance.
     fn done(&self, p: &Pattern) -> bool {
-        self.worst(&p.uv) <= 0.5 * self.tolerance
+        self.rules.within(self.held, p)
     }
 
     fn finish(&self, uv: Vec<[f64; 2]>, run: arap::ArapRun, start: Start) -> Pattern {
@@ -441,10 +442,10 @@ impl<'a> Hold<'a> {
                 let p = self.finish(uv, run, self.pattern.start);
                 // reweighted where that may bring it within the target,
                 // its sides kept as close to their lengths
-                let side = self.worst(&p.uv).max(0.5 * self.tolerance);
+                let side = self.worst(&p.uv).max(0.5 * self.rules.tolerance);
                 let keeps = |q: &Pattern| self.worst(&q.uv) <= side;
                 let reweigh = Reweigh::Near {
-                    target: self.target,
+                    target: self.rules.target,
                     reach: HOLD_REWEIGHT_REACH,
                     keeps: &keeps,
                 };
@@ -604,7 +605,8 @@ impl<'a> Hold<'a> {
     fn retry(&self, kept: Option<Pattern>) -> Result<Option<Pattern>, FlattenError> {
         let pattern = self.pattern;
         let costly = |k: &Pattern| {
-            k.distortion.edge_max > HOLD_RETRY_COST * pattern.distortion.edge_max.max(self.target)
+            k.distortion.edge_max
+                > HOLD_RETRY_COST * pattern.distortion.edge_max.max(self.rules.target)
         };
         let mut kept = match kept {
             Some(k) if pattern.start.by_arap() && pattern.flaws() == 0 && costly(&k) => k,
@@ -623,9 +625,7 @@ impl<'a> Hold<'a> {
                 self.bound
             };
             let p = self.aim_past(rim, p, solver, bound)?;
-            if (!self.done(&kept) && self.worst(&p.uv) < self.worst(&kept.uv))
-                || (self.done(&p) && p.distortion.edge_max < kept.distortion.edge_max)
-            {
+            if self.rules.prefers(self.held, &kept, &p) {
                 kept = p;
             }
         }
