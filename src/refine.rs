@@ -1582,13 +1582,24 @@ impl<'a> State<'a> {
             let after = Badness::worst(patterns.iter().copied());
             // a split is also worth what it brings within the aim: by the
             // sparing rule a held-over piece's, once stuck within the
-            // budget; by the eager rule any piece's
+            // budget; by the eager rule any piece's. A held-over piece
+            // (aimed below the target) is split wherever its parts are no
+            // worse as flattened: what the hold costs depends on the
+            // outline it holds, which the split changes and the patterns
+            // before the hold cannot show, so `refine_held` keeps the round
+            // only where the job as held advances (head at `--max-segments 64`: area in target
+            // 86.4 -> 95.0 %, worst 0.0388 -> 0.0369; its piece of 5.4 %
+            // of the area at 0.0193 before the hold, 0.0388 held, had
+            // parts at 0.0192; the 15 shared meshes at the default, the
+            // ladder 4..32 on head, holes and mannequin-devil and the
+            // xatlas counts to 114 unchanged)
             let aimed = match self.rule {
                 SplitRule::Sparing => self.apex && aim < rp.edge_max_target,
                 SplitRule::Eager => true,
             };
             let worth = after.worth(before, aim, &split_gain)
-                || (aimed && brings_within(&patterns, after, before, aim));
+                || (aimed && brings_within(&patterns, after, before, aim))
+                || (aim < rp.edge_max_target && after.within(before));
             if !worth {
                 reasons.push(Attempt::PartsWorse {
                     cut: kind,

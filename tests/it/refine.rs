@@ -735,6 +735,37 @@ fn pieces_the_hold_takes_over_the_target_are_refined_towards_an_aim() {
     assert_eq!(seams_over, 0);
 }
 
+/// Issue 12's must-show at `--max-segments 64`: head has at least 90 % of
+/// its area in pieces that meet the target as published. Its pieces the
+/// hold takes over the target (one of 5.4 % of the area at 0.0193 before
+/// the hold, 0.0388 held) are split where their parts are no worse before
+/// the hold; judged only by what the parts gain before it, they were
+/// never split and head stayed at 86 %.
+#[test]
+fn head_at_64_has_nine_tenths_of_its_area_in_target_as_published() {
+    let (p, params) = plan_shared(&shared_mesh!("head.off"), 64);
+    let held = p
+        .held
+        .clone()
+        .expect("a refined plan carries its held patterns");
+    let patterns = as_published(&p, held);
+    let area = |meets: bool| -> f64 {
+        patterns
+            .iter()
+            .filter(|s| !meets || params.refine.meets_target(&s.pattern))
+            .map(|s| s.pattern.area_3d)
+            .sum()
+    };
+    let share = area(true) / area(false);
+    assert!(
+        share >= 0.9,
+        "{:.1} % of head's area in target",
+        100.0 * share
+    );
+    assert!(p.segments.len() <= 64);
+    assert_eq!(published(&p, &params).0, 0, "no seam over the tolerance");
+}
+
 #[test]
 fn a_piece_met_again_is_not_held_again() {
     let (p, params) = plan_shared(
