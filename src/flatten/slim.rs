@@ -66,6 +66,20 @@
 //!   stopped at edge_rms 0.80 that way, and reaches 0.12 with freezing.
 //!   After a few rounds that still cross, the step is halved until the
 //!   boundary stays apart.
+//! - Stall: from Tutte's embedding of a long piece (triangles squashed by
+//!   1e-9 and more) every step towards the 3D shapes crosses a zero area
+//!   within a tiny share of its length, and the descent used to stop
+//!   there after two iterations as converged (man.off's 5k-triangle
+//!   pieces, cheese.off: edge_max 22–244 left as Tutte made it). A step
+//!   that changes the energy by less than the tolerance at a share of at
+//!   most [`STALLED_STEP`], or that no share lowers, has stalled; from
+//!   then on each step is taken from a progressive reference (Liu, Ye,
+//!   Ni, Fu 2018, [`Slim::refer`]): the pattern's triangles taken part of
+//!   the way back to their 3D shapes, no further than
+//!   [`PROGRESSIVE_BOUND`] from the pattern, until the pattern is within
+//!   it of the 3D shapes and the descent is plain again. A descent that
+//!   does not stall is unchanged (the 15 shared meshes at the default:
+//!   every job but man's and cheese's identical).
 //! - With a [`Rim`] (the sides of seams held to their 3D length), its term
 //!   joins the energy, the system (its stencils, shared by u and v) and so
 //!   the line search, at [`PER_ARAP`] times ARAP's weight, so it
@@ -155,6 +169,22 @@ fn energy_density(area: f64, j: [f64; 4]) -> f64 {
     area * (f(s1) + f(s2))
 }
 
+/// `K` of [`Slim::refer`]: the furthest a pattern triangle may be from
+/// the reference of a step, as `max(σ1, 1/σ2)`. Measured on the fallback
+/// runs of man.off and cheese.off at the default config whose descent
+/// from Tutte's embedding stalled, worst edge_max of the result: at 100,
+/// man's 22.9 → 1.32, 16.7 → 1.00, 59.6 → 3.41, 91.9 → 2.39, cheese's
+/// 224 → 4.88, 244 → 9.05; at 16 and at 1000 every one of them ends
+/// higher (16: 1.97, 1.22, 6.55, 3.77, 40.4, 14.1; 1000: cheese 116 and
+/// 124), at 4 and 10⁴ higher still.
+const PROGRESSIVE_BOUND: f64 = 100.0;
+
+/// A step of at most this share of the way to the global step's target
+/// (cut short where a triangle would collapse) that also changes the
+/// energy by less than the tolerance has stalled, not converged: the
+/// descent goes on from progressive references ([`Slim::refer`]).
+const STALLED_STEP: f64 = 1e-3;
+
 /// Singular values below this are raised to it in the proxy's weights
 /// (never in the energy or the line search, which stay exact). A weight
 /// grows as σ⁻³: Tutte's embedding of a closed surface opened along one
@@ -185,6 +215,10 @@ fn local(j: [f64; 4]) -> (f64, [f64; 2]) {
 /// The SLIM solver of one mesh.
 pub struct Slim<'a> {
     triangles: &'a [[u32; 3]],
+    /// Per triangle, its map from the triangle laid flat (its 3D shape).
+    rest: Vec<Gradients>,
+    /// Per triangle, its map from the step's reference ([`Self::refer`]):
+    /// `rest` once the pattern is within [`PROGRESSIVE_BOUND`] of it.
     grads: Vec<Gradients>,
     rim: Rim,
     /// The rim's targets at the last assembly.
@@ -209,15 +243,80 @@ impl<'a> Slim<'a> {
     ) -> Self {
         let n = neighbours.rows();
         let system = Assembly::on_mesh(neighbours);
+        let rest: Vec<Gradients> = frames.iter().map(|f| Gradients::of(f, min_area)).collect();
         Self {
             triangles,
-            grads: frames.iter().map(|f| Gradients::of(f, min_area)).collect(),
+            grads: rest.clone(),
+            rest,
             rim_targets: rim.targets(),
             rim: rim.scaled(PER_ARAP),
             system,
             analysis,
             n,
         }
+    }
+
+    /// Sets the step's reference for the pattern `uv` (Liu, Ye, Ni, Fu
+    /// 2018, "Progressive Parameterizations"): where some triangle is
+    /// further than [`PROGRESSIVE_BOUND`] from its 3D shape
+    /// (`D = max_t max(σ1, 1/σ2) > K`), each triangle's reference is its
+    /// pattern triangle taken part of the way back to its 3D shape,
+    /// `J_ref = U Σ^γ Vᵀ` for its map `J = U Σ Vᵀ`, with one
+    /// `γ = 1 − ln K / ln D` for all, so the pattern is within `K` of the
+    /// reference everywhere (`J J_ref⁻¹ = U Σ^(1−γ) Uᵀ`) and the step is
+    /// taken on a well-posed problem; each triangle's reference area is
+    /// its 3D area times `det J_ref`, so a squashed triangle's stiffness
+    /// grows as `(σ1/σ2)^γ`, not `σ2^(−2γ)` (with the 3D area, Tutte's
+    /// start of cheese.off left the system without a positive pivot).
+    /// Otherwise the reference is the 3D shape. Whether the reference is
+    /// not the 3D shape. [`Self::run`] takes its steps from here once a
+    /// step from the 3D shapes has stalled.
+    fn refer(&mut self, uv: &[[f64; 2]]) -> bool {
+        let far = |t: usize| {
+            let [a, b, c, d] = self.rest[t].jacobian(self.corners(t, uv));
+            let (s1, s2) = singular_values_2x2(a, b, c, d);
+            if s2 > 0.0 {
+                s1.max(1.0 / s2)
+            } else {
+                f64::INFINITY
+            }
+        };
+        let d = if self.triangles.len() >= PAR_MIN_TRIANGLES {
+            (0..self.triangles.len())
+                .into_par_iter()
+                .map(far)
+                .reduce(|| 1.0, f64::max)
+        } else {
+            (0..self.triangles.len()).map(far).fold(1.0, f64::max)
+        };
+        if d <= PROGRESSIVE_BOUND || !d.is_finite() {
+            self.grads.copy_from_slice(&self.rest);
+            return false;
+        }
+        let gamma = 1.0 - PROGRESSIVE_BOUND.ln() / d.ln();
+        let refer = |t: usize| {
+            let g = self.rest[t];
+            let (u, s, v) = svd_2x2(g.jacobian(self.corners(t, uv)));
+            // ∇φ' = J_ref⁻ᵀ ∇φ, J_ref⁻ᵀ = U Σ^(−γ) Vᵀ
+            let scale = [s[0].powf(-gamma), s[1].powf(-gamma)];
+            Gradients {
+                g: g.g.map(|x| {
+                    let y = rotate(v, x);
+                    rotate(u, [scale[0] * y[0], scale[1] * y[1]])
+                }),
+                area: g.area * (s[0] * s[1]).powf(gamma),
+            }
+        };
+        let referred: Vec<Gradients> = if self.triangles.len() >= PAR_MIN_TRIANGLES {
+            (0..self.triangles.len())
+                .into_par_iter()
+                .map(refer)
+                .collect()
+        } else {
+            (0..self.triangles.len()).map(refer).collect()
+        };
+        self.grads = referred;
+        true
     }
 
     fn corners(&self, t: usize, uv: &[[f64; 2]]) -> [[f64; 2]; 3] {
@@ -320,13 +419,13 @@ impl<'a> Slim<'a> {
         energy: f64,
         apart: Option<&[u32]>,
         next: &mut [[f64; 2]],
-    ) -> Option<f64> {
+    ) -> Option<(f64, f64)> {
         let mut alpha = self.max_injective_step(uv, target);
         for _ in 0..MAX_HALVINGS {
             step(uv, target, alpha, next);
             let e = self.energy(next);
             if e <= energy && apart.is_none_or(|b| crossing_pairs(next, b) == 0) {
-                return Some(e);
+                return Some((e, alpha));
             }
             alpha *= 0.5;
         }
@@ -364,16 +463,33 @@ impl<'a> Slim<'a> {
         // where a step would make the boundary cross itself.
         let mut frozen = vec![false; n];
         frozen[0] = true;
+        // Whether the steps are taken from a progressive reference
+        // ([`Self::refer`]): once a step from the 3D shapes has stalled.
+        let mut progressive = false;
         'descent: while run.iterations < max_iterations {
+            let referred = progressive && self.refer(uv);
+            if progressive {
+                run.energy = self.energy(uv);
+            }
             let mut accepted = None;
             for _ in 0..=MAX_FREEZES {
                 if run.iterations >= max_iterations {
                     break 'descent;
                 }
                 self.assemble(uv, &frozen, &mut rhs);
-                match factor.as_mut() {
-                    Some(f) => f.refactor(&self.system)?,
-                    None => factor = Some(Factored::analysed(self.analysis, &self.system)?),
+                let factored = match factor.as_mut() {
+                    Some(f) => f.refactor(&self.system),
+                    None => Factored::analysed(self.analysis, &self.system).map(|f| {
+                        factor = Some(f);
+                    }),
+                };
+                match factored {
+                    Ok(()) => {}
+                    // a reference of squashed triangles can leave the
+                    // system without a positive pivot; `uv` is injective
+                    // as it is
+                    Err(_) if progressive => break 'descent,
+                    Err(e) => return Err(e),
                 }
                 let f = factor.as_ref().expect("factored above");
                 let scratch = scratch.get_or_insert_with(|| f.scratch(2));
@@ -383,7 +499,12 @@ impl<'a> Slim<'a> {
                 }
                 run.iterations += 1;
                 let Some(e) = self.line_search(uv, &target, run.energy, None, &mut next) else {
-                    break 'descent;
+                    if progressive {
+                        break 'descent;
+                    }
+                    // no step from the 3D shapes lowers the energy: stalled
+                    progressive = true;
+                    continue 'descent;
                 };
                 let crossings = crossing_edges(&next, boundary);
                 if crossings.is_empty() {
@@ -398,11 +519,11 @@ impl<'a> Slim<'a> {
             }
             // Still crossing after the freezes: the shortened step of the
             // last solve that keeps the boundary apart, if there is one.
-            let e = match accepted {
-                Some(e) => e,
+            let (e, alpha) = match accepted {
+                Some(step) => step,
                 None => {
                     match self.line_search(uv, &target, run.energy, Some(boundary), &mut next) {
-                        Some(e) => e,
+                        Some(step) => step,
                         None => break,
                     }
                 }
@@ -411,9 +532,16 @@ impl<'a> Slim<'a> {
             let change = (run.energy - e) / run.energy;
             run.energy = e;
             if change < tolerance {
-                run.converged = true;
-                break;
+                if !progressive && alpha < STALLED_STEP {
+                    progressive = true;
+                } else if !referred {
+                    run.converged = true;
+                    break;
+                }
             }
+        }
+        if progressive {
+            self.grads.copy_from_slice(&self.rest);
         }
         Ok(run)
     }
@@ -424,6 +552,25 @@ fn step(uv: &[[f64; 2]], target: &[[f64; 2]], alpha: f64, next: &mut [[f64; 2]])
     for ((q, p), t) in next.iter_mut().zip(uv).zip(target) {
         *q = [p[0] + alpha * (t[0] - p[0]), p[1] + alpha * (t[1] - p[1])];
     }
+}
+
+/// `J = U Σ Vᵀ` of a 2 × 2 `J` (`[[a, b], [c, d]]`), as the rotations
+/// `U`, `Vᵀ` (`(cos, sin)`) and `Σ = (σ1, σ2)`, `σ2 < 0` where `det J < 0`
+/// (Blinn 1996, "Consider the lowly 2×2 matrix").
+fn svd_2x2([a, b, c, d]: [f64; 4]) -> ([f64; 2], [f64; 2], [f64; 2]) {
+    let (e, f, g, h) = (0.5 * (a + d), 0.5 * (a - d), 0.5 * (c + b), 0.5 * (c - b));
+    let (q, r) = (norm2(e, h), norm2(f, g));
+    let (a1, a2) = (g.atan2(f), h.atan2(e));
+    let (theta, phi) = (0.5 * (a2 - a1), 0.5 * (a2 + a1));
+    let u = phi.sin_cos();
+    let v = theta.sin_cos();
+    ([u.1, u.0], [q + r, q - r], [v.1, v.0])
+}
+
+/// `x` turned by the rotation `(cos, sin)`.
+#[inline]
+fn rotate([cos, sin]: [f64; 2], x: [f64; 2]) -> [f64; 2] {
+    [cos * x[0] - sin * x[1], sin * x[0] + cos * x[1]]
 }
 
 /// The smallest positive root of `a + b α + c α²` (∞ when there is none),
@@ -450,6 +597,93 @@ fn first_positive_root(a: f64, b: f64, c: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `Rot(φ) diag(σ1, σ2) Rot(θ)` as `[[a, b], [c, d]]`.
+    fn compose(phi: f64, s: [f64; 2], theta: f64) -> [f64; 4] {
+        let (u, v) = (phi.sin_cos(), theta.sin_cos());
+        let (u, v) = ([u.1, u.0], [v.1, v.0]);
+        // the columns of Rot(θ), scaled, then turned by Rot(φ)
+        let c0 = rotate(u, [s[0] * v[0], s[1] * v[1]]);
+        let c1 = rotate(u, [-s[0] * v[1], s[1] * v[0]]);
+        [c0[0], c1[0], c0[1], c1[1]]
+    }
+
+    #[test]
+    fn svd_2x2_takes_apart_what_was_put_together() {
+        for (phi, s, theta) in [
+            (0.3, [2.0, 0.5], -0.7),
+            (2.5, [1.0, 1e-9], 1.1),
+            (-1.0, [3.0, -0.25], 0.2),
+        ] {
+            let j = compose(phi, s, theta);
+            let (u, got, v) = svd_2x2(j);
+            assert!((got[0] - s[0]).abs() < 1e-12 && (got[1] - s[1]).abs() < 1e-12);
+            let back = compose(u[1].atan2(u[0]), got, v[1].atan2(v[0]));
+            for (x, y) in back.iter().zip(j) {
+                assert!((x - y).abs() < 1e-12, "{back:?} against {j:?}");
+            }
+        }
+    }
+
+    /// Two triangles of the unit square, as a Slim's mesh.
+    fn square() -> (crate::mesh::Mesh, crate::topology::Topology, Vec<Frame>) {
+        let m = crate::mesh::Mesh {
+            positions: vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [1.0, 1.0, 0.0],
+                [0.0, 1.0, 0.0],
+            ],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+        };
+        let topo = crate::topology::Topology::build(&m);
+        let frames = super::super::frames::of_mesh(&m);
+        (m, topo, frames)
+    }
+
+    #[test]
+    fn a_progressive_reference_is_within_its_bound_of_the_pattern() {
+        let (m, topo, frames) = square();
+        let analysis = Analysis::default();
+        let mut slim = Slim::new(
+            &topo.vertex_neighbors,
+            &m.triangles,
+            &frames,
+            1e-12,
+            Rim::none(),
+            &analysis,
+        );
+        // within the bound of the 3D shapes (stretched 3× along x): the
+        // reference is the 3D shapes
+        let stretched = [[0.0, 0.0], [3.0, 0.0], [3.0, 1.0], [0.0, 1.0]];
+        assert!(!slim.refer(&stretched));
+        for (g, r) in slim.grads.iter().zip(&slim.rest) {
+            assert_eq!((g.g, g.area), (r.g, r.area));
+        }
+        // vertex 2 pulled to (1e-7, 1e-7): triangle 0 squashed by about
+        // 1e-7, triangle 1 by 1e-7 across its diagonal
+        let squashed = [[0.0, 0.0], [1.0, 0.0], [1e-7, 1e-7], [0.0, 1.0]];
+        assert!(slim.refer(&squashed));
+        for t in 0..2 {
+            let corners = slim.corners(t, &squashed);
+            let [a, b, c, d] = slim.rest[t].jacobian(corners);
+            let (s1, s2) = singular_values_2x2(a, b, c, d);
+            assert!(s1.max(1.0 / s2) > 1e6, "triangle {t}: {s1}, {s2}");
+            // J J_ref⁻¹ = U Σ^(1−γ) Uᵀ: symmetric, the furthest at the bound
+            let [a, b, c, d] = slim.grads[t].jacobian(corners);
+            assert!(
+                (b - c).abs() < 1e-9 * a.abs().max(d.abs()),
+                "{a} {b} {c} {d}"
+            );
+            let (s1, s2) = singular_values_2x2(a, b, c, d);
+            assert!(
+                s1.max(1.0 / s2) <= PROGRESSIVE_BOUND * (1.0 + 1e-9),
+                "{s1}, {s2}"
+            );
+            // the reference's area: the 3D area times det J_ref
+            assert!(slim.grads[t].area < slim.rest[t].area);
+        }
+    }
 
     #[test]
     fn first_positive_root_of_known_quadratics() {

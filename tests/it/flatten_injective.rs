@@ -106,6 +106,75 @@ fn slim_from_tutte_recovers_the_isometry_of_a_plane() {
 }
 
 #[test]
+fn slim_from_tutte_unrolls_a_long_finger() {
+    // A finger: a tube of radius 1 and length 12 closed by a hemisphere,
+    // open at its base. Tutte's embedding puts the base on the circle and
+    // crowds the tube into the centre, squashed by about e^(-12) towards
+    // the tip (the conformal map of a tube to a disk is exponential), and
+    // every step from the 3D shapes crossed a zero area within a tiny
+    // share of its length: the descent stalled there, two iterations in.
+    // From progressive references it goes on and unrolls the tube.
+    let (tip, tube) = (PI / 2.0, 12.0);
+    let m = polar(96, 24, |s, a| {
+        let t = s * (tip + tube);
+        if t < tip {
+            [t.sin() * a.cos(), t.sin() * a.sin(), t.cos()]
+        } else {
+            [a.cos(), a.sin(), tip - t]
+        }
+    });
+    let topo = Topology::build(&m);
+    let boundary = &topo.boundary_loops[0];
+    let fr = of_mesh(&m);
+    let area: f64 = fr.iter().map(|f| f.area).sum();
+    let analysis = Analysis::default();
+    let mut uv = tutte(
+        &m.positions,
+        boundary,
+        &topo.vertex_neighbors,
+        area,
+        &analysis,
+    )
+    .unwrap();
+    let edges = topo.edges.clone();
+    let figures = |uv: &[[f64; 2]]| {
+        flatcut::flatten::metrics::measure(&m.positions, &m.triangles, &fr, &edges, boundary, uv).0
+    };
+    let start = figures(&uv);
+    assert!(start.stretch_max > 1e8, "{start:?}");
+    let mut slim = Slim::new(
+        &topo.vertex_neighbors,
+        &m.triangles,
+        &fr,
+        area_floor(&fr),
+        flatcut::flatten::rim::Rim::none(),
+        &analysis,
+    );
+    // the fallback's iterations and tolerance (`FlattenParams`' defaults)
+    let params = FlattenParams::default();
+    let run = slim
+        .run(
+            &mut uv,
+            boundary,
+            params.arap_max_iterations,
+            params.fallback_tolerance,
+        )
+        .unwrap();
+    let end = figures(&uv);
+    // Stalled, the pattern kept Tutte's squash (stretch 5e7, edge_max
+    // 7.43); a closed tube cannot be flattened without rings shrinking,
+    // so its edge_max stays near 1 however far the descent goes.
+    assert!(end.stretch_max < 1e3, "{end:?} after {run:?}");
+    assert!(end.edge_max < 1.0, "{end:?} after {run:?}");
+    assert!(
+        end.edge_rms < 0.6 * start.edge_rms,
+        "{end:?} from {start:?}"
+    );
+    assert_eq!(flipped(&m, &uv), 0);
+    assert_eq!(crossing_pairs(&uv, boundary), 0);
+}
+
+#[test]
 fn a_deep_sphere_cap_that_arap_folds_comes_out_without_flips_or_overlaps() {
     // 95 % of a sphere's polar angle: no flattening is close to isometric,
     // and ARAP from the LSCM start folds it (hundreds of flips)
