@@ -179,6 +179,52 @@ fn energy_density(area: f64, j: [f64; 4]) -> f64 {
 /// 124), at 4 and 10⁴ higher still.
 const PROGRESSIVE_BOUND: f64 = 100.0;
 
+/// The progressive references end once this many in a row have not
+/// brought the energy from the 3D shapes down by [`PROGRESSIVE_GAIN`]: a
+/// pattern that cannot come within [`PROGRESSIVE_BOUND`] of its 3D shapes
+/// everywhere (a tube closed at one end must shrink its rings) would
+/// otherwise take every iteration left (dragon res3's 30k-vertex piece
+/// kept `D` between 700 and 1100 from its 13th iteration to its 100th;
+/// dragon res2's job 136 → 108 s with this, res3's 18.1 → 16.4 s, the
+/// results of man's and cheese's fallbacks the same). Measured by `D`
+/// instead, it ended runs whose edge_max was still falling (cheese's
+/// pieces 4.9 and 9.0 → 21.7 and 29.3).
+const PROGRESSIVE_PATIENCE: usize = 10;
+
+/// See [`PROGRESSIVE_PATIENCE`].
+const PROGRESSIVE_GAIN: f64 = 0.01;
+
+/// The rule of [`PROGRESSIVE_PATIENCE`]: the lowest energy from the 3D
+/// shapes seen at a progressive reference, and the references since.
+struct Patience {
+    lowest: f64,
+    since: usize,
+}
+
+impl Default for Patience {
+    fn default() -> Self {
+        Self {
+            lowest: f64::INFINITY,
+            since: 0,
+        }
+    }
+}
+
+impl Patience {
+    /// Whether the descent goes on at a reference where the energy from
+    /// the 3D shapes is `e`.
+    fn goes_on(&mut self, e: f64) -> bool {
+        if e < (1.0 - PROGRESSIVE_GAIN) * self.lowest {
+            (self.lowest, self.since) = (e, 0);
+        } else if self.since >= PROGRESSIVE_PATIENCE {
+            return false;
+        } else {
+            self.since += 1;
+        }
+        true
+    }
+}
+
 /// A step of at most this share of the way to the global step's target
 /// (cut short where a triangle would collapse) that also changes the
 /// energy by less than the tolerance has stalled, not converged: the
@@ -325,8 +371,13 @@ impl<'a> Slim<'a> {
 
     /// The energy of `uv` ([`energy_density`] summed), with the rim term.
     fn energy(&self, uv: &[[f64; 2]]) -> f64 {
+        self.energy_from(&self.grads, uv)
+    }
+
+    /// The energy of `uv` with each triangle's map from `grads`.
+    fn energy_from(&self, grads: &[Gradients], uv: &[[f64; 2]]) -> f64 {
         let term = |t: usize| {
-            let g = &self.grads[t];
+            let g = &grads[t];
             energy_density(g.area, g.jacobian(self.corners(t, uv)))
         };
         let triangles: f64 = if self.triangles.len() >= PAR_MIN_TRIANGLES {
@@ -466,8 +517,12 @@ impl<'a> Slim<'a> {
         // Whether the steps are taken from a progressive reference
         // ([`Self::refer`]): once a step from the 3D shapes has stalled.
         let mut progressive = false;
+        let mut patience = Patience::default();
         'descent: while run.iterations < max_iterations {
             let referred = progressive && self.refer(uv);
+            if referred && !patience.goes_on(self.energy_from(&self.rest, uv)) {
+                break;
+            }
             if progressive {
                 run.energy = self.energy(uv);
             }
@@ -606,6 +661,28 @@ mod tests {
         let c0 = rotate(u, [s[0] * v[0], s[1] * v[1]]);
         let c1 = rotate(u, [-s[0] * v[1], s[1] * v[0]]);
         [c0[0], c1[0], c0[1], c1[1]]
+    }
+
+    #[test]
+    fn progressive_references_end_after_ten_without_a_percent_gained() {
+        let mut p = Patience::default();
+        assert!(p.goes_on(100.0));
+        // 0.5 % lower each time: no gain of 1 % on 100 until 98.5 < 99
+        let mut e = 100.0;
+        let mut went = 0;
+        while p.goes_on(e) {
+            went += 1;
+            e *= 0.9995;
+        }
+        assert_eq!(
+            went, PROGRESSIVE_PATIENCE,
+            "ten taken without a gain, then it ends"
+        );
+        // a gain of 1 % starts the count again
+        let mut p = Patience::default();
+        for k in 0..50 {
+            assert!(p.goes_on(100.0 * 0.98f64.powi(k)), "step {k}");
+        }
     }
 
     #[test]
