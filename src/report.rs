@@ -426,19 +426,11 @@ pub struct SegmentReport {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mesh::{Mesh, ReadReport};
+    use crate::mesh::ReadReport;
 
     /// A unit square of two triangles, as the job's whole input.
     fn whole() -> Whole {
-        let mesh = Mesh {
-            positions: vec![
-                [0.0, 0.0, 0.0],
-                [1.0, 0.0, 0.0],
-                [1.0, 1.0, 0.0],
-                [0.0, 1.0, 0.0],
-            ],
-            triangles: vec![[0, 1, 2], [0, 2, 3]],
-        };
+        let mesh = crate::testing::unit_square();
         crate::load::prepare(mesh, ReadReport::default(), 0.0).whole
     }
 

@@ -704,15 +704,7 @@ mod tests {
 
     /// Two triangles of the unit square, as a Slim's mesh.
     fn square() -> (crate::mesh::Mesh, crate::topology::Topology, Vec<Frame>) {
-        let m = crate::mesh::Mesh {
-            positions: vec![
-                [0.0, 0.0, 0.0],
-                [1.0, 0.0, 0.0],
-                [1.0, 1.0, 0.0],
-                [0.0, 1.0, 0.0],
-            ],
-            triangles: vec![[0, 1, 2], [0, 2, 3]],
-        };
+        let m = crate::testing::unit_square();
         let topo = crate::topology::Topology::build(&m);
         let frames = super::super::frames::of_mesh(&m);
         (m, topo, frames)

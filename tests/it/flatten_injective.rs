@@ -6,7 +6,7 @@
 //! flattens with no flip and no overlap.
 use std::f64::consts::PI;
 
-use flatcut::flatten::frames::{area_floor, of_mesh};
+use flatcut::flatten::frames::{Frame, area_floor, of_mesh};
 use flatcut::flatten::overlap::crossing_pairs;
 use flatcut::flatten::slim::Slim;
 use flatcut::flatten::tutte::tutte;
@@ -31,6 +31,33 @@ fn cap(max_angle: f64) -> Mesh {
         let t = s * max_angle;
         [t.sin() * a.cos(), t.sin() * a.sin(), t.cos()]
     })
+}
+
+/// Tutte's embedding of the disk `m` at its area and plain SLIM on it
+/// (Tutte's system and SLIM's have the same pattern: one analysis), for
+/// `f` with the topology and the frames.
+fn from_tutte<R>(m: &Mesh, f: impl FnOnce(&Topology, &[Frame], Vec<[f64; 2]>, Slim) -> R) -> R {
+    let topo = Topology::build(m);
+    let fr = of_mesh(m);
+    let area: f64 = fr.iter().map(|f| f.area).sum();
+    let analysis = Analysis::default();
+    let uv = tutte(
+        &m.positions,
+        &topo.boundary_loops[0],
+        &topo.vertex_neighbors,
+        area,
+        &analysis,
+    )
+    .unwrap();
+    let slim = Slim::new(
+        &topo.vertex_neighbors,
+        &m.triangles,
+        &fr,
+        area_floor(&fr),
+        flatcut::flatten::rim::Rim::none(),
+        &analysis,
+    );
+    f(&topo, &fr, uv, slim)
 }
 
 #[test]
@@ -62,29 +89,12 @@ fn slim_from_tutte_recovers_the_isometry_of_a_plane() {
     // a flat disk: the symmetric Dirichlet energy is lowest (4 per unit
     // area) exactly at an isometry
     let m = polar(8, 32, |s, a| [s * a.cos(), s * a.sin(), 0.0]);
-    let topo = Topology::build(&m);
-    let boundary = &topo.boundary_loops[0];
-    let fr = of_mesh(&m);
-    let area: f64 = fr.iter().map(|f| f.area).sum();
-    // Tutte's system and SLIM's have the same pattern: one analysis
-    let analysis = Analysis::default();
-    let mut uv = tutte(
-        &m.positions,
-        boundary,
-        &topo.vertex_neighbors,
-        area,
-        &analysis,
-    )
-    .unwrap();
-    let mut slim = Slim::new(
-        &topo.vertex_neighbors,
-        &m.triangles,
-        &fr,
-        area_floor(&fr),
-        flatcut::flatten::rim::Rim::none(),
-        &analysis,
-    );
-    let run = slim.run(&mut uv, boundary, 200, 1e-12).unwrap();
+    let (run, uv, area) = from_tutte(&m, |topo, fr, mut uv, mut slim| {
+        let run = slim
+            .run(&mut uv, &topo.boundary_loops[0], 200, 1e-12)
+            .unwrap();
+        (run, uv, fr.iter().map(|f| f.area).sum::<f64>())
+    });
     assert!(
         (run.energy - 4.0 * area).abs() < 1e-6 * area,
         "{run:?} against {}",
@@ -123,55 +133,38 @@ fn slim_from_tutte_unrolls_a_long_finger() {
             [a.cos(), a.sin(), tip - t]
         }
     });
-    let topo = Topology::build(&m);
-    let boundary = &topo.boundary_loops[0];
-    let fr = of_mesh(&m);
-    let area: f64 = fr.iter().map(|f| f.area).sum();
-    let analysis = Analysis::default();
-    let mut uv = tutte(
-        &m.positions,
-        boundary,
-        &topo.vertex_neighbors,
-        area,
-        &analysis,
-    )
-    .unwrap();
-    let edges = topo.edges.clone();
-    let figures = |uv: &[[f64; 2]]| {
-        flatcut::flatten::metrics::measure(&m.positions, &m.triangles, &fr, &edges, boundary, uv).0
-    };
-    let start = figures(&uv);
-    assert!(start.stretch_max > 1e8, "{start:?}");
-    let mut slim = Slim::new(
-        &topo.vertex_neighbors,
-        &m.triangles,
-        &fr,
-        area_floor(&fr),
-        flatcut::flatten::rim::Rim::none(),
-        &analysis,
-    );
-    // the fallback's iterations and tolerance (`FlattenParams`' defaults)
-    let params = FlattenParams::default();
-    let run = slim
-        .run(
-            &mut uv,
-            boundary,
-            params.arap_max_iterations,
-            params.fallback_tolerance,
-        )
-        .unwrap();
-    let end = figures(&uv);
-    // Stalled, the pattern kept Tutte's squash (stretch 5e7, edge_max
-    // 7.43); a closed tube cannot be flattened without rings shrinking,
-    // so its edge_max stays near 1 however far the descent goes.
-    assert!(end.stretch_max < 1e3, "{end:?} after {run:?}");
-    assert!(end.edge_max < 1.0, "{end:?} after {run:?}");
-    assert!(
-        end.edge_rms < 0.6 * start.edge_rms,
-        "{end:?} from {start:?}"
-    );
-    assert_eq!(flipped(&m, &uv), 0);
-    assert_eq!(crossing_pairs(&uv, boundary), 0);
+    from_tutte(&m, |topo, fr, mut uv, mut slim| {
+        let boundary = &topo.boundary_loops[0];
+        let figures = |uv: &[[f64; 2]]| {
+            let (positions, triangles) = (&m.positions, &m.triangles);
+            flatcut::flatten::metrics::measure(positions, triangles, fr, &topo.edges, boundary, uv)
+                .0
+        };
+        let start = figures(&uv);
+        assert!(start.stretch_max > 1e8, "{start:?}");
+        // the fallback's iterations and tolerance (`FlattenParams`' defaults)
+        let params = FlattenParams::default();
+        let run = slim
+            .run(
+                &mut uv,
+                boundary,
+                params.arap_max_iterations,
+                params.fallback_tolerance,
+            )
+            .unwrap();
+        let end = figures(&uv);
+        // Stalled, the pattern kept Tutte's squash (stretch 5e7, edge_max
+        // 7.43); a closed tube cannot be flattened without rings shrinking,
+        // so its edge_max stays near 1 however far the descent goes.
+        assert!(end.stretch_max < 1e3, "{end:?} after {run:?}");
+        assert!(end.edge_max < 1.0, "{end:?} after {run:?}");
+        assert!(
+            end.edge_rms < 0.6 * start.edge_rms,
+            "{end:?} from {start:?}"
+        );
+        assert_eq!(flipped(&m, &uv), 0);
+        assert_eq!(crossing_pairs(&uv, boundary), 0);
+    });
 }
 
 #[test]
