@@ -485,8 +485,11 @@ impl<'a> Slim<'a> {
 
     /// Descends from `uv` (in place), which must have no flipped triangle
     /// and a `boundary` loop that does not cross itself, until the relative
-    /// energy change is below `tolerance` or `max_iterations` steps were
-    /// made. `uv` stays flip-free and free of boundary crossings.
+    /// energy change is below `tolerance` from the 3D shapes (converged),
+    /// `max_iterations` steps were made, or the progressive references a
+    /// stall led to end ([`PROGRESSIVE_PATIENCE`], or a system they leave
+    /// without a positive pivot). `uv` stays flip-free and free of
+    /// boundary crossings; the run's energy is the one from the 3D shapes.
     pub fn run(
         &mut self,
         uv: &mut [[f64; 2]],
@@ -596,7 +599,9 @@ impl<'a> Slim<'a> {
             }
         }
         if progressive {
+            // the energy reported is the one from the 3D shapes
             self.grads.copy_from_slice(&self.rest);
+            run.energy = self.energy(uv);
         }
         Ok(run)
     }
