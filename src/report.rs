@@ -430,7 +430,7 @@ mod tests {
 
     /// A unit square of two triangles, as the job's whole input.
     fn whole() -> Whole {
-        let mesh = crate::testing::unit_square();
+        let mesh = crate::mesh::Mesh::unit_square();
         crate::load::prepare(mesh, ReadReport::default(), 0.0).whole
     }
 

@@ -156,17 +156,3 @@ pub fn subdivide(m: &Mesh) -> Mesh {
     }
     Mesh::new(positions, triangles)
 }
-
-/// The unit square in the plane z = 0, as two triangles: the smallest
-/// disk with a known flattening, for the unit tests.
-pub fn unit_square() -> Mesh {
-    Mesh {
-        positions: vec![
-            [0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0],
-            [1.0, 1.0, 0.0],
-            [0.0, 1.0, 0.0],
-        ],
-        triangles: vec![[0, 1, 2], [0, 2, 3]],
-    }
-}

@@ -709,7 +709,7 @@ mod tests {
 
     /// Two triangles of the unit square, as a Slim's mesh.
     fn square() -> (crate::mesh::Mesh, crate::topology::Topology, Vec<Frame>) {
-        let m = crate::testing::unit_square();
+        let m = crate::mesh::Mesh::unit_square();
         let topo = crate::topology::Topology::build(&m);
         let frames = super::super::frames::of_mesh(&m);
         (m, topo, frames)

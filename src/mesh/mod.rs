@@ -46,6 +46,24 @@ pub struct Mesh {
     pub triangles: Vec<[u32; 3]>,
 }
 
+#[cfg(test)]
+impl Mesh {
+    /// The unit square in the plane z = 0, as two triangles: the smallest
+    /// disk with a known flattening, for the unit tests (here, where the
+    /// modules that test with it import already).
+    pub(crate) fn unit_square() -> Self {
+        Self {
+            positions: vec![
+                [0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0],
+                [1.0, 1.0, 0.0],
+                [0.0, 1.0, 0.0],
+            ],
+            triangles: vec![[0, 1, 2], [0, 2, 3]],
+        }
+    }
+}
+
 impl Mesh {
     pub fn new(positions: Vec<[f64; 3]>, triangles: Vec<[u32; 3]>) -> Self {
         Self {
