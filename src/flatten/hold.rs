@@ -104,6 +104,13 @@ const HOLD_RETRIES: [(f64, Solver); 3] = [
 /// 0.293 → 0.292, none higher (at `max_segments` 4, holes 0.207 → 0.211).
 /// Aiming only after the ladder, man's seam reached 0.46 % with its worst
 /// at 5.20; at a 1.25× bound 5.97; at 1× (no rise) man kept 0.80 %.
+/// The ladder's kept hold, where still off, goes on in as many rounds
+/// again from the term it ended with (man's worst disk seam 0.57 →
+/// 0.26 %; the other 14 shared meshes at the default, the ladder 4..32,
+/// `--max-segments 64` and the xatlas counts to 114 unchanged). Six
+/// rounds for every hold instead fixed man too, but took a piece of
+/// mannequin-devil at 4 from 3.26 to 3.57: the rounds at 1× came within
+/// the tolerance at a higher `edge_max` than 10× reached.
 /// Where the kept hold raised `edge_max` (over the pattern's, or the
 /// target), SLIM's holds are tried too ([`Hold::retry`]). `None`: the
 /// pattern stays as it is, as it does when every side is within half of
@@ -472,36 +479,41 @@ impl<'a> Hold<'a> {
     }
 
     /// `k`, held by `rim`, in rounds aimed past the lengths, each kept
-    /// while it brings the sides closer at an `edge_max` within `bound`.
+    /// while it brings the sides closer at an `edge_max` within `bound`;
+    /// with the term that held the pattern returned, so more rounds can
+    /// go on from it.
     fn aim_past(
         &self,
-        mut rim: rim::Rim,
+        rim: rim::Rim,
         mut k: Pattern,
         solver: Solver,
         bound: f64,
-    ) -> Result<Pattern, FlattenError> {
+    ) -> Result<(Pattern, rim::Rim), FlattenError> {
+        let mut kept_rim = rim;
         for _ in 0..HOLD_AIM_ROUNDS {
             if self.done(&k) {
                 break;
             }
-            rim = rim.aimed_past(self.held, &k.uv);
+            let rim = kept_rim.aimed_past(self.held, &k.uv);
             match self.relax(rim.clone(), &k, solver)? {
                 Held::Taken(p)
                     if self.worst(&p.uv) < self.worst(&k.uv) && p.distortion.edge_max <= bound =>
                 {
                     k = p;
+                    kept_rim = rim;
                 }
                 _ => break,
             }
         }
-        Ok(k)
+        Ok((k, kept_rim))
     }
 
     /// The hold made stronger in turn ([`HOLD_STRONGER`]), see
     /// [`hold_seams`].
     fn ladder(&self) -> Result<Option<Pattern>, FlattenError> {
         let (held, pattern) = (&self.term, self.pattern);
-        let mut kept: Option<Pattern> = None;
+        // the hold kept, with the term that held it
+        let mut kept: Option<(Pattern, rim::Rim)> = None;
         // whether the kept hold is within the tolerance only by aiming past:
         // the next stronger hold is still tried once, and taken when it is
         // within it too at a lower edge_max (mannequin-devil at 16 pieces, a
@@ -516,8 +528,8 @@ impl<'a> Hold<'a> {
             // basin at 10× (edge_max 0.89 where the unheld start gave 0.60)
             let rim = held.scaled(scale);
             let mut attempt = self.relax(rim.clone(), pattern, Solver::ArapFirst)?;
-            if let Some(k) = &kept {
-                let again = self.relax(rim, k, Solver::ArapFirst)?;
+            if let Some((k, _)) = &kept {
+                let again = self.relax(rim.clone(), k, Solver::ArapFirst)?;
                 if aimed_within {
                     let lower = |h: &Held| match h {
                         Held::Taken(p)
@@ -534,7 +546,7 @@ impl<'a> Hold<'a> {
                         (None, None) => break,
                     };
                     if let Held::Taken(p) = pick {
-                        kept = Some(p);
+                        kept = Some((p, rim));
                     }
                     break;
                 }
@@ -553,20 +565,20 @@ impl<'a> Hold<'a> {
             }
             match attempt {
                 Held::Taken(p) => {
-                    if kept.as_ref().is_some_and(|k| {
+                    if kept.as_ref().is_some_and(|(k, _)| {
                         self.worst(&k.uv) <= self.worst(&p.uv)
                             || p.distortion.edge_max > HOLD_STEP_COST * k.distortion.edge_max
                     }) {
                         break;
                     }
                     if self.done(&p) {
-                        kept = Some(p);
+                        kept = Some((p, rim));
                         break;
                     }
                     let bound = HOLD_AIM_COST * p.distortion.edge_max;
-                    let p = self.aim_past(held.scaled(scale), p, Solver::ArapFirst, bound)?;
-                    aimed_within = self.done(&p);
-                    kept = Some(p);
+                    let aimed = self.aim_past(rim, p, Solver::ArapFirst, bound)?;
+                    aimed_within = self.done(&aimed.0);
+                    kept = Some(aimed);
                 }
                 // a stronger hold pulls the sides harder
                 Held::NotCloser => {}
@@ -583,8 +595,19 @@ impl<'a> Hold<'a> {
                 Held::Costly => break,
             }
         }
-
-        Ok(kept)
+        // a hold the ladder leaves off its lengths goes on aimed past them
+        // from where it ended: man's disk seam of a 10,637-triangle piece
+        // from the injective fallback stopped with both sides 0.30 % off,
+        // in opposite directions (0.57 % apart), after three rounds at 10×
+        // of 0.42, 0.34 and 0.30 %; three more brought them within 0.11 %
+        // at a lower edge_max (1.2193 -> 1.2169)
+        Ok(match kept {
+            Some((k, rim)) if !self.done(&k) => {
+                let bound = HOLD_AIM_COST * k.distortion.edge_max;
+                Some(self.aim_past(rim, k, Solver::ArapFirst, bound)?.0)
+            }
+            kept => kept.map(|(k, _)| k),
+        })
     }
 
     /// The ladder's result `kept`, or the better of SLIM's holds
@@ -624,7 +647,7 @@ impl<'a> Hold<'a> {
             } else {
                 self.bound
             };
-            let p = self.aim_past(rim, p, solver, bound)?;
+            let (p, _) = self.aim_past(rim, p, solver, bound)?;
             if self.rules.prefers(self.held, &kept, &p) {
                 kept = p;
             }

@@ -112,9 +112,11 @@ fn assert_complete(run: &Output, dir: &Path) {
 }
 
 /// Closed, handle-rich and messy scans give complete jobs; those cut into
-/// pieces have every seam within the default `seam_tolerance` (0.5 %),
-/// recomputed from the OBJs (man's worst was 0.80 % before each hold went
-/// on in rounds aimed past the lengths). cheese stays one piece, and pig's
+/// pieces have every seam, dart and disk seam within the default
+/// `seam_tolerance` (0.5 %), recomputed from the OBJs (man's worst seam
+/// was 0.80 % before each hold went on in rounds aimed past the lengths;
+/// its worst disk seam 0.57 % before the ladder's last hold went on from
+/// where it ended). cheese stays one piece, and pig's
 /// pieces are its 17 components: neither has a seam between pieces.
 /// elephant is cuttable (defective while its pieces beyond `max_segments`
 /// were judged before the hold).
@@ -435,14 +437,18 @@ fn seams_from_the_objs(name: &str, tolerance: Option<f64>) {
 }
 
 /// Checks the seam figures of the job in `dir` against its OBJs; with
-/// `tolerance`, also that every seam's sides and 3D length agree within it.
+/// `tolerance`, also that every seam's sides and 3D length agree within it,
+/// and every dart's and disk seam's as reported (both sides in one piece,
+/// which the OBJ bears out: they are among its outline edges that lie
+/// twice on one 3D segment).
 fn seams_match_the_objs(dir: &Path, tolerance: Option<f64>) {
     let name = dir.display();
     let r = report(dir);
     type Edge = ([u64; 3], [u64; 3]);
     let key = |p: [f64; 3]| p.map(f64::to_bits);
-    // per piece: boundary edges (3D ends, as bits) → 2D length
-    let pieces: Vec<std::collections::HashMap<Edge, (f64, f64)>> = r["segments"]
+    // per piece: boundary edges (3D ends, as bits) with their 2D and 3D
+    // lengths
+    let outlines: Vec<Vec<(Edge, (f64, f64))>> = r["segments"]
         .as_array()
         .expect("segments")
         .iter()
@@ -472,6 +478,60 @@ fn seams_match_the_objs(dir: &Path, tolerance: Option<f64>) {
                 .collect()
         })
         .collect();
+    let k = f(&r["summary"]["mm_per_unit"]);
+    // per piece: the 2D length (mm) of the outline edges that lie twice on
+    // one 3D segment (the sides of its darts and disk seams)
+    let doubled: Vec<f64> = outlines
+        .iter()
+        .map(|edges| {
+            let mut n: std::collections::HashMap<Edge, usize> = Default::default();
+            for (e, _) in edges {
+                *n.entry(*e).or_default() += 1;
+            }
+            edges
+                .iter()
+                .filter(|(e, _)| n[e] == 2)
+                .map(|(_, (l2, _))| k * l2)
+                .sum()
+        })
+        .collect();
+    let inner: Vec<&serde_json::Value> = r["seams"]
+        .as_array()
+        .expect("seams")
+        .iter()
+        .filter(|s| s["kind"] != "seam")
+        .collect();
+    for (p, &length) in doubled.iter().enumerate() {
+        let reported: f64 = inner
+            .iter()
+            .filter(|s| u(&s["pieces"][0]) as usize == p)
+            .map(|s| f(&s["sides_2d"][0]) + f(&s["sides_2d"][1]))
+            .sum();
+        // (at most: an input's unwelded crack lies twice on its segments
+        // too, elephant's piece 6 over 0.18 mm)
+        assert!(
+            reported <= length + 1e-9 * length.max(1.0),
+            "{name} piece {p}: its darts' and disk seams' sides are {reported} mm reported, \
+             its outline edges that lie twice on one 3D segment {length} mm in the OBJ"
+        );
+    }
+    if let Some(tolerance) = tolerance {
+        for s in &inner {
+            assert!(
+                f(&s["mismatch"]) <= tolerance,
+                "{name}: {} of piece {} off by {}: sides {} mm, 3D {} mm",
+                s["kind"],
+                s["pieces"][0],
+                s["mismatch"],
+                s["sides_2d"],
+                s["length_3d"]
+            );
+        }
+    }
+    let pieces: Vec<std::collections::HashMap<Edge, (f64, f64)>> = outlines
+        .into_iter()
+        .map(|edges| edges.into_iter().collect())
+        .collect();
     let seams: Vec<&serde_json::Value> = r["seams"]
         .as_array()
         .expect("seams")
@@ -479,7 +539,6 @@ fn seams_match_the_objs(dir: &Path, tolerance: Option<f64>) {
         .filter(|s| s["kind"] == "seam")
         .collect();
     assert!(!seams.is_empty(), "{name} is cut: it has seams");
-    let k = f(&r["summary"]["mm_per_unit"]);
     for s in seams {
         let [a, b] = [0, 1].map(|i| u(&s["pieces"][i]) as usize);
         // (2D, 3D) length of piece x's side towards y, in mm
