@@ -4,7 +4,9 @@
 //! later splits them), so it runs once the segments are final.
 use std::cell::RefCell;
 
-use super::{FlattenError, FlattenParams, Pattern, Prepared, Reweigh, Start, arap, rim};
+use super::{
+    FlattenError, FlattenParams, Pattern, Prepared, REWEIGHT_RMS_COST, Reweigh, Start, arap, rim,
+};
 use crate::geometry::dist3;
 use crate::mesh::Mesh;
 
@@ -116,7 +118,9 @@ const HOLD_RETRIES: [(f64, Solver); 3] = [
 /// pattern stays as it is, as it does when every side is within half of
 /// `tolerance` of its length already (both sides of a seam then agree
 /// within `tolerance`; patch-01's pieces are within 1e-5, and holding them
-/// cost a fifth of the job's flattening).
+/// cost a fifth of the job's flattening). A pattern with no chain at all
+/// has its whole outline held instead, where that lowers its `edge_max`
+/// ([`hold_outline`]).
 ///
 /// All of that is done three times, side by side: holding the sides
 /// alone; holding with them every outline edge no side holds (the scan's
@@ -144,6 +148,9 @@ pub fn hold_seams(
     target: f64,
     tolerance: f64,
 ) -> Result<Option<Pattern>, FlattenError> {
+    if chains.is_empty() {
+        return hold_outline(mesh, pattern, params, target);
+    }
     let Some((held, disk)) = sides(mesh, pattern, chains, params, tolerance)? else {
         return Ok(None);
     };
@@ -179,6 +186,77 @@ pub fn hold_seams(
     let kept = rules.better(&held, kept?, rimmed?);
     Ok(rules.better(&held, kept, relative?))
 }
+
+/// A pattern with no seam or dart (a piece that is a whole component, or
+/// a job left uncut) that misses `target`, relaxed again with its whole
+/// outline held at its 3D lengths (the relative term,
+/// [`rim::Rim::relative`], at [`OUTLINE_WEIGHT`]): ARAP and its
+/// reweighted rounds from a pattern ARAP made, SLIM from it where that
+/// folds or the pattern came from the injective fallback. Taken where it
+/// lowers `edge_max` without a flaw more and at most
+/// [`REWEIGHT_RMS_COST`] times the `edge_rms`, the reweighted rounds'
+/// rule. ARAP leaves the outline freest (an outline edge is in one
+/// triangle), so a pattern's worst edges are often there; held, the
+/// strain goes inwards, over more edges. Such a piece had no hold at all
+/// before: pig's 17 components at the default, worst 1.334 → 0.511, nine
+/// lower (one 0.528 → 0.318 at 1.16× the `edge_rms`), none higher;
+/// its worst, from the injective fallback, unchanged. Weights 0.3, 3 and
+/// 10 measured too: 10 cost up to 1.4× the `edge_rms`, 0.3 lowered less.
+fn hold_outline(
+    mesh: &Mesh,
+    pattern: &Pattern,
+    params: &FlattenParams,
+    target: f64,
+) -> Result<Option<Pattern>, FlattenError> {
+    if pattern.distortion.edge_max <= target || pattern.uv.len() != mesh.vertex_count() {
+        return Ok(None);
+    }
+    let disk = Prepared::of(mesh)?;
+    let outline = &disk.topo.boundary_loops[0];
+    let term = rim::Rim::relative(
+        &free_rim(&[], outline, mesh),
+        OUTLINE_WEIGHT,
+        &mesh.positions,
+    );
+    let better = |p: &Pattern| {
+        p.flaws() <= pattern.flaws()
+            && p.distortion.edge_max < pattern.distortion.edge_max
+            && p.distortion.edge_rms <= REWEIGHT_RMS_COST * pattern.distortion.edge_rms
+    };
+    let with_iterations = |p: Pattern| Pattern {
+        arap_iterations: pattern.arap_iterations + p.arap_iterations,
+        ..p
+    };
+    if pattern.start.by_arap() {
+        let mut arap = disk.arap_with(mesh, term.clone())?;
+        let mut uv = pattern.uv.clone();
+        let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
+        let p = disk.measure(mesh, uv, run, pattern.start);
+        let p = disk.reweighted(mesh, &mut arap, p, params, Reweigh::Below(target));
+        if better(&p) {
+            return Ok(Some(with_iterations(p)));
+        }
+    }
+    if pattern.flaws() > 0 {
+        return Ok(None);
+    }
+    let mut uv = pattern.uv.clone();
+    Ok(disk
+        .slim_with(mesh, term)
+        .run(
+            &mut uv,
+            outline,
+            params.arap_max_iterations,
+            params.fallback_tolerance,
+        )
+        .ok()
+        .map(|run| disk.measure(mesh, uv, run, pattern.start))
+        .filter(better)
+        .map(with_iterations))
+}
+
+/// The weight of [`hold_outline`]'s term.
+const OUTLINE_WEIGHT: f64 = 1.0;
 
 /// [`hold_seams`] without [`Hold::retry`] and without the free rim held:
 /// the ladder alone, for the test that the retry never ends above it

@@ -339,3 +339,37 @@ fn a_hold_that_stretches_the_free_rim_is_beaten_by_holding_it_too() {
         );
     }
 }
+
+/// A piece with no seam (a whole component, a job left uncut): the hold
+/// holds its whole outline at its 3D lengths where that lowers `edge_max`.
+/// A 60° sphere cap: ARAP's worst edges are on the rim, stretched (a disk
+/// of the cap's geodesic radius has a longer circumference); held, the
+/// strain goes inwards and the worst edge comes down by more than a tenth,
+/// without a flip and at most 1.25× the `edge_rms`; a pattern within the
+/// target is left as it is.
+#[test]
+fn a_piece_without_seams_has_its_outline_held_where_that_lowers_edge_max() {
+    let theta = PI / 3.0;
+    let mesh = polar(16, 48, |s, a| {
+        let t = s * theta;
+        [t.sin() * a.cos(), t.sin() * a.sin(), t.cos()]
+    });
+    let params = FlattenParams::default();
+    let plain = flatten(&mesh, &params, target()).expect("flattens");
+    let held = hold_seams(&mesh, &plain, &[], &params, target(), 0.005)
+        .expect("relaxes")
+        .expect("holding the outline lowers edge_max");
+    let (d, e) = (&plain.distortion, &held.distortion);
+    assert_eq!(held.flaws(), 0);
+    // (measured: edge_max 0.124 -> 0.105, edge_rms 0.071 -> 0.077)
+    assert!(
+        e.edge_max < 0.9 * d.edge_max && e.edge_rms <= 1.25 * d.edge_rms,
+        "edge_max {} -> {}, edge_rms {} -> {}",
+        d.edge_max,
+        e.edge_max,
+        d.edge_rms,
+        e.edge_rms
+    );
+    let loose = hold_seams(&mesh, &plain, &[], &params, 1.0, 0.005).expect("runs");
+    assert!(loose.is_none(), "within the target: left as it is");
+}
