@@ -739,7 +739,7 @@ enum Split {
 #[derive(Clone)]
 struct Stuck {
     split: Split,
-    /// The smallest part the cuts tried were allowed ([`Split::min_share`]).
+    /// The smallest part the cuts tried were allowed ([`State::min_share`]).
     min_share: f64,
     tried: Vec<Attempt>,
     /// The largest part a cut tried was refused for being too small (0 if
@@ -800,23 +800,26 @@ enum Retry {
 /// segmentation once more.
 const HELD_ROUNDS: usize = 3;
 
-/// Beyond the budget, a split across an unusable piece's pattern may leave
-/// parts down to this share of the piece, when that is below
+/// A split across an unusable piece's pattern may leave parts down to
+/// this share of the piece, when that is below
 /// [`crate::cut::CutParams::min_share`] of the whole: the worst pieces are
 /// often small (mannequin-devil's piece 8: 3.7 % of the area, `edge_p99`
 /// 0.82), and halving one under twice the whole's minimum left halves
-/// that were all refused as small, so it could never be split.
+/// that were all refused as small, so it could never be split. Within the
+/// budget too (`State::min_share`): man at `--max-segments 833` stopped at
+/// 502 pieces with one of 113 triangles and 0.04 % of the area at
+/// `edge_p99` 0.510, every split of it refused as leaving a part under
+/// the whole's 0.03 %.
 const UNUSABLE_PART_SHARE: f64 = 0.25;
 
-impl Split {
-    /// The smallest share of the whole area a level-set split of piece `w`
-    /// may leave.
-    fn min_share(self, segmenter: &Segmenter, w: usize, params: &JobParams) -> f64 {
-        let share = params.cut.min_share();
-        match self {
-            Split::BeyondBudget => share.min(UNUSABLE_PART_SHARE * segmenter.share(w)),
-            Split::WithinBudget | Split::No => share,
-        }
+/// The smallest share of the whole a split of a piece holding `piece` of
+/// it may leave: the cut's `min_share`, or for an `unusable` piece
+/// [`UNUSABLE_PART_SHARE`] of the piece where that is less.
+fn part_min_share(min_share: f64, piece: f64, unusable: bool) -> f64 {
+    if unusable {
+        min_share.min(UNUSABLE_PART_SHARE * piece)
+    } else {
+        min_share
     }
 }
 
@@ -1355,7 +1358,7 @@ impl<'a> State<'a> {
     /// are `n` pieces.
     fn retry(&self, s: &Stuck, i: usize, n: usize) -> Retry {
         let split = self.split_for(i, n);
-        if s.may_change(split, split.min_share(&self.segmenter, i, self.params))
+        if s.may_change(split, self.min_share(split, i))
             || (self.rule > s.rule && split != Split::No)
         {
             Retry::All
@@ -1386,6 +1389,24 @@ impl<'a> State<'a> {
         } else {
             Split::No
         }
+    }
+
+    /// The smallest share of the whole area a level-set split of piece `w`
+    /// may leave under `split`: the cut's minimum, or for a piece split
+    /// because it is unusable ([`Self::split_for`]'s rule, within the
+    /// budget or beyond it) [`UNUSABLE_PART_SHARE`] of the piece where that
+    /// is less.
+    fn min_share(&self, split: Split, w: usize) -> f64 {
+        let unusable = split == Split::BeyondBudget
+            || (split == Split::WithinBudget
+                && self.params.cut.method == Method::Refined
+                && (self.params.refine.unusable(&self.flat(w).pattern)
+                    || self.held_unusable.contains(&self.segmenter.uid(w))));
+        part_min_share(
+            self.params.cut.min_share(),
+            self.segmenter.share(w),
+            unusable,
+        )
     }
 
     /// Refinement at one budget, `max_segments`. A change may raise the
@@ -1441,7 +1462,7 @@ impl<'a> State<'a> {
             let earlier = self.stuck.remove(&uid).map(|s| s.tried);
             match self.recut(w, split, ceiling, earlier.as_deref(), retry)? {
                 Recut::Stuck(mut tried) => {
-                    let min_share = split.min_share(&self.segmenter, w, self.params);
+                    let min_share = self.min_share(split, w);
                     if retry == Retry::Apex {
                         tried.splice(0..0, earlier.into_iter().flatten());
                     }
@@ -1533,7 +1554,7 @@ impl<'a> State<'a> {
         self.cut_ms += ms(clock);
         // the smallest part a level-set candidate may leave (piece `w`'s
         // share is the same for every candidate)
-        let min_share = split.min_share(&self.segmenter, w, self.params);
+        let min_share = self.min_share(split, w);
         let apexes = self.dart_apexes(w);
         let split_gain = self.split_gain();
         for (kind, id, through) in candidates {
@@ -2469,6 +2490,18 @@ mod tests {
         let mut folded = part(0.0185, 0.4);
         folded.distortion.flipped = 1;
         assert!(!brings_within(&[&inside, &folded], before, aim));
+    }
+
+    /// man at `--max-segments 833`: a piece of 0.04 % of the area, unusable,
+    /// within the budget, where a part must hold 0.031 % of the whole. Its
+    /// parts may go down to a quarter of it; a usable piece's may not, nor
+    /// may an unusable large piece's go below the cut's minimum.
+    #[test]
+    fn an_unusable_piece_may_be_split_into_parts_down_to_a_quarter_of_it() {
+        let min = 0.0003125;
+        assert_eq!(part_min_share(min, 0.0004, true), 0.0001);
+        assert_eq!(part_min_share(min, 0.0004, false), min);
+        assert_eq!(part_min_share(min, 0.1, true), min);
     }
 
     /// A pattern with only the figures [`restate_misses`] reads.
