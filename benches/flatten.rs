@@ -12,7 +12,10 @@
 //!
 //! The injective fallback is timed on mannequin-devil.off as one piece
 //! (25 888 triangles; ARAP from LSCM folds it, so it is flattened again from
-//! Tutte's embedding by SLIM), from the shared test meshes.
+//! Tutte's embedding by SLIM), from the shared test meshes; and SLIM from
+//! Tutte's embedding of a finger (`testing::finger`, a tube of length 12,
+//! `fallback_finger_stalled`), where it stalls and goes on from
+//! progressive references.
 //!
 //! `cargo bench --bench flatten` (set FLATCUT_BENCH_1M=0 to skip the large
 //! one).
@@ -79,6 +82,29 @@ fn bench(c: &mut Criterion) {
             bench_hold(&mut g, &mesh, &params, target);
         }
     }
+    // SLIM from Tutte's embedding where it stalls and goes on from
+    // progressive references (the fallback's iterations and tolerance)
+    let finger = flatcut::testing::finger(12.0);
+    let slim = || {
+        flatcut::testing::from_tutte(&finger, |topo, _, mut uv, mut slim| {
+            slim.run(
+                &mut uv,
+                &topo.boundary_loops[0],
+                params.arap_max_iterations,
+                params.fallback_tolerance,
+            )
+            .map(|run| (run, uv))
+        })
+    };
+    match slim() {
+        Ok((run, _)) => eprintln!(
+            "finger: {} triangles, SLIM from Tutte {run:?}",
+            finger.triangle_count()
+        ),
+        Err(e) => eprintln!("finger: {e}"),
+    }
+    g.measurement_time(Duration::from_secs(10));
+    g.bench_function("fallback_finger_stalled", |b| b.iter(slim));
     let Some(devil) = flatcut::testing::shared_meshes().map(|d| d.join("mannequin-devil.off"))
     else {
         g.finish();

@@ -8,7 +8,10 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 
 use crate::cut::{ClusterRefusal, CutLine, CutParams, CutProblem, Segment, Segmenter};
-use crate::flatten::{FlattenError, FlattenParams, Pattern, flatten};
+use crate::flatten::frames::{Frame, area_floor, of_mesh};
+use crate::flatten::slim::Slim;
+use crate::flatten::tutte::tutte;
+use crate::flatten::{Analysis, FlattenError, FlattenParams, Pattern, flatten};
 use crate::mesh::Mesh;
 use crate::topology::Topology;
 
@@ -155,4 +158,75 @@ pub fn subdivide(m: &Mesh) -> Mesh {
         triangles.extend([[a, ab, ca], [ab, b, bc], [ca, bc, c], [ab, bc, ca]]);
     }
     Mesh::new(positions, triangles)
+}
+
+/// A polar grid: the centre vertex 0, then `rings` rings of `around`
+/// vertices at radius parameter r = 1..=rings, mapped by `f(r, angle)`.
+pub fn polar(rings: usize, around: usize, f: impl Fn(f64, f64) -> [f64; 3]) -> Mesh {
+    let mut positions = vec![f(0.0, 0.0)];
+    for r in 1..=rings {
+        for k in 0..around {
+            positions.push(f(
+                r as f64 / rings as f64,
+                std::f64::consts::TAU * k as f64 / around as f64,
+            ));
+        }
+    }
+    let id = |r: usize, k: usize| (1 + (r - 1) * around + k % around) as u32;
+    let mut triangles = Vec::new();
+    for k in 0..around {
+        triangles.push([0, id(1, k), id(1, k + 1)]);
+    }
+    for r in 1..rings {
+        for k in 0..around {
+            triangles.push([id(r, k), id(r + 1, k), id(r + 1, k + 1)]);
+            triangles.push([id(r, k), id(r + 1, k + 1), id(r, k + 1)]);
+        }
+    }
+    Mesh::new(positions, triangles)
+}
+
+/// A finger: a tube of radius 1 and length `tube` closed by a hemisphere,
+/// open at its base, as a [`polar`] grid of 96 rings of 24 (the tip at
+/// the centre). Tutte's embedding crowds the tube into the disk's centre,
+/// squashed by about e^(−tube), so SLIM from it stalls on steps a tiny
+/// share of their length and goes on from progressive references (the
+/// injective fallback's hard case, like the long limbs of a body scan).
+pub fn finger(tube: f64) -> Mesh {
+    let tip = std::f64::consts::FRAC_PI_2;
+    polar(96, 24, |s, a| {
+        let t = s * (tip + tube);
+        if t < tip {
+            [t.sin() * a.cos(), t.sin() * a.sin(), t.cos()]
+        } else {
+            [a.cos(), a.sin(), tip - t]
+        }
+    })
+}
+
+/// Tutte's embedding of the disk `m` at its area and plain SLIM on it
+/// (Tutte's system and SLIM's have the same pattern: one analysis), for
+/// `f` with the topology and the frames.
+pub fn from_tutte<R>(m: &Mesh, f: impl FnOnce(&Topology, &[Frame], Vec<[f64; 2]>, Slim) -> R) -> R {
+    let topo = Topology::build(m);
+    let fr = of_mesh(m);
+    let area: f64 = fr.iter().map(|f| f.area).sum();
+    let analysis = Analysis::default();
+    let uv = tutte(
+        &m.positions,
+        &topo.boundary_loops[0],
+        &topo.vertex_neighbors,
+        area,
+        &analysis,
+    )
+    .unwrap();
+    let slim = Slim::new(
+        &topo.vertex_neighbors,
+        &m.triangles,
+        &fr,
+        area_floor(&fr),
+        crate::flatten::rim::Rim::none(),
+        &analysis,
+    );
+    f(&topo, &fr, uv, slim)
 }

@@ -6,15 +6,14 @@
 //! flattens with no flip and no overlap.
 use std::f64::consts::PI;
 
-use flatcut::flatten::frames::{Frame, area_floor, of_mesh};
+use flatcut::flatten::frames::{area_floor, of_mesh};
 use flatcut::flatten::overlap::crossing_pairs;
-use flatcut::flatten::slim::Slim;
 use flatcut::flatten::tutte::tutte;
 use flatcut::flatten::{Analysis, FlattenParams, Start, flatten, flatten_folding, unfold};
 use flatcut::mesh::Mesh;
 use flatcut::topology::Topology;
 
-use crate::support::{polar, target};
+use crate::support::{finger, from_tutte, polar, target};
 
 fn flipped(m: &Mesh, uv: &[[f64; 2]]) -> usize {
     m.triangles
@@ -31,33 +30,6 @@ fn cap(max_angle: f64) -> Mesh {
         let t = s * max_angle;
         [t.sin() * a.cos(), t.sin() * a.sin(), t.cos()]
     })
-}
-
-/// Tutte's embedding of the disk `m` at its area and plain SLIM on it
-/// (Tutte's system and SLIM's have the same pattern: one analysis), for
-/// `f` with the topology and the frames.
-fn from_tutte<R>(m: &Mesh, f: impl FnOnce(&Topology, &[Frame], Vec<[f64; 2]>, Slim) -> R) -> R {
-    let topo = Topology::build(m);
-    let fr = of_mesh(m);
-    let area: f64 = fr.iter().map(|f| f.area).sum();
-    let analysis = Analysis::default();
-    let uv = tutte(
-        &m.positions,
-        &topo.boundary_loops[0],
-        &topo.vertex_neighbors,
-        area,
-        &analysis,
-    )
-    .unwrap();
-    let slim = Slim::new(
-        &topo.vertex_neighbors,
-        &m.triangles,
-        &fr,
-        area_floor(&fr),
-        flatcut::flatten::rim::Rim::none(),
-        &analysis,
-    );
-    f(&topo, &fr, uv, slim)
 }
 
 #[test]
@@ -124,15 +96,7 @@ fn slim_from_tutte_unrolls_a_long_finger() {
     // every step from the 3D shapes crossed a zero area within a tiny
     // share of its length: the descent stalled there, two iterations in.
     // From progressive references it goes on and unrolls the tube.
-    let (tip, tube) = (PI / 2.0, 12.0);
-    let m = polar(96, 24, |s, a| {
-        let t = s * (tip + tube);
-        if t < tip {
-            [t.sin() * a.cos(), t.sin() * a.sin(), t.cos()]
-        } else {
-            [a.cos(), a.sin(), tip - t]
-        }
-    });
+    let m = finger(12.0);
     from_tutte(&m, |topo, fr, mut uv, mut slim| {
         let boundary = &topo.boundary_loops[0];
         let figures = |uv: &[[f64; 2]]| {

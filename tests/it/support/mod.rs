@@ -4,7 +4,6 @@
 pub mod cut_check;
 pub mod daemon;
 
-use std::f64::consts::TAU;
 use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard};
 
@@ -103,28 +102,7 @@ pub fn small_panel(dir: &Path) -> PathBuf {
     path
 }
 
-/// A polar grid: the centre vertex 0, then `rings` rings of `around`
-/// vertices at radius parameter r = 1..=rings, mapped by `f(r, angle)`.
-pub fn polar(rings: usize, around: usize, f: impl Fn(f64, f64) -> [f64; 3]) -> Mesh {
-    let mut positions = vec![f(0.0, 0.0)];
-    for r in 1..=rings {
-        for k in 0..around {
-            positions.push(f(r as f64 / rings as f64, TAU * k as f64 / around as f64));
-        }
-    }
-    let id = |r: usize, k: usize| (1 + (r - 1) * around + k % around) as u32;
-    let mut triangles = Vec::new();
-    for k in 0..around {
-        triangles.push([0, id(1, k), id(1, k + 1)]);
-    }
-    for r in 1..rings {
-        for k in 0..around {
-            triangles.push([id(r, k), id(r + 1, k), id(r + 1, k + 1)]);
-            triangles.push([id(r, k), id(r + 1, k + 1), id(r, k + 1)]);
-        }
-    }
-    Mesh::new(positions, triangles)
-}
+pub use flatcut::testing::{finger, from_tutte, polar};
 
 /// Positions, UVs and triangles as read back from an OBJ.
 pub type Obj = (Vec<[f64; 3]>, Vec<[f64; 2]>, Vec<[usize; 3]>);
