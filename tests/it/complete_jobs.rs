@@ -517,14 +517,18 @@ fn seams_match_the_objs(dir: &Path, tolerance: Option<f64>) {
     }
     if let Some(tolerance) = tolerance {
         for s in &inner {
+            // (recomputed from the sides, not the report's mismatch)
+            let (a, b, l3) = (
+                f(&s["sides_2d"][0]),
+                f(&s["sides_2d"][1]),
+                f(&s["length_3d"]),
+            );
+            let off = [a - b, a - l3, b - l3].map(|d| d.abs() / l3);
             assert!(
-                f(&s["mismatch"]) <= tolerance,
-                "{name}: {} of piece {} off by {}: sides {} mm, 3D {} mm",
+                off.iter().all(|&o| o <= tolerance),
+                "{name}: {} of piece {}: sides {a} and {b} mm, 3D {l3} mm",
                 s["kind"],
-                s["pieces"][0],
-                s["mismatch"],
-                s["sides_2d"],
-                s["length_3d"]
+                s["pieces"][0]
             );
         }
     }
