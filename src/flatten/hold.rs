@@ -228,10 +228,8 @@ fn hold_outline(
         ..p
     };
     if pattern.start.by_arap() {
-        let mut arap = disk.arap_with(mesh, term.clone())?;
-        let mut uv = pattern.uv.clone();
-        let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
-        let p = disk.measure(mesh, uv, run, pattern.start);
+        let (mut arap, p) =
+            arap_relaxed(&disk, mesh, params, term.clone(), pattern, pattern.start)?;
         let p = disk.reweighted(mesh, &mut arap, p, params, Reweigh::Below(target));
         if better(&p) {
             return Ok(Some(with_iterations(p)));
@@ -240,19 +238,50 @@ fn hold_outline(
     if pattern.flaws() > 0 {
         return Ok(None);
     }
-    let mut uv = pattern.uv.clone();
-    Ok(disk
-        .slim_with(mesh, term)
+    Ok(
+        slim_relaxed(&disk, mesh, params, term, pattern, pattern.start)
+            .filter(better)
+            .map(with_iterations),
+    )
+}
+
+/// `from` relaxed again by ARAP with the rim term `term`, measured as
+/// made from `start`; with the solver, for its reweighted rounds.
+fn arap_relaxed<'a>(
+    disk: &'a Prepared,
+    mesh: &'a Mesh,
+    params: &FlattenParams,
+    term: rim::Rim,
+    from: &Pattern,
+    start: Start,
+) -> Result<(arap::Arap<'a>, Pattern), FlattenError> {
+    let arap = disk.arap_with(mesh, term)?;
+    let mut uv = from.uv.clone();
+    let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
+    Ok((arap, disk.measure(mesh, uv, run, start)))
+}
+
+/// `from` (injective) relaxed again by SLIM with the rim term `term`, at
+/// the fallback's tolerance, measured as made from `start`; `None` where
+/// SLIM fails.
+fn slim_relaxed(
+    disk: &Prepared,
+    mesh: &Mesh,
+    params: &FlattenParams,
+    term: rim::Rim,
+    from: &Pattern,
+    start: Start,
+) -> Option<Pattern> {
+    let mut uv = from.uv.clone();
+    disk.slim_with(mesh, term)
         .run(
             &mut uv,
-            outline,
+            &disk.topo.boundary_loops[0],
             params.arap_max_iterations,
             params.fallback_tolerance,
         )
         .ok()
-        .map(|run| disk.measure(mesh, uv, run, pattern.start))
-        .filter(better)
-        .map(with_iterations))
+        .map(|run| disk.measure(mesh, uv, run, start))
 }
 
 /// The weight of [`hold_outline`]'s term.
@@ -448,10 +477,6 @@ impl<'a> Hold<'a> {
         self.rules.within(self.held, p)
     }
 
-    fn finish(&self, uv: Vec<[f64; 2]>, run: arap::ArapRun, start: Start) -> Pattern {
-        self.disk.measure(self.mesh, uv, run, start)
-    }
-
     fn judge(&self, p: Pattern, solver: &'static str) -> Held {
         tracing::debug!(
             triangles = self.mesh.triangle_count(),
@@ -519,12 +544,10 @@ impl<'a> Hold<'a> {
             return Ok(held.clone());
         }
         let (disk, mesh, params) = (self.disk, self.mesh, self.params);
-        let mut uv = from.uv.clone();
+        let start = self.pattern.start;
         let held = match run {
             Run::Arap => {
-                let mut arap = disk.arap_with(mesh, rim.clone())?;
-                let run = arap.run(&mut uv, params.arap_max_iterations, params.arap_tolerance);
-                let p = self.finish(uv, run, self.pattern.start);
+                let (mut arap, p) = arap_relaxed(disk, mesh, params, rim.clone(), from, start)?;
                 // reweighted where that may bring it within the target,
                 // its sides kept as close to their lengths
                 let side = self.worst(&p.uv).max(0.5 * self.rules.tolerance);
@@ -537,16 +560,8 @@ impl<'a> Hold<'a> {
                 let p = disk.reweighted(mesh, &mut arap, p, params, reweigh);
                 Some(self.judge(p, "ARAP"))
             }
-            Run::Slim => disk
-                .slim_with(mesh, rim.clone())
-                .run(
-                    &mut uv,
-                    &disk.topo.boundary_loops[0],
-                    params.arap_max_iterations,
-                    params.fallback_tolerance,
-                )
-                .ok()
-                .map(|run| self.judge(self.finish(uv, run, self.pattern.start), "SLIM")),
+            Run::Slim => slim_relaxed(disk, mesh, params, rim.clone(), from, start)
+                .map(|p| self.judge(p, "SLIM")),
         };
         if unheld {
             self.solved
