@@ -13,7 +13,7 @@ use super::SegmentPattern;
 use crate::cut::Segment;
 use crate::error::Result;
 use crate::flatten::rim::Chain;
-use crate::flatten::{FlattenError, Pattern, hold_seams};
+use crate::flatten::{FlattenError, Pattern, hold_seams, minimax};
 use crate::geometry::dist3;
 use crate::params::JobParams;
 use crate::refine::{Flat, Judge, Judged};
@@ -214,6 +214,16 @@ pub fn hold(
                 params.refine.edge_max_target,
                 params.refine.seam_tolerance,
             )?;
+            let from = held.as_ref().unwrap_or(&p.pattern);
+            let held = minimax(
+                &p.disk.mesh,
+                from,
+                &chains,
+                &params.flatten,
+                params.refine.edge_max_target,
+                params.refine.seam_tolerance,
+            )?
+            .or(held);
             holds.put(key, &held);
             Ok(held)
         })

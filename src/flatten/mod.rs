@@ -24,6 +24,7 @@ pub mod frames;
 pub(crate) mod hold;
 pub mod lscm;
 pub mod metrics;
+pub mod minimax;
 pub mod overlap;
 pub mod repair;
 pub mod rim;
@@ -38,6 +39,7 @@ use crate::mesh::Mesh;
 use crate::topology::Topology;
 pub use hold::hold_seams;
 pub use metrics::Distortion;
+pub use minimax::minimax;
 
 /// The `[flatten]` section of the configuration.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -69,6 +71,11 @@ pub struct FlattenParams {
     /// of a coarse copy ([`coarse`]: simplified, flattened, carried over)
     /// instead of LSCM. 0 turns it off.
     pub coarse_from_triangles: usize,
+    /// L-BFGS iterations per stage of the minimax descent ([`minimax`]:
+    /// the edge-length errors in the Lp norm, towards the worst), run on
+    /// every published pattern that misses the target, its seams held.
+    /// 0 turns it off.
+    pub minimax_iterations: usize,
 }
 
 impl Default for FlattenParams {
@@ -81,6 +88,7 @@ impl Default for FlattenParams {
             reweight_rounds: 3,
             seam_weight: 100.0,
             coarse_from_triangles: 50_000,
+            minimax_iterations: 300,
         }
     }
 }

@@ -298,11 +298,19 @@ fn units_convert_to_millimetres_and_implausible_sizes_are_flagged() {
     );
     write_off(&m_file, &metres).expect("write");
     write_off(&mm_file, &mm).expect("write");
+    // The minimax descent off in both: stopped at its iteration cap, it
+    // takes another path from coordinates that differ in their last
+    // digits (edge_max 0.05302 against 0.05297 when written), and this
+    // test is of the conversion, which must be exact; the descent's own
+    // unit test scales by a power of two.
+    let minimax_off = "[flatten]\nminimax_iterations = 0\n";
     let config = dir.path().join("m.toml");
-    std::fs::write(&config, "[mesh]\nunits = \"m\"\n").expect("write");
+    std::fs::write(&config, format!("[mesh]\nunits = \"m\"\n{minimax_off}")).expect("write");
+    let config_mm = dir.path().join("mm.toml");
+    std::fs::write(&config_mm, minimax_off).expect("write");
     let out = dir.path().join("out");
     let run_m = segment(&[&m_file], &out, Some(&config));
-    let run_mm = segment(&[&mm_file], &out, None);
+    let run_mm = segment(&[&mm_file], &out, Some(&config_mm));
     assert!(run_m.status.success() && run_mm.status.success());
     let (rm, rmm) = (report(&out.join("head_m")), report(&out.join("head_mm")));
     assert_eq!(rm["summary"]["units"], "m");
@@ -335,10 +343,15 @@ fn units_convert_to_millimetres_and_implausible_sizes_are_flagged() {
             a["area_3d"],
             b["area_3d"]
         );
-        assert!(close(
-            f(&a["distortion"]["edge_max"]),
-            f(&b["distortion"]["edge_max"])
-        ));
+        assert!(
+            close(
+                f(&a["distortion"]["edge_max"]),
+                f(&b["distortion"]["edge_max"])
+            ),
+            "{} vs {}",
+            a["distortion"]["edge_max"],
+            b["distortion"]["edge_max"]
+        );
         // the DXF drawings, in mm, are the same (but for the text and the
         // grain line beside it: the labels name the jobs, head_m and
         // head_mm, and are sized to fit)

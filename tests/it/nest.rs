@@ -150,7 +150,12 @@ fn every_nest_checks_in_each_rotation_mode() {
         check(&pieces, &p, &n).unwrap_or_else(|v| panic!("search {rotations:?} {mirror}: {v}"));
         assert_bound_holds(&base);
         assert_bound_holds(&n);
-        assert!(n.stop.is_some() && base.stop.is_none());
+        assert!(
+            n.stop.is_some() && base.stop.is_none(),
+            "{rotations:?} {mirror}: {:?}, {:?}",
+            n.fallback,
+            n.ms
+        );
         assert_eq!(n.fallback, None, "{rotations:?} {mirror}");
         assert!(
             n.utilisation > base.utilisation,

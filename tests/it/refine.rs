@@ -30,12 +30,16 @@ fn plan(
 /// [`plan`] of the shared mesh at `path` at `max_segments`, with its
 /// parameters.
 fn plan_shared(path: &std::path::Path, max_segments: usize) -> (Plan, JobParams) {
-    let loaded = crate::support::loaded(path);
-    let f = crate::support::features_of(&loaded);
     let mut params = JobParams::default();
     params.cut.max_segments = max_segments;
-    let p = plan(&loaded.mesh, &loaded.topo, &f.feature, &params).unwrap();
-    (p, params)
+    (plan_shared_with(path, &params), params)
+}
+
+/// The plan of a shared mesh under `params`.
+fn plan_shared_with(path: &std::path::Path, params: &JobParams) -> Plan {
+    let loaded = crate::support::loaded(path);
+    let f = crate::support::features_of(&loaded);
+    plan(&loaded.mesh, &loaded.topo, &f.feature, params).unwrap()
 }
 
 /// A plan's patterns as published (the held ones it carries, else its
@@ -479,6 +483,9 @@ fn an_unusable_piece_is_split_beyond_the_budget_without_raising_the_worst_edge()
 /// and the job was defective). A 60° sphere cap in two pieces: with the
 /// bound between a piece's `edge_p99` as flattened and as held, the plan
 /// splits beyond the two, and no published piece is over the bound.
+/// (With the minimax descent off: on this cap it takes the held
+/// `edge_p99` below the flattened one, so the case would not arise; it
+/// still does where the descent is not kept, as on a pattern that folds.)
 #[test]
 fn a_piece_unusable_only_once_held_is_split_beyond_the_budget() {
     let m = sphere_cap();
@@ -486,6 +493,7 @@ fn a_piece_unusable_only_once_held_is_split_beyond_the_budget() {
     let none = vec![false; m.vertex_count()];
     let mut params = JobParams::default();
     params.cut.max_segments = 2;
+    params.flatten.minimax_iterations = 0;
     let two = plan(&m, &topo, &none, &params).unwrap();
     assert_eq!(two.segments.len(), 2, "{:?}", two.refused);
     let held = two
@@ -703,9 +711,15 @@ fn a_part_holding_its_pieces_dart_apex_is_darted_again() {
     assert_eq!(darted, 1, "one part holds the apex");
 }
 
+/// (With the minimax descent off: on head at 32 it brings every piece the
+/// hold takes over the target back under it, so none needs an aim; the
+/// aim is for those it cannot.)
 #[test]
 fn pieces_the_hold_takes_over_the_target_are_refined_towards_an_aim() {
-    let (p, params) = plan_shared(&shared_mesh!("head.off"), 32);
+    let mut params = JobParams::default();
+    params.cut.max_segments = 32;
+    params.flatten.minimax_iterations = 0;
+    let p = plan_shared_with(&shared_mesh!("head.off"), &params);
     let target = params.refine.edge_max_target;
     let mut aimed = 0;
     for r in &p.refused {
