@@ -2,8 +2,12 @@
 //! edge-length errors `s_e = |u_i − u_j| / L_e − 1` (the figures
 //! [`super::metrics::measure`] reports) minimised in the Lp norm,
 //! `N_q = (mean_e |s_e|^q)^(1/q)`, with `q` raised towards L∞ in
-//! [`STAGES`], by L-BFGS (Nocedal & Wright, Algorithm 7.4) whose every
-//! step keeps each triangle's orientation: no step goes past the first
+//! [`STAGES`], by L-BFGS (Nocedal & Wright, Algorithm 7.4; its initial
+//! matrix the inverse of the energy's Gauss-Newton diagonal per vertex,
+//! floored: at the default config head's worst 0.069 → 0.049, mushroom's
+//! 0.234 → 0.146, against 0.055 and 0.141 unpreconditioned at 1000
+//! iterations a stage instead of 300) whose every step keeps each
+//! triangle's orientation: no step goes past the first
 //! root of a triangle's signed area along it (Smith & Schaefer 2015, §4),
 //! so an unfolded start stays unfolded.
 //!
@@ -38,6 +42,13 @@ const SIDE_WEIGHT: f64 = 1e4;
 
 /// The weight `μ` of the area barrier.
 const BARRIER_WEIGHT: f64 = 1.0;
+
+/// The floor of the preconditioner's diagonal, as a share of its largest
+/// entry: at q = 32 only the edges near the worst have weight, and a
+/// vertex with none would take an unbounded step (head, mushroom, fandisk,
+/// holes at the default: 1e-1, 1e-2, 1e-3 and 1e-6 measured, 1e-3 the
+/// lowest worst edge but on head).
+const PRECONDITION_FLOOR: f64 = 1e-3;
 
 /// A stage ends when a step lowers the energy by less than this share.
 const STALL: f64 = 1e-9;
@@ -151,14 +162,15 @@ impl<'a> Minimax<'a> {
     fn stage(&self, q: i32, x: &mut Vec<f64>, w: &mut Work, uncrossed: bool) -> usize {
         let n = x.len();
         let mut g = vec![0.0; n];
-        let mut f = self.energy(q, x, &mut g, &mut w.errors);
+        let (mut h, mut hn) = (vec![0.0; n / 2], vec![0.0; n / 2]);
+        let mut f = self.energy(q, x, &mut g, &mut w.errors, &mut h);
         if !f.is_finite() {
             return 0;
         }
         w.clear();
         let (mut d, mut xn, mut gn) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
         for it in 0..self.iterations {
-            w.direction(&g, &mut d);
+            w.direction(&g, &mut d, &h);
             let mut slope = dot(&d, &g);
             if slope >= 0.0 {
                 // not a descent direction: start the memory again
@@ -171,11 +183,9 @@ impl<'a> Minimax<'a> {
                 xn.iter_mut()
                     .zip(x.iter().zip(&d))
                     .for_each(|(xn, (x, d))| *xn = x + t * d);
-                let fn_ = self.energy(q, &xn, &mut gn, &mut w.errors);
+                let fn_ = self.energy(q, &xn, &mut gn, &mut w.errors, &mut hn);
                 // Armijo's sufficient decrease, the outline uncrossed
-                if fn_ <= f + 1e-4 * t * slope
-                    && (!uncrossed
-                        || overlap::crossing_pairs(xn.as_chunks::<2>().0, self.boundary) == 0)
+                if fn_ <= f + 1e-4 * t * slope && (!uncrossed || self.uncrossed(&xn, &mut w.placed))
                 {
                     break Some(fn_);
                 }
@@ -191,12 +201,29 @@ impl<'a> Minimax<'a> {
             let gained = f - fn_;
             std::mem::swap(x, &mut xn);
             std::mem::swap(&mut g, &mut gn);
+            std::mem::swap(&mut h, &mut hn);
             f = fn_;
             if gained <= STALL * f.abs() {
                 return it + 1;
             }
         }
         self.iterations
+    }
+
+    /// Whether the outline at `x` crosses itself nowhere, tested as
+    /// [`super::metrics::measure`] will test the pattern: in the file's
+    /// units, placed (in `placed`). Tested at `x` as it is, a step could
+    /// end with two outline edges in contact within the test's tolerance,
+    /// which the scaled and turned pattern then counted as crossing (a
+    /// piece of pig at the default, 2 overlaps).
+    fn uncrossed(&self, x: &[f64], placed: &mut Vec<[f64; 2]>) -> bool {
+        placed.clear();
+        placed.extend(
+            x.chunks_exact(2)
+                .map(|c| [c[0] * self.unit, c[1] * self.unit]),
+        );
+        super::place(placed);
+        overlap::crossing_pairs(placed, self.boundary) == 0
     }
 
     /// The largest step along `d` from `x` before a triangle's signed area
@@ -219,9 +246,21 @@ impl<'a> Minimax<'a> {
 
     /// The energy at `x` (interleaved u, v per vertex) and its gradient in
     /// `g`: `N_q` of the edge errors, the held sides' misses, the area
-    /// barrier. ∞ where a triangle is folded or degenerate.
-    fn energy(&self, q: i32, x: &[f64], g: &mut [f64], errors: &mut [f64]) -> f64 {
+    /// barrier; in `diag`, per vertex, the Gauss-Newton diagonal of the
+    /// three (each term's second derivative in its own measure times the
+    /// square of that measure's gradient, the edge directions left out),
+    /// for [`Work::direction`]. ∞ where a triangle is folded or
+    /// degenerate.
+    fn energy(
+        &self,
+        q: i32,
+        x: &[f64],
+        g: &mut [f64],
+        errors: &mut [f64],
+        diag: &mut [f64],
+    ) -> f64 {
         g.iter_mut().for_each(|g| *g = 0.0);
+        diag.iter_mut().for_each(|h| *h = 0.0);
         let at = |i: u32| [x[2 * i as usize], x[2 * i as usize + 1]];
         let mut worst = 0.0f64;
         for ((e, &[i, j]), &l) in errors.iter_mut().zip(self.edges).zip(&self.length) {
@@ -244,6 +283,9 @@ impl<'a> Minimax<'a> {
             for ((&e, &[i, j]), &l) in errors.iter().zip(self.edges).zip(&self.length) {
                 let r = e / worst;
                 let ds = scale * r.abs().powi(q - 1) * r.signum();
+                let h = scale * (q - 1) as f64 * r.abs().powi(q - 2) / (worst * l * l);
+                diag[i as usize] += h;
+                diag[j as usize] += h;
                 let d = sub2(at(i), at(j));
                 let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
                 if len > 0.0 {
@@ -263,12 +305,15 @@ impl<'a> Minimax<'a> {
             let miss = held / side.length - 1.0;
             energy += SIDE_WEIGHT * miss * miss;
             let dm = 2.0 * SIDE_WEIGHT * miss / side.length;
+            let h = 2.0 * SIDE_WEIGHT / (side.length * side.length);
             for &[i, j] in &side.edges {
                 let d = sub2(at(i), at(j));
                 let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
                 if len > 0.0 {
                     add(g, i, j, dm / len, d);
                 }
+                diag[i as usize] += h;
+                diag[j as usize] += h;
             }
         }
         for ((&[a, b, c], &a3), &share) in self.triangles.iter().zip(&self.area).zip(&self.share) {
@@ -283,6 +328,11 @@ impl<'a> Minimax<'a> {
                 energy += k * (rho - 2.0) * (rho - 2.0);
                 // d/d(twice) of k (ρ − 2)², ρ = 2 A3 / twice
                 let dt = -2.0 * k * (rho - 2.0) * rho / twice;
+                let h = 2.0 * k * (rho / twice).powi(2);
+                for (v, [p, r]) in [(a, [pb, pc]), (b, [pc, pa]), (c, [pa, pb])] {
+                    let e = sub2(p, r);
+                    diag[v as usize] += h * (e[0] * e[0] + e[1] * e[1]);
+                }
                 // d twice / d corner: the opposite edge turned by −90°
                 for (v, [p, r]) in [(a, [pb, pc]), (b, [pc, pa]), (c, [pa, pb])] {
                     let v = 2 * v as usize;
@@ -334,6 +384,9 @@ struct Work {
     rho: Vec<f64>,
     alpha: Vec<f64>,
     errors: Vec<f64>,
+    /// The pattern at a trial step, in the file's units and placed, for
+    /// [`Minimax::uncrossed`].
+    placed: Vec<[f64; 2]>,
 }
 
 impl Work {
@@ -344,6 +397,7 @@ impl Work {
             rho: Vec::with_capacity(MEMORY),
             alpha: vec![0.0; MEMORY],
             errors: vec![0.0; edges],
+            placed: Vec::new(),
         }
     }
 
@@ -383,8 +437,10 @@ impl Work {
         self.rho.push(1.0 / sy);
     }
 
-    /// `d = −H g`, L-BFGS's two-loop recursion.
-    fn direction(&mut self, g: &[f64], d: &mut [f64]) {
+    /// `d = −H g`, L-BFGS's two-loop recursion, its initial matrix the
+    /// inverse of `h` (per vertex, the energy's Gauss-Newton diagonal,
+    /// floored), scaled to the last pair's curvature.
+    fn direction(&mut self, g: &[f64], d: &mut [f64], h: &[f64]) {
         d.iter_mut().zip(g).for_each(|(d, g)| *d = -g);
         let k = self.s.len();
         for i in (0..k).rev() {
@@ -392,9 +448,24 @@ impl Work {
             self.alpha[i] = a;
             d.iter_mut().zip(&self.y[i]).for_each(|(d, y)| *d -= a * y);
         }
+        let top = h.iter().copied().fold(0.0f64, f64::max);
+        let floor = PRECONDITION_FLOOR * top;
+        let inv = |v: usize| {
+            if top > 0.0 {
+                1.0 / h[v].max(floor)
+            } else {
+                1.0
+            }
+        };
         if k > 0 {
-            let gamma = dot(&self.s[k - 1], &self.y[k - 1]) / dot(&self.y[k - 1], &self.y[k - 1]);
-            d.iter_mut().for_each(|d| *d *= gamma);
+            let (s, y) = (&self.s[k - 1], &self.y[k - 1]);
+            let yhy: f64 = y.iter().enumerate().map(|(c, y)| y * y * inv(c / 2)).sum();
+            let gamma = dot(s, y) / yhy;
+            d.iter_mut()
+                .enumerate()
+                .for_each(|(c, d)| *d *= gamma * inv(c / 2));
+        } else {
+            d.iter_mut().enumerate().for_each(|(c, d)| *d *= inv(c / 2));
         }
         for i in 0..k {
             let b = self.rho[i] * dot(&self.y[i], d);
@@ -484,7 +555,8 @@ pub fn minimax(
         was = was.edge_max,
         edge_rms = d.edge_rms,
         rms_was = was.edge_rms,
-        flaws = p.flaws(),
+        flipped = d.flipped,
+        overlaps = d.overlaps,
         sides = worst(&p.uv),
         keeps,
         "minimax"
@@ -554,7 +626,8 @@ mod tests {
         let mut errors = vec![0.0; topo.edges.len()];
         let mut g = vec![0.0; x.len()];
         for q in STAGES {
-            let f = descent.energy(q, &x, &mut g, &mut errors);
+            let mut hd = vec![0.0; x.len() / 2];
+            let f = descent.energy(q, &x, &mut g, &mut errors, &mut hd);
             assert!(f.is_finite() && f > 0.0);
             let barrier = descent
                 .triangles
@@ -573,9 +646,9 @@ mod tests {
             for k in 0..x.len() {
                 let mut y = x.clone();
                 y[k] += h;
-                let up = descent.energy(q, &y, &mut scratch, &mut errors);
+                let up = descent.energy(q, &y, &mut scratch, &mut errors, &mut hd);
                 y[k] -= 2.0 * h;
-                let down = descent.energy(q, &y, &mut scratch, &mut errors);
+                let down = descent.energy(q, &y, &mut scratch, &mut errors, &mut hd);
                 let numeric = (up - down) / (2.0 * h);
                 assert!(
                     (numeric - g[k]).abs() <= 1e-5 * (1.0 + g[k].abs()),
