@@ -122,13 +122,16 @@ fn pieces() -> Vec<Piece> {
 
 /// The tests' sheet. The limit is long enough for the search to lay every
 /// piece out with the suite's other tests on both cores: at 150 ms it
-/// fell back to the shelves once there (fresh-clone `.ci/run` at 3726881).
+/// fell back to the shelves once there (fresh-clone `.ci/run` at 3726881),
+/// and at 600 ms twice in three runs of the suite once the minimax descent
+/// made the pipeline's tests beside it heavier. Alone, each search stops
+/// on its own well before (all five modes in under 2 s).
 fn params(rotations: Rotations, mirror: bool) -> NestParams {
     NestParams {
         sheet_width_mm: 400.0,
         spacing_mm: 3.0,
         rotations,
-        time_limit_ms: 600,
+        time_limit_ms: 3000,
         mirror,
     }
 }
