@@ -7,7 +7,7 @@ use flatcut::flatten::rim::Chain;
 use flatcut::flatten::{FlattenParams, Pattern, flatten, hold_seams, minimax};
 use flatcut::mesh::Mesh;
 
-use crate::support::{polar, target};
+use crate::support::{polar, side_off, target};
 
 /// A sphere cap of `degrees` from the pole, 16 rings of 48.
 fn cap(degrees: f64) -> Mesh {
@@ -30,19 +30,6 @@ fn worst_edge(mesh: &Mesh, uv: &[[f64; 2]]) -> f64 {
             ((u[0] - v[0]).hypot(u[1] - v[1]) / l3 - 1.0).abs()
         })
         .fold(0.0, f64::max)
-}
-
-/// The side's 2D length at `uv` over its 3D length, minus one.
-fn off(side: &Chain, uv: &[[f64; 2]]) -> f64 {
-    let l2: f64 = side
-        .edges
-        .iter()
-        .map(|&[a, b]| {
-            let (p, q) = (uv[a as usize], uv[b as usize]);
-            (p[0] - q[0]).hypot(p[1] - q[1])
-        })
-        .sum();
-    l2 / side.length - 1.0
 }
 
 /// On a 60° cap ARAP (and its reweighted rounds) leaves a worst edge the
@@ -95,13 +82,13 @@ fn a_held_side_stays_at_its_length() {
     let held: Pattern = hold_seams(&mesh, &plain, &sides, &params, target(), tolerance)
         .expect("holds")
         .expect("the side was off");
-    assert!(off(&sides[0], &held.uv).abs() <= 0.5 * tolerance);
+    assert!(side_off(&sides[0], &held.uv).abs() <= 0.5 * tolerance);
     let down = minimax(&mesh, &held, &sides, &params, target(), tolerance)
         .expect("descends")
         .expect("the descent lowers the worst edge");
     assert_eq!(down.flaws(), 0);
     assert!(down.distortion.edge_max < held.distortion.edge_max);
-    let after = off(&sides[0], &down.uv);
+    let after = side_off(&sides[0], &down.uv);
     assert!(
         after.abs() <= 0.5 * tolerance,
         "the side is {after} off its 3D length"

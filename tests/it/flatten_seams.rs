@@ -7,7 +7,7 @@ use flatcut::flatten::{FlattenParams, Pattern, Start, flatten, hold_seams};
 use flatcut::mesh::Mesh;
 use flatcut::testing::hold_seams_by_ladder;
 
-use crate::support::{polar, target};
+use crate::support::{polar, side_off, target};
 
 /// A 30° sphere cap, 16 rings of 48: its rim, held as one side, has the 3D
 /// length of 48 chords of the circle of radius sin 30°, `96 sin 60° sin(π/48)`.
@@ -158,16 +158,7 @@ impl CapSide {
 
     /// The side's 2D length at `uv` over its 3D length, minus one.
     fn off(&self, uv: &[[f64; 2]]) -> f64 {
-        let [side] = &self.chains;
-        let l2: f64 = side
-            .edges
-            .iter()
-            .map(|&[a, b]| {
-                let (p, q) = (uv[a as usize], uv[b as usize]);
-                (p[0] - q[0]).hypot(p[1] - q[1])
-            })
-            .sum();
-        l2 / side.length - 1.0
+        side_off(&self.chains[0], uv)
     }
 }
 

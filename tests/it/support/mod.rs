@@ -179,3 +179,16 @@ pub fn loaded(path: &std::path::Path) -> Loaded {
 pub fn features_of(l: &Loaded) -> Features {
     flatcut::features::compute(&l.mesh, &l.topo, &l.geo, &FeatureParams::default())
 }
+
+/// A seam side's 2D length at `uv` over its 3D length, minus one.
+pub fn side_off(side: &flatcut::flatten::rim::Chain, uv: &[[f64; 2]]) -> f64 {
+    let l2: f64 = side
+        .edges
+        .iter()
+        .map(|&[a, b]| {
+            let (p, q) = (uv[a as usize], uv[b as usize]);
+            (p[0] - q[0]).hypot(p[1] - q[1])
+        })
+        .sum();
+    l2 / side.length - 1.0
+}
