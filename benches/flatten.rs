@@ -8,7 +8,9 @@
 //! with the relative term, side by side) is timed on the 100k disk's
 //! pattern with the first quarter of its outline held as one side at its
 //! 3D length (`hold_100k_quarter_side`): the dense-scan case, where the
-//! rest of the outline is free rim.
+//! rest of the outline is free rim. The minimax descent is timed after
+//! it, on the held pattern with the same side held
+//! (`minimax_100k_quarter_side`).
 //!
 //! The injective fallback is timed on mannequin-devil.off as one piece
 //! (25 888 triangles; ARAP from LSCM folds it, so it is flattened again from
@@ -24,7 +26,7 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use flatcut::flatten::rim::Chain;
-use flatcut::flatten::{FlattenParams, flatten, hold_seams};
+use flatcut::flatten::{FlattenParams, flatten, hold_seams, minimax};
 use flatcut::mesh::Mesh;
 
 /// `n × n` quads over a 100 × 100 square, z = 4 sin(x/9) cos(y/13).
@@ -129,7 +131,7 @@ fn bench(c: &mut Criterion) {
 }
 
 /// `hold_seams` on `mesh`'s pattern with the first quarter of its outline
-/// held as one side at its 3D length.
+/// held as one side at its 3D length, then `minimax` on the held pattern.
 fn bench_hold(
     g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
     mesh: &Mesh,
@@ -169,6 +171,18 @@ fn bench_hold(
         Err(e) => eprintln!("hold_100k_quarter_side: {e}"),
     }
     g.bench_function("hold_100k_quarter_side", |b| b.iter(hold));
+    // the minimax descent after the hold, the same side held
+    let held = hold().ok().flatten().unwrap_or_else(|| pattern.clone());
+    let descend = || minimax(black_box(mesh), &held, &chains, params, target, tolerance);
+    match descend() {
+        Ok(down) => eprintln!(
+            "minimax_100k_quarter_side: edge_max {} held, after {:?}",
+            held.distortion.edge_max,
+            down.map(|p| (p.distortion.edge_max, p.distortion.edge_rms))
+        ),
+        Err(e) => eprintln!("minimax_100k_quarter_side: {e}"),
+    }
+    g.bench_function("minimax_100k_quarter_side", |b| b.iter(descend));
 }
 
 criterion_group!(benches, bench);

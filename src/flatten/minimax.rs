@@ -14,8 +14,8 @@
 //! ARAP and SLIM measure a triangle by its Jacobian's distance from a
 //! rotation, summed in squares; the report measures edges, by the worst.
 //! Their minima are far from that one's: holes at 3 pieces, its worst
-//! piece 0.204 held by ARAP came to 0.088 here, flip-free, its edge_rms
-//! lower too (0.052 → 0.039). Two terms keep the descent honest:
+//! piece 0.204 held by ARAP came to 0.081 here, flip-free, its edge_rms
+//! lower too (0.052 → 0.043). Two terms keep the descent honest:
 //! - each held side of a seam or dart ([`rim::Chain`]) gets
 //!   `λ (ℓ_c / L_c − 1)²`, so the sides still match;
 //! - a triangle shrunk below half its 3D area gets `μ ω_t (A3_t / A_t − 2)²`
@@ -163,7 +163,7 @@ impl<'a> Minimax<'a> {
         let n = x.len();
         let mut g = vec![0.0; n];
         let (mut h, mut hn) = (vec![0.0; n / 2], vec![0.0; n / 2]);
-        let mut f = self.energy(q, x, &mut g, &mut w.errors, &mut h);
+        let mut f = self.energy(q, x, &mut g, &mut w.edges, &mut h);
         if !f.is_finite() {
             return 0;
         }
@@ -183,7 +183,7 @@ impl<'a> Minimax<'a> {
                 xn.iter_mut()
                     .zip(x.iter().zip(&d))
                     .for_each(|(xn, (x, d))| *xn = x + t * d);
-                let fn_ = self.energy(q, &xn, &mut gn, &mut w.errors, &mut hn);
+                let fn_ = self.energy(q, &xn, &mut gn, &mut w.edges, &mut hn);
                 // Armijo's sufficient decrease, the outline uncrossed
                 if fn_ <= f + 1e-4 * t * slope && (!uncrossed || self.uncrossed(&xn, &mut w.placed))
                 {
@@ -256,40 +256,43 @@ impl<'a> Minimax<'a> {
         q: i32,
         x: &[f64],
         g: &mut [f64],
-        errors: &mut [f64],
+        edges: &mut EdgeScratch,
         diag: &mut [f64],
     ) -> f64 {
         g.iter_mut().for_each(|g| *g = 0.0);
         diag.iter_mut().for_each(|h| *h = 0.0);
         let at = |i: u32| [x[2 * i as usize], x[2 * i as usize + 1]];
+        let e = edges;
         let mut worst = 0.0f64;
-        for ((e, &[i, j]), &l) in errors.iter_mut().zip(self.edges).zip(&self.length) {
+        for (k, (&[i, j], &l)) in self.edges.iter().zip(&self.length).enumerate() {
             let d = sub2(at(i), at(j));
-            *e = (d[0] * d[0] + d[1] * d[1]).sqrt() / l - 1.0;
-            worst = worst.max(e.abs());
+            e.len[k] = (d[0] * d[0] + d[1] * d[1]).sqrt();
+            e.error[k] = e.len[k] / l - 1.0;
+            worst = worst.max(e.error[k].abs());
         }
         let m = self.edges.len() as f64;
         let mut energy = 0.0;
         if worst > 0.0 {
-            // N_q = worst · M^(1/q), M the mean of (|s|/worst)^q: no
-            // underflow at high q
-            let mean = errors
-                .iter()
-                .map(|e| (e.abs() / worst).powi(q))
-                .sum::<f64>()
-                / m;
+            // N_q = worst · M^(1/q), M the mean of r^q, r = |s| / worst: no
+            // underflow at high q; r^(q−2) once per edge gives r^q and the
+            // derivatives
+            let mut sum = 0.0;
+            for (p, s) in e.power.iter_mut().zip(&e.error) {
+                let r = s.abs() / worst;
+                *p = r.powi(q - 2);
+                sum += *p * r * r;
+            }
+            let mean = sum / m;
             energy += worst * mean.powf(1.0 / q as f64);
             let scale = mean.powf((1 - q) as f64 / q as f64) / m;
-            for ((&e, &[i, j]), &l) in errors.iter().zip(self.edges).zip(&self.length) {
-                let r = e / worst;
-                let ds = scale * r.abs().powi(q - 1) * r.signum();
-                let h = scale * (q - 1) as f64 * r.abs().powi(q - 2) / (worst * l * l);
+            for (k, (&[i, j], &l)) in self.edges.iter().zip(&self.length).enumerate() {
+                let (r, p) = (e.error[k] / worst, e.power[k]);
+                let h = scale * (q - 1) as f64 * p / (worst * l * l);
                 diag[i as usize] += h;
                 diag[j as usize] += h;
-                let d = sub2(at(i), at(j));
-                let len = (d[0] * d[0] + d[1] * d[1]).sqrt();
-                if len > 0.0 {
-                    add(g, i, j, ds / (l * len), d);
+                if e.len[k] > 0.0 {
+                    let d = sub2(at(i), at(j));
+                    add(g, i, j, scale * p * r / (l * e.len[k]), d);
                 }
             }
         }
@@ -377,13 +380,31 @@ fn first_root(a0: f64, a1: f64, a2: f64) -> f64 {
         .fold(f64::INFINITY, f64::min)
 }
 
+/// Per edge, at one evaluation of [`Minimax::energy`]: its relative
+/// error, its 2D length, and `(|s| / worst)^(q − 2)`.
+struct EdgeScratch {
+    error: Vec<f64>,
+    len: Vec<f64>,
+    power: Vec<f64>,
+}
+
+impl EdgeScratch {
+    fn new(edges: usize) -> Self {
+        Self {
+            error: vec![0.0; edges],
+            len: vec![0.0; edges],
+            power: vec![0.0; edges],
+        }
+    }
+}
+
 /// L-BFGS's memory and the descent's scratch, allocated once.
 struct Work {
     s: Vec<Vec<f64>>,
     y: Vec<Vec<f64>>,
     rho: Vec<f64>,
     alpha: Vec<f64>,
-    errors: Vec<f64>,
+    edges: EdgeScratch,
     /// The pattern at a trial step, in the file's units and placed, for
     /// [`Minimax::uncrossed`].
     placed: Vec<[f64; 2]>,
@@ -396,7 +417,7 @@ impl Work {
             y: Vec::with_capacity(MEMORY),
             rho: Vec::with_capacity(MEMORY),
             alpha: vec![0.0; MEMORY],
-            errors: vec![0.0; edges],
+            edges: EdgeScratch::new(edges),
             placed: Vec::new(),
         }
     }
@@ -623,7 +644,7 @@ mod tests {
             .collect();
         // vertex 6 (an interior one) pushed towards 7: its triangles shrink
         x[12] += 0.3 / u;
-        let mut errors = vec![0.0; topo.edges.len()];
+        let mut errors = EdgeScratch::new(topo.edges.len());
         let mut g = vec![0.0; x.len()];
         for q in STAGES {
             let mut hd = vec![0.0; x.len() / 2];
