@@ -14,8 +14,8 @@
 //! ARAP and SLIM measure a triangle by its Jacobian's distance from a
 //! rotation, summed in squares; the report measures edges, by the worst.
 //! Their minima are far from that one's: holes at 3 pieces, its worst
-//! piece 0.204 held by ARAP came to 0.081 here, flip-free, its edge_rms
-//! lower too (0.052 → 0.043). Two terms keep the descent honest:
+//! piece 0.204 held by ARAP came to 0.078 here, flip-free, its edge_rms
+//! lower too (0.052 → 0.044). Two terms keep the descent honest:
 //! - each held side of a seam or dart ([`rim::Chain`]) gets
 //!   `λ (ℓ_c / L_c − 1)²`, so the sides still match;
 //! - a triangle shrunk below half its 3D area gets `μ ω_t (A3_t / A_t − 2)²`
@@ -30,8 +30,12 @@ use crate::mesh::Mesh;
 /// The exponents `q` of the stages, each started where the one before
 /// ended: a low `q` first spreads the error (in a prototype of this
 /// descent, from ARAP's pattern of holes' worst piece at 3, `q` = 32 at
-/// once stalled at 0.146, against 0.082 after `q` = 8).
-const STAGES: [i32; 2] = [8, 32];
+/// once stalled at 0.146, against 0.082 after `q` = 8). The third, 128,
+/// took fandisk at `--max-segments 64` from 87.3 to 99.6 % of its area
+/// in target, and every default job's worst lower or the same (horizons'
+/// worst piece only through [`minimax`] keeping the best stage: its
+/// third cost 1.26× the `edge_rms`).
+const STAGES: [i32; 3] = [8, 32, 128];
 
 /// Pairs of steps L-BFGS keeps.
 const MEMORY: usize = 8;
@@ -128,27 +132,34 @@ impl<'a> Minimax<'a> {
     /// test, so the outline stays uncrossed too; without, it may cross on
     /// the way and uncross later ([`minimax`] tries that first: man's
     /// piece 1 at the default 0.958 → 0.434 unguarded, 0.956 guarded).
-    /// Returns the L-BFGS iterations spent. Degenerate input (a zero-length
-    /// edge, a triangle of zero 3D area or zero pattern area) is left as
-    /// it is.
-    pub fn descend(&self, uv: &mut [[f64; 2]], uncrossed: bool) -> usize {
+    /// Returns, after each stage that moved, the L-BFGS iterations spent
+    /// so far and the pattern ([`minimax`] keeps the best acceptable one:
+    /// a higher `q` may lower `edge_max` at more `edge_rms` than the rule
+    /// allows); none for degenerate input (a zero-length edge, a triangle
+    /// of zero 3D area or zero pattern area).
+    pub fn descend(&self, uv: &[[f64; 2]], uncrossed: bool) -> Vec<(usize, Vec<[f64; 2]>)> {
         if self.length.iter().any(|&l| l <= 0.0 || !l.is_finite())
             || self.area.iter().any(|&a| a <= 0.0)
             || !self.unfolded(uv)
             || overlap::crossing_pairs(uv, self.boundary) > 0
         {
-            return 0;
+            return Vec::new();
         }
         let mut x: Vec<f64> = uv.iter().flatten().map(|c| c / self.unit).collect();
         let mut work = Work::new(self.edges.len());
         let mut spent = 0;
+        let mut stages = Vec::with_capacity(STAGES.len());
         for q in STAGES {
-            spent += self.stage(q, &mut x, &mut work, uncrossed);
+            let it = self.stage(q, &mut x, &mut work, uncrossed);
+            if it > 0 {
+                spent += it;
+                let uv = x
+                    .chunks_exact(2)
+                    .map(|c| [c[0] * self.unit, c[1] * self.unit]);
+                stages.push((spent, uv.collect()));
+            }
         }
-        for (p, c) in uv.iter_mut().zip(x.chunks_exact(2)) {
-            *p = [c[0] * self.unit, c[1] * self.unit];
-        }
-        spent
+        stages
     }
 
     fn unfolded(&self, uv: &[[f64; 2]]) -> bool {
@@ -551,23 +562,31 @@ pub fn minimax(
         converged: pattern.arap_converged,
     };
     let descended = |uncrossed: bool| {
-        let mut uv = pattern.uv.clone();
-        let iterations = descent.descend(&mut uv, uncrossed);
-        (iterations > 0).then(|| (iterations, disk.measure(mesh, uv, run, pattern.start)))
+        descent
+            .descend(&pattern.uv, uncrossed)
+            .into_iter()
+            .map(|(iterations, uv)| (iterations, disk.measure(mesh, uv, run, pattern.start)))
+            .collect::<Vec<_>>()
     };
-    let Some((mut iterations, mut p)) = descended(false) else {
+    let mut stages = descended(false);
+    if stages
+        .last()
+        .is_some_and(|(_, p)| p.distortion.overlaps > pattern.distortion.overlaps)
+    {
+        stages.extend(descended(true));
+    }
+    let best = stages
+        .into_iter()
+        .filter(|(_, p)| keeps(p))
+        .min_by(|a, b| a.1.distortion.edge_max.total_cmp(&b.1.distortion.edge_max));
+    let Some((iterations, p)) = best else {
         tracing::debug!(
             triangles = mesh.triangles.len(),
-            "minimax: nothing to descend"
+            was = was.edge_max,
+            "minimax: no stage kept"
         );
         return Ok(None);
     };
-    if p.distortion.overlaps > pattern.distortion.overlaps
-        && let Some(guarded) = descended(true)
-    {
-        (iterations, p) = guarded;
-    }
-    let keeps = keeps(&p);
     let d = &p.distortion;
     tracing::debug!(
         triangles = mesh.triangles.len(),
@@ -579,10 +598,9 @@ pub fn minimax(
         flipped = d.flipped,
         overlaps = d.overlaps,
         sides = worst(&p.uv),
-        keeps,
         "minimax"
     );
-    Ok(keeps.then_some(p))
+    Ok(Some(p))
 }
 
 #[cfg(test)]
@@ -697,7 +715,7 @@ mod tests {
             &[],
             300,
         );
-        let mut uv: Vec<[f64; 2]> = m.positions.iter().map(|p| [p[0], p[1]]).collect();
+        let uv: Vec<[f64; 2]> = m.positions.iter().map(|p| [p[0], p[1]]).collect();
         let worst = |uv: &[[f64; 2]]| {
             topo.edges
                 .iter()
@@ -711,7 +729,7 @@ mod tests {
         };
         let before = worst(&uv);
         assert!((before - (1.0 - 0.5f64.sqrt())).abs() < 1e-12, "{before}");
-        assert!(descent.descend(&mut uv, true) > 0);
+        let (_, uv) = descent.descend(&uv, true).pop().expect("the descent moves");
         assert!(worst(&uv) < 1e-4, "edge_max {} after", worst(&uv));
         assert!(descent.unfolded(&uv));
     }
