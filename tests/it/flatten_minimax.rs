@@ -3,11 +3,10 @@
 //! pattern leaves a clear worst edge).
 use std::f64::consts::PI;
 
-use flatcut::flatten::rim::Chain;
 use flatcut::flatten::{FlattenParams, Pattern, flatten, hold_seams, minimax};
 use flatcut::mesh::Mesh;
 
-use crate::support::{polar, side_off, target};
+use crate::support::{outline_side, polar, side_off, target};
 
 /// A sphere cap of `degrees` from the pole, 16 rings of 48.
 fn cap(degrees: f64) -> Mesh {
@@ -66,18 +65,7 @@ fn a_held_side_stays_at_its_length() {
     let mesh = cap(45.0);
     let params = FlattenParams::default();
     let plain = flatten(&mesh, &params, target()).expect("flattens");
-    let n = plain.outline.len();
-    let edges: Vec<[u32; 2]> = (0..n / 3)
-        .map(|i| [plain.outline[i], plain.outline[(i + 1) % n]])
-        .collect();
-    let length = edges
-        .iter()
-        .map(|&[a, b]| {
-            let (p, q) = (mesh.positions[a as usize], mesh.positions[b as usize]);
-            (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>().sqrt()
-        })
-        .sum();
-    let sides = [Chain { edges, length }];
+    let sides = [outline_side(&mesh, &plain.outline, plain.outline.len() / 3)];
     let tolerance = 0.005;
     let held: Pattern = hold_seams(&mesh, &plain, &sides, &params, target(), tolerance)
         .expect("holds")

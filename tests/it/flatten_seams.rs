@@ -7,7 +7,7 @@ use flatcut::flatten::{FlattenParams, Pattern, Start, flatten, hold_seams};
 use flatcut::mesh::Mesh;
 use flatcut::testing::hold_seams_by_ladder;
 
-use crate::support::{polar, side_off, target};
+use crate::support::{outline_side, polar, side_off, target};
 
 /// A 30° sphere cap, 16 rings of 48: its rim, held as one side, has the 3D
 /// length of 48 chords of the circle of radius sin 30°, `96 sin 60° sin(π/48)`.
@@ -123,21 +123,15 @@ impl CapSide {
         });
         let plain = flatten(&mesh, params, target()).expect("flattens");
         assert_eq!((plain.start, plain.flaws()), (Start::Lscm, 0));
-        let n = plain.outline.len();
-        let edges: Vec<[u32; 2]> = (0..(n as f64 * share) as usize)
-            .map(|i| [plain.outline[i], plain.outline[(i + 1) % n]])
-            .collect();
-        let length = edges
-            .iter()
-            .map(|&[a, b]| {
-                let (p, q) = (mesh.positions[a as usize], mesh.positions[b as usize]);
-                (0..3).map(|k| (p[k] - q[k]).powi(2)).sum::<f64>().sqrt()
-            })
-            .sum();
+        let side = outline_side(
+            &mesh,
+            &plain.outline,
+            (plain.outline.len() as f64 * share) as usize,
+        );
         Self {
             mesh,
             plain,
-            chains: [Chain { edges, length }],
+            chains: [side],
         }
     }
 
