@@ -187,8 +187,10 @@ pub fn chains(patterns: &[SegmentPattern], seams: &[Seam]) -> Vec<Vec<Chain>> {
 }
 
 /// Every pattern relaxed again with the sides of its `seams` ([`sides`])
-/// held to their 3D length ([`hold_seams`], in parallel): per piece its
-/// held pattern, or `None` where none was needed or none was better. (A
+/// held to their 3D length ([`hold_seams`], in parallel), then, where it
+/// misses the target, its worst edge driven down with the same sides held
+/// ([`minimax`]): per piece its held pattern, or `None` where none was
+/// needed or none was better. (A
 /// hold moves no outline vertex of its place, so `seams` stay the
 /// patterns' after it.) A piece `holds` has held before, with the same
 /// pattern and chains, is not held again.

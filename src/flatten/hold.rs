@@ -750,7 +750,7 @@ impl<'a> Hold<'a> {
 }
 
 /// The worst side's mismatch of `held` at `uv`.
-fn worst(held: &rim::Rim, uv: &[[f64; 2]]) -> f64 {
+pub(super) fn worst(held: &rim::Rim, uv: &[[f64; 2]]) -> f64 {
     held.mismatches(uv)
         .into_iter()
         .fold(0.0f64, |w, m| w.max(m.abs()))

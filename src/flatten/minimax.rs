@@ -24,6 +24,7 @@
 //!   a triangle approach zero area until every step is a sliver.
 use super::arap::ArapRun;
 use super::frames::{Frame, cross2, sub2};
+use super::hold::worst;
 use super::{FlattenError, FlattenParams, Pattern, Prepared, REWEIGHT_RMS_COST, overlap, rim};
 use crate::mesh::Mesh;
 
@@ -543,11 +544,7 @@ pub fn minimax(
         params.minimax_iterations,
     );
     let held = rim::Rim::new(sides, 1.0, &mesh.positions);
-    let worst = |uv: &[[f64; 2]]| {
-        held.mismatches(uv)
-            .into_iter()
-            .fold(0.0f64, |w, m| w.max(m.abs()))
-    };
+    let worst = |uv: &[[f64; 2]]| worst(&held, uv);
     let was = &pattern.distortion;
     let keeps = |p: &Pattern| {
         let d = &p.distortion;
