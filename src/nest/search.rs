@@ -12,7 +12,15 @@
 //! random placements (left first, then low) improved by a descent that
 //! slides it left and down until it touches; then, until the time limit,
 //! the strip is shortened and the pieces, pushed inside, are separated by
-//! a guided local search in overlap space ([`super::separate`]).
+//! a guided local search in overlap space ([`super::separate`]). That
+//! search runs once per core (up to [`MAX_STARTS`]), side by side from
+//! different seeds on the same prepared shapes, and the shortest layout is
+//! kept: the search is random and one seed's layout varies by a few points
+//! of utilisation, so on a 2-core machine a second start is worth more
+//! than the same start run alone (issue 16's five jobs at 500 ms, six
+//! seed pairs: 64.4 % with one start, 65.4 % with two; three or four
+//! starts on two cores, each with less time, 65.6 % and 64.8 % on one
+//! pair).
 //!
 //! Time: everything here runs against the deadline, the shapes'
 //! preparation included, and gives up ([`Fallback::TimeLimit`]) where no
@@ -77,6 +85,11 @@ const SAMPLES: usize = 800;
 const ENOUGH: usize = 16;
 /// Placements improved by the descent, best first.
 const DESCENTS: usize = 2;
+/// Searches run side by side from different seeds, the shortest layout
+/// kept: one per core, at most this many.
+const MAX_STARTS: usize = 2;
+/// The first start's seed.
+const SEED: u64 = 0x5EED;
 /// The descent's smallest step, mm.
 const MIN_STEP: f32 = 0.05;
 /// Placements a descent may evaluate.
@@ -148,9 +161,10 @@ fn engine(e: anyhow::Error) -> Fallback {
 }
 
 /// Runs the search on the pieces and their convex hulls, knowing no layout
-/// is shorter than `bound` (mm, as the nest measures it); placements in
-/// the order of `pieces` and why the search stopped, or why there are none
-/// by 95 % of the time limit.
+/// is shorter than `bound` (mm, as the nest measures it): the shortest
+/// layout of the starts, its placements in the order of `pieces` and why
+/// its search stopped, or why there are none by 95 % of the time limit
+/// (the first start's reason).
 pub(super) fn run(
     pieces: &[Piece],
     hulls: &[Vec<[f64; 2]>],
@@ -244,24 +258,70 @@ pub(super) fn run(
     )
     .map_err(engine)?;
     let instance = SPInstance::new(items.iter().map(|i| (i.clone(), 1)).collect(), strip);
-    let mut search = Search {
-        problem: SPProblem::new(instance).map_err(engine)?,
-        scratch: items
-            .iter()
-            .map(|i| i.shape_cd().as_ref().clone())
-            .collect(),
-        items,
-        orientations,
-        width: params.sheet_width_mm as f32,
-        half_gap: grow as f32,
-        free: params.rotations.angles().is_none(),
-        rng: Rng::new(0x5EED),
-        bound: (bound + margin(pieces)) as f32,
-        deadline,
+    let orientations: Arc<Vec<Vec<Orientation>>> = Arc::new(orientations);
+    let starts = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .clamp(1, MAX_STARTS);
+    let search = |k: usize| -> Result<(Search, Stop), Fallback> {
+        let mut search = Search {
+            problem: SPProblem::new(instance.clone()).map_err(engine)?,
+            scratch: items
+                .iter()
+                .map(|i| i.shape_cd().as_ref().clone())
+                .collect(),
+            items: items.clone(),
+            orientations: Arc::clone(&orientations),
+            width: params.sheet_width_mm as f32,
+            half_gap: grow as f32,
+            free: params.rotations.angles().is_none(),
+            rng: Rng::new(SEED + k as u64),
+            bound: (bound + margin(pieces)) as f32,
+            deadline,
+        };
+        search.construct(room, pieces)?;
+        let stop = Separator::new(&mut search).explore().map_err(engine)?;
+        Ok((search, stop))
     };
-    search.construct(room, pieces)?;
-    let stop = Separator::new(&mut search).explore().map_err(engine)?;
-    Ok((search.placements(pieces, &shifts, params), stop))
+    // the first start here, the others on threads of their own (not
+    // rayon's pool: where another job's flattening holds its threads, a
+    // start queued there would begin, and the nest return, only once
+    // they are free, past the deadline)
+    let searched: Vec<Result<(Search, Stop), Fallback>> = std::thread::scope(|scope| {
+        let others: Vec<_> = (1..starts)
+            .map(|k| scope.spawn(move || search(k)))
+            .collect();
+        let mut all = vec![search(0)];
+        all.extend(others.into_iter().map(|h| {
+            h.join().unwrap_or_else(|_| {
+                Err(Fallback::Engine {
+                    message: "a search start panicked".into(),
+                })
+            })
+        }));
+        all
+    });
+    // the shortest layout; else the first start's reason for none
+    let mut best: Option<(Search, Stop)> = None;
+    let mut first_error = None;
+    for r in searched {
+        match r {
+            Ok((s, stop)) => {
+                if best
+                    .as_ref()
+                    .is_none_or(|(b, _)| s.used_length() < b.used_length())
+                {
+                    best = Some((s, stop));
+                }
+            }
+            Err(e) => {
+                first_error.get_or_insert(e);
+            }
+        }
+    }
+    match best {
+        Some((search, stop)) => Ok((search.placements(pieces, &shifts, params), stop)),
+        None => Err(first_error.expect("at least one start")),
+    }
 }
 
 /// The orientations sampled for `item`: the allowed angles (for free

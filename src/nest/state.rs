@@ -45,7 +45,8 @@ impl Rng {
 pub(super) struct Search {
     pub(super) problem: SPProblem,
     pub(super) items: Vec<Arc<Item>>,
-    pub(super) orientations: Vec<Vec<Orientation>>,
+    /// Shared by the searches run side by side.
+    pub(super) orientations: Arc<Vec<Vec<Orientation>>>,
     /// Per item a scratch copy of its shape, transformed in place.
     pub(super) scratch: Vec<SPolygon>,
     pub(super) width: f32,
