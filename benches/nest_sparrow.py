@@ -1,14 +1,15 @@
 """Sparrow on the pieces `benches/nest.rs` exports (FLATCUT_NEST_EXPORT=DIR),
 for issue 16's table: the same pieces, sheet width and spacing, free
 rotation, sparrow's own shape preprocessing (0.1 % simplification, narrow
-concavities closed at 1 %), one worker thread (flatcut's search runs on one),
-for SECONDS seconds (integer: spyrrow takes whole seconds). The used length
+concavities closed at 1 %), WORKERS worker threads (default 1; flatcut's
+search runs one start per core, two at most), for SECONDS seconds (integer:
+spyrrow takes whole seconds). The used length
 is measured as flatcut measures its nest: the end of the last piece plus the
 spacing; utilisation is the pieces' area over width × length.
 
 Sparrow is not on crates.io; its Python binding spyrrow (PyPI) bundles it:
     python3 -m venv /tmp/spyrrow && /tmp/spyrrow/bin/pip install spyrrow
-    /tmp/spyrrow/bin/python benches/nest_sparrow.py DIR SECONDS
+    /tmp/spyrrow/bin/python benches/nest_sparrow.py DIR SECONDS [WORKERS]
 """
 import json
 import math
@@ -25,6 +26,7 @@ def area(pts):
 
 def main():
     folder, seconds = Path(sys.argv[1]), int(sys.argv[2])
+    workers = int(sys.argv[3]) if len(sys.argv) > 3 else 1
     print("job\tpieces\tsheet_mm\tsparrow_util\tsparrow_s\tlength_mm\tspyrrow")
     for f in sorted(folder.glob("*.json")):
         job = json.loads(f.read_text())
@@ -37,7 +39,7 @@ def main():
         config = spyrrow.StripPackingConfig(
             total_computation_time=seconds,
             min_items_separation=spacing,
-            num_workers=1,
+            num_workers=workers,
             seed=0,
             poly_simpl_tolerance=0.001,
             narrow_concavity_cutoff=(0.01, 0.01),
