@@ -61,7 +61,7 @@ use crate::cut::{
 };
 use crate::error::Result;
 use crate::features;
-use crate::flatten::{Pattern, flatten, flatten_folding, unfold};
+use crate::flatten::{Memo, Pattern, unfold};
 use crate::geometry::Geometry;
 use crate::mesh::Mesh;
 use crate::params::{JobParams, RefineParams};
@@ -78,8 +78,8 @@ pub struct Flat {
 impl Flat {
     /// Opens `mesh` into a disk ([`make_disk`]) and flattens it, the
     /// reweighted rounds aimed at the refinement's target.
-    pub fn of(mesh: &Mesh, params: &JobParams) -> Result<Self> {
-        Self::folding(mesh, params, Folding::Unfold)
+    pub fn of(mesh: &Mesh, memo: &Memo) -> Result<Self> {
+        Self::folding(mesh, Folding::Unfold, memo)
     }
 
     /// A part of a cut piece: opened and flattened ([`Self::of`]), and,
@@ -91,8 +91,8 @@ impl Flat {
     /// its parts were judged against a darted parent they could not match
     /// (three_peaks' piece 0, three darts: every cut's parts 0.47 to 1.16
     /// against its 0.138).
-    pub fn of_part(part: &Piece, apexes: &[u32], params: &JobParams) -> Result<Self> {
-        let plain = Self::of(&part.mesh, params)?;
+    pub fn of_part(part: &Piece, apexes: &[u32], params: &JobParams, memo: &Memo) -> Result<Self> {
+        let plain = Self::of(&part.mesh, memo)?;
         let rp = &params.refine;
         let mut disk = plain.disk.clone();
         let mut darts = 0;
@@ -114,7 +114,7 @@ impl Flat {
         if darts == 0 {
             return Ok(plain);
         }
-        let pattern = match flatten(&disk.mesh, &params.flatten, rp.edge_max_target) {
+        let pattern = match memo.flatten(&disk.mesh) {
             Ok(p) => p,
             Err(_) => return Ok(plain),
         };
@@ -125,12 +125,11 @@ impl Flat {
         }
     }
 
-    fn folding(mesh: &Mesh, params: &JobParams, folding: Folding) -> Result<Self> {
+    fn folding(mesh: &Mesh, folding: Folding, memo: &Memo) -> Result<Self> {
         let disk = make_disk(mesh)?;
-        let (fp, target) = (&params.flatten, params.refine.edge_max_target);
         let pattern = match folding {
-            Folding::Unfold => flatten(&disk.mesh, fp, target)?,
-            Folding::Defer => flatten_folding(&disk.mesh, fp, target)?,
+            Folding::Unfold => memo.flatten(&disk.mesh)?,
+            Folding::Defer => memo.flatten_folding(&disk.mesh)?,
         };
         Ok(Self { disk, pattern })
     }
@@ -309,23 +308,32 @@ pub fn plan(
     params: &JobParams,
     judge: &dyn Judge,
 ) -> Result<Plan> {
-    match params.cut.method {
-        Method::Refined => plan_refined(mesh, topo, feature, params, judge),
+    // the job's flattenings, shared by every segmentation it weighs
+    let memo = Memo::new(&params.flatten, params.refine.edge_max_target);
+    let plan = match params.cut.method {
+        Method::Refined => plan_refined(mesh, topo, feature, params, &memo, judge),
         Method::Paper => {
-            let mut paper = State::new(Segmenter::new(mesh, topo, &params.cut), params);
+            let mut paper = State::new(Segmenter::new(mesh, topo, &params.cut), params, &memo);
             paper.cut_features(topo, feature);
             paper.flatten_new()?;
             Ok(paper.finish())
         }
         Method::Blind => {
-            let mut blind = State::new(Segmenter::new(mesh, topo, &params.cut), params);
+            let mut blind = State::new(Segmenter::new(mesh, topo, &params.cut), params, &memo);
             blind.split_blind();
             blind.flatten_new()?;
             blind.refine()?;
             blind.budget_spent(params.cut.max_segments);
             Ok(blind.finish())
         }
-    }
+    };
+    let (made, recalled) = memo.asked();
+    tracing::debug!(
+        made,
+        recalled,
+        "flattenings of the job: made, and recalled from the memo"
+    );
+    plan
 }
 
 /// [`Method::Refined`]: see the module documentation.
@@ -334,6 +342,7 @@ fn plan_refined(
     topo: &Topology,
     feature: &[bool],
     params: &JobParams,
+    memo: &Memo,
     judge: &dyn Judge,
 ) -> Result<Plan> {
     // The uncut flattening and the segmentation are worked out side by side:
@@ -366,7 +375,7 @@ fn plan_refined(
     let meets = UncutMeets::default();
     let (uncut, cut) = rayon::join(
         || -> Result<State<'_>> {
-            let mut uncut = State::new(Segmenter::new(mesh, topo, &params.cut), params);
+            let mut uncut = State::new(Segmenter::new(mesh, topo, &params.cut), params, memo);
             uncut.folding = Folding::Defer;
             uncut.flatten_new()?;
             if uncut.spared().is_none() {
@@ -377,7 +386,7 @@ fn plan_refined(
             }
             Ok(uncut)
         },
-        || climb(mesh, topo, feature, &ladder, &meets, judge),
+        || climb(mesh, topo, feature, &ladder, &meets, memo, judge),
     );
     let mut uncut = uncut?;
     if meets.is_set() {
@@ -496,9 +505,10 @@ fn climb<'a>(
     feature: &[bool],
     ladder: &'a [JobParams],
     meets: &'a UncutMeets,
+    memo: &'a Memo,
     judge: &dyn Judge,
 ) -> Result<State<'a>> {
-    let mut best = State::fresh(mesh, topo, feature, &ladder[0], meets)?;
+    let mut best = State::fresh(mesh, topo, feature, &ladder[0], meets, memo)?;
     let top = ladder.last().map_or(BASE_SEGMENTS, |r| r.cut.max_segments);
     if !best.needless() {
         best.refine_held(judge)?;
@@ -525,7 +535,7 @@ fn climb<'a>(
             },
             || {
                 rayon::join(
-                    || State::fresh(mesh, topo, feature, rung, meets),
+                    || State::fresh(mesh, topo, feature, rung, meets, memo),
                     || other.go_on(rung),
                 )
             },
@@ -828,6 +838,8 @@ fn part_min_share(min_share: f64, piece: f64, unusable: bool) -> f64 {
 struct State<'a> {
     segmenter: Segmenter<'a>,
     params: &'a JobParams,
+    /// The job's flattenings, by disk: a part met again is recalled.
+    memo: &'a Memo,
     flats: HashMap<u64, Flat>,
     cuts: Vec<CutLine>,
     refused: Vec<Refusal>,
@@ -870,10 +882,11 @@ struct State<'a> {
 }
 
 impl<'a> State<'a> {
-    fn new(segmenter: Segmenter<'a>, params: &'a JobParams) -> Self {
+    fn new(segmenter: Segmenter<'a>, params: &'a JobParams, memo: &'a Memo) -> Self {
         Self {
             segmenter,
             params,
+            memo,
             flats: HashMap::new(),
             cuts: Vec::new(),
             refused: Vec::new(),
@@ -984,7 +997,7 @@ impl<'a> State<'a> {
             .map(|&i| {
                 let bit = rayon::current_thread_index().map_or(63, |t| t.min(63));
                 threads.fetch_or(1 << bit, std::sync::atomic::Ordering::Relaxed);
-                Flat::folding(&pieces[i].mesh, self.params, self.folding)
+                Flat::folding(&pieces[i].mesh, self.folding, self.memo)
             })
             .collect::<Result<_>>()?;
         self.threads |= threads.into_inner();
@@ -1049,8 +1062,9 @@ impl<'a> State<'a> {
         feature: &[bool],
         rung: &'a JobParams,
         meets: &'a UncutMeets,
+        memo: &'a Memo,
     ) -> Result<Self> {
-        let mut cut = State::new(Segmenter::new(mesh, topo, &rung.cut), rung);
+        let mut cut = State::new(Segmenter::new(mesh, topo, &rung.cut), rung, memo);
         cut.uncut_meets = Some(meets);
         cut.cut_features(topo, feature);
         if !cut.needless() {
@@ -1585,7 +1599,7 @@ impl<'a> State<'a> {
             let parts: Result<Vec<Flat>> = proposal
                 .parts()
                 .par_iter()
-                .map(|p| Flat::of_part(p, &apexes, self.params))
+                .map(|p| Flat::of_part(p, &apexes, self.params, self.memo))
                 .collect();
             self.flatten_ms += ms(clock);
             let parts = match parts {
@@ -1745,7 +1759,8 @@ impl<'a> State<'a> {
             .ok_or(Attempt::NoDartApex)
             .and_then(|apex| dart(&flat.disk, apex).map_err(|e| failed(&e)))
             .and_then(|disk| {
-                flatten(&disk.mesh, &self.params.flatten, rp.edge_max_target)
+                self.memo
+                    .flatten(&disk.mesh)
                     .map(|pattern| Flat { disk, pattern })
                     .map_err(|e| failed(&e))
             });
@@ -2394,7 +2409,8 @@ pub struct ApexSplitParts {
 pub(crate) fn first_apex_split(mesh: &Mesh, params: &JobParams) -> Result<Option<ApexSplitParts>> {
     let topo = Topology::build(mesh);
     let mut segmenter = Segmenter::new(mesh, &topo, &params.cut);
-    let flat = Flat::of(mesh, params)?;
+    let memo = Memo::new(&params.flatten, params.refine.edge_max_target);
+    let flat = Flat::of(mesh, &memo)?;
     let worst = Region::of(&flat, params.refine.edge_max_target);
     let Some(&apex) = defect_apexes(&flat, &worst, f64::abs, 1).first() else {
         return Ok(None);
@@ -2409,7 +2425,12 @@ pub(crate) fn first_apex_split(mesh: &Mesh, params: &JobParams) -> Result<Option
     let parts = proposal
         .parts()
         .iter()
-        .map(|p| Ok((p.point.clone(), Flat::of_part(p, &[], params)?.pattern)))
+        .map(|p| {
+            Ok((
+                p.point.clone(),
+                Flat::of_part(p, &[], params, &memo)?.pattern,
+            ))
+        })
         .collect::<Result<_>>()?;
     Ok(Some(ApexSplitParts {
         apex: flat.disk.origin[apex as usize],

@@ -23,6 +23,7 @@ pub mod coarse;
 pub mod frames;
 pub(crate) mod hold;
 pub mod lscm;
+pub mod memo;
 pub mod metrics;
 pub mod minimax;
 pub mod overlap;
@@ -38,6 +39,7 @@ use serde::{Deserialize, Serialize};
 use crate::mesh::Mesh;
 use crate::topology::Topology;
 pub use hold::hold_seams;
+pub use memo::Memo;
 pub use metrics::Distortion;
 pub use minimax::minimax;
 

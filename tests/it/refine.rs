@@ -7,7 +7,7 @@ use std::f64::consts::PI;
 
 use flatcut::export::SegmentPattern;
 use flatcut::export::seams::{Held, measure, sides};
-use flatcut::flatten::{FlattenParams, Pattern, flatten};
+use flatcut::flatten::{FlattenParams, Memo, Pattern, flatten};
 use flatcut::mesh::Mesh;
 use flatcut::params::RefineParams;
 use flatcut::pipeline::JobParams;
@@ -679,12 +679,13 @@ fn a_part_holding_its_pieces_dart_apex_is_darted_again() {
         .collect();
     let proposal = segmenter.propose_split(0, &slant, 0.6, 0.0, 0).unwrap();
     let params = JobParams::default();
+    let memo = Memo::new(&params.flatten, params.refine.edge_max_target);
     let apex = m.positions.len(); // no point of the input: no dart
     let mut darted = 0;
     for part in proposal.parts() {
-        let plain = Flat::of(&part.mesh, &params).unwrap();
-        let again = Flat::of_part(part, &[0], &params).unwrap();
-        let none = Flat::of_part(part, &[apex as u32], &params).unwrap();
+        let plain = Flat::of(&part.mesh, &memo).unwrap();
+        let again = Flat::of_part(part, &[0], &params, &memo).unwrap();
+        let none = Flat::of_part(part, &[apex as u32], &params, &memo).unwrap();
         assert_eq!(
             none.pattern, plain.pattern,
             "no apex in the part: as flattened"
