@@ -23,6 +23,7 @@ mod features_shared;
 mod flatten_coarse;
 mod flatten_disk;
 mod flatten_injective;
+mod flatten_memo;
 mod flatten_minimax;
 mod flatten_seams;
 mod flatten_shared;
