@@ -285,10 +285,17 @@ pub(super) fn run(
     // the first start here, the others on threads of their own (not
     // rayon's pool: where another job's flattening holds its threads, a
     // start queued there would begin, and the nest return, only once
-    // they are free, past the deadline)
+    // they are free, past the deadline); a thread the system refuses is
+    // a start fewer
     let searched: Vec<Result<(Search, Stop), Fallback>> = std::thread::scope(|scope| {
+        let search = &search;
         let others: Vec<_> = (1..starts)
-            .map(|k| scope.spawn(move || search(k)))
+            .filter_map(|k| {
+                std::thread::Builder::new()
+                    .name("nest-start".into())
+                    .spawn_scoped(scope, move || search(k))
+                    .ok()
+            })
             .collect();
         let mut all = vec![search(0)];
         all.extend(others.into_iter().map(|h| {
