@@ -43,7 +43,6 @@ use jagua_rs::io::export::int_to_ext_transformation;
 use jagua_rs::io::ext_repr::{ExtItem, ExtOrientation, ExtRotation, ExtSPolygon, ExtShape};
 use jagua_rs::io::import::Importer;
 use jagua_rs::probs::spp::entities::{SPInstance, SPPlacement, SPProblem, Strip};
-use rayon::prelude::*;
 
 use super::separate::Separator;
 use super::simplify;
@@ -203,26 +202,45 @@ pub(super) fn run(
             angles: a.iter().map(|&d| d as f32).collect(),
         },
     };
-    // in parallel, each piece prepared only while there is time
-    let prepared: Vec<Option<Arc<Item>>> = (0..pieces.len())
-        .into_par_iter()
-        .map(|k| {
-            if Instant::now() >= deadline {
-                return Ok(None);
-            }
-            let item = ExtItem {
-                id: k as u64,
-                orientation: ExtOrientation {
-                    rotation: rotation.clone(),
-                    reflection_axes: if params.mirror { vec![0.0] } else { vec![] },
-                },
-                shape: ExtShape::SimplePolygon(ExtSPolygon(shape_of(
-                    &pieces[k], &hulls[k], shifts[k], grow, tol,
-                ))),
-                min_quality: None,
-            };
-            importer.import_item(&item, k).map(Some)
-        })
+    let starts = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .clamp(1, MAX_STARTS);
+    // each piece prepared only while there is time, a share of them per
+    // worker ([`side_by_side`])
+    let prepare = |k: usize| -> anyhow::Result<Option<Arc<Item>>> {
+        if Instant::now() >= deadline {
+            return Ok(None);
+        }
+        let item = ExtItem {
+            id: k as u64,
+            orientation: ExtOrientation {
+                rotation: rotation.clone(),
+                reflection_axes: if params.mirror { vec![0.0] } else { vec![] },
+            },
+            shape: ExtShape::SimplePolygon(ExtSPolygon(shape_of(
+                &pieces[k], &hulls[k], shifts[k], grow, tol,
+            ))),
+            min_quality: None,
+        };
+        importer.import_item(&item, k).map(Some)
+    };
+    let mut shares: Vec<Option<anyhow::Result<Option<Arc<Item>>>>> =
+        (0..pieces.len()).map(|_| None).collect();
+    for share in side_by_side(starts, |w| {
+        (w..pieces.len())
+            .step_by(starts)
+            .map(|k| (k, prepare(k)))
+            .collect::<Vec<_>>()
+    }) {
+        for (k, r) in share {
+            shares[k] = Some(r);
+        }
+    }
+    // (a worker the system gave no thread: its share here)
+    let prepared: Vec<Option<Arc<Item>>> = shares
+        .into_iter()
+        .enumerate()
+        .map(|(k, r)| r.unwrap_or_else(|| prepare(k)))
         .collect::<anyhow::Result<_>>()
         .map_err(engine)?;
     let done = prepared.iter().flatten().count();
@@ -259,9 +277,6 @@ pub(super) fn run(
     .map_err(engine)?;
     let instance = SPInstance::new(items.iter().map(|i| (i.clone(), 1)).collect(), strip);
     let orientations: Arc<Vec<Vec<Orientation>>> = Arc::new(orientations);
-    let starts = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .clamp(1, MAX_STARTS);
     let search = |k: usize| -> Result<(Search, Stop), Fallback> {
         let mut search = Search {
             problem: SPProblem::new(instance.clone()).map_err(engine)?,
@@ -282,31 +297,7 @@ pub(super) fn run(
         let stop = Separator::new(&mut search).explore().map_err(engine)?;
         Ok((search, stop))
     };
-    // the first start here, the others on threads of their own (not
-    // rayon's pool: where another job's flattening holds its threads, a
-    // start queued there would begin, and the nest return, only once
-    // they are free, past the deadline); a thread the system refuses is
-    // a start fewer
-    let searched: Vec<Result<(Search, Stop), Fallback>> = std::thread::scope(|scope| {
-        let search = &search;
-        let others: Vec<_> = (1..starts)
-            .filter_map(|k| {
-                std::thread::Builder::new()
-                    .name("nest-start".into())
-                    .spawn_scoped(scope, move || search(k))
-                    .ok()
-            })
-            .collect();
-        let mut all = vec![search(0)];
-        all.extend(others.into_iter().map(|h| {
-            h.join().unwrap_or_else(|_| {
-                Err(Fallback::Engine {
-                    message: "a search start panicked".into(),
-                })
-            })
-        }));
-        all
-    });
+    let searched: Vec<Result<(Search, Stop), Fallback>> = side_by_side(starts, search);
     // the shortest layout; else the first start's reason for none
     let mut best: Option<(Search, Stop)> = None;
     let mut first_error = None;
@@ -329,6 +320,30 @@ pub(super) fn run(
         Some((search, stop)) => Ok((search.placements(pieces, &shifts, params), stop)),
         None => Err(first_error.expect("at least one start")),
     }
+}
+
+/// `f(w)` for each worker `w` below `workers`: the first on this thread,
+/// the others on threads of their own. Not on rayon's pool: where another
+/// job's flattening holds its threads, work queued there begins (and the
+/// nest returns) only once they are free, past the deadline (the suite's
+/// `every_nest_checks_in_each_rotation_mode` took 21 s against a 3 s
+/// limit with the shapes prepared on the pool). A worker whose thread the
+/// system refuses, or that panics, is left out.
+fn side_by_side<R: Send>(workers: usize, f: impl Fn(usize) -> R + Sync) -> Vec<R> {
+    std::thread::scope(|scope| {
+        let f = &f;
+        let others: Vec<_> = (1..workers)
+            .filter_map(|w| {
+                std::thread::Builder::new()
+                    .name("nest".into())
+                    .spawn_scoped(scope, move || f(w))
+                    .ok()
+            })
+            .collect();
+        let mut all = vec![f(0)];
+        all.extend(others.into_iter().filter_map(|h| h.join().ok()));
+        all
+    })
 }
 
 /// The orientations sampled for `item`: the allowed angles (for free
