@@ -25,7 +25,6 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use flatcut::flatten::rim::Chain;
 use flatcut::flatten::{FlattenParams, flatten, hold_seams, minimax};
 use flatcut::mesh::Mesh;
 
@@ -140,17 +139,11 @@ fn bench_hold(
 ) {
     let tolerance = flatcut::params::RefineParams::default().seam_tolerance;
     let pattern = flatten(mesh, params, target).expect("the synthetic disk flattens");
-    let n = pattern.outline.len();
-    let edges: Vec<[u32; 2]> = (0..n / 4)
-        .map(|i| [pattern.outline[i], pattern.outline[(i + 1) % n]])
-        .collect();
-    let length = edges
-        .iter()
-        .map(|&[a, b]| {
-            flatcut::geometry::dist3(mesh.positions[a as usize], mesh.positions[b as usize])
-        })
-        .sum();
-    let chains = [Chain { edges, length }];
+    let chains = [flatcut::testing::outline_side(
+        mesh,
+        &pattern.outline,
+        pattern.outline.len() / 4,
+    )];
     let hold = || {
         hold_seams(
             black_box(mesh),

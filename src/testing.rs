@@ -230,3 +230,19 @@ pub fn from_tutte<R>(m: &Mesh, f: impl FnOnce(&Topology, &[Frame], Vec<[f64; 2]>
     );
     f(&topo, &fr, uv, slim)
 }
+
+/// The first `count` edges of `outline` (a pattern's outline loop on
+/// `mesh`) as one seam side at their 3D length.
+pub fn outline_side(mesh: &Mesh, outline: &[u32], count: usize) -> crate::flatten::rim::Chain {
+    let n = outline.len();
+    let edges: Vec<[u32; 2]> = (0..count)
+        .map(|i| [outline[i], outline[(i + 1) % n]])
+        .collect();
+    let length = edges
+        .iter()
+        .map(|&[a, b]| {
+            crate::geometry::dist3(mesh.positions[a as usize], mesh.positions[b as usize])
+        })
+        .sum();
+    crate::flatten::rim::Chain { edges, length }
+}

@@ -6,7 +6,8 @@ use std::f64::consts::PI;
 use flatcut::flatten::{FlattenParams, Pattern, flatten, hold_seams, minimax};
 use flatcut::mesh::Mesh;
 
-use crate::support::{outline_side, polar, side_off, target};
+use crate::support::{polar, side_off, target};
+use flatcut::testing::outline_side;
 
 /// A sphere cap of `degrees` from the pole, 16 rings of 48.
 fn cap(degrees: f64) -> Mesh {

@@ -7,7 +7,8 @@ use flatcut::flatten::{FlattenParams, Pattern, Start, flatten, hold_seams};
 use flatcut::mesh::Mesh;
 use flatcut::testing::hold_seams_by_ladder;
 
-use crate::support::{outline_side, polar, side_off, target};
+use crate::support::{polar, side_off, target};
+use flatcut::testing::outline_side;
 
 /// A 30° sphere cap, 16 rings of 48: its rim, held as one side, has the 3D
 /// length of 48 chords of the circle of radius sin 30°, `96 sin 60° sin(π/48)`.

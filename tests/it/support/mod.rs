@@ -192,19 +192,3 @@ pub fn side_off(side: &flatcut::flatten::rim::Chain, uv: &[[f64; 2]]) -> f64 {
         .sum();
     l2 / side.length - 1.0
 }
-
-/// The first `count` edges of `outline` (a pattern's outline loop on
-/// `mesh`) as one seam side at their 3D length.
-pub fn outline_side(mesh: &Mesh, outline: &[u32], count: usize) -> flatcut::flatten::rim::Chain {
-    let n = outline.len();
-    let edges: Vec<[u32; 2]> = (0..count)
-        .map(|i| [outline[i], outline[(i + 1) % n]])
-        .collect();
-    let length = edges
-        .iter()
-        .map(|&[a, b]| {
-            flatcut::geometry::dist3(mesh.positions[a as usize], mesh.positions[b as usize])
-        })
-        .sum();
-    flatcut::flatten::rim::Chain { edges, length }
-}
