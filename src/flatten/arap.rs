@@ -23,14 +23,11 @@
 use faer::Mat;
 use rayon::prelude::*;
 
-use super::FlattenError;
 use super::frames::{Frame, norm2, sub2};
 use super::rim::Rim;
 use super::solve::{Analysis, Assembly, Factored, Scratch};
+use super::{FlattenError, PAR_MIN_TRIANGLES};
 use crate::topology::Csr;
-
-/// Work per triangle below which the local step runs serially.
-const PAR_MIN_TRIANGLES: usize = 4096;
 
 /// The ARAP solver of one mesh: weights and the factored Laplacian, reusable
 /// for any number of runs from different starts.

@@ -129,9 +129,50 @@ pub(crate) fn cross2(a: [f64; 2], b: [f64; 2]) -> f64 {
     a[0] * b[1] - a[1] * b[0]
 }
 
+/// The share of the step to the nearest fold (a triangle's area zero)
+/// at which the line searches of `minimax` and `slim` start, where that is
+/// shorter than the full step (Smith & Schaefer 2015, §4).
+pub(crate) const STEP_SHARE: f64 = 0.9;
+
+/// Whether `a0 + a1 t + a2 t²` may have a root in `(0, reach]`: it is not
+/// positive at 0 or at `reach`, or it dips below zero between (a minimum
+/// inside, below zero). A few products, where the root itself
+/// takes a square root and a division: the line searches of
+/// `minimax` and `slim` work out the roots only where this holds, and
+/// look up to twice the farthest root that could shorten their step, so
+/// that rounding here cannot change it.
+pub(crate) fn zero_within(a0: f64, a1: f64, a2: f64, reach: f64) -> bool {
+    a0 <= 0.0
+        || a0 + reach * (a1 + reach * a2) <= 0.0
+        || (a2 > 0.0 && a1 < 0.0 && -a1 < 2.0 * a2 * reach && a1 * a1 >= 4.0 * a2 * a0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_zero_within_reach_of_known_quadratics() {
+        // 2 − 3t + t² = (1 − t)(2 − t): first zero at 1
+        assert!(zero_within(2.0, -3.0, 1.0, 1.0));
+        assert!(!zero_within(2.0, -3.0, 1.0, 0.9));
+        // (1 − t)²: touches zero at 1, positive at 2 (the minimum inside)
+        assert!(zero_within(1.0, -2.0, 1.0, 2.0));
+        assert!(!zero_within(1.0, -2.0, 1.0, 0.5));
+        // 1 − 2t, linear: zero at ½
+        assert!(zero_within(1.0, -2.0, 0.0, 0.5));
+        assert!(!zero_within(1.0, -2.0, 0.0, 0.4));
+        // 1 + t², 1 + t and 1 − t + t² (minimum ¾ at ½) never reach zero
+        assert!(!zero_within(1.0, 0.0, 1.0, 10.0));
+        assert!(!zero_within(1.0, 1.0, 0.0, 10.0));
+        assert!(!zero_within(1.0, -1.0, 1.0, 10.0));
+        // 1 + t − 2t² = (1 − t)(1 + 2t): zero at 1 only
+        assert!(zero_within(1.0, 1.0, -2.0, 1.0));
+        assert!(!zero_within(1.0, 1.0, -2.0, 0.99));
+        // a triangle already flat or folded at the start
+        assert!(zero_within(0.0, 1.0, 1.0, 1.0));
+        assert!(zero_within(-1.0, 3.0, 0.0, 1.0));
+    }
 
     #[test]
     fn frame_keeps_lengths_and_area_of_a_3d_triangle() {

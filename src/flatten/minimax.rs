@@ -23,7 +23,7 @@
 //!   triangle from its mirror image, and the orientation guard alone lets
 //!   a triangle approach zero area until every step is a sliver.
 use super::arap::ArapRun;
-use super::frames::{Frame, cross2, sub2};
+use super::frames::{Frame, STEP_SHARE, cross2, sub2, zero_within};
 use super::hold::worst;
 use super::{FlattenError, FlattenParams, Pattern, Prepared, REWEIGHT_RMS_COST, overlap, rim};
 use crate::mesh::Mesh;
@@ -190,7 +190,9 @@ impl<'a> Minimax<'a> {
                 d.iter_mut().zip(&g).for_each(|(d, g)| *d = -g);
                 slope = dot(&d, &g);
             }
-            let mut t = (0.9 * self.step_bound(x, &d)).min(1.0);
+            // (roots past 1 / STEP_SHARE give the full step: looked for
+            // up to twice that, so rounding cannot change the step)
+            let mut t = (STEP_SHARE * self.step_bound(x, &d, 2.0 / STEP_SHARE)).min(1.0);
             let fn_ = loop {
                 xn.iter_mut()
                     .zip(x.iter().zip(&d))
@@ -239,9 +241,13 @@ impl<'a> Minimax<'a> {
     }
 
     /// The largest step along `d` from `x` before a triangle's signed area
-    /// reaches zero (∞ where none does): the first positive root of the
-    /// area's quadratic in the step.
-    fn step_bound(&self, x: &[f64], d: &[f64]) -> f64 {
+    /// reaches zero: the first positive root of the area's quadratic in
+    /// the step, where it is at most `reach` (∞ where none is: the caller
+    /// takes no longer step). Only a triangle whose area may reach zero
+    /// within `reach` ([`zero_within`]) has its root worked out: the
+    /// same steps, and the descent's own share of mannequin-devil's job
+    /// (CPU samples, default config) 17.6 → 13.6 %.
+    fn step_bound(&self, x: &[f64], d: &[f64], reach: f64) -> f64 {
         let at = |v: &[f64], i: u32| [v[2 * i as usize], v[2 * i as usize + 1]];
         self.triangles
             .iter()
@@ -251,7 +257,11 @@ impl<'a> Minimax<'a> {
                 let a0 = cross2(e1, e2);
                 let a1 = cross2(e1, f2) + cross2(f1, e2);
                 let a2 = cross2(f1, f2);
-                first_root(a0, a1, a2)
+                if zero_within(a0, a1, a2, reach) {
+                    first_root(a0, a1, a2)
+                } else {
+                    f64::INFINITY
+                }
             })
             .fold(f64::INFINITY, f64::min)
     }
@@ -416,6 +426,8 @@ struct Work {
     y: Vec<Vec<f64>>,
     rho: Vec<f64>,
     alpha: Vec<f64>,
+    /// Per vertex, the initial matrix's inverse diagonal ([`Self::direction`]).
+    inverse: Vec<f64>,
     edges: EdgeScratch,
     /// The pattern at a trial step, in the file's units and placed, for
     /// [`Minimax::uncrossed`].
@@ -429,6 +441,7 @@ impl Work {
             y: Vec::with_capacity(MEMORY),
             rho: Vec::with_capacity(MEMORY),
             alpha: vec![0.0; MEMORY],
+            inverse: Vec::new(),
             edges: EdgeScratch::new(edges),
             placed: Vec::new(),
         }
@@ -483,22 +496,22 @@ impl Work {
         }
         let top = h.iter().copied().fold(0.0f64, f64::max);
         let floor = PRECONDITION_FLOOR * top;
-        let inv = |v: usize| {
-            if top > 0.0 {
-                1.0 / h[v].max(floor)
-            } else {
-                1.0
-            }
-        };
+        // (once per vertex, not per coordinate and use)
+        self.inverse.clear();
+        self.inverse.extend(
+            h.iter()
+                .map(|&h| if top > 0.0 { 1.0 / h.max(floor) } else { 1.0 }),
+        );
+        let inv = &self.inverse;
         if k > 0 {
             let (s, y) = (&self.s[k - 1], &self.y[k - 1]);
-            let yhy: f64 = y.iter().enumerate().map(|(c, y)| y * y * inv(c / 2)).sum();
+            let yhy: f64 = y.iter().enumerate().map(|(c, y)| y * y * inv[c / 2]).sum();
             let gamma = dot(s, y) / yhy;
             d.iter_mut()
                 .enumerate()
-                .for_each(|(c, d)| *d *= gamma * inv(c / 2));
+                .for_each(|(c, d)| *d *= gamma * inv[c / 2]);
         } else {
-            d.iter_mut().enumerate().for_each(|(c, d)| *d *= inv(c / 2));
+            d.iter_mut().enumerate().for_each(|(c, d)| *d *= inv[c / 2]);
         }
         for i in 0..k {
             let b = self.rho[i] * dot(&self.y[i], d);
@@ -742,5 +755,30 @@ mod tests {
         assert_eq!(first_root(1.0, 1.0, 0.0), f64::INFINITY);
         // 1 + t − 2t² = (1 − t)(1 + 2t): only t = 1 is ahead
         assert!((first_root(1.0, 1.0, -2.0) - 1.0).abs() < 1e-15);
+    }
+
+    /// The filter of [`Minimax::step_bound`] drops no root the step
+    /// depends on: wherever [`zero_within`] says no, the first root is
+    /// past the reach, over quadratics of every sign pattern.
+    #[test]
+    fn no_root_within_reach_is_dropped() {
+        let mut seed = 0x2545F4914F6CDD1Du64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64 * 4.0 - 2.0
+        };
+        let mut dropped = 0;
+        for _ in 0..200_000 {
+            let (a0, a1, a2) = (next().abs() + 1e-3, next() * 3.0, next());
+            let reach = 2.0 / STEP_SHARE;
+            if !zero_within(a0, a1, a2, reach) {
+                dropped += 1;
+                assert!(first_root(a0, a1, a2) > reach, "{a0} {a1} {a2}");
+            }
+        }
+        // (most quadratics are dropped: the filter does its job)
+        assert!(dropped > 50_000, "{dropped}");
     }
 }

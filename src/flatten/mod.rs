@@ -254,6 +254,11 @@ impl Reweigh<'_> {
     }
 }
 
+/// Triangles below which the per-triangle loops of ARAP's local step and
+/// of SLIM run serially: smaller pieces are flattened side by side
+/// already, and the pool's hand-off costs more than the loop.
+const PAR_MIN_TRIANGLES: usize = 4096;
+
 /// A reweighted round may raise `edge_rms` to at most this times plain
 /// ARAP's: the worst edge is bought down at a bounded price in the mean
 /// (on the developable cylinder an unbounded round traded edge_max 0.077

@@ -87,17 +87,14 @@
 use faer::Mat;
 use rayon::prelude::*;
 
-use super::FlattenError;
 use super::arap::ArapRun;
-use super::frames::{Frame, cross2, norm2, sub2};
+use super::frames::{Frame, STEP_SHARE, cross2, norm2, sub2, zero_within};
 use super::metrics::singular_values_2x2;
 use super::overlap::{crossing_edges, crossing_pairs};
 use super::rim::Rim;
 use super::solve::{Analysis, Assembly, Factored};
+use super::{FlattenError, PAR_MIN_TRIANGLES};
 use crate::topology::Csr;
-
-/// Work per triangle below which the per-triangle loops run serially.
-const PAR_MIN_TRIANGLES: usize = 4096;
 
 /// Halvings of a step before the run stops.
 const MAX_HALVINGS: usize = 30;
@@ -438,12 +435,19 @@ impl<'a> Slim<'a> {
             let d = tri.map(|v| sub2(target[v as usize], uv[v as usize]));
             let (e1, e2) = (sub2(p[1], p[0]), sub2(p[2], p[0]));
             let (f1, f2) = (sub2(d[1], d[0]), sub2(d[2], d[0]));
-            // twice the signed area along the step: a + b α + c α²
-            first_positive_root(
+            // twice the signed area along the step: a + b α + c α²; its
+            // root worked out only where it may shorten the step (up to
+            // twice as far, [`zero_within`])
+            let (a, b, c) = (
                 cross2(e1, e2),
                 cross2(e1, f2) + cross2(f1, e2),
                 cross2(f1, f2),
-            )
+            );
+            if zero_within(a, b, c, 2.0 / STEP_SHARE) {
+                first_positive_root(a, b, c)
+            } else {
+                f64::INFINITY
+            }
         };
         let first = if self.triangles.len() >= PAR_MIN_TRIANGLES {
             self.triangles
@@ -456,7 +460,7 @@ impl<'a> Slim<'a> {
                 .map(root)
                 .fold(f64::INFINITY, f64::min)
         };
-        (0.9 * first).min(1.0)
+        (STEP_SHARE * first).min(1.0)
     }
 
     /// `next` = `uv` moved towards `target` by the largest injective step,

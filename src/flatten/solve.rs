@@ -274,7 +274,7 @@ impl Factored {
             )
             .map_err(|e| {
                 FlattenError::Solver(format!(
-                    "Cholesky of the {n}×{n} matrix failed ({e:?}): the segment is probably not connected"
+                    "Cholesky of the {n}×{n} matrix failed ({e:?}): the segment is not connected, or its triangles are too thin for the solve (slivers whose angles are within rounding of 0° or 180°)"
                 ))
             })?;
         Ok(())
