@@ -27,6 +27,9 @@ pub enum InputProblem {
     /// The file ends before the data its header or syntax announced.
     #[error("truncated: {0}")]
     Truncated(String),
+    /// The file goes on past the data its header declared.
+    #[error("data past the end: {0}")]
+    TrailingData(String),
     /// A count in the header cannot fit in the file: refused before allocating.
     #[error("{what} count {count} needs at least {needed} bytes but only {available} follow")]
     CountBeyondFile {
@@ -42,6 +45,12 @@ pub enum InputProblem {
         index: i64,
         vertices: u64,
     },
+    /// A polygon face that crosses itself (or is not flat enough to lay
+    /// into its plane): no triangulation of it covers its area once.
+    #[error(
+        "face {face}, a polygon of {corners} corners, crosses itself: triangulate it in the exporter"
+    )]
+    SelfCrossing { face: u64, corners: usize },
     /// A vertex coordinate is NaN or infinite.
     #[error("vertex {vertex} has a non-finite coordinate ({value})")]
     NonFinite { vertex: u64, value: f64 },
@@ -65,6 +74,10 @@ pub enum Error {
     /// converts into this).
     #[error(transparent)]
     Flatten(Box<dyn std::error::Error + Send + Sync>),
+    /// A file flatcut wrote earlier (a finished job's pattern, read back
+    /// by `flatcut nest`) could not be read or is not what it wrote.
+    #[error("{}: cannot read: {message}", file.display())]
+    Read { file: PathBuf, message: String },
     /// Writing an output failed.
     #[error("{}: cannot write: {source}", file.display())]
     Output {

@@ -54,6 +54,7 @@ pub(super) fn clean(
         mut triangles,
         raw_vertices,
         exactly_welded,
+        ..
     } = parsed;
     check_range(&positions)?;
     if weld_tolerance > 0.0 || !exactly_welded {
@@ -201,6 +202,7 @@ mod tests {
             positions,
             triangles,
             exactly_welded: false,
+            polygons: Vec::new(),
         }
     }
 

@@ -83,12 +83,7 @@ impl Mesh {
     /// Area of triangle `f`.
     pub fn triangle_area(&self, f: usize) -> f64 {
         let [a, b, c] = self.corners(f);
-        let (u, v) = (sub(b, a), sub(c, a));
-        let n = [
-            u[1] * v[2] - u[2] * v[1],
-            u[2] * v[0] - u[0] * v[2],
-            u[0] * v[1] - u[1] * v[0],
-        ];
+        let n = cross(sub(b, a), sub(c, a));
         0.5 * (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt()
     }
 
@@ -117,6 +112,14 @@ impl Mesh {
 
 fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn cross(u: [f64; 3], v: [f64; 3]) -> [f64; 3] {
+    [
+        u[1] * v[2] - u[2] * v[1],
+        u[2] * v[0] - u[0] * v[2],
+        u[0] * v[1] - u[1] * v[0],
+    ]
 }
 
 /// Limits and welding applied while reading. Every count read from a file is
@@ -209,6 +212,8 @@ struct Parsed {
     raw_vertices: usize,
     /// True when `positions` holds no two exactly coincident points already.
     exactly_welded: bool,
+    /// The faces of more than three corners ([`fan_face`]).
+    polygons: Vec<Polygon>,
 }
 
 /// Reads a mesh file, format by extension, and cleans it (see [`read_bytes`]).
@@ -254,13 +259,15 @@ pub fn read_bytes(
     if bytes.is_empty() {
         return Err(input(InputProblem::Empty));
     }
-    let parsed = match format {
+    let mut parsed = match format {
         Format::Stl => stl::parse(bytes, opts),
         Format::Off => off::parse(bytes, opts),
         Format::Obj => obj::parse(bytes, opts),
         Format::Ply => ply::parse(bytes, opts),
     }
     .map_err(input)?;
+    let polygons = std::mem::take(&mut parsed.polygons);
+    untangle(&mut parsed, &polygons).map_err(input)?;
     let raw_vertices = parsed.raw_vertices;
     let raw_triangles = parsed.triangles.len();
     let (mesh, counts) = clean::clean(parsed, opts.weld_tolerance).map_err(input)?;
@@ -315,4 +322,103 @@ fn fan(polygon: &[u32], triangles: &mut Vec<[u32; 3]>) {
     if let Some((&first, rest)) = polygon.split_first() {
         triangles.extend(rest.windows(2).map(|w| [first, w[0], w[1]]));
     }
+}
+
+/// [`fan`] of face `face` of the file, remembered in `polygons` where it
+/// has more than three corners: [`untangle`] checks those once the
+/// positions are known.
+fn fan_face(
+    face: u64,
+    polygon: &[u32],
+    triangles: &mut Vec<[u32; 3]>,
+    polygons: &mut Vec<Polygon>,
+) {
+    if polygon.len() > 3 {
+        polygons.push(Polygon {
+            face,
+            first: triangles.len(),
+            corners: polygon.len(),
+        });
+    }
+    fan(polygon, triangles);
+}
+
+/// A face of more than three corners, as [`fan_face`] laid it into the
+/// triangles from `first`.
+#[derive(Debug, Clone, Copy)]
+struct Polygon {
+    face: u64,
+    first: usize,
+    corners: usize,
+}
+
+/// Triangulates again, by ear clipping (earcut on the polygon turned into
+/// its plane), each polygon whose fan folds: one of its triangles faces
+/// against the polygon's (Newell) normal, as from a concave corner. A fan
+/// of a concave polygon overlaps itself: a 40-corner star read so had
+/// 9.6 times its area, and was published as `cuttable` (adversarial
+/// run). A polygon that crosses itself, so that ear clipping does not
+/// cover its area exactly, is refused. Convex polygons keep their fan.
+fn untangle(parsed: &mut Parsed, polygons: &[Polygon]) -> Result<(), InputProblem> {
+    let mut cutter = earcut::Earcut::new();
+    let (mut corners, mut flat, mut ears) = (Vec::new(), Vec::new(), Vec::<u32>::new());
+    for p in polygons {
+        let fan = &parsed.triangles[p.first..p.first + p.corners - 2];
+        corners.clear();
+        corners.extend_from_slice(&fan[0]);
+        corners.extend(fan[1..].iter().map(|t| t[2]));
+        let at = |v: u32| parsed.positions[v as usize];
+        let normal = newell(corners.iter().map(|&v| at(v)));
+        let (mut against, mut spread) = (false, 0.0);
+        for t in fan {
+            let [a, b, c] = t.map(at);
+            let n = cross(sub(b, a), sub(c, a));
+            // (a fan triangle of no area, at a repeated or collinear
+            // corner, folds nothing: cleaning drops it)
+            against |= n[0] * normal[0] + n[1] * normal[1] + n[2] * normal[2] < 0.0;
+            spread += (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        }
+        // a polygon whose vector area is nothing beside its triangles'
+        // (a bow tie) crosses itself whichever way its fan turns
+        let no_area = (normal[0] * normal[0] + normal[1] * normal[1] + normal[2] * normal[2])
+            .sqrt()
+            <= 1e-9 * spread;
+        let folds = against || (spread > 0.0 && no_area);
+        if !folds {
+            continue;
+        }
+        let points: Vec<[f64; 3]> = corners.iter().map(|&v| at(v)).collect();
+        let crosses = || InputProblem::SelfCrossing {
+            face: p.face,
+            corners: p.corners,
+        };
+        if !earcut::utils3d::project3d_to_2d(&points, points.len(), &mut flat) {
+            return Err(crosses());
+        }
+        cutter.earcut(flat.iter().copied(), &[] as &[u32], &mut ears);
+        if ears.len() != 3 * (p.corners - 2)
+            || earcut::deviation(flat.iter().copied(), &[] as &[u32], &ears) > 1e-9
+        {
+            return Err(crosses());
+        }
+        for (t, ear) in parsed.triangles[p.first..p.first + p.corners - 2]
+            .iter_mut()
+            .zip(ears.chunks_exact(3))
+        {
+            *t = [ear[0], ear[1], ear[2]].map(|k| corners[k as usize]);
+        }
+    }
+    Ok(())
+}
+
+/// The Newell normal of a polygon's corners (its vector area, doubled).
+fn newell(points: impl Iterator<Item = [f64; 3]> + Clone) -> [f64; 3] {
+    let mut n = [0.0; 3];
+    let next = points.clone().skip(1).chain(points.clone().take(1));
+    for (p, q) in points.zip(next) {
+        n[0] += (p[1] - q[1]) * (p[2] + q[2]);
+        n[1] += (p[2] - q[2]) * (p[0] + q[0]);
+        n[2] += (p[0] - q[0]) * (p[1] + q[1]);
+    }
+    n
 }

@@ -3,13 +3,14 @@
 //! Polygons are fan-triangulated; every other statement (`vt`, `vn`, `o`,
 //! `g`, `usemtl`, `s`, ...) and `#` comments are skipped.
 use super::text::{Number, Scanner, shown};
-use super::{Parsed, ReadOptions, check_triangle_limit, fan};
+use super::{Parsed, ReadOptions, check_triangle_limit, fan_face};
 use crate::error::InputProblem;
 
 pub(super) fn parse(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputProblem> {
     let mut s = Scanner::new(bytes, Some(b'#'));
     let mut positions: Vec<[f64; 3]> = Vec::new();
     let mut triangles: Vec<[u32; 3]> = Vec::new();
+    let mut polygons = Vec::new();
     let mut polygon: Vec<u32> = Vec::new();
     // Faces read so far, and the largest positive index they use (checked
     // against the vertex count at the end: a face may precede its vertices).
@@ -73,7 +74,7 @@ pub(super) fn parse(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputPro
                     )));
                 }
                 check_triangle_limit((triangles.len() + polygon.len() - 2) as u64, opts)?;
-                fan(&polygon, &mut triangles);
+                fan_face(faces, &polygon, &mut triangles, &mut polygons);
                 faces += 1;
             }
             _ => {}
@@ -95,6 +96,7 @@ pub(super) fn parse(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputPro
         positions,
         triangles,
         exactly_welded: false,
+        polygons,
     })
 }
 

@@ -4,7 +4,7 @@
 //! ignored) and one face per line (`n i1 … in`, extra columns ignored).
 //! `#` starts a comment. Polygons are fan-triangulated.
 use super::text::{Scanner, shown};
-use super::{Parsed, ReadOptions, check_triangle_limit, fan};
+use super::{Parsed, ReadOptions, check_triangle_limit, fan_face};
 use crate::error::InputProblem;
 
 /// Fewest bytes a vertex line takes (`0 0 0\n`) and a face line (`3 0 1 2\n`).
@@ -57,6 +57,8 @@ pub(super) fn parse(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputPro
     }
 
     let mut triangles = Vec::with_capacity(nf);
+
+    let mut polygons = Vec::new();
     let mut polygon: Vec<u32> = Vec::new();
     for f in 0..nf {
         let n: u64 = s.number("a face's vertex count")?;
@@ -76,14 +78,16 @@ pub(super) fn parse(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputPro
             polygon.push(i as u32);
         }
         check_triangle_limit((triangles.len() + polygon.len() - 2) as u64, opts)?;
-        fan(&polygon, &mut triangles);
+        fan_face(f as u64, &polygon, &mut triangles, &mut polygons);
         s.next_line();
     }
+    s.end(&format!("the {nf} faces"))?;
     Ok(Parsed {
         positions,
         triangles,
         raw_vertices: nv,
         exactly_welded: false,
+        polygons,
     })
 }
 

@@ -6,7 +6,7 @@
 //! against the bytes that follow the header before anything is allocated.
 use super::text::{Number, Scanner, shown};
 use super::weld::vertex_id;
-use super::{Parsed, ReadOptions, check_triangle_limit, fan};
+use super::{Parsed, ReadOptions, check_triangle_limit, fan_face};
 use crate::error::InputProblem;
 
 /// A PLY scalar type.
@@ -96,6 +96,7 @@ pub(super) fn parse(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputPro
     // Both fit in memory: bounded by the file size just checked.
     let mut positions = Vec::with_capacity(nv as usize);
     let mut triangles = Vec::with_capacity(nf as usize);
+    let mut polygons = Vec::new();
     let mut reader = match encoding {
         Encoding::Ascii => Body::Ascii {
             s: Scanner::new(body, None),
@@ -149,7 +150,7 @@ pub(super) fn parse(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputPro
                                 }
                             }
                         }
-                        fan(&polygon, &mut triangles);
+                        fan_face(face, &polygon, &mut triangles, &mut polygons);
                         face += 1;
                     }
                 }
@@ -165,11 +166,13 @@ pub(super) fn parse(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputPro
             }
         }
     }
+    reader.end()?;
     Ok(Parsed {
         raw_vertices: positions.len(),
         positions,
         triangles,
         exactly_welded: false,
+        polygons,
     })
 }
 
@@ -318,7 +321,8 @@ fn check_counts(
                 what,
                 count: e.count,
                 needed: need,
-                available,
+                // what the elements before leave of the body, at least
+                available: (available + slack).saturating_sub(needed - need),
             });
         }
     }
@@ -449,6 +453,25 @@ impl Body<'_> {
             self.skip_scalar(item)?;
         }
         Ok(())
+    }
+
+    /// Refuses data after the last element the header declares (in
+    /// binary, anything but a trailing line break or blanks).
+    fn end(&mut self) -> Result<(), InputProblem> {
+        match self {
+            Body::Ascii { s, .. } => s.end("the elements"),
+            Body::Binary { bytes, pos, .. } => {
+                let rest = &bytes[*pos..];
+                if rest.iter().all(u8::is_ascii_whitespace) {
+                    Ok(())
+                } else {
+                    Err(InputProblem::TrailingData(format!(
+                        "{} bytes after the elements the header declares (its counts are short of the file, or two files run together)",
+                        rest.len()
+                    )))
+                }
+            }
+        }
     }
 
     fn malformed(&self, what: &str) -> InputProblem {

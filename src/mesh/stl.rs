@@ -2,7 +2,7 @@
 //! `84 + 50·n` (n from the header) and not by the word `solid`, which many
 //! binary exporters write into the 80-byte header. Corners are welded exactly
 //! while reading, so the raw triangle soup is never stored.
-use super::text::{Scanner, shown, starts_with_word};
+use super::text::{Scanner, shown, starts_with_word, without_bom};
 use super::weld::{Bits, ExactWelder};
 use super::{Parsed, ReadOptions, check_triangle_limit};
 use crate::error::InputProblem;
@@ -17,7 +17,7 @@ pub(super) fn parse(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputPro
         .map(|c| u64::from(u32::from_le_bytes([c[0], c[1], c[2], c[3]])));
     match claimed {
         Some(n) if HEADER + RECORD * n == len => parse_binary(bytes, n, opts),
-        _ if starts_with_word(bytes, b"solid") => parse_ascii(bytes, opts),
+        _ if starts_with_word(without_bom(bytes), b"solid") => parse_ascii(bytes, opts),
         None => Err(InputProblem::NotAMesh(format!(
             "{len} bytes is shorter than a binary STL header (84) and the text does not start with \"solid\""
         ))),
@@ -73,6 +73,7 @@ fn parse_binary(bytes: &[u8], n: u64, opts: &ReadOptions) -> Result<Parsed, Inpu
         triangles,
         raw_vertices: 3 * n,
         exactly_welded: true,
+        polygons: Vec::new(),
     })
 }
 
@@ -85,6 +86,8 @@ fn parse_ascii(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputProblem>
     let mut corners: Option<([u32; 3], usize)> = None;
     let mut raw_vertices = 0usize;
     let mut lower = [0u8; 8];
+    // (a file cut off between facets still parses: it must end its solid)
+    let (mut in_solid, mut in_facet) = (false, false);
     while let Some(tok) = s.token() {
         // Keywords in any case (some exporters write `SOLID`, `FACET`, ...).
         let keyword: &[u8] = match lower.get_mut(..tok.len()) {
@@ -97,6 +100,8 @@ fn parse_ascii(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputProblem>
         };
         match keyword {
             b"solid" | b"endsolid" | b"facet" => {
+                in_solid = keyword != b"endsolid";
+                in_facet = keyword == b"facet";
                 // A name, or `normal nx ny nz`: nothing we use.
                 s.next_line();
             }
@@ -138,22 +143,29 @@ fn parse_ascii(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputProblem>
                 }
                 _ => return Err(s.malformed("a facet without exactly three vertices")),
             },
-            b"endfacet" => {}
+            b"endfacet" => in_facet = false,
             _ => {
                 return Err(s.malformed(&format!("unexpected {:?} in ASCII STL", shown(tok))));
             }
         }
     }
-    if corners.is_some() {
+    if corners.is_some() || in_facet {
         return Err(InputProblem::Truncated(
             "the file ends inside a facet".into(),
         ));
+    }
+    if in_solid {
+        return Err(InputProblem::Truncated(format!(
+            "the file ends after {} facets with no \"endsolid\"",
+            triangles.len()
+        )));
     }
     Ok(Parsed {
         positions: welder.positions,
         triangles,
         raw_vertices,
         exactly_welded: true,
+        polygons: Vec::new(),
     })
 }
 

@@ -20,10 +20,13 @@ fn is_blank(b: u8) -> bool {
 }
 
 impl<'a> Scanner<'a> {
+    /// A cursor at the start of `bytes`, past a UTF-8 byte order mark
+    /// (some Windows editors and exporters write one; read as a token, it
+    /// hid an OBJ's first vertex and shifted every index after it).
     pub(crate) fn new(bytes: &'a [u8], comment: Option<u8>) -> Self {
         Scanner {
             bytes,
-            pos: 0,
+            pos: bytes.len() - without_bom(bytes).len(),
             line: 1,
             comment,
         }
@@ -132,6 +135,25 @@ impl<'a> Scanner<'a> {
     pub(crate) fn malformed(&self, what: &str) -> InputProblem {
         InputProblem::Malformed(format!("line {}: {what}", self.line))
     }
+
+    /// Refuses anything but blanks and comments after the data the
+    /// header `declared` (e.g. "the 100 faces"): a header whose counts
+    /// are short of the data would otherwise drop the rest unseen.
+    pub(crate) fn end(&mut self, declared: &str) -> Result<(), InputProblem> {
+        match self.token() {
+            None => Ok(()),
+            Some(t) => Err(InputProblem::TrailingData(format!(
+                "line {}: {:?} after {declared} the header declares (its counts are short of the file, or two files run together)",
+                self.line,
+                shown(t)
+            ))),
+        }
+    }
+}
+
+/// `bytes` without a leading UTF-8 byte order mark.
+pub(crate) fn without_bom(bytes: &[u8]) -> &[u8] {
+    bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes)
 }
 
 /// A token for an error message: lossy UTF-8, at most 40 bytes.

@@ -119,7 +119,8 @@ property float y\nproperty float z\nelement face 2000000\nproperty list uchar in
         InputProblem::CountBeyondFile {
             what: "PLY face",
             count: 2_000_000,
-            available: 36,
+            // (the 36 bytes are the vertices': none is left for a face)
+            available: 0,
             ..
         } => {}
         p => panic!("{p}"),
@@ -330,6 +331,167 @@ fn malformed_text() {
             InputProblem::Malformed(m) => assert!(m.starts_with("line "), "{m}"),
             p => panic!("{format:?}: {p}"),
         }
+    }
+}
+
+/// One unit square (two triangles) in each text format.
+fn square_texts() -> [(Vec<u8>, Format); 4] {
+    let facet = |a: [u8; 3]| {
+        let c = |v: u8| ["0 0 0", "1 0 0", "1 1 0", "0 1 0"][v as usize];
+        format!(
+            "facet normal 0 0 1\nouter loop\nvertex {}\nvertex {}\nvertex {}\nendloop\nendfacet\n",
+            c(a[0]),
+            c(a[1]),
+            c(a[2])
+        )
+    };
+    [
+        (
+            b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3\nf 1 3 4\n".to_vec(),
+            Format::Obj,
+        ),
+        (
+            b"OFF\n4 2 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n".to_vec(),
+            Format::Off,
+        ),
+        (
+            b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
+property float z\nelement face 2\nproperty list uchar int vertex_indices\nend_header\n\
+0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n"
+                .to_vec(),
+            Format::Ply,
+        ),
+        (
+            format!(
+                "solid sq\n{}{}endsolid sq\n",
+                facet([0, 1, 2]),
+                facet([0, 2, 3])
+            )
+            .into_bytes(),
+            Format::Stl,
+        ),
+    ]
+}
+
+/// A UTF-8 byte order mark before the text is skipped: read as a token it
+/// hid an OBJ's first vertex, every index after it one off, and the job
+/// published a mesh of five times the area (adversarial run).
+#[test]
+fn a_byte_order_mark_is_skipped() {
+    for (text, format) in square_texts() {
+        let plain = read_bytes(&text, format, Path::new("a"), &ReadOptions::default())
+            .unwrap_or_else(|e| panic!("{format:?}: {e}"))
+            .0;
+        let mut marked = b"\xEF\xBB\xBF".to_vec();
+        marked.extend(&text);
+        let read = read_bytes(&marked, format, Path::new("a"), &ReadOptions::default())
+            .unwrap_or_else(|e| panic!("{format:?} with a BOM: {e}"))
+            .0;
+        assert_eq!(read.positions, plain.positions, "{format:?}");
+        assert_eq!(read.triangles, plain.triangles, "{format:?}");
+        assert_eq!(read.triangle_count(), 2, "{format:?}");
+    }
+}
+
+/// A header whose counts are short of the data, or data run on past it,
+/// is refused: read as declared, half a mesh was published as `target`
+/// (adversarial run). Blanks, line breaks and comments after the end are
+/// fine.
+#[test]
+fn data_past_the_declared_end_is_refused() {
+    for (text, format) in square_texts() {
+        let mut fine = text.clone();
+        fine.extend(b"\n\n  \n");
+        read_bytes(&fine, format, Path::new("a"), &ReadOptions::default())
+            .unwrap_or_else(|e| panic!("{format:?}: {e}"));
+    }
+    let short_off = b"OFF\n4 1 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n# end\n";
+    let short_ply =
+        b"ply\nformat ascii 1.0\nelement vertex 4\nproperty float x\nproperty float y\n\
+property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n\
+0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3\n";
+    for (bytes, format) in [(&short_off[..], Format::Off), (&short_ply[..], Format::Ply)] {
+        match problem(bytes, format) {
+            InputProblem::TrailingData(m) => assert!(m.contains("after"), "{m}"),
+            p => panic!("{format:?}: {p}"),
+        }
+    }
+    let mut binary = b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n\
+property float y\nproperty float z\nend_header\n"
+        .to_vec();
+    binary.extend([0u8; 36 + 5]);
+    match problem(&binary, Format::Ply) {
+        InputProblem::TrailingData(m) => assert!(m.starts_with("5 bytes"), "{m}"),
+        p => panic!("{p}"),
+    }
+}
+
+/// An ASCII STL cut off between two facets parses: it must still end its
+/// solid (published as 25 of its 200 triangles, `target`, before).
+#[test]
+fn an_ascii_stl_cut_between_facets_is_truncated() {
+    let (text, _) = square_texts()[3].clone();
+    let text = String::from_utf8(text).unwrap();
+    let cut = &text[..text
+        .find("facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 1 0")
+        .unwrap()];
+    match problem(cut.as_bytes(), Format::Stl) {
+        InputProblem::Truncated(m) => assert!(m.contains("endsolid"), "{m}"),
+        p => panic!("{p}"),
+    }
+    let mid = &text[..text.rfind("endfacet").unwrap()];
+    assert!(matches!(
+        problem(mid.as_bytes(), Format::Stl),
+        InputProblem::Truncated(_)
+    ));
+}
+
+/// The area of a mesh read from `text`.
+fn area_of(text: &[u8], format: Format) -> f64 {
+    let (m, _) = read_bytes(text, format, Path::new("a"), &ReadOptions::default())
+        .unwrap_or_else(|e| panic!("{format:?}: {e}"));
+    (0..m.triangle_count()).map(|f| m.triangle_area(f)).sum()
+}
+
+/// A concave polygon face is triangulated by ear clipping, not fanned
+/// from its first corner: an L of area 3 whose first corner is the
+/// concave one (a fan from there covers 4, folded), in OBJ, OFF and PLY;
+/// a convex quad keeps its fan; a polygon that crosses itself (a bow
+/// tie) is refused, typed. A 40-corner star was read with 9.6 times its
+/// area and published (adversarial run).
+#[test]
+fn concave_polygons_are_ear_clipped_and_crossing_ones_refused() {
+    // the L: (1,1) is the reflex corner
+    let l = "1 1 0\n2 1 0\n2 2 0\n0 2 0\n0 0 0\n1 0 0\n";
+    let obj = format!(
+        "{}f 1 2 3 4 5 6\n",
+        l.lines().map(|v| format!("v {v}\n")).collect::<String>()
+    );
+    let off = format!("OFF\n6 1 0\n{l}6 0 1 2 3 4 5\n");
+    let ply = format!(
+        "ply\nformat ascii 1.0\nelement vertex 6\nproperty float x\nproperty float y\n\
+property float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n{l}6 0 1 2 3 4 5\n"
+    );
+    for (text, format) in [(obj, Format::Obj), (off, Format::Off), (ply, Format::Ply)] {
+        let a = area_of(text.as_bytes(), format);
+        assert!((a - 3.0).abs() < 1e-12, "{format:?}: area {a}");
+    }
+    // a convex quad: its fan, as before
+    let (quad, _) = read_bytes(
+        b"v 0 0 0\nv 2 0 0\nv 2 1 0\nv 0 1 0\nf 1 2 3 4\n",
+        Format::Obj,
+        Path::new("q"),
+        &ReadOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(quad.triangles, [[0, 1, 2], [0, 2, 3]]);
+    let bowtie = b"v 0 0 0\nv 1 1 0\nv 1 0 0\nv 0 1 0\nf 1 2 3 4\n";
+    match problem(bowtie, Format::Obj) {
+        InputProblem::SelfCrossing {
+            face: 0,
+            corners: 4,
+        } => {}
+        p => panic!("{p}"),
     }
 }
 
