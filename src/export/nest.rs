@@ -124,9 +124,9 @@ pub fn render_svg(pieces: &[Piece], nest: &Nest) -> String {
 /// `first_id + k` and label `job/NN`.
 pub fn read_job_pieces(job_dir: &Path, job: &str, first_id: usize) -> Result<Vec<Piece>> {
     let dir = job_dir.join("patterns");
-    let bad = |file: &Path, e: &dyn std::fmt::Display| Error::Output {
+    let bad = |file: &Path, e: &dyn std::fmt::Display| Error::Read {
         file: file.to_owned(),
-        source: std::io::Error::other(e.to_string()),
+        message: e.to_string(),
     };
     let mut files: Vec<(usize, std::path::PathBuf)> = std::fs::read_dir(&dir)
         .map_err(|e| bad(&dir, &e))?

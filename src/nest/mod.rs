@@ -321,6 +321,23 @@ pub enum NestError {
         sheet_width_mm: f64,
         spacing_mm: f64,
     },
+    #[error(
+        "piece {piece} is {length_mm:.3e} mm long, beyond the {max_mm} mm the nest works to (in f32, as jagua-rs does); a stray vertex of the scan, or the wrong [mesh] units?"
+    )]
+    TooLong {
+        piece: usize,
+        length_mm: f64,
+        max_mm: f64,
+    },
+    #[error(
+        "piece {piece} is {length_mm:.1} mm long and {width_mm:.3e} mm wide, its spacing included: more than {max_aspect} times longer than wide, beyond the nest's precision (f32)"
+    )]
+    TooThin {
+        piece: usize,
+        length_mm: f64,
+        width_mm: f64,
+        max_aspect: f64,
+    },
     #[error("piece {piece}: its outline has no points")]
     Empty { piece: usize },
     #[error("piece {piece}: its outline has a coordinate that is not a finite number")]
@@ -352,9 +369,26 @@ pub fn nest(pieces: &[Piece], params: &NestParams) -> Result<Nest, NestError> {
     })
 }
 
+/// The longest piece (its box's diagonal and the spacing, mm) the nest
+/// takes: jagua-rs works in f32, about 7 digits, and the check holds the
+/// spacing to 0.01 mm; past a kilometre its pole search did not return
+/// (a pattern 1e30 mm long, from a scan's stray vertex, took 6 GB) or
+/// panicked on a coordinate beyond f32 (1e39). A roll of material is at
+/// most a few tens of metres.
+pub const MAX_LENGTH_MM: f64 = 1e5;
+
+/// The most a piece may be longer than wide, both with the spacing
+/// (which the search's shape is grown by): jagua-rs's pole search splits
+/// its tree in f32 towards the width of the shape, and on a 1 m sliver a
+/// nanometre wide, laid with no spacing, it did not return. A pattern of
+/// a few metres by a millimetre is within it by far.
+const MAX_ASPECT: f64 = 1e5;
+
 /// Refuses what no nest can place: no pieces, an id twice, an outline
-/// without points or with a coordinate not finite, a piece wider than the
-/// sheet in every allowed rotation. Returns each piece's convex hull:
+/// without points or with a coordinate not finite, a piece too long or
+/// too thin for the engine's precision ([`MAX_LENGTH_MM`],
+/// [`MAX_ASPECT`]), a piece wider than the sheet in every allowed
+/// rotation. Returns each piece's convex hull:
 /// widths and boxes in any rotation are the hull's, measured in time
 /// linear in its vertices, not the outline's.
 fn validate(pieces: &[Piece], params: &NestParams) -> Result<Vec<Vec<[f64; 2]>>, NestError> {
@@ -376,7 +410,30 @@ fn validate(pieces: &[Piece], params: &NestParams) -> Result<Vec<Vec<[f64; 2]>>,
                 return Err(NestError::NotFinite { piece: p.id });
             }
             let hull = simplify::convex_hull(&p.outline);
-            let needs = narrowest(&hull, params.rotations).1 + 2.0 * params.spacing_mm;
+            let b = bounds(&hull);
+            let length = (b[2] - b[0]).hypot(b[3] - b[1]) + params.spacing_mm;
+            if length > MAX_LENGTH_MM {
+                return Err(NestError::TooLong {
+                    piece: p.id,
+                    length_mm: length,
+                    max_mm: MAX_LENGTH_MM,
+                });
+            }
+            let free = narrowest(&hull, Rotations::Free).1;
+            let width = free + params.spacing_mm;
+            if length > MAX_ASPECT * width {
+                return Err(NestError::TooThin {
+                    piece: p.id,
+                    length_mm: length,
+                    width_mm: width,
+                    max_aspect: MAX_ASPECT,
+                });
+            }
+            let allowed = match params.rotations {
+                Rotations::Free => free,
+                fixed => narrowest(&hull, fixed).1,
+            };
+            let needs = allowed + 2.0 * params.spacing_mm;
             if needs > params.sheet_width_mm {
                 return Err(NestError::TooWide {
                     piece: p.id,
@@ -480,10 +537,16 @@ fn shortest(hull: &[[f64; 2]], rotations: Rotations) -> f64 {
 /// The signed area (shoelace): positive counter-clockwise.
 pub fn polygon_area(pts: &[[f64; 2]]) -> f64 {
     let n = pts.len();
+    let Some(&o) = pts.first() else {
+        return 0.0;
+    };
+    // about the first point: far from the origin the products of
+    // coordinates cancel, and their rounding was the area (a segment at
+    // x = 1e30 came out at 5e11 times the sheet it lay on)
     0.5 * (0..n)
         .map(|i| {
             let (a, b) = (pts[i], pts[(i + 1) % n]);
-            a[0] * b[1] - b[0] * a[1]
+            (a[0] - o[0]) * (b[1] - o[1]) - (b[0] - o[0]) * (a[1] - o[1])
         })
         .sum::<f64>()
 }
@@ -511,6 +574,20 @@ pub(crate) fn bounds(pts: &[[f64; 2]]) -> [f64; 4] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_polygons_area_far_from_the_origin() {
+        let square = |o: f64| vec![[o, o], [o + 1.0, o], [o + 1.0, o + 1.0], [o, o + 1.0]];
+        assert_eq!(polygon_area(&square(0.0)), 1.0);
+        // products of coordinates near 1e12 round by 1e8: taken about the
+        // first point, the area is exact
+        assert_eq!(polygon_area(&square(1e12)), 1.0);
+        assert_eq!(
+            polygon_area(&square(1e12).into_iter().rev().collect::<Vec<_>>()),
+            -1.0
+        );
+        assert_eq!(polygon_area(&[]), 0.0);
+    }
 
     #[test]
     fn free_rotation_finds_the_exact_narrowest_angle() {

@@ -444,3 +444,37 @@ fn two_jobs_nest_on_one_sheet() {
         assert!(out.join(f).is_file(), "{f}");
     }
 }
+
+/// Pieces no sheet takes: a pattern 1e30 mm long (a scan's stray vertex
+/// far out, read as it is), one beyond f32 (1e39), and a 1 m sliver a
+/// nanometre wide laid with no spacing: jagua-rs's pole search, in f32,
+/// did not return on the first and the last (the first took 6 GB) and
+/// panicked on the second. They are refused, typed, at once; a sliver
+/// 1 m by 0.1 mm is nested.
+#[test]
+fn pieces_beyond_the_engines_precision_are_refused_at_once() {
+    let mut p = params(Rotations::Free, false);
+    let t = Instant::now();
+    for far in [1e30, 1e39] {
+        let pieces = [piece(1, vec![[0.0, 0.0], [far, 0.0], [0.5 * far, 1.0]])];
+        assert!(
+            matches!(nest(&pieces, &p), Err(NestError::TooLong { piece: 1, .. })),
+            "{far}"
+        );
+    }
+    p.spacing_mm = 0.0;
+    let strip = |w: f64| {
+        [piece(
+            2,
+            vec![[0.0, 0.0], [1000.0, 0.0], [1000.0, w], [0.0, w]],
+        )]
+    };
+    let err = nest(&strip(1e-6), &p).unwrap_err();
+    assert!(matches!(err, NestError::TooThin { piece: 2, .. }), "{err}");
+    assert!(
+        err.to_string().contains("piece 2 is 1000.0 mm long"),
+        "{err}"
+    );
+    assert!(t.elapsed().as_secs_f64() < 1.0, "{:?}", t.elapsed());
+    nest_in_time(&strip(0.1), &p);
+}
