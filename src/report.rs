@@ -188,6 +188,18 @@ pub struct DebrisReport {
     pub area_mm2: f64,
 }
 
+/// Above this share of the input's area left out as debris the summary
+/// warns: the pieces are not the whole scan.
+pub const DEBRIS_WARN_SHARE: f64 = 0.05;
+
+/// Above this share left out as debris the job is `defective`: most of
+/// the input is in components each under `[mesh] min_component_share`
+/// (a triangle soup, a scan shattered by a bad export), and the pieces
+/// are the largest shard of it, not the scan. 200,000 loose triangles
+/// were published as one triangle, `target`, with 99.998 % of the area
+/// left out (adversarial run).
+pub const MAX_DEBRIS_SHARE: f64 = 0.5;
+
 impl Summary {
     /// The verdict and figures of `pieces` and `seams`; `whole` gives the
     /// bounding box and the debris, `units` the conversion to mm.
@@ -225,11 +237,17 @@ impl Summary {
             flipped += d.flipped;
             overlaps += d.overlaps;
         }
+        let debris_share = if whole.area > 0.0 {
+            whole.debris.area / whole.area
+        } else {
+            0.0
+        };
         let verdict = if unflattened > 0
             || flipped > 0
             || overlaps > 0
             || unusable > 0
             || pieces.is_empty()
+            || debris_share > MAX_DEBRIS_SHARE
         {
             Verdict::Defective
         } else if in_target == pieces.len() && seams_over_tolerance == 0 {
@@ -266,7 +284,23 @@ impl Summary {
                 triangles: whole.debris.triangles,
                 area_mm2: whole.debris.area * k * k,
             },
-            warnings: units.implausible(largest).into_iter().collect(),
+            warnings: units
+                .implausible(largest)
+                .into_iter()
+                .chain((debris_share > DEBRIS_WARN_SHARE).then(|| {
+                    format!(
+                        "{:.1} % of the input's area ({} components, {} triangles, each under [mesh] min_component_share) is left out as debris: the pieces are not the whole scan{}",
+                        100.0 * debris_share,
+                        whole.debris.components,
+                        whole.debris.triangles,
+                        if debris_share > MAX_DEBRIS_SHARE {
+                            ", so the job is defective (a triangle soup, or a scan in shards?)"
+                        } else {
+                            ""
+                        }
+                    )
+                }))
+                .collect(),
         }
     }
 }
@@ -485,5 +519,41 @@ mod tests {
         // no seams (one uncut piece within the target): target
         let one = [piece(0, 0.01, 0, target)];
         assert_eq!(summary(&one, &[]).verdict, Verdict::Target);
+    }
+
+    /// The unit square with `left_out` times its area more in debris.
+    fn with_debris(left_out: f64) -> Whole {
+        let mut w = whole();
+        w.debris = crate::load::Debris {
+            components: 3,
+            triangles: 7,
+            area: left_out * w.area,
+        };
+        w.area += w.debris.area;
+        w
+    }
+
+    #[test]
+    fn a_job_that_leaves_most_of_its_input_out_as_debris_is_defective() {
+        let one = [piece(0, 0.01, 0, 0.02)];
+        let summary = |w: &Whole| Summary::of(&one, &[], w, Units::Mm, 0.02, 0.005);
+        // (the unit square is also warned of as implausibly small)
+        let debris = |s: &Summary| s.warnings.iter().find(|w| w.contains("debris")).cloned();
+        // 1 % of the area in specks: target, no word
+        let s = summary(&with_debris(1.0 / 99.0));
+        assert_eq!((s.verdict, debris(&s)), (Verdict::Target, None));
+        // 10 %: still target, with a warning that says how much
+        let s = summary(&with_debris(1.0 / 9.0));
+        assert_eq!(s.verdict, Verdict::Target);
+        let w = debris(&s).unwrap();
+        assert!(
+            w.starts_with("10.0 % of the input's area (3 components"),
+            "{w}"
+        );
+        assert!(!w.contains("defective"), "{w}");
+        // 60 %: the piece is not the scan
+        let s = summary(&with_debris(1.5));
+        assert_eq!(s.verdict, Verdict::Defective);
+        assert!(debris(&s).unwrap().contains("defective"));
     }
 }
