@@ -37,6 +37,16 @@ pub enum ConfigError {
 /// wait for each other.
 const MAX_WORKERS_PER_CORE: usize = 4;
 
+/// The closest notches a pattern may ask for, mm: one per 1e-12 mm of seam
+/// took 24 GB before the kernel killed the job (adversarial run); a
+/// cutter cannot place two notches closer anyway.
+pub const MIN_NOTCH_SPACING_MM: f64 = 1.0;
+
+/// The largest seam allowance or sheet thickness, mm: a thickness of 1e9
+/// mm laid the mid-surface out past any size and ran out of memory
+/// (adversarial run); no sheet cut flat is a metre thick.
+pub const MAX_SHEET_MM: f64 = 1000.0;
+
 /// `nest.time_limit_ms` above a minute is refused: the nest runs inside a
 /// job, and a job's throughput should not hang on it.
 const MAX_NEST_MS: u64 = 60_000;
@@ -504,11 +514,53 @@ impl Config {
                 return Err(invalid(key, &format!("{mm} must be finite and >= 0")));
             }
         }
-        if self.pattern.notch_spacing_mm == 0.0 {
+        if self.pattern.notch_spacing_mm < MIN_NOTCH_SPACING_MM {
             return Err(invalid(
                 "pattern.notch_spacing_mm",
-                "must be > 0 (the notches at a seam's ends are always there)",
+                &format!(
+                    "must be at least {MIN_NOTCH_SPACING_MM} mm (the notches at a seam's ends are always there)"
+                ),
             ));
+        }
+        for (key, mm) in [
+            ("pattern.seam_allowance_mm", self.pattern.seam_allowance_mm),
+            ("pattern.thickness_mm", self.pattern.thickness_mm),
+        ] {
+            if mm > MAX_SHEET_MM {
+                return Err(invalid(
+                    key,
+                    &format!("{mm} must be at most {MAX_SHEET_MM} mm"),
+                ));
+            }
+        }
+        for (key, x) in [
+            ("flatten.arap_tolerance", self.flatten.arap_tolerance),
+            (
+                "flatten.fallback_tolerance",
+                self.flatten.fallback_tolerance,
+            ),
+        ] {
+            if !(x > 0.0 && x.is_finite()) {
+                return Err(invalid(key, &format!("{x} must be finite and > 0")));
+            }
+        }
+        let p = &self.paths;
+        let folders = [
+            ("paths.inbox", &p.inbox),
+            ("paths.outbox", &p.outbox),
+            ("paths.failed", &p.failed),
+            ("paths.state", &p.state),
+        ];
+        for (i, (key, a)) in folders.iter().enumerate() {
+            if let Some((other, _)) = folders[i + 1..].iter().find(|(_, b)| b == a) {
+                return Err(invalid(
+                    key,
+                    &format!(
+                        "is the same folder as {other} ({}): a job's outputs or a failed input would be taken again as new input",
+                        a.display()
+                    ),
+                ));
+            }
         }
         if self.pattern.surface == crate::surface::Surface::Mid && self.pattern.thickness_mm == 0.0
         {
@@ -525,6 +577,16 @@ impl Config {
             if !(v >= 0.0 && v.is_finite()) {
                 return Err(invalid(key, &format!("{v} must be finite and >= 0")));
             }
+        }
+        if nest.sheet_width_mm > crate::nest::MAX_LENGTH_MM {
+            return Err(invalid(
+                "nest.sheet_width_mm",
+                &format!(
+                    "{} must be at most {} mm (the nest works in f32)",
+                    nest.sheet_width_mm,
+                    crate::nest::MAX_LENGTH_MM
+                ),
+            ));
         }
         if !(1..=MAX_NEST_MS).contains(&nest.time_limit_ms) {
             return Err(invalid(
@@ -672,10 +734,37 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("pattern.seam_allowance_mm"), "{e}");
-        let e = parse("[pattern]\nnotch_spacing_mm = 0\n")
-            .unwrap_err()
-            .to_string();
-        assert!(e.contains("pattern.notch_spacing_mm"), "{e}");
+        for bad in [
+            "[pattern]\nnotch_spacing_mm = 0\n",
+            "[pattern]\nnotch_spacing_mm = 1e-12\n",
+        ] {
+            let e = parse(bad).unwrap_err().to_string();
+            assert!(e.contains("pattern.notch_spacing_mm"), "{e}");
+        }
+        // values that passed and ran the job out of memory, or panicked
+        for (bad, key) in [
+            (
+                "[pattern]\nthickness_mm = 1e9\nsurface = \"mid\"\n",
+                "pattern.thickness_mm",
+            ),
+            (
+                "[pattern]\nseam_allowance_mm = 1e6\n",
+                "pattern.seam_allowance_mm",
+            ),
+            ("[nest]\nsheet_width_mm = 1e39\n", "nest.sheet_width_mm"),
+            (
+                "[flatten]\narap_tolerance = nan\n",
+                "flatten.arap_tolerance",
+            ),
+            (
+                "[paths]\ninbox = \"/srv/x\"\noutbox = \"/srv/x/\"\n",
+                "paths.inbox",
+            ),
+            ("[paths]\nfailed = \"var/inbox\"\n", "paths.inbox"),
+        ] {
+            let e = parse(bad).unwrap_err().to_string();
+            assert!(e.contains(key), "{bad}: {e}");
+        }
         assert!(parse("[pattern]\ngrain = \"w\"\n").is_err());
         let e = parse("[watch]\nextensions = [\".stl\"]\n")
             .unwrap_err()

@@ -85,7 +85,7 @@ impl Overrides {
 
 /// A threshold from the command line: a number, `positive`, or `qX`.
 fn parse_threshold(s: &str) -> Result<Threshold, String> {
-    let bad = || format!("{s:?}: expected a number, \"positive\" or qX with 0 <= X <= 1");
+    let bad = || format!("{s:?}: expected a finite number, \"positive\" or qX with 0 <= X <= 1");
     if s == "positive" {
         Ok(Threshold::Positive)
     } else if let Some(q) = s.strip_prefix('q') {
@@ -95,7 +95,13 @@ fn parse_threshold(s: &str) -> Result<Threshold, String> {
             .then_some(Threshold::Quantile(q))
             .ok_or_else(bad)
     } else {
-        s.parse().map(Threshold::Value).map_err(|_| bad())
+        // (not NaN or ±inf: a threshold no value is above or below; the
+        // config file refuses them too)
+        s.parse()
+            .ok()
+            .filter(|x: &f64| x.is_finite())
+            .map(Threshold::Value)
+            .ok_or_else(bad)
     }
 }
 
@@ -332,6 +338,10 @@ fn nest_jobs(
             return ExitCode::from(2);
         }
     };
+    if !(width.is_finite() && width > 0.0) {
+        eprintln!("flatcut nest: --width {width}: give the sheet's width in mm, above 0");
+        return ExitCode::from(2);
+    }
     config.nest.sheet_width_mm = width;
     if let Err(e) = config.validate(std::path::Path::new("the command line")) {
         eprintln!("flatcut nest: {e}");
@@ -565,8 +575,9 @@ fn print_inspection(
 
 /// `flatcut segment`: one job folder per input under `out`, named by the
 /// input's stem (`scan`, then `scan-2`, ... for inputs of the same stem in
-/// one run), each built under a temporary name and renamed into place
-/// (replacing an earlier run's folder of the same name). One summary line
+/// one run, or where that name holds something other than an earlier job
+/// folder, or the input), each built under a temporary name and renamed
+/// into place (replacing an earlier run's job folder of the same name). One summary line
 /// per input on stdout, the log on stderr. Exit 0 only if every input
 /// succeeded.
 fn segment(
@@ -605,8 +616,13 @@ fn segment(
             .file_stem()
             .map_or_else(|| "job".into(), |s| s.to_string_lossy().into_owned());
         let name = flatcut::fsutil::numbered_names(&stem)
-            .find(|n| !taken.contains(n))
+            .find(|n| !taken.contains(n) && replaceable(&out.join(n), input))
             .unwrap_or_else(|| stem.clone());
+        if name != stem && !taken.contains(&stem) {
+            tracing::warn!(file = %input.display(),
+                "{} is not a flatcut job folder, or holds the input: left as it is, the job goes to {name}",
+                out.join(&stem).display());
+        }
         let dest = out.join(&name);
         taken.insert(name);
         let line = match regular_file(input)
@@ -696,6 +712,27 @@ fn peak_rss_mb() -> f64 {
                 .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
         })
         .map_or(0.0, |kb| kb / 1024.0)
+}
+
+/// Whether the job folder of `input` may take the name `dest`: nothing is
+/// there, or an earlier job folder (its `report.json` written by
+/// flatcut) that does not hold `input`. Replacing whatever was there
+/// deleted a user's folder of the input's stem, the input in it
+/// (`flatcut segment --out OUT OUT/scan/scan.off`; adversarial run).
+fn replaceable(dest: &std::path::Path, input: &std::path::Path) -> bool {
+    let Ok(meta) = std::fs::symlink_metadata(dest) else {
+        return true;
+    };
+    let holds_input = match (dest.canonicalize(), input.canonicalize()) {
+        (Ok(d), Ok(i)) => i.starts_with(d),
+        _ => true,
+    };
+    let ours = meta.is_dir()
+        && std::fs::read(dest.join("report.json"))
+            .ok()
+            .and_then(|b| serde_json::from_slice::<serde_json::Value>(&b).ok())
+            .is_some_and(|r| r.get("flatcut_version").is_some());
+    ours && !holds_input
 }
 
 /// Runs one job into a temporary sibling of `dest` and publishes it.

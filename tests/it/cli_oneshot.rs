@@ -163,3 +163,94 @@ fn segment_refuses_zero_segments_naming_the_key() {
     assert_eq!(code, Some(2), "{stderr}");
     assert!(stderr.contains("cut.max_segments"), "{stderr}");
 }
+
+/// Thresholds that no value is above or below are refused on the command
+/// line as in the config file (`--eps1 nan` ran, its report saying
+/// `eps: null`).
+#[test]
+fn segment_refuses_thresholds_that_are_not_finite() {
+    let tmp = tempfile::tempdir().unwrap();
+    let input = tmp.path().join("t.stl");
+    fs::write(&input, TINY_STL).unwrap();
+    for (flag, value) in [("--eps1", "nan"), ("--eps3", "inf"), ("--eps4", "-inf")] {
+        let mut cmd = flatcut();
+        cmd.arg("segment")
+            .arg(&input)
+            .arg(format!("{flag}={value}"))
+            .arg("--out")
+            .arg(tmp.path().join("o"));
+        let (code, _, stderr) = run_with_limit(cmd, Duration::from_secs(20)).unwrap();
+        assert_eq!(code, Some(2), "{flag} {value}: {stderr}");
+        assert!(stderr.contains("finite number"), "{stderr}");
+    }
+    assert!(!tmp.path().join("o").exists());
+}
+
+/// `flatcut nest` says what is wrong: a sheet of no width (it exited 1
+/// with no word) and a folder that is no finished job (its error said
+/// "cannot write").
+#[test]
+fn nest_names_a_width_of_zero_and_a_folder_it_cannot_read() {
+    let tmp = tempfile::tempdir().unwrap();
+    let job = tmp.path().join("job");
+    fs::create_dir_all(job.join("patterns")).unwrap();
+    for width in ["0", "-3", "nan"] {
+        let mut cmd = flatcut();
+        cmd.args(["nest", "--width", width, "--out"])
+            .arg(tmp.path().join("o"))
+            .arg(&job);
+        let (code, _, stderr) = run_with_limit(cmd, Duration::from_secs(20)).unwrap();
+        assert_eq!(code, Some(2), "{width}: {stderr}");
+        assert!(stderr.contains("--width"), "{stderr}");
+    }
+    let mut cmd = flatcut();
+    cmd.args(["nest", "--width", "300", "--out"])
+        .arg(tmp.path().join("o"))
+        .arg(&job);
+    let (code, _, stderr) = run_with_limit(cmd, Duration::from_secs(20)).unwrap();
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains("patterns: cannot read: no patterns/segment_NN.dxf"),
+        "{stderr}"
+    );
+}
+
+/// A folder of the input's stem in OUT that is not a job folder of
+/// flatcut's, or that holds the input, is left as it is and the job takes
+/// the next name: it was replaced, the input and a user's file in it
+/// deleted. An earlier job folder there is still replaced.
+#[test]
+fn segment_replaces_only_its_own_job_folders() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path();
+    let mine = out.join("t");
+    fs::create_dir_all(&mine).unwrap();
+    let input = mine.join("t.stl");
+    fs::write(&input, TINY_STL).unwrap();
+    fs::write(mine.join("notes.txt"), b"keep").unwrap();
+    let run = |input: &std::path::Path| {
+        let mut cmd = flatcut();
+        cmd.arg("segment").arg(input).arg("--out").arg(out);
+        run_with_limit(cmd, Duration::from_secs(60)).unwrap()
+    };
+    let (code, _, stderr) = run(&input);
+    assert_eq!(code, Some(0), "{stderr}");
+    assert_eq!(fs::read(&input).unwrap(), TINY_STL);
+    assert_eq!(fs::read(mine.join("notes.txt")).unwrap(), b"keep");
+    assert!(out.join("t-2/report.json").is_file(), "{stderr}");
+    assert!(stderr.contains("not a flatcut job folder"), "{stderr}");
+    // from elsewhere, the same stem: t is still not ours, t-2 is replaced
+    let other = out.join("elsewhere");
+    fs::create_dir_all(&other).unwrap();
+    fs::write(other.join("t.stl"), TINY_STL).unwrap();
+    fs::write(out.join("t-2/marker"), b"earlier run").unwrap();
+    let (code, _, stderr) = run(&other.join("t.stl"));
+    assert_eq!(code, Some(0), "{stderr}");
+    assert!(
+        !out.join("t-2/marker").exists(),
+        "the earlier job folder is replaced"
+    );
+    assert!(out.join("t-2/report.json").is_file());
+    assert!(!out.join("t-3").exists());
+    assert_eq!(fs::read(mine.join("notes.txt")).unwrap(), b"keep");
+}
