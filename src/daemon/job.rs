@@ -26,7 +26,7 @@ use super::journal::{FailureRecord, JobDir, Journal, Step, now_rfc3339};
 use super::manifest;
 use super::outputs::{self, Folders};
 use crate::config::{Config, Duplicates};
-use crate::pipeline::{self, Stage};
+use crate::pipeline;
 use crate::report::Verdict;
 
 /// Everything an attempt needs, shared by all attempts until a reload.
@@ -384,8 +384,10 @@ fn run(ctx: &JobContext, job: &JobDir, gate: &Gate, journal: Journal) -> Outcome
         Ok(Ok(summary)) => publish_new(ctx, job, &mut journal, build, summary),
         Ok(Err(job_error)) => {
             build.remove();
-            if let (Stage::Write, crate::error::Error::Output { source, .. }) =
-                (job_error.stage, &job_error.error)
+            // (an output that cannot be written, the job folder's files
+            // or the nest's written after them: the outbox removed while
+            // the job ran sent a good input to failed/ from the nest stage)
+            if let crate::error::Error::Output { source, .. } = &job_error.error
                 && Trouble::of(source) != Trouble::Other
             {
                 return uncounted(job, &mut journal, "cannot write the job folder", source);

@@ -69,6 +69,15 @@ impl Folders {
     pub fn build_name(id: &str, attempt: u32) -> String {
         format!(".flatcut-{id}-a{attempt}")
     }
+
+    /// Whether `name` is one of [`Self::build_name`]'s.
+    pub fn is_build_name(name: &str) -> bool {
+        name.strip_prefix(".flatcut-")
+            .and_then(|rest| rest.rsplit_once("-a"))
+            .is_some_and(|(id, n)| {
+                !id.is_empty() && !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit())
+            })
+    }
 }
 
 /// An input already processed successfully, keyed by its sha256.

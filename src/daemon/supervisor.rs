@@ -27,6 +27,7 @@ use super::intake::Intake;
 use super::job::{self, Gate, JobContext, Outcome, Trouble};
 use super::journal::{self, JobDir, Step};
 use super::logging::{self, FilterHandle};
+use super::outputs::Folders;
 use super::queue::Queue;
 use super::schedule::Schedule;
 use super::status_writer::{Live, StatusWriter};
@@ -34,6 +35,10 @@ use super::systemd;
 use super::watcher::{Hint, InboxWatcher};
 use crate::config::Config;
 use crate::report::Verdict;
+
+/// Beyond `jobs.timeout_s`, how old a build folder no job in processing
+/// owns must be to be removed on start ([`Supervisor::recover`]).
+const ORPHAN_MARGIN: Duration = Duration::from_secs(60);
 
 /// How a job's waiter saw it end.
 enum Completion {
@@ -120,6 +125,37 @@ impl Supervisor {
         let stale_builds: Vec<_> = std::fs::read_dir(&self.ctx.folders.outbox)
             .map(|r| r.filter_map(Result::ok).map(|e| e.path()).collect())
             .unwrap_or_default();
+        // A build whose job is no longer in processing (it was failed
+        // after its attempts overran, before the service stopped) belongs
+        // to nothing: an overrun attempt's thread left it. Another
+        // instance sharing the outbox may be building one now, so only
+        // those older than any attempt may last are removed.
+        let prefixes: Vec<String> = found
+            .iter()
+            .map(|(job, _)| format!(".flatcut-{}-", job.id))
+            .collect();
+        let lasts = Duration::from_secs(self.config().jobs.timeout_s) + ORPHAN_MARGIN;
+        for p in &stale_builds {
+            let Some(name) = p.file_name().map(|n| n.to_string_lossy().into_owned()) else {
+                continue;
+            };
+            // (the name first: a long-running outbox holds many job
+            // folders, each not worth a stat)
+            let orphan =
+                Folders::is_build_name(&name) && !prefixes.iter().any(|pre| name.starts_with(pre));
+            let old = || {
+                std::fs::symlink_metadata(p)
+                    .and_then(|m| m.modified())
+                    .ok()
+                    .and_then(|t| t.elapsed().ok())
+                    .is_some_and(|age| age > lasts)
+            };
+            if orphan && old() {
+                tracing::warn!(folder = %p.display(), stage = "recover",
+                    "a build folder no job in processing owns (an attempt that overran); removed");
+                let _ = std::fs::remove_dir_all(p);
+            }
+        }
         for (job, mut journal) in found {
             let keep = match &journal.step {
                 Step::Publishing { built, .. } => Some(built.clone()),

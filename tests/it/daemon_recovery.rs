@@ -106,6 +106,18 @@ fn every_journal_step_left_by_a_crash_is_finished_once_on_start() {
         "again.off",
         Some(json!({"attempts": 1, "state": "running"})),
     );
+    // The build of a job that is not in processing any more (failed after
+    // its attempts overran, before the restart): left by its thread, older
+    // than an attempt may last (timeout_s, 600 by default). One made just
+    // now may be another instance's, building: it stays.
+    let orphan = outbox.join(".flatcut-J99-a2");
+    fs::create_dir_all(orphan.join("segments")).unwrap();
+    let hours_ago = std::time::SystemTime::now() - Duration::from_secs(7200);
+    fs::File::open(&orphan)
+        .and_then(|d| d.set_modified(hours_ago))
+        .unwrap();
+    let building = outbox.join(".flatcut-K1-a1");
+    fs::create_dir_all(&building).unwrap();
     // An empty job folder (crash between mkdir and the claim's rename).
     fs::create_dir_all(site.processing().join("J7")).unwrap();
     // Publishing, but the build folder was emptied (a publish that failed
@@ -172,10 +184,10 @@ fn every_journal_step_left_by_a_crash_is_finished_once_on_start() {
             "unfinished"
         ]
     );
-    assert!(
-        site.hidden_in_outbox().is_empty(),
-        "{:?}",
-        site.hidden_in_outbox()
+    assert_eq!(
+        site.hidden_in_outbox(),
+        [".flatcut-K1-a1"],
+        "only the recent orphan is left"
     );
     for (folder, recovered) in [
         ("pub", true),
