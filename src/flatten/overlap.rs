@@ -7,18 +7,34 @@ use super::frames::{cross2, sub2};
 
 /// Number of pairs of edges of the closed boundary loop `boundary` that
 /// share no vertex and cross properly: each has its ends strictly on
-/// opposite sides of the other's line, farther than a tolerance (1e-9 of the
-/// mean boundary edge length). Contacts within the tolerance are not
-/// overlaps: the two sides of a seam that closes up exactly (a flat annulus
-/// cut open) touch along the seam and meet at its ends, and such a pattern
-/// is cut with one knife stroke along the seam. A boundary that really runs
-/// over itself crosses properly somewhere, so nothing real is missed but a
-/// crossing exactly through a vertex, which floating point does not make.
+/// opposite sides of the other's line, farther than [`CONTACT`] of the
+/// boundary's extent (or 1e-9 of its mean edge, if that is more). Contacts
+/// within the tolerance are not overlaps: the two sides of a seam that
+/// closes up exactly (a flat annulus cut open) touch along the seam and meet
+/// at its ends, and such a pattern is cut with one knife stroke along the
+/// seam. A boundary that really runs over itself crosses properly
+/// somewhere, so nothing real is missed but a crossing exactly through a
+/// vertex, which floating point does not make, or one shallower than the
+/// tolerance, which no cutter resolves.
 pub fn crossing_pairs(uv: &[[f64; 2]], boundary: &[u32]) -> usize {
     let mut count = 0;
     for_each_crossing(uv, boundary, |_, _| count += 1);
     count
 }
+
+/// How deep, as a share of the boundary's extent (its bounding box's
+/// diagonal), two boundary edges may cross and still count as touching.
+///
+/// The two sides of a seam are laid out apart, each from its own triangles:
+/// where a piece's seams wind between many holes (the disk seams of a
+/// perforated plate), the few-1e-9 errors of its edges add up along them,
+/// and sides that should coincide cross by up to ~1e-5 of the piece
+/// (a 130 mm plate with 4096 holes, exact to edge_max 3.7e-9: 8085 such
+/// "overlaps" at 1e-9 of the mean edge, 124 at 1e-6, none at 1e-4 mm,
+/// 0.8e-6 of its extent), which made an exact pattern defective. 1e-5 of a
+/// piece is 1 µm on a 100 mm bolus and 20 µm on a 2 m panel: below any
+/// knife's or laser's resolution, so nothing a cutter could show is hidden.
+pub const CONTACT: f64 = 1e-5;
 
 /// The crossing pairs [`crossing_pairs`] counts, each as the two edges'
 /// vertices.
@@ -53,7 +69,8 @@ fn for_each_crossing(uv: &[[f64; 2]], boundary: &[u32], mut found: impl FnMut([u
     if !(lo[0].is_finite() && lo[1].is_finite() && hi[0].is_finite() && hi[1].is_finite()) {
         return;
     }
-    let tolerance = 1e-9 * total_len / m as f64;
+    let diagonal = (hi[0] - lo[0]).hypot(hi[1] - lo[1]);
+    let tolerance = (1e-9 * total_len / m as f64).max(CONTACT * diagonal);
     // Cells about the mean edge length, at most ~4 cells per edge.
     let extent = [(hi[0] - lo[0]).max(1e-300), (hi[1] - lo[1]).max(1e-300)];
     let mut cell = (total_len / m as f64).max(1e-300);
@@ -215,5 +232,26 @@ mod tests {
             [0.0, 1.0],
         ];
         assert_eq!(crossing_pairs(&crossed, &ring(7)), 1);
+    }
+
+    #[test]
+    fn sides_crossing_by_less_than_the_contact_share_touch() {
+        // the slit's sides crossed over each other by `depth` of the unit
+        // square's extent (its diagonal, √2): the side up to the slit's
+        // end passes `d` beyond the side down from it
+        let slit = |depth: f64| {
+            let d = depth * 2f64.sqrt();
+            [
+                [0.0, 0.0],
+                [0.5 + d, d],
+                [0.5, 0.5],
+                [0.5 - d, 0.0],
+                [1.0, 0.0],
+                [1.0, 1.0],
+                [0.0, 1.0],
+            ]
+        };
+        assert_eq!(crossing_pairs(&slit(0.5 * CONTACT), &ring(7)), 0);
+        assert_eq!(crossing_pairs(&slit(4.0 * CONTACT), &ring(7)), 1);
     }
 }

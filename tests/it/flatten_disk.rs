@@ -7,7 +7,7 @@ use flatcut::mesh::Mesh;
 use flatcut::surgery::make_disk;
 use flatcut::topology::Topology;
 
-use crate::support::{periodic_grid, target};
+use crate::support::{periodic_grid, quad_grid, target};
 
 /// A closed UV sphere: latitude rings plus two pole vertices.
 fn sphere(nu: usize, nv: usize) -> Mesh {
@@ -131,4 +131,29 @@ fn flatten_refuses_a_non_disk_and_two_components() {
             .to_string()
             .contains("2 connected components")
     );
+}
+
+#[test]
+fn a_perforated_plate_flattens_exactly_without_overlaps() {
+    // a 60 mm plate of 1 mm cells with a square hole in every other cell of
+    // every other row (841 holes): the disk seams wind between the holes,
+    // and their sides, laid out apart, must touch, not overlap (at 1e-9 of
+    // the mean edge this exact pattern counted 1000s of overlaps)
+    let n = 60;
+    let grid = quad_grid(n, n, false, false, |i, j| [i as f64, j as f64, 0.0]);
+    let hole = |c: usize| {
+        let (i, j) = (c % n, c / n);
+        i % 2 == 1 && j % 2 == 1 && i < n - 1 && j < n - 1
+    };
+    let triangles: Vec<[u32; 3]> = (grid.triangles.chunks(2).enumerate())
+        .filter(|(c, _)| !hole(*c))
+        .flat_map(|(_, t)| t.iter().copied())
+        .collect();
+    let plate = Mesh::new(grid.positions, triangles);
+    assert_eq!(Topology::build(&plate).boundary_loops.len(), 1 + 29 * 29);
+    let d = make_disk(&plate).unwrap();
+    assert!(is_disk(&d.mesh));
+    let p = flatten(&d.mesh, &FlattenParams::default(), target()).unwrap();
+    assert!(p.distortion.edge_max < 1e-6, "{:?}", p.distortion);
+    assert_eq!((p.distortion.flipped, p.distortion.overlaps), (0, 0));
 }
