@@ -44,6 +44,14 @@ pub struct Arap<'a> {
     laplacian: Factored,
 }
 
+/// The RMS relative strain (`√(E / scale)`, [`Arap::scale`]) below which a
+/// pattern is exact and ARAP stops: at that level the energy's relative
+/// change is rounding noise and never falls below the tolerance, so a
+/// developable piece (a flat plate with 4096 holes, exact to edge_rms
+/// 1.8e-10 from its start) ran all of `arap_max_iterations` for nothing.
+/// 1e-9 is a nanometre per metre, nine orders below any target.
+pub const EXACT_STRAIN: f64 = 1e-9;
+
 /// What a run did.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ArapRun {
@@ -127,6 +135,24 @@ impl<'a> Arap<'a> {
         self.laplacian.refactor(&assembly)?;
         self.pin_terms = pin_terms;
         Ok(())
+    }
+
+    /// `Σ_t Σ_k |w_k| |e_k|²`: the energy of a pattern whose every edge is
+    /// off by its whole length, so that `E / scale` is a squared relative
+    /// strain.
+    fn scale(&self) -> f64 {
+        self.frames
+            .iter()
+            .zip(&self.weights)
+            .map(|(f, w)| {
+                (0..3)
+                    .map(|k| {
+                        let e = sub2(f.corners[(k + 1) % 3], f.corners[(k + 2) % 3]);
+                        w[k].abs() * (e[0] * e[0] + e[1] * e[1])
+                    })
+                    .sum::<f64>()
+            })
+            .sum()
     }
 
     /// Local step for every triangle: its best rotation `(cos θ, sin θ)` for
@@ -231,8 +257,10 @@ impl<'a> Arap<'a> {
     }
 
     /// Iterate from `uv` (in place) until the relative energy change is below
-    /// `tolerance` or `max_iterations` global solves were made.
+    /// `tolerance`, the pattern is exact ([`EXACT_STRAIN`]), or
+    /// `max_iterations` global solves were made.
     pub fn run(&self, uv: &mut [[f64; 2]], max_iterations: usize, tolerance: f64) -> ArapRun {
+        let exact = EXACT_STRAIN * EXACT_STRAIN * self.scale();
         let mut rot = vec![[1.0, 0.0]; self.triangles.len()];
         let mut rim = self.rim.targets();
         let mut rhs = Mat::<f64>::zeros(uv.len(), 2);
@@ -247,7 +275,7 @@ impl<'a> Arap<'a> {
             let energy = self.local_step(uv, &mut rot, &mut rim);
             run.energy = energy;
             let change = (previous - energy).abs() / previous.max(f64::MIN_POSITIVE);
-            if energy == 0.0 || change < tolerance {
+            if energy <= exact || change < tolerance {
                 run.converged = true;
                 break;
             }

@@ -213,3 +213,19 @@ fn reweighted_rounds_lower_the_worst_edge_of_a_sphere_cap_at_a_bounded_rms_cost(
     assert_eq!((r.flipped, r.overlaps), (0, 0));
     assert!(reweighted.arap_iterations <= FlattenParams::default().arap_max_iterations);
 }
+
+#[test]
+fn an_exactly_developable_piece_stops_as_soon_as_it_is_exact() {
+    // a half cylinder of flat quads: polyhedrally developable, its LSCM
+    // start is exact to rounding, and the energy's relative change from
+    // there is noise that never falls below arap_tolerance (ALSTOM's piece
+    // 1 ran all 100 iterations from edge_max 1.4e-12 to 7.1e-14)
+    let m = grid(40, 20, |u, v| {
+        let a = std::f64::consts::PI * u;
+        [a.cos(), a.sin(), 2.0 * v]
+    });
+    let p = flatten(&m, &params(), target()).unwrap();
+    assert!(p.distortion.edge_max < 1e-9, "{:?}", p.distortion);
+    assert!(p.arap_converged);
+    assert!(p.arap_iterations <= 2, "{} iterations", p.arap_iterations);
+}
