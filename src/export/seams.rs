@@ -7,6 +7,7 @@ use std::collections::HashMap;
 use std::sync::Mutex;
 
 use rayon::prelude::*;
+use rustc_hash::FxHashMap;
 use sha2::{Digest, Sha256};
 
 use super::SegmentPattern;
@@ -99,24 +100,28 @@ pub fn sides(patterns: &[SegmentPattern]) -> Vec<Seam> {
         })
         .collect();
     for p in patterns {
-        for seam in &p.disk.seams {
-            // the seam's edges as segment vertices, each way: one lip of
-            // the slit runs along them forwards, the other backwards
-            let mut lip: HashMap<(u32, u32), usize> = HashMap::new();
+        // every seam's edges as segment vertices, each way: one lip of the
+        // slit runs along them forwards, the other backwards; then one pass
+        // over the outline sorts its edges into the seams' lips (a pass
+        // per seam took 4e8 lookups on a plate with 9801 holes)
+        let seams = &p.disk.seams;
+        let mut lip: FxHashMap<(u32, u32), (usize, usize)> = FxHashMap::default();
+        for (k, seam) in seams.iter().enumerate() {
             for w in seam.vertices.windows(2) {
-                lip.insert((w[0], w[1]), 0);
-                lip.insert((w[1], w[0]), 1);
+                lip.insert((w[0], w[1]), (k, 0));
+                lip.insert((w[1], w[0]), (k, 1));
             }
-            let outline = &p.pattern.outline;
-            let mut lips = [Vec::new(), Vec::new()];
-            for i in 0..outline.len() {
-                let (u, v) = (outline[i], outline[(i + 1) % outline.len()]);
-                let key = (p.disk.origin[u as usize], p.disk.origin[v as usize]);
-                if let Some(&s) = lip.get(&key) {
-                    lips[s].push((u, v));
-                }
+        }
+        let mut lips = vec![[Vec::new(), Vec::new()]; seams.len()];
+        let outline = &p.pattern.outline;
+        for i in 0..outline.len() {
+            let (u, v) = (outline[i], outline[(i + 1) % outline.len()]);
+            let key = (p.disk.origin[u as usize], p.disk.origin[v as usize]);
+            if let Some(&(k, s)) = lip.get(&key) {
+                lips[k][s].push((u, v));
             }
-            let [l0, l1] = lips;
+        }
+        for (seam, [l0, l1]) in seams.iter().zip(lips) {
             out.push(Seam {
                 kind: if seam.dart {
                     SeamKind::Dart
