@@ -184,47 +184,83 @@ fn shortest_path(
     source: &[bool],
     target: &[bool],
 ) -> Option<Vec<u32>> {
-    let n = mesh.vertex_count();
-    let mut dist = vec![f64::INFINITY; n];
-    let mut parent = vec![NONE; n];
-    let mut heap = BinaryHeap::new();
-    for v in 0..n {
-        if source[v] {
-            dist[v] = 0.0;
-            heap.push((std::cmp::Reverse(Key(0.0)), v as u32));
-        }
+    let mut search = Search::new(mesh.vertex_count());
+    for v in (0..source.len()).filter(|&v| source[v]) {
+        search.add_source(v as u32);
     }
-    while let Some((std::cmp::Reverse(Key(d)), v)) = heap.pop() {
-        if d > dist[v as usize] {
-            continue;
-        }
-        if target[v as usize] {
-            let mut path = Vec::new();
-            let mut x = v;
-            while parent[x as usize] != NONE {
-                let p = parent[x as usize];
-                path.push(edge_id(topo, p, x)?);
-                x = p;
-            }
-            return Some(path);
-        }
-        for &w in topo.vertex_neighbors.row(v as usize) {
-            // never run along a loop's boundary: seams go through the interior
-            if source[w as usize] {
-                continue;
-            }
-            let nd = d + dist3(mesh.positions[v as usize], mesh.positions[w as usize]);
-            if nd < dist[w as usize] {
-                dist[w as usize] = nd;
-                parent[w as usize] = v;
-                heap.push((std::cmp::Reverse(Key(nd)), w));
-            }
-        }
-    }
-    None
+    search.nearest(mesh, topo, source, target)
 }
 
-/// Genus 0, several loops: join each loop in turn to the set already joined.
+/// A multi-source Dijkstra that can be resumed with more sources: a vertex
+/// made a source later only lowers distances, and every vertex whose
+/// distance drops is queued again, so each [`Search::nearest`] settles the
+/// target nearest to all sources so far without starting over. Joining a
+/// plate's 9801 holes one by one from scratch was 60 % of its job (each
+/// search re-seeded with every vertex joined so far).
+struct Search {
+    dist: Vec<f64>,
+    parent: Vec<u32>,
+    heap: BinaryHeap<(std::cmp::Reverse<Key>, u32)>,
+}
+
+impl Search {
+    fn new(n: usize) -> Self {
+        Self {
+            dist: vec![f64::INFINITY; n],
+            parent: vec![NONE; n],
+            heap: BinaryHeap::new(),
+        }
+    }
+
+    fn add_source(&mut self, v: u32) {
+        self.dist[v as usize] = 0.0;
+        self.parent[v as usize] = NONE;
+        self.heap.push((std::cmp::Reverse(Key(0.0)), v));
+    }
+
+    /// Runs until a vertex with `target[v]` is settled and returns its path
+    /// (edges) back to a source; never through a `source` vertex (seams go
+    /// through the interior, not along a loop's boundary), which must be
+    /// the vertices given to [`Self::add_source`].
+    fn nearest(
+        &mut self,
+        mesh: &Mesh,
+        topo: &Topology,
+        source: &[bool],
+        target: &[bool],
+    ) -> Option<Vec<u32>> {
+        while let Some((std::cmp::Reverse(Key(d)), v)) = self.heap.pop() {
+            if d > self.dist[v as usize] {
+                continue;
+            }
+            if target[v as usize] {
+                let mut path = Vec::new();
+                let mut x = v;
+                while self.parent[x as usize] != NONE {
+                    let p = self.parent[x as usize];
+                    path.push(edge_id(topo, p, x)?);
+                    x = p;
+                }
+                return Some(path);
+            }
+            for &w in topo.vertex_neighbors.row(v as usize) {
+                if source[w as usize] {
+                    continue;
+                }
+                let nd = d + dist3(mesh.positions[v as usize], mesh.positions[w as usize]);
+                if nd < self.dist[w as usize] {
+                    self.dist[w as usize] = nd;
+                    self.parent[w as usize] = v;
+                    self.heap.push((std::cmp::Reverse(Key(nd)), w));
+                }
+            }
+        }
+        None
+    }
+}
+
+/// Genus 0, several loops: join each loop in turn to the set already joined
+/// (one [`Search`], resumed with each loop and path it joins).
 fn join_loops(mesh: &Mesh, topo: &Topology) -> Vec<u32> {
     let n = mesh.vertex_count();
     let mut loop_of = vec![NONE; n];
@@ -233,18 +269,25 @@ fn join_loops(mesh: &Mesh, topo: &Topology) -> Vec<u32> {
             loop_of[v as usize] = i as u32;
         }
     }
+    let mut search = Search::new(n);
     let mut joined = vec![false; n];
+    let join = |v: u32, joined: &mut [bool], search: &mut Search| {
+        if !joined[v as usize] {
+            joined[v as usize] = true;
+            search.add_source(v);
+        }
+    };
     for &v in &topo.boundary_loops[0] {
-        joined[v as usize] = true;
+        join(v, &mut joined, &mut search);
     }
     let mut target: Vec<bool> = loop_of.iter().map(|&l| l != NONE && l != 0).collect();
     let mut cut = Vec::new();
-    while let Some(path) = shortest_path(mesh, topo, &joined, &target) {
+    while let Some(path) = search.nearest(mesh, topo, &joined, &target) {
         // the path's far end lies on a new loop: join that loop and the path
         let mut reached = NONE;
         for &e in &path {
             for v in topo.edges[e as usize] {
-                joined[v as usize] = true;
+                join(v, &mut joined, &mut search);
                 if target[v as usize] {
                     reached = loop_of[v as usize];
                 }
@@ -255,7 +298,7 @@ fn join_loops(mesh: &Mesh, topo: &Topology) -> Vec<u32> {
             break;
         }
         for &v in &topo.boundary_loops[reached as usize] {
-            joined[v as usize] = true;
+            join(v, &mut joined, &mut search);
             target[v as usize] = false;
         }
     }

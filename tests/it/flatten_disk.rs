@@ -153,6 +153,11 @@ fn a_perforated_plate_flattens_exactly_without_overlaps() {
     assert_eq!(Topology::build(&plate).boundary_loops.len(), 1 + 29 * 29);
     let d = make_disk(&plate).unwrap();
     assert!(is_disk(&d.mesh));
+    // each hole is joined by the shortest path there is, one 1 mm edge to
+    // the outline or to a hole already joined
+    let length: f64 = d.seams.iter().map(|s| s.length).sum();
+    assert_eq!(d.seams.len(), 29 * 29);
+    assert!((length - 841.0).abs() < 1e-9, "{length}");
     let p = flatten(&d.mesh, &FlattenParams::default(), target()).unwrap();
     assert!(p.distortion.edge_max < 1e-6, "{:?}", p.distortion);
     assert_eq!((p.distortion.flipped, p.distortion.overlaps), (0, 0));
