@@ -287,6 +287,12 @@ impl Summary {
             warnings: units
                 .implausible(largest)
                 .into_iter()
+                .chain((whole.non_orientable_components > 0).then(|| {
+                    format!(
+                        "{} component(s) of the input cannot be oriented (one-sided, like a Möbius band): each was cut open where its triangles disagree, a cut the scan does not have and `seams` does not list",
+                        whole.non_orientable_components
+                    )
+                }))
                 .chain((debris_share > DEBRIS_WARN_SHARE).then(|| {
                     format!(
                         "{:.1} % of the input's area ({} components, {} triangles, each under [mesh] min_component_share) is left out as debris: the pieces are not the whole scan{}",

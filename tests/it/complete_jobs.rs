@@ -584,3 +584,45 @@ fn seams_match_the_objs(dir: &Path, tolerance: Option<f64>) {
         assert!(f(&s["mismatch"]) <= worst);
     }
 }
+
+/// A one-sided band (a Möbius strip of 60 × 4 quads, 200 mm across) is
+/// cut open where its triangles disagree, flattened, and the report says
+/// that cut was made.
+#[test]
+fn a_one_sided_band_is_cut_open_and_the_report_says_so() {
+    let (around, across) = (60usize, 4usize);
+    let mut positions = Vec::new();
+    for i in 0..around {
+        let a = std::f64::consts::TAU * i as f64 / around as f64;
+        for j in 0..=across {
+            let s = 20.0 * (j as f64 / across as f64 - 0.5);
+            let r = 100.0 + s * (a / 2.0).cos();
+            positions.push([r * a.cos(), r * a.sin(), s * (a / 2.0).sin()]);
+        }
+    }
+    let id = |i: usize, j: usize| (i * (across + 1) + j) as u32;
+    let mut triangles = Vec::new();
+    for i in 0..around {
+        for j in 0..across {
+            // the last column meets the first turned over: j ↔ across − j
+            let (c, d) = if i + 1 < around {
+                (id(i + 1, j), id(i + 1, j + 1))
+            } else {
+                (id(0, across - j), id(0, across - j - 1))
+            };
+            triangles.push([id(i, j), c, d]);
+            triangles.push([id(i, j), d, id(i, j + 1)]);
+        }
+    }
+    let dir = tempfile::tempdir().expect("temp dir");
+    let input = dir.path().join("band.off");
+    write_off(&input, &Mesh::new(positions, triangles)).expect("write");
+    let out = dir.path().join("out");
+    let run = segment(&[&input], &out, None);
+    let job = out.join("band");
+    assert_complete(&run, &job);
+    let r = report(&job);
+    assert_eq!(u(&r["whole"]["non_orientable_components"]), 1);
+    let warnings = r["summary"]["warnings"].to_string();
+    assert!(warnings.contains("cannot be oriented"), "{warnings}");
+}
