@@ -84,6 +84,19 @@ impl Build {
         self.outbox.join(&self.name)
     }
 
+    /// `message` with every path written through the handle named by the
+    /// folder's path in the outbox instead: a `/proc/self/fd/N/...` in a
+    /// failure reason names nothing the user can find.
+    pub fn shown(&self, message: &str) -> String {
+        if self.dir == self.path() {
+            return message.to_owned();
+        }
+        message.replace(
+            &self.dir.display().to_string(),
+            &self.path().display().to_string(),
+        )
+    }
+
     /// Whether `outbox/name` is this folder (not a link or another folder).
     fn is_at(&self, name: &str) -> io::Result<bool> {
         let out = fsutil::open_dir(&self.outbox)?;
@@ -121,5 +134,27 @@ impl Build {
         if self.is_at(&self.name).unwrap_or(false) {
             let _ = fs::remove_dir_all(self.path());
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Build;
+
+    #[test]
+    fn a_message_names_a_written_file_by_the_outbox_not_the_handle() {
+        let outbox = tempfile::tempdir().unwrap();
+        let build = Build::create(outbox.path(), ".build-job-1").unwrap();
+        let file = build.dir().join("segments").join("segment_00.obj");
+        let message = format!("{}: cannot write: Input/output error", file.display());
+        let shown = build.shown(&message);
+        let expected = outbox.path().join(".build-job-1/segments/segment_00.obj");
+        assert_eq!(
+            shown,
+            format!("{}: cannot write: Input/output error", expected.display())
+        );
+        assert!(!shown.contains("/proc/self/fd"), "{shown}");
+        build.remove();
+        assert!(!outbox.path().join(".build-job-1").exists());
     }
 }

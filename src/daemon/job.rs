@@ -383,19 +383,22 @@ fn run(ctx: &JobContext, job: &JobDir, gate: &Gate, journal: Journal) -> Outcome
         }
         Ok(Ok(summary)) => publish_new(ctx, job, &mut journal, build, summary),
         Ok(Err(job_error)) => {
-            build.remove();
+            // Name the input as dropped, not its place in processing/, and
+            // a file of the job folder by the build folder's name.
+            let reason = build
+                .shown(&job_error.to_string())
+                .replace(&input.display().to_string(), &job.name);
             // (an output that cannot be written, the job folder's files
             // or the nest's written after them: the outbox removed while
             // the job ran sent a good input to failed/ from the nest stage)
-            if let crate::error::Error::Output { source, .. } = &job_error.error
+            if let crate::error::Error::Output { file, source } = &job_error.error
                 && Trouble::of(source) != Trouble::Other
             {
-                return uncounted(job, &mut journal, "cannot write the job folder", source);
+                let what = format!("cannot write {}", build.shown(&file.display().to_string()));
+                build.remove();
+                return uncounted(job, &mut journal, &what, source);
             }
-            // Name the input as dropped, not its place in processing/.
-            let reason = job_error
-                .to_string()
-                .replace(&input.display().to_string(), &job.name);
+            build.remove();
             fail(
                 ctx,
                 job,
