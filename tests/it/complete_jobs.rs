@@ -267,6 +267,86 @@ fn report_counts_are_those_of_the_written_files() {
     );
 }
 
+/// Nothing in the pipeline depends on the scan's size: the elephant (closed,
+/// cut by the paper and refined) scaled ×8, which is exact in binary, gives
+/// the same pieces bit for bit: every distortion figure and seam mismatch
+/// equal, every length ×8 (but for the last bit of a sum). An absolute tolerance anywhere (a length, an area, a step) would
+/// show here as another cut or another pattern. (×10 or ×1000 round every
+/// coordinate, and the iterative stages then take other paths within their
+/// tolerances: a head scan's worst edge_max 0.04670 against 0.04627 at ×10.)
+#[test]
+fn a_scan_scaled_by_a_power_of_two_gives_the_same_pieces_bit_for_bit() {
+    let input = shared_mesh!("elephant.off");
+    let (mesh, _) = read(&input, &ReadOptions::default()).expect("elephant reads");
+    let dir = tempfile::tempdir().expect("temp dir");
+    let scaled = Mesh::new(
+        mesh.positions.iter().map(|p| p.map(|c| c * 8.0)).collect(),
+        mesh.triangles.clone(),
+    );
+    let (one, eight) = (dir.path().join("one.off"), dir.path().join("eight.off"));
+    write_off(&one, &mesh).expect("write");
+    write_off(&eight, &scaled).expect("write");
+    let out = dir.path().join("out");
+    for file in [&one, &eight] {
+        let run = segment(&[file], &out, None);
+        assert_complete(&run, &out.join(file.file_stem().expect("stem")));
+    }
+    let (a, b) = (report(&out.join("one")), report(&out.join("eight")));
+    for key in [
+        "verdict",
+        "pieces",
+        "worst_edge_max",
+        "edge_rms",
+        "worst_edge_p99",
+    ] {
+        assert_eq!(a["summary"][key], b["summary"][key], "{key}");
+    }
+    // lengths and areas summed in mm may differ in their last bit
+    let same = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
+    let (sa, sb) = (
+        a["segments"].as_array().expect("segments"),
+        b["segments"].as_array().expect("segments"),
+    );
+    assert_eq!(sa.len(), sb.len());
+    assert!(
+        sa.len() > 1,
+        "the elephant is cut: the test covers the cuts"
+    );
+    for (x, y) in sa.iter().zip(sb) {
+        for key in ["vertices", "triangles", "darts", "piece", "distortion"] {
+            assert_eq!(x[key], y[key], "segment {}: {key}", x["id"]);
+        }
+        let lengths = |s: &serde_json::Value| -> Vec<f64> {
+            s["disk_seams"]
+                .as_array()
+                .expect("disk seams")
+                .iter()
+                .map(f)
+                .collect()
+        };
+        let (la, lb) = (lengths(x), lengths(y));
+        assert_eq!(la.len(), lb.len(), "segment {}", x["id"]);
+        for (l, m) in la.iter().zip(&lb) {
+            assert!(same(l * 8.0, *m), "segment {}: {l} ×8 against {m}", x["id"]);
+        }
+        assert!(
+            same(f(&x["area_3d"]) * 64.0, f(&y["area_3d"])),
+            "segment {}",
+            x["id"]
+        );
+    }
+    let (ca, cb) = (
+        a["seams"].as_array().expect("seams"),
+        b["seams"].as_array().expect("seams"),
+    );
+    assert_eq!(ca.len(), cb.len());
+    for (x, y) in ca.iter().zip(cb) {
+        assert_eq!(x["pieces"], y["pieces"]);
+        assert!(same(f(&x["length_3d"]) * 8.0, f(&y["length_3d"])));
+        assert_eq!(x["mismatch"], y["mismatch"]);
+    }
+}
+
 /// A scan in metres with `units = "m"` gives the patterns, in mm, of the
 /// same scan scaled ×1000 in mm; without the key the size is flagged.
 #[test]
