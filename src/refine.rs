@@ -624,8 +624,12 @@ fn climb<'a>(
         best = slots[kept].take().expect("the kept state is in its slot");
         (best.cut_ms, best.flatten_ms, best.threads) = clocks;
     }
-    best.paper_stops(top);
-    best.budget_spent(top);
+    // (a segmentation stopped as needless may have pieces not flattened
+    // yet, and is thrown away: nothing to say of its budget)
+    if !best.needless() {
+        best.paper_stops(top);
+        best.budget_spent(top);
+    }
     Ok(best)
 }
 

@@ -248,6 +248,25 @@ fn a_plane_is_not_refined() {
     assert!(p.refused.iter().any(|r| matches!(r, Refusal::Uncut { .. })));
 }
 
+/// A surface of as many components as `max_segments` whose uncut patterns
+/// meet the target: the segmentation climbing beside it is stopped as
+/// needless, perhaps before it flattened its pieces, and the plan is the
+/// uncut one. (Its budget was then checked on pieces with no pattern: a
+/// panic in most runs of a flat grid at `--max-segments 1`, depending on
+/// which side of the race came first, so the plan is made many times.)
+#[test]
+fn a_segmentation_stopped_as_needless_is_not_judged_on_pieces_it_did_not_flatten() {
+    let m = grid(10, 10, |u, v| [100.0 * u, 100.0 * v, 0.0]);
+    let topo = Topology::build(&m);
+    let mut params = JobParams::default();
+    params.cut.max_segments = 1;
+    for _ in 0..40 {
+        let p = plan(&m, &topo, &vec![true; m.vertex_count()], &params).unwrap();
+        assert_eq!(p.segments.len(), 1);
+        assert!(p.refused.iter().any(|r| matches!(r, Refusal::Uncut { .. })));
+    }
+}
+
 #[test]
 fn badness_orders_flaws_before_distortion() {
     let b = |flaws, edge_max, edge_rms| Badness {
