@@ -89,8 +89,10 @@ pub(super) fn clean(
     Ok((Mesh::new(positions, triangles), counts))
 }
 
-/// Two corners are the same vertex, or the cross product of two edges is
-/// exactly zero (collinear or coincident corners).
+/// Two corners are the same vertex, or the triangle's area is zero in f64:
+/// the cross product of two edges is zero (collinear or coincident
+/// corners) or so small that its squared length underflows (a sliver
+/// 1e-200 wide: its area, normal and stretch would be 0, NaN and ∞).
 fn is_degenerate(positions: &[[f64; 3]], [a, b, c]: [u32; 3]) -> bool {
     if a == b || b == c || a == c {
         return true;
@@ -103,7 +105,7 @@ fn is_degenerate(positions: &[[f64; 3]], [a, b, c]: [u32; 3]) -> bool {
         u[2] * v[0] - u[0] * v[2],
         u[0] * v[1] - u[1] * v[0],
     ];
-    n == [0.0; 3]
+    !(n[0] * n[0] + n[1] * n[1] + n[2] * n[2] > 0.0)
 }
 
 /// Removes every triangle whose vertex set (in any order) an earlier one
@@ -233,6 +235,21 @@ mod tests {
         );
         assert_eq!(mesh.vertex_count(), 4);
         assert_eq!(mesh.triangles, vec![[0, 1, 2], [0, 2, 3]]);
+    }
+
+    #[test]
+    fn a_sliver_whose_area_underflows_is_degenerate() {
+        let p = vec![
+            [90.0, 0.0, 0.0],
+            [100.0, 0.0, 0.0],
+            [95.0, -1e-200, 0.0],
+            [95.0, 10.0, 0.0],
+        ];
+        // (the sliver's cross product, (0, 0, -1e-199), is not zero; its
+        // squared length is)
+        let (mesh, counts) = clean(parsed(p, vec![[0, 2, 1], [0, 1, 3]]), 0.0).unwrap();
+        assert_eq!(counts.degenerate, 1);
+        assert_eq!(mesh.triangles.len(), 1);
     }
 
     #[test]
