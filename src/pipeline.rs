@@ -95,6 +95,9 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
     };
     let mut timings = Timings::new(input);
 
+    // (read first: the reader refuses a file over `max_bytes` before it
+    // reads it, where hashing a 32 GB sparse file took 73 s)
+    let mut loaded = load(input, &params.read).map_err(stage(Stage::Load))?;
     let sha256 = crate::fsutil::sha256_file(input).map_err(|e| JobError {
         stage: Stage::Load,
         file: input.to_owned(),
@@ -103,7 +106,6 @@ pub fn run(input: &Path, params: &JobParams, job_dir: &Path) -> Result<JobSummar
             problem: InputProblem::Io(e),
         },
     })?;
-    let mut loaded = load(input, &params.read).map_err(stage(Stage::Load))?;
     let k = params.read.units.mm_per_unit();
     let surface = match params.pattern.mid_offset(k) {
         Some(offset) => {

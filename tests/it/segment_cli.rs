@@ -146,6 +146,29 @@ fn one_bad_input_fails_the_run_but_not_the_others() {
     assert!(bad.exists(), "the bad input is kept");
 }
 
+/// A file over the size limit is refused before any of it is read: a
+/// sparse 64 GiB file (no disk used) was hashed whole first, 73 s for
+/// 32 GiB, before the reader said it was too large.
+#[test]
+fn a_file_over_the_size_limit_is_refused_before_it_is_read() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let huge = dir.path().join("huge.stl");
+    std::fs::File::create(&huge)
+        .and_then(|f| f.set_len(64 << 30))
+        .expect("a sparse file");
+    let out = dir.path().join("out");
+    let start = std::time::Instant::now();
+    let run = segment(&[&huge], &out);
+    let secs = start.elapsed().as_secs_f64();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert_eq!(run.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("huge.stl") && err.contains("over the configured limit"),
+        "{err}"
+    );
+    assert!(secs < 10.0, "refused after {secs:.1} s");
+}
+
 #[test]
 fn developable_cylinder_comes_out_as_one_piece() {
     let input = shared_mesh!("cylinder_locally_refined.off");
