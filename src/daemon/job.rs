@@ -165,11 +165,23 @@ enum Unworkable {
     NotRegular(&'static str),
     #[error("{file}: cannot read: {error}")]
     Unreadable { file: String, error: io::Error },
+    /// Over `[mesh] max_bytes`: refused before it is hashed (the reader's
+    /// refusal, which a sparse file of 64 GiB reached after minutes).
+    #[error("{file}: file size in bytes is {bytes}, over the configured limit of {limit}")]
+    TooLarge {
+        file: String,
+        bytes: u64,
+        limit: u64,
+    },
 }
 
 /// Marks the start of an attempt in the journal (attempts + 1, sha256 on the
 /// first one). `Ok(Err(why))` when the input itself cannot be worked on.
-fn begin(job: &JobDir, mut journal: Journal) -> io::Result<Result<Journal, Unworkable>> {
+fn begin(
+    job: &JobDir,
+    mut journal: Journal,
+    max_bytes: u64,
+) -> io::Result<Result<Journal, Unworkable>> {
     let meta = fs::symlink_metadata(job.input())?;
     let kind = meta.file_type();
     if !kind.is_file() {
@@ -181,6 +193,13 @@ fn begin(job: &JobDir, mut journal: Journal) -> io::Result<Result<Journal, Unwor
             "a special file (FIFO, socket or device)"
         };
         return Ok(Err(Unworkable::NotRegular(what)));
+    }
+    if meta.len() > max_bytes {
+        return Ok(Err(Unworkable::TooLarge {
+            file: job.name.clone(),
+            bytes: meta.len(),
+            limit: max_bytes,
+        }));
     }
     if journal.sha256.is_none() {
         match crate::fsutil::sha256_file(&job.input()) {
@@ -334,7 +353,7 @@ fn publishing(ctx: &JobContext, job: &JobDir, built: &Path, dest: &Path) -> Opti
 /// Runs the pipeline into a new build folder and publishes it (or fails
 /// the input).
 fn run(ctx: &JobContext, job: &JobDir, gate: &Gate, journal: Journal) -> Outcome {
-    let mut journal = match begin(job, journal) {
+    let mut journal = match begin(job, journal, ctx.params.read.max_bytes) {
         Ok(Ok(j)) => j,
         Ok(Err(refused)) => {
             let mut j = match job.load() {

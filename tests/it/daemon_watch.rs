@@ -660,6 +660,37 @@ fn hidden_temporary_unknown_and_special_files_are_not_processed() {
     }
 }
 
+/// A file over `[mesh] max_bytes` fails at once with the reader's words,
+/// before it is hashed: a sparse 64 GiB file (no disk used) held its job
+/// slot for minutes while the journal's sha256 read it.
+#[test]
+fn a_file_over_the_size_limit_fails_without_being_read() {
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    site.create_inbox();
+    let _service = site.start(None);
+    // made sparse in place (a copy would write the 64 GiB), then renamed in
+    let upload = site.inbox().join(".huge.stl.upload");
+    fs::File::create(&upload)
+        .and_then(|f| f.set_len(64 << 30))
+        .unwrap();
+    fs::rename(&upload, site.inbox().join("huge.stl")).unwrap();
+    assert!(
+        wait_for(Duration::from_secs(20), || site.failed_inputs().len() == 1),
+        "{}",
+        site.stderr()
+    );
+    let reason = site.error_json("huge.stl")["reason"]
+        .as_str()
+        .unwrap()
+        .to_owned();
+    assert!(
+        reason.contains("huge.stl") && reason.contains("over the configured limit"),
+        "{reason}"
+    );
+}
+
 #[test]
 fn same_content_under_another_name_is_skipped_when_configured_and_logged() {
     let patch = shared_mesh!("patch-01.off");
