@@ -105,7 +105,7 @@ fn is_degenerate(positions: &[[f64; 3]], [a, b, c]: [u32; 3]) -> bool {
         u[2] * v[0] - u[0] * v[2],
         u[0] * v[1] - u[1] * v[0],
     ];
-    !(n[0] * n[0] + n[1] * n[1] + n[2] * n[2] > 0.0)
+    n[0] * n[0] + n[1] * n[1] + n[2] * n[2] == 0.0
 }
 
 /// Removes every triangle whose vertex set (in any order) an earlier one
