@@ -85,9 +85,12 @@ pub fn render(
         .fold(0.0, f64::max)
         .max(1e-9);
     let (at, [lw, lh]) = layout(&sizes, 0.08 * total);
-    let scale = ((WIDTH as f64 - 2.0 * PAD as f64) / lw.max(1e-9)) as f32; // px per mm
+    // px per mm, and every length times it, in f64: a part 1e40 mm across
+    // is beyond f32 (its height was ∞, its image blank), and its scale
+    // below f32's smallest (the height NaN, the image not made)
+    let scale = (WIDTH as f64 - 2.0 * PAD as f64) / lw.max(1e-9);
     let text_h = 2.5 * GLYPH;
-    let height = (lh as f32 * scale + 2.0 * PAD + 2.0 * text_h)
+    let height = (lh * scale + 2.0 * f64::from(PAD) + 2.0 * f64::from(text_h))
         .ceil()
         .clamp(64.0, 16000.0) as u32;
     let mut pix = Pixmap::new(WIDTH, height).ok_or("cannot allocate the preview image")?;
@@ -100,16 +103,17 @@ pub fn render(
     for (k, v) in views.iter().enumerate() {
         // pattern mm (y up) → pixels (y down); one row of text above each
         let (ox, oy) = (
-            PAD + at[k][0] as f32 * scale,
-            PAD + text_h + at[k][1] as f32 * scale,
+            f64::from(PAD) + at[k][0] * scale,
+            f64::from(PAD + text_h) + at[k][1] * scale,
         );
         let b = boxes[k];
         let px = |p: [f64; 2]| {
             [
-                ox + ((p[0] * mm_per_unit - b[0]) as f32) * scale,
-                oy + ((b[3] - p[1] * mm_per_unit) as f32) * scale,
+                (ox + (p[0] * mm_per_unit - b[0]) * scale) as f32,
+                (oy + (b[3] - p[1] * mm_per_unit) * scale) as f32,
             ]
         };
+        let (ox, oy) = (ox as f32, oy as f32);
         for (t, tri) in v.mesh.triangles.iter().enumerate() {
             let [r, g, bl] =
                 colours.rgb(v.pattern.stretch.get(t).copied().unwrap_or(f64::INFINITY));
@@ -155,7 +159,7 @@ pub fn render(
     // scale bar: a round length near a quarter of the width
     let bar_mm = nice_length(0.25 * lw);
     let (x0, y0) = (PAD, height as f32 - PAD);
-    let bar = (bar_mm as f32) * scale;
+    let bar = (bar_mm * scale) as f32;
     let mut ink = Paint::default();
     ink.set_color_rgba8(0, 0, 0, 255);
     let mut pb = PathBuilder::new();

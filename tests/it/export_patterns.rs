@@ -180,12 +180,22 @@ fn preview_png_shows_every_pattern() {
     let img = tiny_skia::Pixmap::load_png(&path).unwrap();
     assert_eq!(img.width(), 1600);
     // the flat sheet is isometric: its pixels are the scale's blue
-    let blue = img
-        .pixels()
-        .iter()
-        .filter(|p| (p.red(), p.green(), p.blue()) == (40, 90, 220))
-        .count();
-    assert!(blue > 10_000, "{blue} blue pixels");
+    let blue = |img: &tiny_skia::Pixmap| {
+        img.pixels()
+            .iter()
+            .filter(|p| (p.red(), p.green(), p.blue()) == (40, 90, 220))
+            .count()
+    };
+    assert!(blue(&img) > 10_000, "{} blue pixels", blue(&img));
+    // The same patterns 1e45 times as large (units of 1e45 mm, beyond
+    // f32): the same image but for the scale bar's label. Laid out in
+    // f32, its height was NaN and no image was made.
+    let huge = dir.path().join("huge.png");
+    write_preview(&huge, &views, SCALE, 1e45).unwrap();
+    let big = tiny_skia::Pixmap::load_png(&huge).unwrap();
+    assert_eq!((big.width(), big.height()), (img.width(), img.height()));
+    let (b, i) = (blue(&big) as f64, blue(&img) as f64);
+    assert!((b - i).abs() <= 0.01 * i, "{b} blue pixels against {i}");
 }
 
 #[test]
