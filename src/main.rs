@@ -8,6 +8,30 @@ use flatcut::features::{self, Features, Threshold};
 use flatcut::load::{Loaded, load};
 use flatcut::mesh::{PlyColors, PlyEncoding, write_ply};
 
+/// `eprintln!` of one line: control characters in what a message names (a
+/// file called "a<newline>b.stl") are escaped, so each message stays the
+/// one line a log reader or a script expects.
+macro_rules! say {
+    ($($arg:tt)*) => {
+        eprintln!("{}", one_line(&format!($($arg)*)))
+    };
+}
+
+/// `text` with its control characters escaped (`\n`, `\t`, `\u{1b}`):
+/// one line, and no tab but those that separate the fields of
+/// `flatcut segment`'s output.
+fn one_line(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
 /// Cut scanned 3D surfaces into quasi-developable segments and flatten them
 /// into true-scale 2D patterns.
 ///
@@ -219,12 +243,12 @@ fn check_config(file: &std::path::Path) -> ExitCode {
     match checked {
         Ok(config) => {
             for moved in &config.moved {
-                eprintln!("flatcut check-config: WARN {}: {moved}", file.display());
+                say!("flatcut check-config: WARN {}: {moved}", file.display());
             }
             stdout_result(write!(std::io::stdout(), "{}", config.to_toml()))
         }
         Err(e) => {
-            eprintln!("flatcut check-config: {e}");
+            say!("flatcut check-config: {e}");
             ExitCode::from(2)
         }
     }
@@ -236,7 +260,7 @@ fn watch(config: &std::path::Path) -> ExitCode {
     match flatcut::daemon::run(config) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("flatcut watch: {e}");
+            say!("flatcut watch: {e}");
             ExitCode::from(if e.is_usage() { 2 } else { 1 })
         }
     }
@@ -278,7 +302,7 @@ fn main() -> ExitCode {
                 meshes
             };
             if meshes.is_empty() {
-                eprintln!(
+                say!(
                     "flatcut evaluate: no meshes given and none in {} or {}",
                     meshes_dir.display(),
                     large.display()
@@ -307,7 +331,7 @@ fn main() -> ExitCode {
             match flatcut::evaluate::evaluate(&options) {
                 Ok(()) => ExitCode::SUCCESS,
                 Err(e) => {
-                    eprintln!("flatcut evaluate: {e:#}");
+                    say!("flatcut evaluate: {e:#}");
                     ExitCode::from(1)
                 }
             }
@@ -334,17 +358,17 @@ fn nest_jobs(
     let mut config = match config.map(flatcut::config::Config::load).transpose() {
         Ok(c) => c.unwrap_or_default(),
         Err(e) => {
-            eprintln!("flatcut nest: {e}");
+            say!("flatcut nest: {e}");
             return ExitCode::from(2);
         }
     };
     if !(width.is_finite() && width > 0.0) {
-        eprintln!("flatcut nest: --width {width}: give the sheet's width in mm, above 0");
+        say!("flatcut nest: --width {width}: give the sheet's width in mm, above 0");
         return ExitCode::from(2);
     }
     config.nest.sheet_width_mm = width;
     if let Err(e) = config.validate(std::path::Path::new("the command line")) {
-        eprintln!("flatcut nest: {e}");
+        say!("flatcut nest: {e}");
         return ExitCode::from(2);
     }
     let mut pieces = Vec::new();
@@ -355,7 +379,7 @@ fn nest_jobs(
         match flatcut::export::nest::read_job_pieces(dir, &name, pieces.len()) {
             Ok(p) => pieces.extend(p),
             Err(e) => {
-                eprintln!("flatcut nest: {e}");
+                say!("flatcut nest: {e}");
                 return ExitCode::from(1);
             }
         }
@@ -363,12 +387,12 @@ fn nest_jobs(
     let outcome = flatcut::nest::Outcome::of(&pieces, &config.nest);
     let flatcut::nest::Outcome::Nested(nest) = &outcome else {
         if let flatcut::nest::Outcome::Refused { message, .. } = &outcome {
-            eprintln!("flatcut nest: not nested: {message}");
+            say!("flatcut nest: not nested: {message}");
         }
         return ExitCode::from(1);
     };
     if let Some(why) = &nest.fallback {
-        eprintln!("flatcut nest: nested on shelves: {why}");
+        say!("flatcut nest: nested on shelves: {why}");
     }
     let labels: Vec<_> = pieces
         .iter()
@@ -389,7 +413,7 @@ fn nest_jobs(
                 })
         });
     if let Err(e) = written {
-        eprintln!("flatcut nest: {e}");
+        say!("flatcut nest: {e}");
         return ExitCode::from(1);
     }
     stdout_result(writeln!(
@@ -415,18 +439,18 @@ fn inspect(
     let params = match config.map(flatcut::config::Config::load).transpose() {
         Ok(c) => c.unwrap_or_default().job_params(),
         Err(e) => {
-            eprintln!("flatcut inspect: {e}");
+            say!("flatcut inspect: {e}");
             return ExitCode::from(2);
         }
     };
     if let Err(e) = regular_file(input) {
-        eprintln!("flatcut: {e}");
+        say!("flatcut: {e}");
         return ExitCode::from(1);
     }
     let loaded = match load(input, &params.read) {
         Ok(l) => l,
         Err(e) => {
-            eprintln!("flatcut: {e}");
+            say!("flatcut: {e}");
             return ExitCode::from(1);
         }
     };
@@ -441,7 +465,7 @@ fn inspect(
             PlyEncoding::BinaryLittleEndian,
             PlyColors::Vertex(&colors),
         ) {
-            eprintln!("flatcut: {e}");
+            say!("flatcut: {e}");
             return ExitCode::from(1);
         }
     }
@@ -464,7 +488,7 @@ fn inspect(
         match serde_json::to_string_pretty(&value) {
             Ok(s) => stdout_result(writeln!(std::io::stdout(), "{s}")),
             Err(e) => {
-                eprintln!("flatcut: {}: {e}", input.display());
+                say!("flatcut: {}: {e}", input.display());
                 ExitCode::from(1)
             }
         }
@@ -500,7 +524,7 @@ fn stdout_result(r: std::io::Result<()>) -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("flatcut: stdout: {e}");
+            say!("flatcut: stdout: {e}");
             ExitCode::from(1)
         }
     }
@@ -595,16 +619,16 @@ fn segment(
         Some(Ok(c)) => overrides.apply(c),
         None => overrides.apply(Default::default()),
         Some(Err(e)) => {
-            eprintln!("flatcut segment: {e}");
+            say!("flatcut segment: {e}");
             return ExitCode::from(2);
         }
     };
     if let Err(e) = config.validate(std::path::Path::new("the command line")) {
-        eprintln!("flatcut segment: {e}");
+        say!("flatcut segment: {e}");
         return ExitCode::from(2);
     }
     if let Err(e) = std::fs::create_dir_all(out) {
-        eprintln!("flatcut segment: {}: cannot create: {e}", out.display());
+        say!("flatcut segment: {}: cannot create: {e}", out.display());
         return ExitCode::from(2);
     }
     let params = config.job_params();
@@ -645,7 +669,7 @@ fn segment(
                 }
                 if !accepted {
                     failed += 1;
-                    eprintln!(
+                    say!(
                         "flatcut: {}: verdict {} is below jobs.accept = {} (report in {})",
                         input.display(),
                         s.verdict,
@@ -655,8 +679,8 @@ fn segment(
                 }
                 format!(
                     "input={}\toutcome={outcome}\tout={}\tpieces={}\tverdict={}\tedge_max={:.6}\ttime_s={:.3}\tpeak_rss_mb={:.1}",
-                    input.display(),
-                    dest.display(),
+                    one_line(&input.display().to_string()),
+                    one_line(&dest.display().to_string()),
                     s.pieces,
                     s.verdict,
                     s.worst_edge_max,
@@ -666,14 +690,17 @@ fn segment(
             }
             Err(e) => {
                 failed += 1;
-                eprintln!("flatcut: {e}");
-                format!("input={}\toutcome=failed", input.display())
+                say!("flatcut: {e}");
+                format!(
+                    "input={}\toutcome=failed",
+                    one_line(&input.display().to_string())
+                )
             }
         };
         if let Err(e) = writeln!(stdout, "{line}")
             && e.kind() != std::io::ErrorKind::BrokenPipe
         {
-            eprintln!("flatcut: stdout: {e}");
+            say!("flatcut: stdout: {e}");
         }
     }
     if failed == 0 {

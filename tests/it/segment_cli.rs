@@ -146,6 +146,29 @@ fn one_bad_input_fails_the_run_but_not_the_others() {
     assert!(bad.exists(), "the bad input is kept");
 }
 
+/// A file whose name holds a newline and a tab is named on one line:
+/// its refusal on stderr and its record on stdout (two tab-separated
+/// fields for a failed job), the control characters escaped.
+#[test]
+fn a_name_with_control_characters_stays_on_one_line() {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let bad = dir.path().join("bad\nna\tme.off");
+    std::fs::write(&bad, b"garbage").expect("write");
+    let run = segment(&[&bad], &dir.path().join("out"));
+    assert_eq!(run.status.code(), Some(1));
+    let (out, err) = (
+        String::from_utf8_lossy(&run.stdout),
+        String::from_utf8_lossy(&run.stderr),
+    );
+    assert_eq!(out.lines().count(), 1, "{out}");
+    assert_eq!(out.trim_end().split('\t').count(), 2, "{out}");
+    assert!(out.contains("bad\\nna\\tme.off"), "{out}");
+    let refusal: Vec<&str> = err.lines().filter(|l| l.contains("bad\\nna")).collect();
+    assert_eq!(refusal.len(), 1, "{err}");
+    assert!(refusal[0].starts_with("flatcut: "), "{err}");
+    assert!(!err.lines().any(|l| l.starts_with("na")), "{err}");
+}
+
 /// A file over the size limit is refused before any of it is read: a
 /// sparse 64 GiB file (no disk used) was hashed whole first, 73 s for
 /// 32 GiB, before the reader said it was too large.
