@@ -59,6 +59,11 @@ pub enum InputProblem {
         "vertex {vertex} has a coordinate {value:e} beyond ±{limit:e}: its areas would overflow (wrong units or a corrupt file?)"
     )]
     OutOfRange { vertex: u64, value: f64, limit: f64 },
+    /// The mesh is too small to compute with (`mesh::MIN_EXTENT`).
+    #[error(
+        "the mesh is {extent:e} units across, below {limit:e}: its areas would underflow to 0 (wrong units or a corrupt file?)"
+    )]
+    TooSmall { extent: f64, limit: f64 },
 }
 
 /// The crate's error type.

@@ -24,9 +24,32 @@ pub(super) struct CleanCounts {
 /// anything near it in any unit.
 pub const MAX_COORDINATE: f64 = 1e75;
 
+/// A mesh smaller than this across is refused: the squared cross products
+/// of its edges (extent⁴, 1e-240 here) would underflow for triangles much
+/// smaller than it, so areas, normals and the solves' weights would be 0
+/// (a grid 1e-100 across got as far as the flattening, which failed on a
+/// singular system). 1e-60 keeps every triangle down to 1e-17 of the
+/// extent nonzero. No scan is near it in any unit.
+pub const MIN_EXTENT: f64 = 1e-60;
+
 /// Refuses a vertex with a coordinate beyond [`MAX_COORDINATE`] (the
-/// parsers have already refused NaN and infinities).
+/// parsers have already refused NaN and infinities), and a mesh less than
+/// [`MIN_EXTENT`] across.
 fn check_range(positions: &[[f64; 3]]) -> Result<(), InputProblem> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for p in positions {
+        for k in 0..3 {
+            lo[k] = lo[k].min(p[k]);
+            hi[k] = hi[k].max(p[k]);
+        }
+    }
+    let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
+    if !positions.is_empty() && extent < MIN_EXTENT {
+        return Err(InputProblem::TooSmall {
+            extent,
+            limit: MIN_EXTENT,
+        });
+    }
     match positions
         .iter()
         .enumerate()

@@ -267,6 +267,32 @@ fn coordinates_whose_areas_overflow_are_refused() {
 }
 
 #[test]
+fn a_mesh_too_small_to_compute_with_is_refused() {
+    // 1e-100 across: every area's square underflows; a flat grid this
+    // size reached the flattening, which failed on a singular system.
+    let tiny = format!("OFF\n3 1 0\n0 0 0\n{0:e} 0 0\n0 {0:e} 0\n3 0 1 2\n", 1e-100);
+    match problem(tiny.as_bytes(), Format::Off) {
+        InputProblem::TooSmall { extent, limit } => {
+            assert!(extent < limit, "{extent} not below {limit}")
+        }
+        p => panic!("{p}"),
+    }
+    // Just above the limit the triangle keeps its area: accepted.
+    let at = format!("OFF\n3 1 0\n0 0 0\n{0:e} 0 0\n0 {0:e} 0\n3 0 1 2\n", 2e-60);
+    let (mesh, _) = read_bytes(
+        at.as_bytes(),
+        Format::Off,
+        Path::new("small.off"),
+        &ReadOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let area =
+        flatcut::geometry::Geometry::compute(&mesh, &flatcut::topology::Topology::build(&mesh))
+            .area();
+    assert!(area > 0.0, "area {area}");
+}
+
+#[test]
 fn no_triangles() {
     let cases: [(&[u8], Format); 6] = [
         (b"OFF\n3 0 0\n0 0 0\n1 0 0\n0 1 0\n", Format::Off),
