@@ -32,24 +32,31 @@ pub const MAX_COORDINATE: f64 = 1e75;
 /// extent nonzero. No scan is near it in any unit.
 pub const MIN_EXTENT: f64 = 1e-60;
 
-/// Refuses a vertex with a coordinate beyond [`MAX_COORDINATE`] (the
-/// parsers have already refused NaN and infinities), and a mesh less than
-/// [`MIN_EXTENT`] across.
-fn check_range(positions: &[[f64; 3]]) -> Result<(), InputProblem> {
+/// Refuses a mesh whose triangles span less than [`MIN_EXTENT`] but more
+/// than nothing (in the largest of the three axes; vertices no triangle
+/// uses do not count).
+fn check_extent(positions: &[[f64; 3]], triangles: &[[u32; 3]]) -> Result<(), InputProblem> {
     let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-    for p in positions {
+    for p in triangles.iter().flatten().map(|&v| positions[v as usize]) {
         for k in 0..3 {
             lo[k] = lo[k].min(p[k]);
             hi[k] = hi[k].max(p[k]);
         }
     }
     let extent = (0..3).map(|k| hi[k] - lo[k]).fold(0.0, f64::max);
-    if !positions.is_empty() && extent < MIN_EXTENT {
-        return Err(InputProblem::TooSmall {
-            extent,
-            limit: MIN_EXTENT,
-        });
+    // (all corners at one point: degenerate, refused as no triangles)
+    if triangles.is_empty() || extent == 0.0 || extent >= MIN_EXTENT {
+        return Ok(());
     }
+    Err(InputProblem::TooSmall {
+        extent,
+        limit: MIN_EXTENT,
+    })
+}
+
+/// Refuses a vertex with a coordinate beyond [`MAX_COORDINATE`] (the
+/// parsers have already refused NaN and infinities).
+fn check_range(positions: &[[f64; 3]]) -> Result<(), InputProblem> {
     match positions
         .iter()
         .enumerate()
@@ -64,7 +71,8 @@ fn check_range(positions: &[[f64; 3]]) -> Result<(), InputProblem> {
     }
 }
 
-/// Refuses coordinates out of range ([`check_range`]), welds (exactly, or
+/// Refuses coordinates out of range ([`check_range`]) and a mesh too
+/// small to compute with ([`check_extent`]), welds (exactly, or
 /// within `weld_tolerance` when it is positive), then removes degenerate
 /// triangles, duplicate triangles and unreferenced vertices, in that order.
 /// Fails when no triangle is left.
@@ -80,6 +88,7 @@ pub(super) fn clean(
         ..
     } = parsed;
     check_range(&positions)?;
+    check_extent(&positions, &triangles)?;
     if weld_tolerance > 0.0 || !exactly_welded {
         let (welded, remap) = if weld_tolerance > 0.0 {
             weld_within(&positions, weld_tolerance)?
