@@ -16,7 +16,16 @@ pub(crate) struct Scanner<'a> {
 
 #[inline]
 fn is_blank(b: u8) -> bool {
-    matches!(b, b' ' | b'\t' | b'\r' | b'\x0b' | b'\x0c')
+    matches!(b, b' ' | b'\t' | b'\x0b' | b'\x0c')
+}
+
+/// A line ends at `\n`, `\r\n` or a lone `\r` (classic Mac OS text,
+/// which some exporters still write): with `\r` read as a blank, such a
+/// file was one line, an OBJ's second vertex on it silently dropped and
+/// the other formats refused for the wrong reason.
+#[inline]
+fn is_break(b: u8) -> bool {
+    b == b'\n' || b == b'\r'
 }
 
 impl<'a> Scanner<'a> {
@@ -49,7 +58,7 @@ impl<'a> Scanner<'a> {
             if is_blank(b) {
                 self.pos += 1;
             } else if Some(b) == self.comment {
-                while self.bytes.get(self.pos).is_some_and(|&b| b != b'\n') {
+                while self.bytes.get(self.pos).is_some_and(|&b| !is_break(b)) {
                     self.pos += 1;
                 }
             } else {
@@ -67,7 +76,7 @@ impl<'a> Scanner<'a> {
         while self
             .bytes
             .get(self.pos)
-            .is_some_and(|&b| b != b'\n' && !is_blank(b) && Some(b) != self.comment)
+            .is_some_and(|&b| !is_break(b) && !is_blank(b) && Some(b) != self.comment)
         {
             self.pos += 1;
         }
@@ -77,9 +86,11 @@ impl<'a> Scanner<'a> {
     /// Moves to the start of the next line; `false` at the end of the input.
     #[inline]
     pub(crate) fn next_line(&mut self) -> bool {
-        match self.bytes[self.pos..].iter().position(|&b| b == b'\n') {
+        match self.bytes[self.pos..].iter().position(|&b| is_break(b)) {
             Some(i) => {
-                self.pos += i + 1;
+                let crlf = self.bytes[self.pos + i] == b'\r'
+                    && self.bytes.get(self.pos + i + 1) == Some(&b'\n');
+                self.pos += i + 1 + usize::from(crlf);
                 self.line += 1;
                 true
             }

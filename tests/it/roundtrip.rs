@@ -5,7 +5,8 @@
 use std::path::Path;
 
 use flatcut::mesh::{
-    Mesh, PlyColors, PlyEncoding, ReadOptions, read, write_obj, write_off, write_ply, write_stl,
+    Format, Mesh, PlyColors, PlyEncoding, ReadOptions, read, read_bytes, write_obj, write_obj_to,
+    write_off, write_off_to, write_ply, write_ply_to, write_stl, write_stl_to,
 };
 
 fn area(mesh: &Mesh) -> f64 {
@@ -108,4 +109,40 @@ fn mannequin_devil_round_trips_through_every_format() {
 #[test]
 fn pig_stl_round_trips_through_every_format() {
     round_trip("pig.stl");
+}
+
+/// Every text format reads the same with `\n`, `\r\n` and lone `\r` line
+/// ends (classic Mac OS text). With `\r` read as a blank, a lone-CR file
+/// was one line: an OBJ lost every vertex but the first to its "extra
+/// components", and OFF, PLY and STL were refused as truncated or not a
+/// mesh.
+#[test]
+fn text_formats_read_the_same_with_any_line_end() {
+    let source = shared_mesh!("head.off");
+    let original = read_back(&source);
+    let mut texts: Vec<(Format, Vec<u8>)> = Vec::new();
+    let mut text = Vec::new();
+    write_obj_to(&mut text, &original, None).unwrap();
+    texts.push((Format::Obj, std::mem::take(&mut text)));
+    write_off_to(&mut text, &original).unwrap();
+    texts.push((Format::Off, std::mem::take(&mut text)));
+    write_ply_to(&mut text, &original, PlyEncoding::Ascii, PlyColors::None).unwrap();
+    texts.push((Format::Ply, std::mem::take(&mut text)));
+    write_stl_to(&mut text, &original, false).unwrap();
+    texts.push((Format::Stl, std::mem::take(&mut text)));
+    let opts = ReadOptions::default();
+    for (format, lf) in texts {
+        assert!(!lf.contains(&b'\r'));
+        let as_read = |bytes: &[u8], end: &str| {
+            read_bytes(bytes, format, Path::new("ends"), &opts)
+                .unwrap_or_else(|e| panic!("{format:?} with {end}: {e}"))
+                .0
+        };
+        let want = as_read(&lf, "LF");
+        let with =
+            |end: &[u8]| -> Vec<u8> { lf.split(|&b| b == b'\n').collect::<Vec<_>>().join(end) };
+        assert_eq!(as_read(&with(b"\r\n"), "CRLF"), want, "{format:?} CRLF");
+        assert_eq!(as_read(&with(b"\r"), "CR"), want, "{format:?} CR");
+        assert_eq!(want.triangle_count(), original.triangle_count());
+    }
 }
