@@ -17,7 +17,9 @@ pub(super) fn parse(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputPro
         .map(|c| u64::from(u32::from_le_bytes([c[0], c[1], c[2], c[3]])));
     match claimed {
         Some(n) if HEADER + RECORD * n == len => parse_binary(bytes, n, opts),
-        _ if starts_with_word(without_bom(bytes), b"solid") => parse_ascii(bytes, opts),
+        _ if starts_with_word(without_bom(bytes), b"solid") && !has_nul(bytes) => {
+            parse_ascii(bytes, opts)
+        }
         None => Err(InputProblem::NotAMesh(format!(
             "{len} bytes is shorter than a binary STL header (84) and the text does not start with \"solid\""
         ))),
@@ -32,11 +34,20 @@ pub(super) fn parse(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputPro
                 })
             } else {
                 Err(InputProblem::NotAMesh(format!(
-                    "not ASCII STL (no \"solid\") and not binary STL: the header's {n} triangles need {needed} bytes, the file has {len}"
+                    "neither ASCII STL (text starting with \"solid\") nor binary STL: the header's {n} triangles need {needed} bytes, the file has {len}"
                 )))
             }
         }
     }
+}
+
+/// A NUL byte in the header and first record: binary (its header's
+/// padding, its floats' zero bytes), even where the header starts with
+/// `solid`, as many exporters write it. Text never holds one. A binary STL
+/// whose size is off by a byte was read as text and refused as a truncated
+/// ASCII STL ("ends after 0 facets"), not as the binary file it is.
+fn has_nul(bytes: &[u8]) -> bool {
+    bytes[..bytes.len().min((HEADER + RECORD) as usize)].contains(&0)
 }
 
 fn parse_binary(bytes: &[u8], n: u64, opts: &ReadOptions) -> Result<Parsed, InputProblem> {

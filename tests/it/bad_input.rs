@@ -62,6 +62,35 @@ fn truncated_binary_stl() {
     }
 }
 
+/// A binary STL whose header starts with "solid" (as many exporters write
+/// it) and whose size is off is refused as the binary file it is, by its
+/// triangle count, not as a truncated ASCII STL.
+#[test]
+fn a_binary_stl_headed_solid_is_judged_as_binary() {
+    let mut b = binary_stl(2, &[TRIANGLE, TRIANGLE]);
+    b[..12].copy_from_slice(b"solid part 1");
+    let mut long = b.clone();
+    long.push(b'\n');
+    match problem(&long, Format::Stl) {
+        InputProblem::NotAMesh(why) => assert!(why.contains("2 triangles need 184 bytes"), "{why}"),
+        p => panic!("{p}"),
+    }
+    b.truncate(b.len() - 7);
+    assert!(
+        matches!(
+            problem(&b, Format::Stl),
+            InputProblem::CountBeyondFile {
+                count: 2,
+                needed: 184,
+                available: 177,
+                ..
+            }
+        ),
+        "{}",
+        problem(&b, Format::Stl)
+    );
+}
+
 #[test]
 fn stl_claiming_four_billion_triangles_in_84_bytes() {
     // Refused from the header alone: 84 + 50·4e9 bytes would be needed.
