@@ -259,6 +259,15 @@ pub fn read_bytes(
     if bytes.is_empty() {
         return Err(input(InputProblem::Empty));
     }
+    let text = match format {
+        Format::Obj => Some("OBJ"),
+        Format::Off => Some("OFF"),
+        // (PLY checks its magic line; STL's binary form holds NULs)
+        Format::Ply | Format::Stl => None,
+    };
+    if let Some(problem) = text.and_then(|f| text::not_text(bytes, f)) {
+        return Err(input(problem));
+    }
     let mut parsed = match format {
         Format::Stl => stl::parse(bytes, opts),
         Format::Off => off::parse(bytes, opts),

@@ -167,6 +167,23 @@ pub(crate) fn without_bom(bytes: &[u8]) -> &[u8] {
     bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes)
 }
 
+/// Why `bytes`, given as a text format (`format`: "OBJ", "OFF"), are not
+/// text at all: gzip-compressed, UTF-16, or binary (a NUL byte in the first
+/// 4 KiB). Parsed as text such files had no statement the format knows and
+/// were refused as "the mesh has no triangles".
+pub(crate) fn not_text(bytes: &[u8], format: &str) -> Option<InputProblem> {
+    let why = if bytes.starts_with(&[0x1f, 0x8b]) {
+        "gzip-compressed data: decompress it first".to_owned()
+    } else if bytes.starts_with(&[0xff, 0xfe]) || bytes.starts_with(&[0xfe, 0xff]) {
+        format!("UTF-16 text: write the {format} file as UTF-8 or ASCII")
+    } else if bytes[..bytes.len().min(4096)].contains(&0) {
+        format!("binary data (a NUL byte in its first 4 KiB), not {format} text")
+    } else {
+        return None;
+    };
+    Some(InputProblem::NotAMesh(why))
+}
+
 /// A token for an error message: lossy UTF-8, at most 40 bytes.
 pub(crate) fn shown(token: &[u8]) -> String {
     String::from_utf8_lossy(&token[..token.len().min(40)]).into_owned()

@@ -321,6 +321,32 @@ fn a_mesh_too_small_to_compute_with_is_refused() {
     assert!(area > 0.0, "area {area}");
 }
 
+/// A text format given something that is not text says what it is:
+/// gzip-compressed, UTF-16 or binary, not "the mesh has no triangles".
+#[test]
+fn a_text_format_given_no_text_says_what_it_is() {
+    let utf16: Vec<u8> = [0xff, 0xfe]
+        .into_iter()
+        .chain("OFF\n3 1 0\n".bytes().flat_map(|b| [b, 0]))
+        .collect();
+    let cases: [(&[u8], Format, &str); 4] = [
+        (&[0x1f, 0x8b, 8, 0, 0, 0, 0, 0, 0, 3], Format::Obj, "gzip"),
+        (&utf16, Format::Off, "UTF-16"),
+        (
+            b"v 0 0 0\nv 1 0 0\nv 0 1 0\n\0f 1 2 3\n",
+            Format::Obj,
+            "binary data",
+        ),
+        (b"OFF\n\0\x01\x02", Format::Off, "binary data"),
+    ];
+    for (bytes, format, what) in cases {
+        match problem(bytes, format) {
+            InputProblem::NotAMesh(why) => assert!(why.contains(what), "{format:?}: {why}"),
+            p => panic!("{format:?}: {p}"),
+        }
+    }
+}
+
 #[test]
 fn no_triangles() {
     let cases: [(&[u8], Format); 6] = [
@@ -343,15 +369,16 @@ fn no_triangles() {
 #[test]
 fn not_a_mesh() {
     let png = b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR\0\0\0\x10\0\0\0\x10\x08\x06\0\0\0";
-    for format in [Format::Stl, Format::Ply, Format::Off] {
+    for format in [Format::Stl, Format::Ply, Format::Off, Format::Obj] {
         assert!(
             matches!(problem(png, format), InputProblem::NotAMesh(_)),
             "{format:?}"
         );
     }
-    // Any text is OBJ syntax (unknown statements are skipped): a non-mesh has no triangles.
+    // Any text is OBJ syntax (unknown statements are skipped): a non-mesh
+    // text has no triangles.
     assert!(matches!(
-        problem(png, Format::Obj),
+        problem(b"hello, world\n", Format::Obj),
         InputProblem::NoTriangles
     ));
     assert!(matches!(
