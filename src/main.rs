@@ -568,6 +568,15 @@ fn print_inspection(
         "  non-manifold edges {}  vertices {} (split into {} copies)",
         w.non_manifold_edges, w.non_manifold_vertices, w.split_vertices
     )?;
+    if w.non_orientable_components > 0 {
+        // (a Klein bottle read "boundary loops 2 (2 cycles, 0 edges)" with
+        // nothing to say why)
+        writeln!(
+            out,
+            "  non-orientable components {}: one-sided, cut open where their triangles disagree (the boundary and non-manifold counts include that cut)",
+            w.non_orientable_components
+        )?;
+    }
     writeln!(
         out,
         "  read: {} bytes, {} raw vertices welded to {}, removed {} degenerate, {} duplicate triangles, {} unreferenced vertices; {} faces flipped to orient",

@@ -705,4 +705,15 @@ fn a_one_sided_band_is_cut_open_and_the_report_says_so() {
     assert_eq!(u(&r["whole"]["non_orientable_components"]), 1);
     let warnings = r["summary"]["warnings"].to_string();
     assert!(warnings.contains("cannot be oriented"), "{warnings}");
+    // and `inspect` says so too
+    let inspected = std::process::Command::new(env!("CARGO_BIN_EXE_flatcut"))
+        .arg("inspect")
+        .arg(&input)
+        .output()
+        .expect("the flatcut binary runs");
+    let text = String::from_utf8_lossy(&inspected.stdout);
+    assert!(
+        text.contains("non-orientable components 1: one-sided"),
+        "{text}"
+    );
 }
