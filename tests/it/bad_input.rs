@@ -281,43 +281,39 @@ fn coordinates_whose_areas_overflow_are_refused() {
         }
     }
     // At the limit the geometry stays finite: accepted.
-    let at = format!("OFF\n3 1 0\n0 0 0\n{0:e} 0 0\n0 {0:e} 0\n3 0 1 2\n", 1e75);
+    let area = area_read(&corner_triangle(1e75));
+    assert!(area.is_finite() && area > 0.0, "area {area}");
+}
+
+/// An OFF right triangle with legs of length `leg` at the origin.
+fn corner_triangle(leg: f64) -> String {
+    format!("OFF\n3 1 0\n0 0 0\n{leg:e} 0 0\n0 {leg:e} 0\n3 0 1 2\n")
+}
+
+/// The area of OFF text as read, which must be accepted.
+fn area_read(off: &str) -> f64 {
     let (mesh, _) = read_bytes(
-        at.as_bytes(),
+        off.as_bytes(),
         Format::Off,
-        Path::new("big.off"),
+        Path::new("t.off"),
         &ReadOptions::default(),
     )
     .unwrap_or_else(|e| panic!("{e}"));
-    let area =
-        flatcut::geometry::Geometry::compute(&mesh, &flatcut::topology::Topology::build(&mesh))
-            .area();
-    assert!(area.is_finite() && area > 0.0, "area {area}");
+    flatcut::geometry::Geometry::compute(&mesh, &flatcut::topology::Topology::build(&mesh)).area()
 }
 
 #[test]
 fn a_mesh_too_small_to_compute_with_is_refused() {
     // 1e-100 across: every area's square underflows; a flat grid this
     // size reached the flattening, which failed on a singular system.
-    let tiny = format!("OFF\n3 1 0\n0 0 0\n{0:e} 0 0\n0 {0:e} 0\n3 0 1 2\n", 1e-100);
-    match problem(tiny.as_bytes(), Format::Off) {
+    match problem(corner_triangle(1e-100).as_bytes(), Format::Off) {
         InputProblem::TooSmall { extent, limit } => {
             assert!(extent < limit, "{extent} not below {limit}")
         }
         p => panic!("{p}"),
     }
     // Just above the limit the triangle keeps its area: accepted.
-    let at = format!("OFF\n3 1 0\n0 0 0\n{0:e} 0 0\n0 {0:e} 0\n3 0 1 2\n", 2e-60);
-    let (mesh, _) = read_bytes(
-        at.as_bytes(),
-        Format::Off,
-        Path::new("small.off"),
-        &ReadOptions::default(),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
-    let area =
-        flatcut::geometry::Geometry::compute(&mesh, &flatcut::topology::Topology::build(&mesh))
-            .area();
+    let area = area_read(&corner_triangle(2e-60));
     assert!(area > 0.0, "area {area}");
 }
 

@@ -267,11 +267,20 @@ fn report_counts_are_those_of_the_written_files() {
     );
 }
 
+/// `mesh` with every coordinate times `k`.
+fn scaled(mesh: &Mesh, k: f64) -> Mesh {
+    Mesh::new(
+        mesh.positions.iter().map(|p| p.map(|c| c * k)).collect(),
+        mesh.triangles.clone(),
+    )
+}
+
 /// Nothing in the pipeline depends on the scan's size: the elephant (closed,
 /// cut by the paper and refined) scaled ×8, which is exact in binary, gives
 /// the same pieces bit for bit: every distortion figure and seam mismatch
-/// equal, every length ×8 (but for the last bit of a sum). An absolute tolerance anywhere (a length, an area, a step) would
-/// show here as another cut or another pattern. (×10 or ×1000 round every
+/// equal, every length ×8 (but for the last bit of a sum). An absolute
+/// tolerance anywhere (a length, an area, a step) would show here as
+/// another cut or another pattern. (×10 or ×1000 round every
 /// coordinate, and the iterative stages then take other paths within their
 /// tolerances: a head scan's worst edge_max 0.04670 against 0.04627 at ×10.)
 #[test]
@@ -279,10 +288,7 @@ fn a_scan_scaled_by_a_power_of_two_gives_the_same_pieces_bit_for_bit() {
     let input = shared_mesh!("elephant.off");
     let (mesh, _) = read(&input, &ReadOptions::default()).expect("elephant reads");
     let dir = tempfile::tempdir().expect("temp dir");
-    let scaled = Mesh::new(
-        mesh.positions.iter().map(|p| p.map(|c| c * 8.0)).collect(),
-        mesh.triangles.clone(),
-    );
+    let scaled = scaled(&mesh, 8.0);
     let (one, eight) = (dir.path().join("one.off"), dir.path().join("eight.off"));
     write_off(&one, &mesh).expect("write");
     write_off(&eight, &scaled).expect("write");
@@ -357,21 +363,8 @@ fn units_convert_to_millimetres_and_implausible_sizes_are_flagged() {
     // head.off is 17.4 units across. Scaled by 1/1024 (exact) it is a
     // 17 mm part written in metres; ×1000 (one rounding per coordinate)
     // the same part in mm. Read as mm, the metre file is 0.017 mm across.
-    let metres = Mesh::new(
-        mesh.positions
-            .iter()
-            .map(|p| p.map(|c| c / 1024.0))
-            .collect(),
-        mesh.triangles.clone(),
-    );
-    let mm = Mesh::new(
-        metres
-            .positions
-            .iter()
-            .map(|p| p.map(|c| c * 1000.0))
-            .collect(),
-        mesh.triangles.clone(),
-    );
+    let metres = scaled(&mesh, 1.0 / 1024.0);
+    let mm = scaled(&metres, 1000.0);
     let (m_file, mm_file) = (
         dir.path().join("head_m.off"),
         dir.path().join("head_mm.off"),

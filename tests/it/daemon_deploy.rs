@@ -57,10 +57,7 @@ fn files_of_another_user(fault: Option<&str>) {
         assert_eq!(fs::read(site.archive().join(n)).unwrap(), original, "{n}");
     }
     assert_eq!(site.failed_all(), ["private.off", "private.off.error.json"]);
-    let reason = site.error_json("private.off")["reason"]
-        .as_str()
-        .unwrap()
-        .to_owned();
+    let reason = site.failure_reason("private.off");
     assert!(
         reason.contains("private.off") && reason.contains("cannot read"),
         "{reason}"

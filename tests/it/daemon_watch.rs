@@ -166,7 +166,7 @@ fn two_hundred_mixed_files_dropped_at_once_each_end_in_one_place() {
         );
     }
     for (name, word) in &problems {
-        let reason = site.error_json(name)["reason"].as_str().unwrap().to_owned();
+        let reason = site.failure_reason(name);
         assert!(
             reason.contains(word),
             "{name}: expected {word:?} in {reason}"
@@ -651,7 +651,7 @@ fn hidden_temporary_unknown_and_special_files_are_not_processed() {
         &["link.off".into(), "pipe.off".into()],
     );
     for n in ["link.off", "pipe.off"] {
-        let reason = site.error_json(n)["reason"].as_str().unwrap().to_owned();
+        let reason = site.failure_reason(n);
         assert!(reason.contains("not a regular file"), "{n}: {reason}");
     }
     let left = daemon::names(&site.inbox());
@@ -681,10 +681,7 @@ fn a_file_over_the_size_limit_fails_without_being_read() {
         "{}",
         site.stderr()
     );
-    let reason = site.error_json("huge.stl")["reason"]
-        .as_str()
-        .unwrap()
-        .to_owned();
+    let reason = site.failure_reason("huge.stl");
     assert!(
         reason.contains("huge.stl") && reason.contains("over the configured limit"),
         "{reason}"

@@ -198,6 +198,15 @@ impl Site {
             .unwrap_or_else(|| panic!("no error file for {name}"))
     }
 
+    /// The `reason` of failed input `name`'s error file.
+    pub fn failure_reason(&self, name: &str) -> String {
+        let e = self.error_json(name);
+        e["reason"]
+            .as_str()
+            .unwrap_or_else(|| panic!("{name}: no reason in {e}"))
+            .to_owned()
+    }
+
     /// The `input.file` of every published job's report.
     pub fn published_inputs(&self) -> Vec<String> {
         let mut v: Vec<String> = self
