@@ -121,10 +121,19 @@ pub(super) fn clean(
     Ok((Mesh::new(positions, triangles), counts))
 }
 
-/// Two corners are the same vertex, or the triangle's area is zero in f64:
-/// the cross product of two edges is zero (collinear or coincident
-/// corners) or so small that its squared length underflows (a sliver
-/// 1e-200 wide: its area, normal and stretch would be 0, NaN and ∞).
+/// How thin a triangle may be, as its height over its longest edge, and
+/// still be a triangle: below it the corners are collinear within rounding.
+/// Its normal is then noise and its shape cannot be laid out in f64: a
+/// sliver 1e-15 as high as long was published with stretch_max 1e6, one
+/// 1e-30 high with ∞ (null), both in `target` reports. The thinnest
+/// triangle of the shared meshes is 2e-4 (man); 1e-12 of a 100 mm edge is
+/// 0.1 pm.
+pub const MIN_THINNESS: f64 = 1e-12;
+
+/// Two corners are the same vertex, or the triangle is thinner than
+/// [`MIN_THINNESS`]: |u × v| = height · longest edge, so the test is
+/// |u × v|² ≤ MIN_THINNESS² · longest⁴, squared lengths only (an area that
+/// underflows to 0 is below it too).
 fn is_degenerate(positions: &[[f64; 3]], [a, b, c]: [u32; 3]) -> bool {
     if a == b || b == c || a == c {
         return true;
@@ -132,12 +141,15 @@ fn is_degenerate(positions: &[[f64; 3]], [a, b, c]: [u32; 3]) -> bool {
     let [p, q, r] = [a, b, c].map(|i| positions[i as usize]);
     let u = [q[0] - p[0], q[1] - p[1], q[2] - p[2]];
     let v = [r[0] - p[0], r[1] - p[1], r[2] - p[2]];
+    let w = [r[0] - q[0], r[1] - q[1], r[2] - q[2]];
     let n = [
         u[1] * v[2] - u[2] * v[1],
         u[2] * v[0] - u[0] * v[2],
         u[0] * v[1] - u[1] * v[0],
     ];
-    n[0] * n[0] + n[1] * n[1] + n[2] * n[2] == 0.0
+    let norm2 = |x: [f64; 3]| x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+    let longest2 = norm2(u).max(norm2(v)).max(norm2(w));
+    norm2(n) <= MIN_THINNESS * MIN_THINNESS * longest2 * longest2
 }
 
 /// Removes every triangle whose vertex set (in any order) an earlier one
@@ -270,18 +282,22 @@ mod tests {
     }
 
     #[test]
-    fn a_sliver_whose_area_underflows_is_degenerate() {
-        let p = vec![
-            [90.0, 0.0, 0.0],
-            [100.0, 0.0, 0.0],
-            [95.0, -1e-200, 0.0],
-            [95.0, 10.0, 0.0],
-        ];
-        // (the sliver's cross product, (0, 0, -1e-199), is not zero; its
-        // squared length is)
-        let (mesh, counts) = clean(parsed(p, vec![[0, 2, 1], [0, 1, 3]]), 0.0).unwrap();
-        assert_eq!(counts.degenerate, 1);
-        assert_eq!(mesh.triangles.len(), 1);
+    fn a_sliver_thinner_than_rounding_is_degenerate() {
+        // 10 long, its apex `height` off the base: removed below
+        // MIN_THINNESS (1e-12 of 10 is 1e-11), kept above
+        for (height, removed) in [(1e-200, 1), (1e-30, 1), (1e-13, 1), (1e-10, 0)] {
+            let p = vec![
+                [90.0, 0.0, 0.0],
+                [100.0, 0.0, 0.0],
+                [95.0, -height, 0.0],
+                [95.0, 10.0, 0.0],
+            ];
+            // (at 1e-200 the cross product, (0, 0, -1e-199), is not zero,
+            // but its squared length is)
+            let (mesh, counts) = clean(parsed(p, vec![[0, 2, 1], [0, 1, 3]]), 0.0).unwrap();
+            assert_eq!(counts.degenerate, removed, "height {height}");
+            assert_eq!(mesh.triangles.len(), 2 - removed, "height {height}");
+        }
     }
 
     #[test]
