@@ -12,20 +12,18 @@ pub(crate) struct Scanner<'a> {
     line: usize,
     /// Byte that starts a comment running to the end of the line.
     comment: Option<u8>,
+    /// The byte that ends a line: `\n`, or `\r` in a file with no `\n`
+    /// at all (classic Mac OS text, which some exporters still write).
+    /// Elsewhere a `\r` is a blank, so CRLF ends a line once and a stray
+    /// CR in a comment ends nothing. Read as a blank in a CR-only file, the
+    /// whole file was one line: an OBJ kept its first vertex and dropped
+    /// the rest as extra components, the other formats were refused.
+    eol: u8,
 }
 
 #[inline]
 fn is_blank(b: u8) -> bool {
-    matches!(b, b' ' | b'\t' | b'\x0b' | b'\x0c')
-}
-
-/// A line ends at `\n`, `\r\n` or a lone `\r` (classic Mac OS text,
-/// which some exporters still write): with `\r` read as a blank, such a
-/// file was one line, an OBJ's second vertex on it silently dropped and
-/// the other formats refused for the wrong reason.
-#[inline]
-fn is_break(b: u8) -> bool {
-    b == b'\n' || b == b'\r'
+    matches!(b, b' ' | b'\t' | b'\r' | b'\x0b' | b'\x0c')
 }
 
 impl<'a> Scanner<'a> {
@@ -38,7 +36,18 @@ impl<'a> Scanner<'a> {
             pos: bytes.len() - without_bom(bytes).len(),
             line: 1,
             comment,
+            eol: if bytes.contains(&b'\n') { b'\n' } else { b'\r' },
         }
+    }
+
+    #[inline]
+    fn is_break(&self, b: u8) -> bool {
+        b == self.eol
+    }
+
+    #[inline]
+    fn is_blank(&self, b: u8) -> bool {
+        is_blank(b) && !self.is_break(b)
     }
 
     /// Bytes consumed so far.
@@ -55,10 +64,10 @@ impl<'a> Scanner<'a> {
     #[inline]
     fn skip_blanks(&mut self) {
         while let Some(&b) = self.bytes.get(self.pos) {
-            if is_blank(b) {
+            if self.is_blank(b) {
                 self.pos += 1;
             } else if Some(b) == self.comment {
-                while self.bytes.get(self.pos).is_some_and(|&b| !is_break(b)) {
+                while self.bytes.get(self.pos).is_some_and(|&b| !self.is_break(b)) {
                     self.pos += 1;
                 }
             } else {
@@ -76,7 +85,7 @@ impl<'a> Scanner<'a> {
         while self
             .bytes
             .get(self.pos)
-            .is_some_and(|&b| !is_break(b) && !is_blank(b) && Some(b) != self.comment)
+            .is_some_and(|&b| !self.is_break(b) && !is_blank(b) && Some(b) != self.comment)
         {
             self.pos += 1;
         }
@@ -86,11 +95,12 @@ impl<'a> Scanner<'a> {
     /// Moves to the start of the next line; `false` at the end of the input.
     #[inline]
     pub(crate) fn next_line(&mut self) -> bool {
-        match self.bytes[self.pos..].iter().position(|&b| is_break(b)) {
+        match self.bytes[self.pos..]
+            .iter()
+            .position(|&b| self.is_break(b))
+        {
             Some(i) => {
-                let crlf = self.bytes[self.pos + i] == b'\r'
-                    && self.bytes.get(self.pos + i + 1) == Some(&b'\n');
-                self.pos += i + 1 + usize::from(crlf);
+                self.pos += i + 1;
                 self.line += 1;
                 true
             }

@@ -112,7 +112,8 @@ fn pig_stl_round_trips_through_every_format() {
 }
 
 /// Every text format reads the same with `\n`, `\r\n` and lone `\r` line
-/// ends (classic Mac OS text). With `\r` read as a blank, a lone-CR file
+/// ends (classic Mac OS text), and a stray `\r` in an LF file's comment
+/// ends no line. With `\r` read as a blank, a lone-CR file
 /// was one line: an OBJ lost every vertex but the first to its "extra
 /// components", and OFF, PLY and STL were refused as truncated or not a
 /// mesh.
@@ -143,6 +144,17 @@ fn text_formats_read_the_same_with_any_line_end() {
             |end: &[u8]| -> Vec<u8> { lf.split(|&b| b == b'\n').collect::<Vec<_>>().join(end) };
         assert_eq!(as_read(&with(b"\r\n"), "CRLF"), want, "{format:?} CRLF");
         assert_eq!(as_read(&with(b"\r"), "CR"), want, "{format:?} CR");
+        // a stray CR in a comment of an LF file ends nothing
+        if matches!(format, Format::Obj | Format::Off) {
+            let first = lf.iter().position(|&b| b == b'\n').unwrap() + 1;
+            let stray = [
+                &lf[..first],
+                b"# a stray\r1 2 3 in a comment\n",
+                &lf[first..],
+            ]
+            .concat();
+            assert_eq!(as_read(&stray, "a stray CR"), want, "{format:?} stray CR");
+        }
         assert_eq!(want.triangle_count(), original.triangle_count());
     }
 }
