@@ -251,22 +251,32 @@ pub fn read_bytes(
     opts: &ReadOptions,
 ) -> Result<(Mesh, ReadReport)> {
     let start = Instant::now();
-    let input = |problem| Error::Input {
-        file: name.to_path_buf(),
-        problem,
-    };
-    check_byte_limit(bytes.len() as u64, opts).map_err(input)?;
-    if bytes.is_empty() {
-        return Err(input(InputProblem::Empty));
-    }
+    // A text format that cannot make sense of what it was given says what
+    // that is when it can tell (gzip, UTF-16, binary), instead of the
+    // problem the parse ran into ("the mesh has no triangles": OBJ skips
+    // what it does not know). Only a refusal is renamed: a file that
+    // reads is never refused for what it looks like.
     let text = match format {
         Format::Obj => Some("OBJ"),
         Format::Off => Some("OFF"),
         // (PLY checks its magic line; STL's binary form holds NULs)
         Format::Ply | Format::Stl => None,
     };
-    if let Some(problem) = text.and_then(|f| text::not_text(bytes, f)) {
-        return Err(input(problem));
+    let input = |problem| Error::Input {
+        file: name.to_path_buf(),
+        problem: match problem {
+            InputProblem::NoTriangles
+            | InputProblem::NotAMesh(_)
+            | InputProblem::Malformed(_)
+            | InputProblem::Truncated(_) => text
+                .and_then(|f| text::not_text(bytes, f))
+                .unwrap_or(problem),
+            problem => problem,
+        },
+    };
+    check_byte_limit(bytes.len() as u64, opts).map_err(input)?;
+    if bytes.is_empty() {
+        return Err(input(InputProblem::Empty));
     }
     let mut parsed = match format {
         Format::Stl => stl::parse(bytes, opts),

@@ -177,10 +177,10 @@ pub(crate) fn without_bom(bytes: &[u8]) -> &[u8] {
     bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes)
 }
 
-/// Why `bytes`, given as a text format (`format`: "OBJ", "OFF"), are not
-/// text at all: gzip-compressed, UTF-16, or binary (a NUL byte in the first
-/// 4 KiB). Parsed as text such files had no statement the format knows and
-/// were refused as "the mesh has no triangles".
+/// Why `bytes`, given as a text format (`format`: "OBJ", "OFF") and
+/// refused, are not text at all: gzip-compressed, UTF-16, or binary (a NUL
+/// byte in the first 4 KiB). Parsed as text such files had no statement
+/// the format knows and were refused as "the mesh has no triangles".
 pub(crate) fn not_text(bytes: &[u8], format: &str) -> Option<InputProblem> {
     let why = if bytes.starts_with(&[0x1f, 0x8b]) {
         "gzip-compressed data: decompress it first".to_owned()

@@ -341,6 +341,17 @@ fn a_text_format_given_no_text_says_what_it_is() {
             p => panic!("{format:?}: {p}"),
         }
     }
+    // Only a refusal is named so: an OBJ padded with NULs after its data
+    // (each a statement OBJ does not know, skipped) still reads.
+    let padded = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n\0\0\0\0";
+    let (mesh, _) = read_bytes(
+        padded,
+        Format::Obj,
+        Path::new("padded.obj"),
+        &ReadOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(mesh.triangle_count(), 1);
 }
 
 #[test]
