@@ -157,7 +157,8 @@ impl Default for ReadOptions {
 /// The mesh file formats flatcut reads.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
-    /// STL, binary or ASCII (told apart by the size equation 84 + 50·n).
+    /// STL, binary or ASCII (told apart by the size equation 84 + 50·n,
+    /// then by `solid` and no NUL byte).
     Stl,
     /// Wavefront OBJ.
     Obj,

@@ -1,6 +1,8 @@
 //! STL, binary and ASCII. Binary is recognised by the size equation
 //! `84 + 50·n` (n from the header) and not by the word `solid`, which many
-//! binary exporters write into the 80-byte header. Corners are welded exactly
+//! binary exporters write into the 80-byte header; a file that fails the
+//! equation is ASCII when it starts with `solid` and holds no NUL byte in
+//! its first 134 ([`has_nul`]), else a binary STL of the wrong size. Corners are welded exactly
 //! while reading, so the raw triangle soup is never stored.
 use super::text::{Scanner, shown, starts_with_word, without_bom};
 use super::weld::{Bits, ExactWelder};
@@ -21,7 +23,7 @@ pub(super) fn parse(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputPro
             parse_ascii(bytes, opts)
         }
         None => Err(InputProblem::NotAMesh(format!(
-            "{len} bytes is shorter than a binary STL header (84) and the text does not start with \"solid\""
+            "{len} bytes is shorter than a binary STL header (84) and is not ASCII STL text (starting with \"solid\", no NUL byte)"
         ))),
         Some(n) => {
             let needed = HEADER + RECORD * n;
@@ -34,7 +36,7 @@ pub(super) fn parse(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputPro
                 })
             } else {
                 Err(InputProblem::NotAMesh(format!(
-                    "neither ASCII STL (text starting with \"solid\") nor binary STL: the header's {n} triangles need {needed} bytes, the file has {len}"
+                    "neither ASCII STL text (starting with \"solid\", no NUL byte) nor binary STL: the header's {n} triangles need {needed} bytes, the file has {len}"
                 )))
             }
         }
