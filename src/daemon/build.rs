@@ -91,10 +91,23 @@ impl Build {
         if self.dir == self.path() {
             return message.to_owned();
         }
-        message.replace(
-            &self.dir.display().to_string(),
-            &self.path().display().to_string(),
-        )
+        let (dir, path) = (
+            self.dir.display().to_string(),
+            self.path().display().to_string(),
+        );
+        // the handle's path as a whole component: /proc/self/fd/3 is not
+        // the start of /proc/self/fd/35
+        let mut shown = String::with_capacity(message.len());
+        let mut rest = message;
+        while let Some(at) = rest.find(&dir) {
+            let after = &rest[at + dir.len()..];
+            let whole = !after.starts_with(|c: char| c.is_ascii_digit());
+            shown.push_str(&rest[..at]);
+            shown.push_str(if whole { &path } else { &dir });
+            rest = after;
+        }
+        shown.push_str(rest);
+        shown
     }
 
     /// Whether `outbox/name` is this folder (not a link or another folder).
@@ -154,6 +167,10 @@ mod tests {
             format!("{}: cannot write: Input/output error", expected.display())
         );
         assert!(!shown.contains("/proc/self/fd"), "{shown}");
+        // another handle's path is left as it is, even where this one's
+        // is its start (fd 3 against fd 35)
+        let other = format!("{}5/x: cannot write", build.dir().display());
+        assert_eq!(build.shown(&other), other);
         build.remove();
         assert!(!outbox.path().join(".build-job-1").exists());
     }
