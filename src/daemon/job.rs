@@ -360,8 +360,11 @@ fn run(ctx: &JobContext, job: &JobDir, gate: &Gate, journal: Journal) -> Outcome
                 Ok(j) => j,
                 Err(e) => return retry("cannot read the journal", &e),
             };
+            // (the size refusal is the reader's, at the load stage as in
+            // `flatcut segment`)
+            let stage = matches!(refused, Unworkable::TooLarge { .. }).then(|| "load".to_owned());
             return if gate.finish() {
-                fail(ctx, job, &mut j, refused.to_string(), None)
+                fail(ctx, job, &mut j, refused.to_string(), stage)
             } else {
                 Outcome::Abandoned
             };

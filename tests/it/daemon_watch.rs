@@ -686,6 +686,7 @@ fn a_file_over_the_size_limit_fails_without_being_read() {
         reason.contains("huge.stl") && reason.contains("over the configured limit"),
         "{reason}"
     );
+    assert_eq!(site.error_json("huge.stl")["stage"], "load");
 }
 
 #[test]
