@@ -79,16 +79,18 @@ pub fn render(
         .map(|v| bbox(v.pattern.uv.iter().map(|p| p.map(|c| c * mm_per_unit))))
         .collect();
     let sizes: Vec<[f64; 2]> = boxes.iter().map(|b| [b[2] - b[0], b[3] - b[1]]).collect();
-    let total = sizes
-        .iter()
-        .map(|s| s[0].max(s[1]))
-        .fold(0.0, f64::max)
-        .max(1e-9);
+    let total = sizes.iter().map(|s| s[0].max(s[1])).fold(0.0, f64::max);
     let (at, [lw, lh]) = layout(&sizes, 0.08 * total);
     // px per mm, and every length times it, in f64: a part 1e40 mm across
     // is beyond f32 (its height was ∞, its image blank), and its scale
     // below f32's smallest (the height NaN, the image not made)
-    let scale = (WIDTH as f64 - 2.0 * PAD as f64) / lw.max(1e-9);
+    // (a pattern 1e-50 mm across is drawn as large as any; only one of
+    // no extent at all has no scale)
+    let scale = if lw > 0.0 {
+        (WIDTH as f64 - 2.0 * PAD as f64) / lw
+    } else {
+        1.0
+    };
     let text_h = 2.5 * GLYPH;
     let height = (lh * scale + 2.0 * f64::from(PAD) + 2.0 * f64::from(text_h))
         .ceil()

@@ -189,13 +189,24 @@ fn preview_png_shows_every_pattern() {
     assert!(blue(&img) > 10_000, "{} blue pixels", blue(&img));
     // The same patterns 1e45 times as large (units of 1e45 mm, beyond
     // f32): the same image but for the scale bar's label. Laid out in
-    // f32, its height was NaN and no image was made.
-    let huge = dir.path().join("huge.png");
-    write_preview(&huge, &views, SCALE, 1e45).unwrap();
-    let big = tiny_skia::Pixmap::load_png(&huge).unwrap();
-    assert_eq!((big.width(), big.height()), (img.width(), img.height()));
-    let (b, i) = (blue(&big) as f64, blue(&img) as f64);
-    assert!((b - i).abs() <= 0.01 * i, "{b} blue pixels against {i}");
+    // f32, its height was NaN and no image was made; with its scale
+    // clamped at 1e-9 mm, a pattern 1e-45 mm across was a dot.
+    // And as small, in units of 1e-45 mm.
+    for k in [1e45, 1e-45] {
+        let other = dir.path().join("other.png");
+        write_preview(&other, &views, SCALE, k).unwrap();
+        let big = tiny_skia::Pixmap::load_png(&other).unwrap();
+        assert_eq!(
+            (big.width(), big.height()),
+            (img.width(), img.height()),
+            "×{k}"
+        );
+        let (b, i) = (blue(&big) as f64, blue(&img) as f64);
+        assert!(
+            (b - i).abs() <= 0.01 * i,
+            "×{k}: {b} blue pixels against {i}"
+        );
+    }
 }
 
 #[test]
