@@ -30,6 +30,17 @@ pub(super) fn parse(bytes: &[u8], opts: &ReadOptions) -> Result<Parsed, InputPro
                         value,
                     });
                 }
+                // What follows x y z (a w, or a colour) is numbers: a
+                // statement there is a line joined to this one (by a lone
+                // CR in an LF file), whose vertex was dropped unseen.
+                while let Some(extra) = s.token_in_line() {
+                    if f64::parse(extra).is_none() {
+                        return Err(s.malformed(&format!(
+                            "expected a number after the vertex's x y z (w or a colour), found {:?}: is a line break missing?",
+                            shown(extra)
+                        )));
+                    }
+                }
                 positions.push(p);
             }
             Some(b"f") => {

@@ -317,6 +317,29 @@ fn a_mesh_too_small_to_compute_with_is_refused() {
     assert!(area > 0.0, "area {area}");
 }
 
+/// An OBJ vertex followed by a statement on its line (lines joined by a
+/// lone CR in an LF file) is refused: the joined vertex was dropped
+/// unseen, and the faces then named other vertices than the file's.
+#[test]
+fn an_obj_vertex_line_holding_another_statement_is_refused() {
+    let joined = b"v 0 0 0\rv 1 0 0\nv 0 1 0\nv 1 1 0\nf 1 2 3\n";
+    match problem(joined, Format::Obj) {
+        InputProblem::Malformed(why) => {
+            assert!(why.contains("line 1") && why.contains("\"v\""), "{why}")
+        }
+        p => panic!("{p}"),
+    }
+    // a w or a colour after x y z is numbers: read
+    let (mesh, _) = read_bytes(
+        b"v 0 0 0 1\nv 1 0 0 0.5 0.5 0.5\nv 0 1 0\nf 1 2 3\n",
+        Format::Obj,
+        Path::new("colours.obj"),
+        &ReadOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(mesh.vertex_count(), 3);
+}
+
 /// A text format given something that is not text says what it is:
 /// gzip-compressed, UTF-16 or binary, not "the mesh has no triangles".
 #[test]
