@@ -85,6 +85,9 @@ pub enum Trouble {
     /// EROFS, EACCES, EPERM, or a folder gone (ENOENT).
     NotWritable,
     Other,
+    /// The inbox cannot be listed (gone and not made again, unreadable,
+    /// or not a folder): no file is taken until it can.
+    InboxUnlisted,
 }
 
 impl Trouble {
@@ -102,6 +105,7 @@ impl Trouble {
             Trouble::DiskFull => "disk full",
             Trouble::NotWritable => "a folder cannot be written",
             Trouble::Other => "cannot move files",
+            Trouble::InboxUnlisted => "the inbox cannot be listed",
         }
     }
 }

@@ -164,6 +164,19 @@ impl StatusWriter {
         }
     }
 
+    /// The inbox was listed: no longer degraded by a failed listing (a
+    /// trouble of jobs stays until a job gets through).
+    pub fn inbox_listed(&mut self) {
+        if self
+            .status
+            .degraded
+            .as_ref()
+            .is_some_and(|d| d.reason == Trouble::InboxUnlisted.describe())
+        {
+            self.recovered();
+        }
+    }
+
     /// A job got through: the service is no longer degraded.
     fn recovered(&mut self) {
         if let Some(d) = self.status.degraded.take() {

@@ -254,6 +254,9 @@ impl Supervisor {
 
     /// Lists the inbox and claims settled inputs while the queue has room.
     fn scan(&mut self) {
+        if !self.schedule.may_list(Instant::now()) {
+            return;
+        }
         let watch = &self.ctx.config.watch;
         let room = if self.schedule.stopping() {
             0
@@ -264,14 +267,30 @@ impl Supervisor {
         match self.intake.scan(&self.ctx.folders, watch, room) {
             Ok(scanned) => {
                 self.status.rescanned();
-                self.schedule.listed(watch.rescan_s, scanned.next_settle);
+                let failed = self.schedule.listed(watch.rescan_s, scanned.next_settle);
+                if failed > 0 {
+                    tracing::info!(inbox = %self.ctx.folders.inbox.display(), failed,
+                        "the inbox can be listed again");
+                    self.status.inbox_listed();
+                }
                 for job in scanned.claimed {
                     self.queue.push(job);
                 }
                 self.status.touch();
             }
             Err(e) => {
-                tracing::error!(error = %e, inbox = %self.ctx.folders.inbox.display(), "cannot list the inbox")
+                let failures = self.schedule.listing_failed(watch.rescan_s);
+                let inbox = self.ctx.folders.inbox.display();
+                // logged once, then once every 64 tries (every rescan_s by then)
+                if failures % 64 == 1 {
+                    tracing::error!(error = %e, %inbox, failures,
+                        "cannot list the inbox: tried again after a backoff up to watch.rescan_s");
+                } else {
+                    tracing::debug!(error = %e, %inbox, failures, "cannot list the inbox");
+                }
+                self.status
+                    .degrade(Trouble::InboxUnlisted, &format!("{inbox}: {e}"));
+                self.status.touch();
             }
         }
     }

@@ -660,6 +660,49 @@ fn hidden_temporary_unknown_and_special_files_are_not_processed() {
     }
 }
 
+/// An inbox that cannot be listed (replaced by a regular file) is tried
+/// again after a backoff, logged once and shown as `degraded`; once it is
+/// a folder again, files are taken and the service is no longer degraded.
+/// Tried again at once, the loop logged 30,000 errors a second, rotated
+/// the whole log history away and froze status.json.
+#[test]
+fn an_inbox_that_cannot_be_listed_is_retried_after_a_backoff() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    site.create_inbox();
+    let _service = site.start(None);
+    let moved = tmp.path().join("inbox-moved");
+    fs::rename(site.inbox(), &moved).unwrap();
+    fs::write(site.inbox(), "not a folder").unwrap();
+    assert!(
+        wait_for(
+            Duration::from_secs(10),
+            || site.status()["degraded"]["reason"] == "the inbox cannot be listed"
+        ),
+        "{}",
+        site.stderr()
+    );
+    std::thread::sleep(Duration::from_secs(3));
+    let errors = site.stderr().matches("cannot list the inbox").count();
+    assert!((1..=2).contains(&errors), "{errors} errors logged");
+    fs::remove_file(site.inbox()).unwrap();
+    fs::rename(&moved, site.inbox()).unwrap();
+    site.drop_file(&patch, "after.off");
+    assert!(
+        wait_for(Duration::from_secs(20), || site.jobs().len() == 1),
+        "{}",
+        site.stderr()
+    );
+    assert!(
+        wait_for(Duration::from_secs(5), || site.status()["degraded"]
+            .is_null()),
+        "{}",
+        site.status()
+    );
+}
+
 /// A file over `[mesh] max_bytes` fails at once with the reader's words,
 /// before it is hashed: a sparse 64 GiB file (no disk used) held its job
 /// slot for minutes while the journal's sha256 read it.
