@@ -218,9 +218,17 @@ pub fn list(processing: &Path) -> io::Result<Vec<(JobDir, Journal)>> {
             .filter_map(Result::ok)
             .map(|e| e.file_name().to_string_lossy().into_owned())
             .find(|n| !n.starts_with('.'));
-        let journal = fs::read(dir.join(JOURNAL))
-            .ok()
-            .and_then(|t| serde_json::from_slice::<Journal>(&t).ok());
+        let journal = fs::read(dir.join(JOURNAL)).ok().and_then(|t| {
+            serde_json::from_slice::<Journal>(&t)
+                .inspect_err(|e| {
+                    // (written atomically, so damaged from outside: its
+                    // attempts are lost, and a poison input gets
+                    // jobs.max_attempts again)
+                    tracing::warn!(job = %id, error = %e,
+                        "the job's journal is damaged: it starts again as newly claimed, its attempts from 0");
+                })
+                .ok()
+        });
         let name = match (&input, &journal) {
             (Some(n), _) => n.clone(),
             // The input already moved on; the step in the journal says where.

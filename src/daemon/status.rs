@@ -116,14 +116,26 @@ struct Earlier {
 
 impl Status {
     /// Takes the totals and the last success and failure from the status
-    /// file `path` an earlier run left (nothing when there is none, or it
-    /// cannot be read).
+    /// file `path` an earlier run left (nothing when there is none; a WARN
+    /// when there is one that cannot be read: the totals start again from 0,
+    /// which went unsaid).
     pub fn carry_over(&mut self, path: &Path) {
-        let Some(e) = std::fs::read(path)
-            .ok()
-            .and_then(|t| serde_json::from_slice::<Earlier>(&t).ok())
-        else {
-            return;
+        let text = match std::fs::read(path) {
+            Ok(t) => t,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return,
+            Err(e) => {
+                tracing::warn!(status = %path.display(), error = %e,
+                    "the previous run's status file cannot be read: the totals start again from 0");
+                return;
+            }
+        };
+        let e = match serde_json::from_slice::<Earlier>(&text) {
+            Ok(e) => e,
+            Err(e) => {
+                tracing::warn!(status = %path.display(), error = %e,
+                    "the previous run's status file is damaged: the totals start again from 0");
+                return;
+            }
         };
         self.done_total = e.done_total;
         self.failed_total = e.failed_total;

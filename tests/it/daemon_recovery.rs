@@ -240,3 +240,29 @@ fn every_journal_step_left_by_a_crash_is_finished_once_on_start() {
     }));
     assert_eq!(service.stop().code(), Some(0));
 }
+
+/// State damaged between two runs (a truncated status file, a journal that
+/// is not JSON) is not silently reset: each gets a WARN saying what is
+/// lost, and the job is still done once.
+#[test]
+fn damaged_state_is_said_aloud_and_the_job_still_done() {
+    let patch = shared_mesh!("patch-01.off");
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config("workers = 1", "");
+    fs::create_dir_all(site.status_file().parent().unwrap()).unwrap();
+    fs::write(site.status_file(), br#"{"done_total": 3, "fail"#).unwrap();
+    job(&site, "J1", &patch, "damaged.off", None);
+    fs::write(site.processing().join("J1/.journal.json"), b"{garbage").unwrap();
+    let mut service = site.start(None);
+    assert!(
+        wait_for(Duration::from_secs(20), || site.jobs().len() == 1),
+        "{}",
+        site.stderr()
+    );
+    service.stop();
+    let log = site.stderr();
+    assert!(log.contains("status file is damaged"), "{log}");
+    assert!(log.contains("journal is damaged"), "{log}");
+    assert_eq!(site.published_inputs(), ["damaged.off"]);
+}
