@@ -113,7 +113,6 @@ impl StatusWriter {
         if let Some(v) = verdict {
             self.status.verdicts.count(v);
         }
-        self.recovered();
         self.status.done_total += 1;
         self.status.last_success = Some(LastSuccess {
             file: job.name.clone(),
@@ -177,7 +176,20 @@ impl StatusWriter {
         }
     }
 
-    /// A job got through: the service is no longer degraded.
+    /// No job is held by a service problem any more: no longer degraded
+    /// by one (a failed listing of the inbox clears when it lists).
+    pub fn jobs_through(&mut self) {
+        if self
+            .status
+            .degraded
+            .as_ref()
+            .is_some_and(|d| d.reason != Trouble::InboxUnlisted.describe())
+        {
+            self.recovered();
+        }
+    }
+
+    /// The service is no longer degraded.
     fn recovered(&mut self) {
         if let Some(d) = self.status.degraded.take() {
             tracing::info!(reason = d.reason, since = d.since, "no longer degraded");

@@ -78,6 +78,12 @@ pub struct Supervisor {
     schedule: Schedule,
     done_tx: mpsc::UnboundedSender<Finished>,
     done_rx: mpsc::UnboundedReceiver<Finished>,
+    /// The jobs a service problem holds (their last attempt was a retry):
+    /// the service is degraded while one is, and no longer once none is.
+    /// (Cleared at the next publish instead, `degraded` stayed on an idle
+    /// line after a fixed `failed/`, and flapped off while another job was
+    /// still held by a full disk.)
+    held: std::collections::HashSet<String>,
 }
 
 impl Supervisor {
@@ -103,6 +109,7 @@ impl Supervisor {
             filter,
             slots,
             overrunning: Arc::new(AtomicUsize::new(0)),
+            held: std::collections::HashSet::new(),
             intake: Intake::default(),
             queue: Queue::default(),
             schedule: Schedule::new(),
@@ -231,6 +238,7 @@ impl Supervisor {
             Outcome::Failed { .. } => {
                 tracing::warn!(job = %job.id, file = %job.name, stage, outcome = "failed", reason, "moved to failed/");
                 self.status.failed(job, reason, None);
+                self.got_through(&job.id);
             }
             Outcome::Retry { reason, trouble } => self.retry_later(job.clone(), trouble, &reason),
             other => tracing::error!(job = %job.id, file = %job.name, stage, ?other,
@@ -242,7 +250,17 @@ impl Supervisor {
     /// queued again after its backoff.
     fn retry_later(&mut self, job: JobDir, trouble: Trouble, reason: &str) {
         self.status.degrade(trouble, reason);
+        self.held.insert(job.id.clone());
         self.queue.retry_later(job, reason);
+    }
+
+    /// Job `id` is no longer held by a service problem (done, failed,
+    /// skipped or dropped): once no job is, the service is not degraded.
+    fn got_through(&mut self, id: &str) {
+        self.held.remove(id);
+        if self.held.is_empty() {
+            self.status.jobs_through();
+        }
     }
 
     /// The job slots not held by an abandoned attempt.
@@ -345,6 +363,9 @@ impl Supervisor {
         let Finished { job, completion } = f;
         let retrying = matches!(completion, Completion::Outcome(Outcome::Retry { .. }));
         let ms = self.queue.finish(&job.id, retrying);
+        if !retrying {
+            self.got_through(&job.id);
+        }
         self.status.touch();
         let reason = match completion {
             Completion::Outcome(Outcome::Done {
@@ -400,6 +421,7 @@ impl Supervisor {
                     tracing::error!(job = %job.id, file = %job.name, stage = "work", outcome = "gone",
                         reason, "the input vanished from processing; its job is dropped");
                     let _ = job.remove();
+                    self.got_through(&job.id);
                     return;
                 }
                 self.retry_later(job, trouble, &reason);

@@ -175,6 +175,43 @@ fn an_outbox_read_only_for_three_seconds_delays_but_fails_nothing() {
     assert_eq!(service.stop().code(), Some(0));
 }
 
+/// A `failed/` that cannot be written holds a bad input (degraded); once
+/// it can, the input goes there and the service is no longer degraded,
+/// with nothing published (it stayed degraded until the next publish).
+#[test]
+fn degraded_ends_when_no_job_is_held_not_at_the_next_publish() {
+    let tmp = tempfile::tempdir().unwrap();
+    let site = Site::new(tmp.path(), "a");
+    site.write_config(JOBS, "");
+    site.create_inbox();
+    fs::create_dir_all(site.failed()).unwrap();
+    let _service = site.start(None);
+    let Some(lock) = Immutable::set(&site.failed()) else {
+        return;
+    };
+    site.drop_bytes(b"not a mesh", "bad.off");
+    assert!(
+        wait_for(Duration::from_secs(10), || !site.status()["degraded"]
+            .is_null()),
+        "{}",
+        site.stderr()
+    );
+    drop(lock);
+    assert!(
+        wait_for(Duration::from_secs(20), || site.failed_inputs()
+            == ["bad.off"]),
+        "{}",
+        site.stderr()
+    );
+    assert!(
+        wait_for(Duration::from_secs(3), || site.status()["degraded"]
+            .is_null()),
+        "{}",
+        site.status()
+    );
+    assert!(site.jobs().is_empty());
+}
+
 #[test]
 fn a_deleted_outbox_is_created_again() {
     let patch = shared_mesh!("patch-01.off");
