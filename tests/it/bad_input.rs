@@ -20,6 +20,18 @@ fn problem_with(bytes: &[u8], format: Format, opts: &ReadOptions) -> InputProble
     }
 }
 
+/// The mesh `bytes` read as `format`, which must be accepted.
+fn accepted(bytes: &[u8], format: Format) -> flatcut::mesh::Mesh {
+    read_bytes(
+        bytes,
+        format,
+        Path::new("good.mesh"),
+        &ReadOptions::default(),
+    )
+    .unwrap_or_else(|e| panic!("{format:?} refused: {e}"))
+    .0
+}
+
 /// A binary STL with the given header count and records.
 fn binary_stl(claimed: u32, records: &[[f32; 9]]) -> Vec<u8> {
     let mut b = vec![0u8; 80];
@@ -292,13 +304,7 @@ fn corner_triangle(leg: f64) -> String {
 
 /// The area of OFF text as read, which must be accepted.
 fn area_read(off: &str) -> f64 {
-    let (mesh, _) = read_bytes(
-        off.as_bytes(),
-        Format::Off,
-        Path::new("t.off"),
-        &ReadOptions::default(),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let mesh = accepted(off.as_bytes(), Format::Off);
     flatcut::geometry::Geometry::compute(&mesh, &flatcut::topology::Topology::build(&mesh)).area()
 }
 
@@ -330,13 +336,10 @@ fn an_obj_vertex_line_holding_another_statement_is_refused() {
         p => panic!("{p}"),
     }
     // a w or a colour after x y z is numbers: read
-    let (mesh, _) = read_bytes(
+    let mesh = accepted(
         b"v 0 0 0 1\nv 1 0 0 0.5 0.5 0.5\nv 0 1 0\nf 1 2 3\n",
         Format::Obj,
-        Path::new("colours.obj"),
-        &ReadOptions::default(),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    );
     assert_eq!(mesh.vertex_count(), 3);
 }
 
@@ -367,14 +370,7 @@ fn a_text_format_given_no_text_says_what_it_is() {
     // Only a refusal is named so: an OBJ padded with NULs after its data
     // (each a statement OBJ does not know, skipped) still reads.
     let padded = b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n\0\0\0\0";
-    let (mesh, _) = read_bytes(
-        padded,
-        Format::Obj,
-        Path::new("padded.obj"),
-        &ReadOptions::default(),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(mesh.triangle_count(), 1);
+    assert_eq!(accepted(padded, Format::Obj).triangle_count(), 1);
 }
 
 #[test]
