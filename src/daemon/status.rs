@@ -4,8 +4,14 @@
 //! previous run left.
 use std::path::Path;
 
+use super::job::Trouble;
 use crate::report::Verdict;
-use serde::{Deserialize, Serialize};
+use serde::{Deserialize, Serialize, Serializer};
+
+/// A trouble as the words status.json shows.
+fn described<S: Serializer>(trouble: &Trouble, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(trouble.describe())
+}
 
 /// The last job that succeeded.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -19,8 +25,10 @@ pub struct LastSuccess {
 /// Why the service cannot do its work right now (jobs wait and are retried).
 #[derive(Clone, Debug, Serialize)]
 pub struct Degraded {
-    /// `disk full`, `a folder cannot be written`, `cannot move files`.
-    pub reason: &'static str,
+    /// `reason` in the file: `disk full`, `a folder cannot be written`,
+    /// `cannot move files`, `the inbox cannot be listed` ([`Trouble::describe`]).
+    #[serde(rename = "reason", serialize_with = "described")]
+    pub trouble: Trouble,
     /// The error that showed it.
     pub detail: String,
     pub since: String,

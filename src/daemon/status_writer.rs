@@ -143,20 +143,19 @@ impl StatusWriter {
 
     /// Marks the service degraded (WARN once per kind of trouble).
     pub fn degrade(&mut self, trouble: Trouble, detail: &str) {
-        let reason = trouble.describe();
         if self
             .status
             .degraded
             .as_ref()
-            .is_none_or(|d| d.reason != reason)
+            .is_none_or(|d| d.trouble != trouble)
         {
             tracing::warn!(
-                reason,
+                reason = trouble.describe(),
                 detail,
                 "degraded: jobs wait and are retried until this is fixed"
             );
             self.status.degraded = Some(Degraded {
-                reason,
+                trouble,
                 detail: detail.to_owned(),
                 since: now_rfc3339(),
             });
@@ -164,35 +163,25 @@ impl StatusWriter {
     }
 
     /// The inbox was listed: no longer degraded by a failed listing (a
-    /// trouble of jobs stays until a job gets through).
+    /// trouble of jobs stays until no job is held).
     pub fn inbox_listed(&mut self) {
-        if self
-            .status
-            .degraded
-            .as_ref()
-            .is_some_and(|d| d.reason == Trouble::InboxUnlisted.describe())
-        {
-            self.recovered();
-        }
+        self.recovered_if(|t| t == Trouble::InboxUnlisted);
     }
 
     /// No job is held by a service problem any more: no longer degraded
     /// by one (a failed listing of the inbox clears when it lists).
     pub fn jobs_through(&mut self) {
-        if self
-            .status
-            .degraded
-            .as_ref()
-            .is_some_and(|d| d.reason != Trouble::InboxUnlisted.describe())
-        {
-            self.recovered();
-        }
+        self.recovered_if(|t| t != Trouble::InboxUnlisted);
     }
 
-    /// The service is no longer degraded.
-    fn recovered(&mut self) {
-        if let Some(d) = self.status.degraded.take() {
-            tracing::info!(reason = d.reason, since = d.since, "no longer degraded");
+    /// No longer degraded, where the trouble is one `fixed` says is.
+    fn recovered_if(&mut self, fixed: impl Fn(Trouble) -> bool) {
+        if let Some(d) = self.status.degraded.take_if(|d| fixed(d.trouble)) {
+            tracing::info!(
+                reason = d.trouble.describe(),
+                since = d.since,
+                "no longer degraded"
+            );
         }
     }
 
