@@ -21,15 +21,15 @@ macro_rules! say {
 /// one line, and no tab but those that separate the fields of
 /// `flatcut segment`'s output.
 fn one_line(text: &str) -> String {
-    text.chars()
-        .map(|c| {
-            if c.is_control() {
-                c.escape_default().to_string()
-            } else {
-                c.to_string()
-            }
-        })
-        .collect()
+    let mut line = String::with_capacity(text.len());
+    for c in text.chars() {
+        if c.is_control() {
+            line.extend(c.escape_default());
+        } else {
+            line.push(c);
+        }
+    }
+    line
 }
 
 /// Cut scanned 3D surfaces into quasi-developable segments and flatten them
